@@ -1,0 +1,54 @@
+# Helpers shared by every folder: warnings, plugins and tests. Flags are target-scoped only.
+
+# Warnings (and sanitizers when asked) for one target.
+function(stereobench_target_defaults target)
+  target_compile_options(${target} PRIVATE -Wall -Wextra)
+  if(STEREOBENCH_SANITIZE)
+    target_compile_options(${target} PRIVATE -fsanitize=address,undefined -fno-omit-frame-pointer)
+    target_link_options(${target} PRIVATE -fsanitize=address,undefined)
+  endif()
+endfunction()
+
+# stereobench_add_plugin(NAME SOURCES a.cc ... [LIBS extra libs] [OUTPUT_DIR dir] [NO_INSTALL])
+# A plugin is a MODULE library with hidden visibility that must resolve every symbol at link
+# time (-Wl,--no-undefined) and links the core API only (plus what it names in LIBS).
+function(stereobench_add_plugin name)
+  cmake_parse_arguments(ARG "NO_INSTALL;ALLOW_UNDEFINED" "OUTPUT_DIR" "SOURCES;LIBS;DEFINES" ${ARGN})
+  add_library(${name} MODULE ${ARG_SOURCES})
+  stereobench_target_defaults(${name})
+  target_link_libraries(${name} PRIVATE stereobench::core ${ARG_LIBS})
+  if(ARG_DEFINES)
+    target_compile_definitions(${name} PRIVATE ${ARG_DEFINES})
+  endif()
+  if(NOT ARG_OUTPUT_DIR)
+    set(ARG_OUTPUT_DIR ${STEREOBENCH_PLUGIN_BUILD_DIR})
+  endif()
+  set_target_properties(${name} PROPERTIES
+    PREFIX "lib"
+    CXX_VISIBILITY_PRESET hidden
+    VISIBILITY_INLINES_HIDDEN ON
+    LIBRARY_OUTPUT_DIRECTORY ${ARG_OUTPUT_DIR}
+    INSTALL_RPATH "$ORIGIN/../..")
+  if(NOT ARG_ALLOW_UNDEFINED)
+    target_link_options(${name} PRIVATE -Wl,--no-undefined)
+  endif()
+  if(NOT ARG_NO_INSTALL)
+    install(TARGETS ${name} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}/stereobench/plugins)
+  endif()
+  if(NOT ARG_NO_INSTALL)
+    set_property(GLOBAL APPEND PROPERTY STEREOBENCH_PLUGINS ${name})
+  endif()
+endfunction()
+
+# stereobench_add_test(NAME SOURCES a.cc ... [LIBS libs])
+# One GoogleTest executable, its cases registered with ctest one by one.
+function(stereobench_add_test name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES})
+  stereobench_target_defaults(${name})
+  target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest GTest::gtest_main)
+  set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests/bin)
+  gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST
+    PROPERTIES ENVIRONMENT "STEREOBENCH_BUILD_DIR=${CMAKE_BINARY_DIR}"
+    TEST_PREFIX "${name}.")
+endfunction()

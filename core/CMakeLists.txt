@@ -1,0 +1,39 @@
+# The core library: the plugin API (include/stereobench/*.h, the only headers a plugin includes),
+# the host side (include/stereobench/host/*.h: loader, pipelines, runner, metrics) and the
+# `stereobench` command. It links neither PCL nor VTK.
+file(GLOB STEREOBENCH_CORE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cc)
+add_library(stereobench_core SHARED ${STEREOBENCH_CORE_SOURCES})
+add_library(stereobench::core ALIAS stereobench_core)
+stereobench_target_defaults(stereobench_core)
+target_include_directories(stereobench_core PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+# Plugins see Eigen and OpenCV core through the API headers; yaml-cpp stays private.
+target_link_libraries(stereobench_core
+  PUBLIC Eigen3::Eigen opencv_core opencv_imgproc
+  PRIVATE yaml-cpp ${CMAKE_DL_LIBS} Threads::Threads opencv_imgcodecs)
+target_compile_definitions(stereobench_core PRIVATE
+  STEREOBENCH_PLUGIN_INSTALL_DIR="${STEREOBENCH_PLUGIN_INSTALL_DIR}"
+  STEREOBENCH_VERSION="${PROJECT_VERSION}")
+set_target_properties(stereobench_core PROPERTIES OUTPUT_NAME stereobench_core
+  VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR})
+
+# The git revision is stamped at build time into one small generated file.
+add_custom_target(stereobench_git_revision
+  COMMAND ${CMAKE_COMMAND} -DSRC=${PROJECT_SOURCE_DIR} -DOUT=${CMAKE_BINARY_DIR}/generated/git_revision.h
+          -P ${PROJECT_SOURCE_DIR}/cmake/GitRevision.cmake
+  BYPRODUCTS ${CMAKE_BINARY_DIR}/generated/git_revision.h)
+
+file(GLOB STEREOBENCH_APP_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/app/*.cc)
+add_executable(stereobench ${STEREOBENCH_APP_SOURCES})
+add_dependencies(stereobench stereobench_git_revision)
+stereobench_target_defaults(stereobench)
+target_include_directories(stereobench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/app ${CMAKE_BINARY_DIR}/generated)
+target_link_libraries(stereobench PRIVATE stereobench_core stereobench_datasets stereobench_reports
+  yaml-cpp opencv_imgcodecs Threads::Threads)
+target_compile_definitions(stereobench PRIVATE STEREOBENCH_VERSION="${PROJECT_VERSION}")
+
+install(TARGETS stereobench_core stereobench
+  RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR}
+  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(DIRECTORY include/stereobench DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

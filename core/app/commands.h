@@ -1,0 +1,20 @@
+// The subcommands of the `stereobench` program. Each takes the arguments after its own name and
+// returns the process exit code; stereobench::Error escaping one is reported by main().
+#ifndef STEREOBENCH_APP_COMMANDS_H_
+#define STEREOBENCH_APP_COMMANDS_H_
+
+#include <string>
+#include <vector>
+
+namespace stereobench {
+
+using Args = std::vector<std::string>;
+
+int CmdPlugins(const Args& args);   // list plugins (--json)
+int CmdValidate(const Args& args);  // check pipeline files
+int CmdRun(const Args& args);       // run a pipeline on a dataset
+int CmdEval(const Args& args);      // trajectory metrics (cmd_eval.cc)
+
+}  // namespace stereobench
+
+#endif  // STEREOBENCH_APP_COMMANDS_H_

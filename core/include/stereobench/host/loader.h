@@ -1,0 +1,114 @@
+// Finding, checking and instantiating plugin shared libraries.
+#ifndef STEREOBENCH_HOST_LOADER_H_
+#define STEREOBENCH_HOST_LOADER_H_
+
+#include "stereobench/host/catalog.h"
+#include "stereobench/host_services.h"
+#include "stereobench/interfaces.h"
+#include "stereobench/params.h"
+#include "stereobench/plugin_abi.h"
+
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace stereobench {
+
+// An open plugin library. Closed (dlclose) when the last reference goes away; every instance
+// holds a reference, so a library is never closed under a live object.
+class PluginLibrary {
+ public:
+  PluginLibrary(std::string path, void* handle, const StereobenchPluginInfo* info);
+  ~PluginLibrary();
+  PluginLibrary(const PluginLibrary&) = delete;
+  PluginLibrary& operator=(const PluginLibrary&) = delete;
+
+  const std::string& path() const { return path_; }
+  const StereobenchPluginInfo& info() const { return *info_; }
+
+ private:
+  std::string path_;
+  void* handle_;
+  const StereobenchPluginInfo* info_;
+};
+
+// A live plugin object of interface T together with the library that made it.
+template <class T>
+class PluginInstance {
+ public:
+  PluginInstance() = default;
+  PluginInstance(std::shared_ptr<PluginLibrary> library, T* object)
+      : library_(std::move(library)),
+        object_(object, [lib = library_](T* p) { lib->info().destroy(static_cast<Plugin*>(p)); }) {}
+
+  T* get() const { return object_.get(); }
+  T* operator->() const { return object_.get(); }
+  explicit operator bool() const { return object_ != nullptr; }
+  const PluginLibrary& library() const { return *library_; }
+  const char* name() const { return library_->info().name; }
+
+ private:
+  std::shared_ptr<PluginLibrary> library_;
+  std::shared_ptr<T> object_;  // declared after library_: destroyed first
+};
+
+// Opens one file and checks it. Throws Error(kPlugin) naming the file and what was expected and
+// found: not loadable (not a shared library, unresolved symbol), no entry symbol, struct size,
+// ABI version, kind, interface version, build fingerprint, malformed parameter schema.
+std::shared_ptr<PluginLibrary> OpenPluginLibrary(const std::string& path);
+
+// The interface version this host expects for a kind.
+uint32_t ExpectedInterfaceVersion(uint32_t kind);
+
+class PluginRegistry : public PluginCatalog {
+ public:
+  // The search path, in order: `extra_dirs` (--plugin-path), the directories in
+  // STEREOBENCH_PLUGIN_PATH (colon-separated), the build tree's plugin folder next to the
+  // running executable, and the installed plugin folder.
+  static std::vector<std::string> DefaultSearchPath(const std::vector<std::string>& extra_dirs);
+
+  // Loads every lib*.so in `dirs` (not recursively). A file that fails the checks is recorded as
+  // refused and the scan goes on; so is a second plugin with a name already taken for its kind.
+  void Scan(const std::vector<std::string>& dirs);
+  // Loads one file; returns false and records the refusal when it fails.
+  bool Add(const std::string& path);
+
+  const StereobenchPluginInfo* Find(uint32_t kind, const std::string& name) const override;
+  std::vector<const StereobenchPluginInfo*> OfKind(uint32_t kind) const override;
+  std::shared_ptr<PluginLibrary> Library(uint32_t kind, const std::string& name) const;
+
+  // "FILE: reason" for each file that was refused.
+  const std::vector<std::string>& refusals() const { return refusals_; }
+  const std::vector<std::string>& searched_dirs() const { return searched_dirs_; }
+
+  // Creates an instance of plugin `name` of interface T. Parameters missing from `params` take
+  // their defaults. Throws Error(kPlugin) naming the plugin when it is unknown (listing the
+  // installed ones of that kind) or its constructor fails.
+  template <class T>
+  PluginInstance<T> Create(const std::string& name, const ParamValues& params,
+                           const HostServices& host) const {
+    std::shared_ptr<PluginLibrary> lib = LibraryOrThrow(T::kKind, name);
+    void* object = CreateRaw(*lib, params, host);
+    return PluginInstance<T>(lib, static_cast<T*>(static_cast<Plugin*>(object)));
+  }
+
+  // Every declared parameter of `info` at its default, overridden by `params`.
+  static ParamValues WithDefaults(const StereobenchPluginInfo& info, const ParamValues& params);
+
+ private:
+  std::shared_ptr<PluginLibrary> LibraryOrThrow(uint32_t kind, const std::string& name) const;
+  static void* CreateRaw(const PluginLibrary& lib, const ParamValues& params,
+                         const HostServices& host);
+
+  std::map<std::pair<uint32_t, std::string>, std::shared_ptr<PluginLibrary>> plugins_;
+  std::vector<std::string> refusals_;
+  std::vector<std::string> searched_dirs_;
+};
+
+// "name1, name2" of the installed plugins of `kind`, or "none".
+std::string ListNames(const PluginCatalog& catalog, uint32_t kind);
+
+}  // namespace stereobench
+
+#endif  // STEREOBENCH_HOST_LOADER_H_

@@ -1,0 +1,201 @@
+// The C++ interfaces of the six plugin kinds. A plugin class derives from exactly one of them and
+// is registered with STEREOBENCH_REGISTER_PLUGIN (plugin.h).
+//
+// Each interface carries kKind and kInterfaceVersion; bump kInterfaceVersion whenever the
+// interface or a type it uses changes, so that stale plugins are refused at load time.
+//
+// Methods may throw stereobench::Error (or any std::exception) to report a failure: the host
+// catches it at the call, names the plugin and the frame, and stops the run cleanly.
+#ifndef STEREOBENCH_INTERFACES_H_
+#define STEREOBENCH_INTERFACES_H_
+
+#include "stereobench/plugin_abi.h"
+#include "stereobench/types.h"
+
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace stereobench {
+
+class Plugin {
+ public:
+  virtual ~Plugin();
+};
+
+// ---------------------------------------------------------------------------------------------
+// Source: frames, wheel odometry, ground truth and calibration of one sequence.
+
+struct SequenceInfo {
+  std::string name;  // e.g. "kitti-06", "straight-seed1"
+  StereoCalibration calibration;
+  std::optional<RobotModel> robot;  // present when the sequence has wheel odometry
+  bool has_groundtruth = false;
+  // True when the encoder ticks were derived from ground truth rather than measured; the note
+  // says how (noise model), and every report built on the sequence repeats it.
+  bool odometry_simulated = false;
+  std::string odometry_note;
+  int64_t num_frames = -1;  // -1 when unknown (live)
+  // Identity of the data for the manifest: paths, hashes, seeds, generator parameters.
+  std::map<std::string, std::string> metadata;
+};
+
+struct SourceFrame {
+  StereoFrame frame;
+  // Encoder samples with t_ns in (previous frame's t_ns, this frame's t_ns]; the first frame
+  // gets every sample up to its time.
+  std::vector<WheelOdometrySample> odometry;
+  // Ground-truth pose of the robot at frame time, when known.
+  std::optional<Eigen::Isometry3d> world_from_robot_gt;
+};
+
+class Source : public Plugin {
+ public:
+  static constexpr uint32_t kKind = SB_KIND_SOURCE;
+  static constexpr uint32_t kInterfaceVersion = 1;
+
+  // Opens the sequence at `location` (the part of a dataset spec after "name:"; for
+  // "kitti:/data/sequences/06" it is "/data/sequences/06"). Throws stereobench::Error with the
+  // file and line of the first problem.
+  virtual void Open(const std::string& location) = 0;
+  virtual const SequenceInfo& Info() const = 0;
+  // Fills `out` with the next frame; returns false at the end of the sequence.
+  virtual bool Next(SourceFrame* out) = 0;
+  // Frames dropped by `on_error: skip` so far, with their reasons.
+  virtual std::vector<std::string> Skipped() const { return {}; }
+};
+
+// ---------------------------------------------------------------------------------------------
+// Detector: keypoints (and optionally descriptors) in one image.
+
+class Detector : public Plugin {
+ public:
+  static constexpr uint32_t kKind = SB_KIND_DETECTOR;
+  static constexpr uint32_t kInterfaceVersion = 1;
+
+  // The number of features the pipeline keeps per frame (tracked + replaced).
+  virtual int TargetCount() const = 0;
+  // Detects at most `max_features` features in `image` (CV_8UC1) where `mask` is non-zero (an
+  // empty mask means everywhere), strongest first, and appends them to `out` with id -1, origin
+  // kDetected and, when the plugin declares SB_FLAG_PROVIDES_DESCRIPTORS, a descriptor row.
+  virtual void Detect(const cv::Mat& image, const cv::Mat& mask, int max_features,
+                      FeatureSet* out) = 0;
+};
+
+// ---------------------------------------------------------------------------------------------
+// Stereo matcher: right-image correspondences for left features.
+
+struct StereoInput {
+  const StereoFrame* frame = nullptr;
+  // Features detected in the right image; non-null when the plugin declares
+  // SB_FLAG_NEEDS_RIGHT_FEATURES.
+  const FeatureSet* right_features = nullptr;
+};
+
+class StereoMatcher : public Plugin {
+ public:
+  static constexpr uint32_t kKind = SB_KIND_STEREO;
+  static constexpr uint32_t kInterfaceVersion = 1;
+
+  // For every feature of `left` that has no right correspondence yet (has_right == false), tries
+  // to find one. On success sets right, has_right, disparity_px and origin (kStereoMatched or
+  // kBlockMatched); the host sets matched_by and triangulates. Features already matched by an
+  // earlier plugin of the chain must be left unchanged.
+  virtual void Match(const StereoInput& input, FeatureSet* left) = 0;
+};
+
+// ---------------------------------------------------------------------------------------------
+// Tracker: carries the previous frame's features into the current image.
+
+struct TrackInput {
+  const cv::Mat* prev_image = nullptr;  // previous left image
+  const cv::Mat* image = nullptr;       // current left image
+  const FeatureSet* prev = nullptr;     // previous frame's features (with ids and 3D points)
+  // Features detected in the current left image (with descriptors when the detector has them).
+  const FeatureSet* detections = nullptr;
+  const StereoCalibration* calibration = nullptr;
+  // Camera motion predicted from wheel odometry, when the sequence has it.
+  std::optional<Eigen::Isometry3d> cam_prev_from_cam_cur_prior;
+};
+
+class Tracker : public Plugin {
+ public:
+  static constexpr uint32_t kKind = SB_KIND_TRACKER;
+  static constexpr uint32_t kInterfaceVersion = 1;
+
+  // Appends to `tracked` the features of `prev` found again in the current image, each with the
+  // same id, its new pixel position, tracked = true, track_length = previous + 1, origin
+  // kTracked and has_right = false (the stereo stage runs on them again). Lost features are simply
+  // left out; the host replaces them with new detections up to the detector's target count.
+  virtual void Track(const TrackInput& input, FeatureSet* tracked) = 0;
+};
+
+// ---------------------------------------------------------------------------------------------
+// Estimator: camera motion from 3D features.
+
+struct EstimatorInput {
+  const StereoFrame* frame = nullptr;
+  const FeatureSet* prev = nullptr;  // previous frame's features (empty on the first frame)
+  const FeatureSet* cur = nullptr;   // current features: tracked ones share ids with prev
+  // Camera motion predicted from wheel odometry, when the sequence has it.
+  std::optional<Eigen::Isometry3d> cam_prev_from_cam_cur_prior;
+};
+
+class Estimator : public Plugin {
+ public:
+  static constexpr uint32_t kKind = SB_KIND_ESTIMATOR;
+  static constexpr uint32_t kInterfaceVersion = 1;
+
+  // Estimates the camera motion from the previous frame to this one. Called on every frame,
+  // including the first (where it returns invalid, or initialises a map). Returns an estimate
+  // with valid = false and a reason when it cannot estimate.
+  virtual MotionEstimate Estimate(const EstimatorInput& input) = 0;
+  // Map points kept by the estimator, in the first camera's frame, for export and renders.
+  // Estimators without a map return nothing.
+  virtual std::vector<Eigen::Vector3d> MapPoints() const { return {}; }
+};
+
+// ---------------------------------------------------------------------------------------------
+// Fusion: the robot's pose from wheel odometry and the vision estimate.
+
+// A camera MotionEstimate expressed in the robot frame.
+struct RobotMotionEstimate {
+  bool valid = false;
+  Eigen::Isometry3d robot_prev_from_robot_cur = Eigen::Isometry3d::Identity();
+  // Covariance of [translation (m); rotation vector (rad)] in the previous robot frame.
+  Eigen::Matrix<double, 6, 6> covariance = Eigen::Matrix<double, 6, 6>::Identity();
+  bool has_covariance = false;
+  int used = 0;
+};
+
+struct FusionInput {
+  int64_t t_ns = 0;
+  bool first_frame = false;
+  // Encoder samples since the previous frame (see SourceFrame::odometry).
+  const std::vector<WheelOdometrySample>* odometry = nullptr;
+  const RobotModel* robot = nullptr;  // null when the sequence has no wheel odometry
+  // Vision estimate of the robot's motion since the previous frame (the host converts it from
+  // the camera frame with robot_from_cam); null when the pipeline has no estimator, or on the
+  // first frame. May be present with valid == false.
+  const RobotMotionEstimate* vision = nullptr;
+};
+
+struct FusionOutput {
+  Eigen::Isometry3d world_from_robot = Eigen::Isometry3d::Identity();
+  Eigen::Matrix3d covariance_xy_theta = Eigen::Matrix3d::Zero();  // m^2, rad^2
+  bool vision_used = false;      // the vision estimate changed the pose this frame
+  bool vision_rejected = false;  // a valid vision estimate was refused (gated)
+};
+
+class Fusion : public Plugin {
+ public:
+  static constexpr uint32_t kKind = SB_KIND_FUSION;
+  static constexpr uint32_t kInterfaceVersion = 1;
+
+  // Called once per frame in time order. The pose starts at the identity on the first frame.
+  virtual FusionOutput Update(const FusionInput& input) = 0;
+};
+
+}  // namespace stereobench
+
+#endif  // STEREOBENCH_INTERFACES_H_

@@ -1,0 +1,49 @@
+// Differential-drive kinematics shared by fusion plugins, sources that simulate encoders and the
+// synthetic generator.
+#ifndef STEREOBENCH_KINEMATICS_H_
+#define STEREOBENCH_KINEMATICS_H_
+
+#include "stereobench/types.h"
+
+#include <Eigen/Geometry>
+
+#include <cstdint>
+#include <vector>
+
+namespace stereobench {
+
+// Motion of the robot in the plane, expressed in the robot frame at the start of the motion.
+struct PlanarDelta {
+  double dx_m = 0.0;        // forward
+  double dy_m = 0.0;        // left
+  double dtheta_rad = 0.0;  // counter-clockwise seen from above
+};
+
+// Exact arc integration of one encoder increment (constant wheel speeds over the increment).
+PlanarDelta WheelDelta(const RobotModel& robot, int64_t d_left_ticks, int64_t d_right_ticks);
+
+// The ticks that produce a given arc: the inverse of WheelDelta for motions along an arc
+// (dy is implied by dx and dtheta). Returns real-valued ticks; callers round.
+void ArcToWheelTicks(const RobotModel& robot, double arc_length_m, double dtheta_rad,
+                     double* left_ticks, double* right_ticks);
+
+// world_from_robot for a planar pose (x, y, theta) at z = 0.
+Eigen::Isometry3d PlanarPose(double x_m, double y_m, double theta_rad);
+// The planar part of a pose: x, y and the heading (yaw about z).
+void PlanarFromPose(const Eigen::Isometry3d& pose, double* x_m, double* y_m, double* theta_rad);
+Eigen::Isometry3d ToIsometry(const PlanarDelta& delta);
+
+// robot_prev_from_robot_cur from `last` (the last sample of the previous frame) through every
+// sample of `samples` in order. Returns the identity when `samples` is empty.
+Eigen::Isometry3d IntegrateOdometry(const RobotModel& robot, const WheelOdometrySample& last,
+                                    const std::vector<WheelOdometrySample>& samples);
+
+// Camera motion from robot motion for a camera mounted at robot_from_cam.
+Eigen::Isometry3d CamMotionFromRobotMotion(const Eigen::Isometry3d& robot_from_cam,
+                                           const Eigen::Isometry3d& robot_prev_from_robot_cur);
+Eigen::Isometry3d RobotMotionFromCamMotion(const Eigen::Isometry3d& robot_from_cam,
+                                           const Eigen::Isometry3d& cam_prev_from_cam_cur);
+
+}  // namespace stereobench
+
+#endif  // STEREOBENCH_KINEMATICS_H_

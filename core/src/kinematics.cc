@@ -1,0 +1,76 @@
+#include "stereobench/kinematics.h"
+
+#include <cmath>
+
+namespace stereobench {
+
+PlanarDelta WheelDelta(const RobotModel& robot, int64_t d_left_ticks, int64_t d_right_ticks) {
+  const double m_per_tick = 2.0 * M_PI * robot.wheel_radius_m / robot.ticks_per_rev;
+  const double dl = static_cast<double>(d_left_ticks) * m_per_tick;
+  const double dr = static_cast<double>(d_right_ticks) * m_per_tick;
+  const double ds = 0.5 * (dl + dr);
+  const double dtheta = (dr - dl) / robot.wheel_base_m;
+  PlanarDelta delta;
+  delta.dtheta_rad = dtheta;
+  if (std::abs(dtheta) < 1e-9) {
+    delta.dx_m = ds;
+    delta.dy_m = 0.0;
+  } else {
+    // Constant curvature: the chord of an arc of length ds turning by dtheta.
+    const double radius = ds / dtheta;
+    delta.dx_m = radius * std::sin(dtheta);
+    delta.dy_m = radius * (1.0 - std::cos(dtheta));
+  }
+  return delta;
+}
+
+void ArcToWheelTicks(const RobotModel& robot, double arc_length_m, double dtheta_rad,
+                     double* left_ticks, double* right_ticks) {
+  const double ticks_per_m = robot.ticks_per_rev / (2.0 * M_PI * robot.wheel_radius_m);
+  const double half = 0.5 * dtheta_rad * robot.wheel_base_m;
+  *left_ticks = (arc_length_m - half) * ticks_per_m;
+  *right_ticks = (arc_length_m + half) * ticks_per_m;
+}
+
+Eigen::Isometry3d PlanarPose(double x_m, double y_m, double theta_rad) {
+  Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+  pose.linear() = Eigen::AngleAxisd(theta_rad, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  pose.translation() = Eigen::Vector3d(x_m, y_m, 0.0);
+  return pose;
+}
+
+void PlanarFromPose(const Eigen::Isometry3d& pose, double* x_m, double* y_m, double* theta_rad) {
+  *x_m = pose.translation().x();
+  *y_m = pose.translation().y();
+  // Heading of the robot's x axis projected on the ground plane.
+  const Eigen::Vector3d forward = pose.linear().col(0);
+  *theta_rad = std::atan2(forward.y(), forward.x());
+}
+
+Eigen::Isometry3d ToIsometry(const PlanarDelta& delta) {
+  return PlanarPose(delta.dx_m, delta.dy_m, delta.dtheta_rad);
+}
+
+Eigen::Isometry3d IntegrateOdometry(const RobotModel& robot, const WheelOdometrySample& last,
+                                    const std::vector<WheelOdometrySample>& samples) {
+  Eigen::Isometry3d motion = Eigen::Isometry3d::Identity();
+  WheelOdometrySample prev = last;
+  for (const WheelOdometrySample& s : samples) {
+    motion = motion * ToIsometry(WheelDelta(robot, s.left_ticks - prev.left_ticks,
+                                            s.right_ticks - prev.right_ticks));
+    prev = s;
+  }
+  return motion;
+}
+
+Eigen::Isometry3d CamMotionFromRobotMotion(const Eigen::Isometry3d& robot_from_cam,
+                                           const Eigen::Isometry3d& robot_prev_from_robot_cur) {
+  return robot_from_cam.inverse() * robot_prev_from_robot_cur * robot_from_cam;
+}
+
+Eigen::Isometry3d RobotMotionFromCamMotion(const Eigen::Isometry3d& robot_from_cam,
+                                           const Eigen::Isometry3d& cam_prev_from_cam_cur) {
+  return robot_from_cam * cam_prev_from_cam_cur * robot_from_cam.inverse();
+}
+
+}  // namespace stereobench

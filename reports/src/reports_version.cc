@@ -1,0 +1,4 @@
+namespace stereobench {
+// Keeps the library non-empty before the first table lands.
+const char* ReportsLibraryName() { return "stereobench_reports"; }
+}  // namespace stereobench
