@@ -3,7 +3,7 @@ cmake_minimum_required(VERSION 3.22)
 project(stereobench VERSION 0.1.0 DESCRIPTION "Stereo-vision robot localization workbench"
         LANGUAGES C CXX)
 
-set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
 set(CMAKE_POSITION_INDEPENDENT_CODE ON)
