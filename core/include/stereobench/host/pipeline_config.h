@@ -70,8 +70,9 @@ struct PipelineConfig {
 // Parses and validates `path` against the plugins in `catalog`. Rules:
 // - top-level keys: name (string, required), description (string), detector, stereo, tracker,
 //   estimator, fusion; anything else is an unknown key;
-// - a stage is a mapping with `plugin` (string) and that plugin's declared parameters;
-//   `stereo` may also be a sequence of such mappings;
+// - a stage is a mapping with `plugin` (string) and that plugin's declared parameters, or just
+//   the plugin's name (`tracker: lk_pyramid`, all parameters at their defaults); `stereo` may
+//   also be a non-empty sequence of such stages;
 // - fusion is required; stereo, tracker and estimator need a detector; an estimator needs a
 //   stereo stage; flags: SB_FLAG_NEEDS_DESCRIPTORS needs a detector with
 //   SB_FLAG_PROVIDES_DESCRIPTORS, SB_FLAG_NEEDS_TRACKS needs a tracker;
@@ -86,6 +87,14 @@ PipelineConfig ParsePipeline(const std::string& text, const std::string& file,
 
 // The resolved pipeline (every effective parameter) as YAML text, for manifests.
 std::string PipelineToYaml(const PipelineConfig& pipeline);
+
+// Text of a parameter value that parses back to the same value: like FormatParamValue, but
+// doubles are written in their shortest exact form ("0.1", "1e-09", "2.0").
+std::string FormatParamValueExact(const ParamValue& value);
+
+// The candidate closest to `name` by edit distance (a swap of two letters counts as one edit),
+// or "" when none is within a third of the name's length: for "did you mean 'x'?" hints.
+std::string ClosestName(const std::string& name, const std::vector<std::string>& candidates);
 
 }  // namespace stereobench
 

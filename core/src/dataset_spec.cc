@@ -1,0 +1,129 @@
+#include "stereobench/host/dataset_spec.h"
+
+#include "stereobench/error.h"
+#include "stereobench/host/loader.h"
+#include "stereobench/host/pipeline_config.h"
+
+#include <algorithm>
+#include <filesystem>
+#include <vector>
+
+namespace stereobench {
+namespace {
+
+std::string Join(const std::vector<std::string>& items) {
+  std::string out;
+  for (const std::string& s : items) out += (out.empty() ? "" : ", ") + s;
+  return out;
+}
+
+std::string OrClosest(const std::string& name, const std::vector<std::string>& candidates) {
+  const std::string closest = ClosestName(name, candidates);
+  return closest.empty() ? "" : "; did you mean '" + closest + "'?";
+}
+
+std::vector<std::string> Split(const std::string& text, char separator) {
+  std::vector<std::string> items;
+  size_t begin = 0;
+  for (size_t end; (end = text.find(separator, begin)) != std::string::npos; begin = end + 1) {
+    items.push_back(text.substr(begin, end - begin));
+  }
+  items.push_back(text.substr(begin));
+  return items;
+}
+
+}  // namespace
+
+DatasetSpec ParseDatasetSpec(const std::string& text, const PluginCatalog& catalog) {
+  const std::string where = "dataset '" + text + "'";
+  DatasetSpec spec;
+  spec.text = text;
+
+  // NAME ends at the first ':' (or at '?' for a spec with no location: `synthetic?seed=2`).
+  const size_t name_end = text.find_first_of(":?");
+  const std::string name = text.substr(0, name_end);
+  const bool names_source = catalog.Find(SB_KIND_SOURCE, name) != nullptr;
+  std::string query;
+  std::error_code ec;
+  if (!names_source && std::filesystem::is_directory(text, ec)) {
+    spec.source_plugin = "native";
+    spec.location = text;
+  } else if (name_end == std::string::npos && !names_source) {
+    throw Error(ErrorCode::kConfig,
+                where +
+                    ": expected an existing directory or NAME:LOCATION[?key=value&...] with "
+                    "NAME a source plugin (installed: " +
+                    ListNames(catalog, SB_KIND_SOURCE) + ")");
+  } else {
+    spec.source_plugin = name;
+    const size_t query_start = text.find('?', name_end);
+    if (name_end != std::string::npos && text[name_end] == ':') {
+      const size_t location_end = query_start == std::string::npos ? text.size() : query_start;
+      spec.location = text.substr(name_end + 1, location_end - name_end - 1);
+    }
+    if (query_start != std::string::npos) query = text.substr(query_start + 1);
+  }
+
+  const StereobenchPluginInfo* info = catalog.Find(SB_KIND_SOURCE, spec.source_plugin);
+  std::vector<std::string> names;
+  for (const StereobenchPluginInfo* s : catalog.OfKind(SB_KIND_SOURCE)) names.push_back(s->name);
+  if (info == nullptr) {
+    throw Error(ErrorCode::kConfig, where + ": unknown source plugin '" + spec.source_plugin +
+                                        "'; installed: " + ListNames(catalog, SB_KIND_SOURCE) +
+                                        OrClosest(spec.source_plugin, names));
+  }
+
+  // Every problem of the query is collected, then reported at once.
+  std::vector<std::string> declared;
+  for (uint32_t i = 0; i < info->num_params; ++i) declared.push_back(info->params[i].name);
+  std::vector<std::string> problems;
+  for (const std::string& item : query.empty() ? std::vector<std::string>() : Split(query, '&')) {
+    if (item.empty()) continue;  // "a=1&&b=2", a trailing '&'
+    const size_t eq = item.find('=');
+    if (eq == std::string::npos || eq == 0) {
+      problems.push_back("query item '" + item + "': expected key=value");
+      continue;
+    }
+    const std::string key = item.substr(0, eq);
+    const std::string value = item.substr(eq + 1);
+    const auto it = std::find(declared.begin(), declared.end(), key);
+    if (it == declared.end()) {
+      std::string hint = OrClosest(key, declared);
+      if (hint.empty()) {
+        hint =
+            declared.empty() ? " (it has no parameters)" : " (parameters: " + Join(declared) + ")";
+      }
+      problems.push_back(key + ": unknown parameter of source plugin '" + info->name + "'" + hint);
+      continue;
+    }
+    if (spec.params.Has(key)) {
+      problems.push_back(key + ": given twice");
+      continue;
+    }
+    ParamValue parsed;
+    std::string expected;
+    if (!ParseParamValue(info->params[it - declared.begin()], value, &parsed, &expected)) {
+      problems.push_back(key + ": expected " + expected + ", got '" + value + "'");
+      continue;
+    }
+    spec.params.Set(key, std::move(parsed));
+  }
+  if (!problems.empty()) {
+    std::string message = where + ":";
+    for (const std::string& p : problems) message += (problems.size() > 1 ? "\n  " : " ") + p;
+    throw Error(ErrorCode::kConfig, message);
+  }
+  return spec;
+}
+
+std::string CanonicalDatasetSpec(const DatasetSpec& spec) {
+  std::string out = spec.source_plugin + ":" + spec.location;
+  char separator = '?';
+  for (const auto& [key, value] : spec.params.values()) {  // std::map: sorted by key
+    out += separator + key + "=" + FormatParamValueExact(value);
+    separator = '&';
+  }
+  return out;
+}
+
+}  // namespace stereobench
