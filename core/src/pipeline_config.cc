@@ -302,8 +302,8 @@ void PipelineParser::CheckRequirements(const std::map<std::string, YAML::Node>& 
   const auto needs = [&](const char* stage, const char* required, const std::string& why) {
     if (present(stage) && !present(required)) {
       Report(stage_keys.at(stage).Mark(), stage,
-             std::string("a ") + stage + " stage needs a " + required + " stage (" + why +
-                 "): add '" + required + ": {plugin: ...}' (installed: " +
+             std::string(stage[0] == 'e' ? "an " : "a ") + stage + " stage needs a " + required +
+                 " stage (" + why + "): add '" + required + ": {plugin: ...}' (installed: " +
                  ListNames(catalog_, KindFromName(required)) + ")");
     }
   };
