@@ -1,0 +1,462 @@
+#include "stereobench/host/metrics.h"
+
+#include "stereobench/error.h"
+
+#include <Eigen/Geometry>
+
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <numeric>
+#include <tuple>
+
+namespace stereobench {
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+constexpr double kRadToDeg = 180.0 / M_PI;
+
+struct Matched {
+  std::vector<Eigen::Isometry3d> gt;
+  std::vector<Eigen::Isometry3d> est;
+  std::vector<int64_t> t_ns;  // gt times
+  Association association;
+};
+
+std::string TimeRange(const std::vector<TimedPose>& poses) {
+  if (poses.empty()) return "no poses";
+  int64_t lo = poses.front().t_ns, hi = lo;
+  for (const TimedPose& p : poses) {
+    lo = std::min(lo, p.t_ns);
+    hi = std::max(hi, p.t_ns);
+  }
+  char buf[96];
+  std::snprintf(buf, sizeof(buf), "%zu poses, t = %.9f .. %.9f s", poses.size(), lo * 1e-9,
+                hi * 1e-9);
+  return buf;
+}
+
+Matched MatchOrThrow(const std::vector<TimedPose>& gt, const std::vector<TimedPose>& est,
+                     int64_t max_dt_ns, const char* what) {
+  Matched m;
+  m.association = AssociateByTime(gt, est, max_dt_ns);
+  if (m.association.pairs.empty()) {
+    char dt[32];
+    std::snprintf(dt, sizeof(dt), "%.6g", max_dt_ns * 1e-9);
+    throw Error(ErrorCode::kInput, std::string(what) + ": no estimate pose lies within " + dt +
+                                       " s of a ground-truth pose (gt: " + TimeRange(gt) +
+                                       "; est: " + TimeRange(est) +
+                                       "); check the time units or raise the maximum difference");
+  }
+  m.gt.reserve(m.association.pairs.size());
+  m.est.reserve(m.association.pairs.size());
+  m.t_ns.reserve(m.association.pairs.size());
+  for (const auto& [i, j] : m.association.pairs) {
+    m.gt.push_back(gt[i].pose);
+    m.est.push_back(est[j].pose);
+    m.t_ns.push_back(gt[i].t_ns);
+  }
+  return m;
+}
+
+std::string Lower(std::string s) {
+  for (char& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return s;
+}
+
+AxisErrorStats ToAxisStats(const std::vector<double>& errors_mm) {
+  const ErrorStats s = ComputeErrorStats(errors_mm);
+  AxisErrorStats a;
+  a.average_mm = s.mean;
+  a.rmse_mm = s.rmse;
+  a.std_mm = s.std;
+  a.min_signed_mm = s.min;
+  a.max_signed_mm = s.max;
+  a.max_abs_mm = s.count ? std::max(std::fabs(s.min), std::fabs(s.max)) : kNaN;
+  a.count = s.count;
+  return a;
+}
+
+}  // namespace
+
+ErrorStats ComputeErrorStats(const std::vector<double>& values) {
+  ErrorStats s;
+  s.count = values.size();
+  if (values.empty()) {
+    s.rmse = s.mean = s.median = s.std = s.min = s.max = kNaN;
+    return s;
+  }
+  const double n = static_cast<double>(values.size());
+  double sum = 0.0, sum_sq = 0.0;
+  s.min = s.max = values.front();
+  for (double v : values) {
+    sum += v;
+    sum_sq += v * v;
+    s.min = std::min(s.min, v);
+    s.max = std::max(s.max, v);
+  }
+  s.mean = sum / n;
+  s.rmse = std::sqrt(sum_sq / n);
+  // Two-pass variance: sum_sq / n - mean^2 cancels badly when errors are large and similar.
+  double var = 0.0;
+  for (double v : values) var += (v - s.mean) * (v - s.mean);
+  s.std = std::sqrt(var / n);
+  std::vector<double> sorted = values;
+  const size_t mid = sorted.size() / 2;
+  std::nth_element(sorted.begin(), sorted.begin() + mid, sorted.end());
+  s.median = sorted[mid];
+  if (sorted.size() % 2 == 0) {
+    s.median = 0.5 * (s.median + *std::max_element(sorted.begin(), sorted.begin() + mid));
+  }
+  return s;
+}
+
+CountStats ComputeCountStats(const std::vector<double>& per_frame) {
+  CountStats c;
+  c.count = per_frame.size();
+  if (per_frame.empty()) {
+    c.mean = c.min = c.max = c.sum = kNaN;
+    return c;
+  }
+  c.min = c.max = per_frame.front();
+  c.sum = 0.0;
+  for (double v : per_frame) {
+    c.sum += v;
+    c.min = std::min(c.min, v);
+    c.max = std::max(c.max, v);
+  }
+  c.mean = c.sum / static_cast<double>(per_frame.size());
+  return c;
+}
+
+Association AssociateByTime(const std::vector<TimedPose>& gt, const std::vector<TimedPose>& est,
+                            int64_t max_dt_ns) {
+  if (max_dt_ns < 0) {
+    throw Error(ErrorCode::kConfig,
+                "association: max_dt_ns = " + std::to_string(max_dt_ns) + ", must be >= 0");
+  }
+  // gt indices sorted by time, so each estimate's candidates are one contiguous range.
+  std::vector<size_t> gt_order(gt.size());
+  std::iota(gt_order.begin(), gt_order.end(), 0);
+  std::stable_sort(gt_order.begin(), gt_order.end(),
+                   [&](size_t a, size_t b) { return gt[a].t_ns < gt[b].t_ns; });
+  std::vector<std::tuple<int64_t, size_t, size_t>> candidates;  // |dt|, gt, est
+  for (size_t j = 0; j < est.size(); ++j) {
+    const int64_t t = est[j].t_ns;
+    auto it = std::lower_bound(gt_order.begin(), gt_order.end(), t - max_dt_ns,
+                               [&](size_t a, int64_t v) { return gt[a].t_ns < v; });
+    for (; it != gt_order.end() && gt[*it].t_ns <= t + max_dt_ns; ++it) {
+      candidates.emplace_back(std::llabs(gt[*it].t_ns - t), *it, j);
+    }
+  }
+  std::sort(candidates.begin(), candidates.end());
+  std::vector<bool> gt_used(gt.size(), false), est_used(est.size(), false);
+  Association a;
+  for (const auto& [dt, i, j] : candidates) {
+    if (gt_used[i] || est_used[j]) continue;
+    gt_used[i] = est_used[j] = true;
+    a.pairs.emplace_back(i, j);
+  }
+  std::sort(a.pairs.begin(), a.pairs.end(),
+            [&](const auto& p, const auto& q) { return gt[p.first].t_ns < gt[q.first].t_ns; });
+  a.unmatched_gt = gt.size() - a.pairs.size();
+  a.unmatched_est = est.size() - a.pairs.size();
+  return a;
+}
+
+const char* ToString(Alignment alignment) {
+  switch (alignment) {
+    case Alignment::kNone:
+      return "none";
+    case Alignment::kFirstPose:
+      return "first";
+    case Alignment::kSE2:
+      return "se2";
+    case Alignment::kSE3:
+      return "se3";
+    case Alignment::kSim3:
+      return "sim3";
+  }
+  return "?";
+}
+
+Alignment ParseAlignment(const std::string& name) {
+  const std::string n = Lower(name);
+  for (Alignment a : {Alignment::kNone, Alignment::kFirstPose, Alignment::kSE2, Alignment::kSE3,
+                      Alignment::kSim3}) {
+    if (n == ToString(a)) return a;
+  }
+  throw Error(ErrorCode::kConfig,
+              "unknown alignment '" + name + "': expected one of none, first, se2, se3, sim3");
+}
+
+Eigen::Isometry3d AlignmentTransform::Apply(const Eigen::Isometry3d& est_world_from_robot) const {
+  Eigen::Isometry3d out;
+  out.linear() = gt_from_est.linear() * est_world_from_robot.linear();
+  out.translation() = scale * (gt_from_est.linear() * est_world_from_robot.translation()) +
+                      gt_from_est.translation();
+  return out;
+}
+
+AlignmentTransform ComputeAlignment(const std::vector<Eigen::Isometry3d>& gt,
+                                    const std::vector<Eigen::Isometry3d>& est,
+                                    Alignment alignment) {
+  SB_CHECK(gt.size() == est.size());
+  const size_t n = gt.size();
+  const size_t needed = alignment == Alignment::kNone        ? 0
+                        : alignment == Alignment::kFirstPose ? 1
+                        : alignment == Alignment::kSE2       ? 2
+                                                             : 3;
+  if (n < needed) {
+    throw Error(ErrorCode::kInput, std::string("alignment ") + ToString(alignment) + " needs " +
+                                       std::to_string(needed) + " matched poses, got " +
+                                       std::to_string(n));
+  }
+  AlignmentTransform t;
+  switch (alignment) {
+    case Alignment::kNone:
+      return t;
+    case Alignment::kFirstPose:
+      t.gt_from_est = gt.front() * est.front().inverse();
+      return t;
+    case Alignment::kSE2: {
+      // Planar Procrustes in closed form: with centred points a_k (est) and b_k (gt), the
+      // rotation minimizing sum ||b_k - R a_k||^2 has angle atan2(sum a x b, sum a . b). (Also
+      // avoids a GCC false positive in Eigen::umeyama's fixed-size 2-D path.)
+      Eigen::Vector2d est_mean = Eigen::Vector2d::Zero(), gt_mean = Eigen::Vector2d::Zero();
+      for (size_t k = 0; k < n; ++k) {
+        est_mean += est[k].translation().head<2>();
+        gt_mean += gt[k].translation().head<2>();
+      }
+      est_mean /= static_cast<double>(n);
+      gt_mean /= static_cast<double>(n);
+      double dot = 0.0, cross = 0.0;
+      for (size_t k = 0; k < n; ++k) {
+        const Eigen::Vector2d a = est[k].translation().head<2>() - est_mean;
+        const Eigen::Vector2d b = gt[k].translation().head<2>() - gt_mean;
+        dot += a.dot(b);
+        cross += a.x() * b.y() - a.y() * b.x();
+      }
+      const double yaw_rad = std::atan2(cross, dot);
+      const Eigen::Matrix2d r = Eigen::Rotation2Dd(yaw_rad).toRotationMatrix();
+      t.gt_from_est.linear() = Eigen::AngleAxisd(yaw_rad, Eigen::Vector3d::UnitZ()).matrix();
+      t.gt_from_est.translation() << gt_mean - r * est_mean, 0.0;
+      return t;
+    }
+    case Alignment::kSE3:
+    case Alignment::kSim3: {
+      Eigen::Matrix3Xd src(3, n), dst(3, n);
+      for (size_t k = 0; k < n; ++k) {
+        src.col(k) = est[k].translation();
+        dst.col(k) = gt[k].translation();
+      }
+      const bool with_scale = alignment == Alignment::kSim3;
+      if (with_scale) {
+        const Eigen::Vector3d mean = src.rowwise().mean();
+        if ((src.colwise() - mean).squaredNorm() / static_cast<double>(n) < 1e-18) {
+          throw Error(ErrorCode::kInput,
+                      "alignment sim3: the estimate positions do not spread (all equal), so the "
+                      "scale is undefined; use se3 or first");
+        }
+      }
+      const Eigen::Matrix4d m = Eigen::umeyama(src, dst, with_scale);
+      const Eigen::Matrix3d sr = m.topLeftCorner<3, 3>();
+      // Umeyama returns [sR | t]; every column of sR has norm s.
+      t.scale = with_scale ? sr.col(0).norm() : 1.0;
+      t.gt_from_est.linear() = sr / t.scale;
+      t.gt_from_est.translation() = m.topRightCorner<3, 1>();
+      return t;
+    }
+  }
+  return t;
+}
+
+AteResult ComputeAte(const std::vector<TimedPose>& gt, const std::vector<TimedPose>& est,
+                     const AteOptions& options) {
+  const Matched m = MatchOrThrow(gt, est, options.max_dt_ns, "ATE");
+  AteResult r;
+  r.alignment = options.alignment;
+  r.transform = ComputeAlignment(m.gt, m.est, options.alignment);
+  r.matched = m.gt.size();
+  r.unmatched_gt = m.association.unmatched_gt;
+  r.unmatched_est = m.association.unmatched_est;
+  std::vector<double> rot_deg;
+  rot_deg.reserve(r.matched);
+  r.translation_errors_m.reserve(r.matched);
+  r.aligned_est.reserve(r.matched);
+  r.t_ns = m.t_ns;
+  for (size_t k = 0; k < r.matched; ++k) {
+    const Eigen::Isometry3d aligned = r.transform.Apply(m.est[k]);
+    r.translation_errors_m.push_back((aligned.translation() - m.gt[k].translation()).norm());
+    rot_deg.push_back(RotationAngleDeg(m.gt[k].linear().transpose() * aligned.linear()));
+    r.aligned_est.push_back(TimedPose{est[m.association.pairs[k].second].t_ns, aligned});
+  }
+  r.translation_m = ComputeErrorStats(r.translation_errors_m);
+  r.rotation_deg = ComputeErrorStats(rot_deg);
+  return r;
+}
+
+RpeResult ComputeRpe(const std::vector<TimedPose>& gt, const std::vector<TimedPose>& est,
+                     const RpeOptions& options) {
+  if (options.unit == RpeDeltaUnit::kFrames &&
+      !(options.delta >= 1 && options.delta == std::floor(options.delta))) {
+    throw Error(ErrorCode::kConfig, "RPE: delta = " + std::to_string(options.delta) +
+                                        " frames, must be an integer >= 1");
+  }
+  if (options.unit == RpeDeltaUnit::kMeters && !(options.delta > 0)) {
+    throw Error(ErrorCode::kConfig,
+                "RPE: delta = " + std::to_string(options.delta) + " m, must be > 0");
+  }
+  if (!(options.est_scale > 0)) {
+    throw Error(ErrorCode::kConfig,
+                "RPE: est_scale = " + std::to_string(options.est_scale) + ", must be > 0");
+  }
+  const Matched m = MatchOrThrow(gt, est, options.max_dt_ns, "RPE");
+  const size_t n = m.gt.size();
+  std::vector<std::pair<size_t, size_t>> ij;
+  if (options.unit == RpeDeltaUnit::kFrames) {
+    const size_t d = static_cast<size_t>(options.delta);
+    for (size_t i = 0; i + d < n; i += options.all_pairs ? 1 : d) ij.emplace_back(i, i + d);
+  } else {
+    const std::vector<double> dist = PathDistances(m.gt);
+    size_t i = 0;
+    size_t j = 0;
+    while (i < n) {
+      // dist is non-decreasing, so j only moves forward as i does.
+      j = std::max(j, i + 1);
+      while (j < n && dist[j] - dist[i] < options.delta) ++j;
+      if (j >= n) break;
+      ij.emplace_back(i, j);
+      i = options.all_pairs ? i + 1 : j;
+    }
+  }
+  RpeResult r;
+  r.matched = n;
+  r.pairs = ij.size();
+  std::vector<double> trans, rot;
+  trans.reserve(ij.size());
+  rot.reserve(ij.size());
+  for (const auto& [i, j] : ij) {
+    const Eigen::Isometry3d gt_rel = m.gt[i].inverse() * m.gt[j];
+    Eigen::Isometry3d est_rel = m.est[i].inverse() * m.est[j];
+    est_rel.translation() *= options.est_scale;
+    const Eigen::Isometry3d e = gt_rel.inverse() * est_rel;
+    trans.push_back(e.translation().norm());
+    rot.push_back(RotationAngleDeg(e.linear()));
+  }
+  r.translation_m = ComputeErrorStats(trans);
+  r.rotation_deg = ComputeErrorStats(rot);
+  return r;
+}
+
+KittiDriftResult ComputeKittiDrift(const std::vector<TimedPose>& gt,
+                                   const std::vector<TimedPose>& est,
+                                   const KittiDriftOptions& options) {
+  if (options.step_frames < 1) {
+    throw Error(ErrorCode::kConfig, "KITTI drift: step_frames = " +
+                                        std::to_string(options.step_frames) + ", must be >= 1");
+  }
+  if (options.lengths_m.empty()) {
+    throw Error(ErrorCode::kConfig, "KITTI drift: lengths_m is empty, give at least one length");
+  }
+  for (double len : options.lengths_m) {
+    if (!(len > 0)) {
+      throw Error(ErrorCode::kConfig,
+                  "KITTI drift: segment length " + std::to_string(len) + " m, must be > 0");
+    }
+  }
+  const Matched m = MatchOrThrow(gt, est, options.max_dt_ns, "KITTI drift");
+  const std::vector<double> dist = PathDistances(m.gt);
+  KittiDriftResult r;
+  r.matched = m.gt.size();
+  r.path_length_m = dist.back();
+  const size_t n = m.gt.size();
+  for (size_t first = 0; first < n; first += static_cast<size_t>(options.step_frames)) {
+    for (double len : options.lengths_m) {
+      // The devkit's lastFrameFromSegmentLength: strictly more than `len` along gt.
+      size_t last = first;
+      while (last < n && !(dist[last] > dist[first] + len)) ++last;
+      if (last >= n) continue;
+      const Eigen::Isometry3d delta_gt = m.gt[first].inverse() * m.gt[last];
+      const Eigen::Isometry3d delta_est = m.est[first].inverse() * m.est[last];
+      const Eigen::Isometry3d pose_error = delta_est.inverse() * delta_gt;
+      KittiSegmentError s;
+      s.first_frame = first;
+      s.last_frame = last;
+      s.length_m = len;
+      s.t_err = pose_error.translation().norm() / len;
+      s.r_err_rad_per_m = RotationAngleDeg(pose_error.linear()) / kRadToDeg / len;
+      r.per_segment.push_back(s);
+    }
+  }
+  r.segments = r.per_segment.size();
+  if (r.segments == 0) {
+    r.t_err_percent = r.r_err_deg_per_100m = kNaN;
+    return r;
+  }
+  double t_sum = 0.0, r_sum = 0.0;
+  for (const KittiSegmentError& s : r.per_segment) {
+    t_sum += s.t_err;
+    r_sum += s.r_err_rad_per_m;
+  }
+  r.t_err_percent = 100.0 * t_sum / static_cast<double>(r.segments);
+  r.r_err_deg_per_100m = 100.0 * kRadToDeg * r_sum / static_cast<double>(r.segments);
+  for (double len : options.lengths_m) {
+    KittiLengthError l;
+    l.length_m = len;
+    double ts = 0.0, rs = 0.0;
+    for (const KittiSegmentError& s : r.per_segment) {
+      if (s.length_m != len) continue;
+      ++l.segments;
+      ts += s.t_err;
+      rs += s.r_err_rad_per_m;
+    }
+    if (l.segments == 0) continue;
+    l.t_err_percent = 100.0 * ts / static_cast<double>(l.segments);
+    l.r_err_deg_per_100m = 100.0 * kRadToDeg * rs / static_cast<double>(l.segments);
+    r.per_length.push_back(l);
+  }
+  return r;
+}
+
+PaperAxisErrors ComputePaperAxisErrors(const std::vector<TimedPose>& gt,
+                                       const std::vector<TimedPose>& est, int64_t max_dt_ns) {
+  const Matched m = MatchOrThrow(gt, est, max_dt_ns, "paper axis errors");
+  const Eigen::Isometry3d gt0_inv = m.gt.front().inverse();
+  const Eigen::Isometry3d est0_inv = m.est.front().inverse();
+  std::vector<double> ex_mm, ey_mm;
+  ex_mm.reserve(m.gt.size());
+  ey_mm.reserve(m.gt.size());
+  for (size_t k = 0; k < m.gt.size(); ++k) {
+    const Eigen::Vector3d e =
+        (est0_inv * m.est[k]).translation() - (gt0_inv * m.gt[k]).translation();
+    ex_mm.push_back(1000.0 * e.x());
+    ey_mm.push_back(1000.0 * e.y());
+  }
+  PaperAxisErrors p;
+  p.x = ToAxisStats(ex_mm);
+  p.y = ToAxisStats(ey_mm);
+  p.matched = m.gt.size();
+  return p;
+}
+
+double RotationAngleDeg(const Eigen::Matrix3d& rotation) {
+  // Through the quaternion rather than acos(trace): acos loses half the digits near 0 rad.
+  const Eigen::Quaterniond q(rotation);
+  return kRadToDeg * 2.0 * std::atan2(q.vec().norm(), std::fabs(q.w()));
+}
+
+std::vector<double> PathDistances(const std::vector<Eigen::Isometry3d>& poses) {
+  std::vector<double> dist;
+  dist.reserve(poses.size());
+  if (poses.empty()) return dist;
+  dist.push_back(0.0);
+  for (size_t i = 1; i < poses.size(); ++i) {
+    dist.push_back(dist.back() + (poses[i].translation() - poses[i - 1].translation()).norm());
+  }
+  return dist;
+}
+
+}  // namespace stereobench
