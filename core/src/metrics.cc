@@ -32,10 +32,14 @@ std::string TimeRange(const std::vector<TimedPose>& poses) {
     lo = std::min(lo, p.t_ns);
     hi = std::max(hi, p.t_ns);
   }
-  char buf[96];
-  std::snprintf(buf, sizeof(buf), "%zu poses, t = %.9f .. %.9f s", poses.size(), lo * 1e-9,
-                hi * 1e-9);
-  return buf;
+  // Integer arithmetic: epoch nanoseconds do not fit a double's 16 digits.
+  auto seconds = [](int64_t t_ns) {
+    char buf[40];
+    std::snprintf(buf, sizeof(buf), "%s%lld.%09lld", t_ns < 0 ? "-" : "",
+                  std::llabs(t_ns / 1'000'000'000), std::llabs(t_ns % 1'000'000'000));
+    return std::string(buf);
+  };
+  return std::to_string(poses.size()) + " poses, t = " + seconds(lo) + " .. " + seconds(hi) + " s";
 }
 
 Matched MatchOrThrow(const std::vector<TimedPose>& gt, const std::vector<TimedPose>& est,
