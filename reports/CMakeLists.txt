@@ -1,8 +1,11 @@
-# Tables (one table model rendered as Markdown, CSV, LaTeX and HTML) and plots.
+# Tables (one table model rendered as Markdown, CSV, LaTeX and HTML), a self-contained HTML page
+# builder and PNG plots drawn with OpenCV. Depends on core only (no VTK, no Python).
 file(GLOB STEREOBENCH_REPORTS_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cc)
 add_library(stereobench_reports SHARED ${STEREOBENCH_REPORTS_SOURCES})
 add_library(stereobench::reports ALIAS stereobench_reports)
 stereobench_target_defaults(stereobench_reports)
 target_include_directories(stereobench_reports PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(stereobench_reports PUBLIC stereobench::core)
+# cv::Mat appears in the plot API (core's PUBLIC opencv_core); PNG encoding stays private.
+target_link_libraries(stereobench_reports PUBLIC stereobench::core opencv_imgproc
+  PRIVATE opencv_imgcodecs)
 install(TARGETS stereobench_reports LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
