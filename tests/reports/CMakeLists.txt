@@ -1,4 +1,4 @@
 # Tables (Markdown, CSV, LaTeX, HTML), the HTML page builder and the PNG plots.
 stereobench_add_test(reports_test
-  SOURCES table_test.cc html_page_test.cc plot_test.cc
+  SOURCES table_test.cc html_page_test.cc plot_test.cc metric_tables_test.cc
   LIBS stereobench::reports opencv_imgcodecs)
