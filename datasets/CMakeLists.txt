@@ -6,3 +6,13 @@ stereobench_target_defaults(stereobench_datasets)
 target_include_directories(stereobench_datasets PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(stereobench_datasets PUBLIC stereobench::core PRIVATE yaml-cpp opencv_imgcodecs)
 install(TARGETS stereobench_datasets LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+
+# Rendering speed of the generator (Google Benchmark): build/bin/synthetic_benchmark.
+if(STEREOBENCH_BUILD_BENCHMARKS)
+  find_package(benchmark QUIET)
+  if(benchmark_FOUND)
+    add_executable(synthetic_benchmark ${CMAKE_CURRENT_SOURCE_DIR}/bench/synthetic_benchmark.cc)
+    stereobench_target_defaults(synthetic_benchmark)
+    target_link_libraries(synthetic_benchmark PRIVATE stereobench_datasets benchmark::benchmark)
+  endif()
+endif()

@@ -1,4 +1,6 @@
+#include "stereobench/datasets/synthetic.h"
+
 namespace stereobench {
-// Keeps the library non-empty before the first reader lands.
+// The library's name, for version banners.
 const char* DatasetsLibraryName() { return "stereobench_datasets"; }
 }  // namespace stereobench

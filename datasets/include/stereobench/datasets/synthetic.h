@@ -1,0 +1,215 @@
+// The synthetic sequence generator: a textured indoor world (walls, floor, ceiling, boxes made of
+// axis-aligned rectangles) rendered on the CPU by ray casting into a rectified stereo pair, a
+// differential-drive robot whose encoders carry noise, slip, scale error and bias, and exact
+// ground truth. Everything is deterministic: the same options and seed give byte-identical files
+// (the generator has its own random number generator and normal sampler).
+//
+// Typical use:
+//
+//   stereobench::datasets::SyntheticOptions options =
+//       stereobench::datasets::ScenarioDefaults("straight", /*seed=*/1);
+//   stereobench::datasets::SetSyntheticOption("frames", "20", &options);
+//   stereobench::datasets::GenerateSequence(options, "/tmp/straight-seed1");
+//
+// The result is a directory in the native format (native_format.h, datasets/README.md).
+#ifndef STEREOBENCH_DATASETS_SYNTHETIC_H_
+#define STEREOBENCH_DATASETS_SYNTHETIC_H_
+
+#include "stereobench/types.h"
+
+#include <Eigen/Geometry>
+#include <opencv2/core.hpp>
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace stereobench {
+namespace datasets {
+
+// Bumped whenever a change makes the generator write different files for the same options; it is
+// part of the cache key of the `synthetic` source.
+constexpr int kSyntheticGeneratorVersion = 1;
+
+// xoshiro256** seeded through splitmix64, with its own uniform and normal samplers, so that the
+// sequences do not depend on the standard library's distributions (which differ across
+// implementations).
+class Rng {
+ public:
+  explicit Rng(uint64_t seed);
+  uint64_t NextU64();
+  // Uniform in [0, 1).
+  double Uniform();
+  // Uniform in [lo, hi).
+  double Uniform(double lo, double hi) { return lo + (hi - lo) * Uniform(); }
+  // Uniform integer in [0, n), n > 0.
+  int UniformInt(int n);
+  // Standard normal (Marsaglia's polar method).
+  double Normal();
+
+ private:
+  uint64_t s_[4];
+  bool has_spare_ = false;
+  double spare_ = 0.0;
+};
+
+// Every knob of the generator. ScenarioDefaults() fills the scenario's values; each field can be
+// overridden by name with SetSyntheticOption() (the names are the field names, as on the command
+// line: --hfov_deg 70).
+struct SyntheticOptions {
+  std::string scenario = "straight";  // straight | lab-wall | loop | corridor
+  uint64_t seed = 1;                  // selects textures, layout details and encoder errors
+  int frames = 0;                     // number of stereo frames; 0 = the whole scenario
+
+  // Camera (rectified pinhole stereo, camera mounted with ForwardLookingRobotFromCam()).
+  int width = 640;                 // px, >= 16
+  int height = 480;                // px, >= 16
+  double hfov_deg = 60.0;          // horizontal field of view, deg, in (1, 170)
+  double baseline_m = 0.12;        // m, > 0
+  double fps = 10.0;               // camera rate, Hz, > 0 (frame times of moving scenarios)
+  double camera_height_m = 0.5;    // height of the camera above the floor, m
+  double image_noise_sigma = 1.0;  // additive Gaussian noise, gray levels (0..255 scale), >= 0
+  double blur_sigma_px = 0.0;      // Gaussian blur of both images, px, >= 0 (0 = none)
+  double exposure_change = 0.0;    // relative amplitude of a slow exposure drift (0.1 = +-10%)
+  double texel_m = 0.01;           // texture resolution on surfaces, m per texel, > 0
+
+  // Differential-drive robot.
+  double wheel_radius_m = 0.1;    // m, > 0
+  double wheel_base_m = 0.4;      // m, > 0
+  double ticks_per_rev = 4096.0;  // encoder ticks per wheel revolution, > 0
+  double odometry_hz = 50.0;      // encoder sampling rate, Hz, > 0
+  double speed_m_per_s = 0.4;     // cruise speed of moving scenarios, m/s, > 0
+
+  // Encoder errors: what the encoders count beyond the true wheel travel. Noise and bias apply
+  // only while a wheel turns.
+  double tick_noise_sigma = 0.5;  // Gaussian noise per sample and wheel, ticks, >= 0
+  double slip_left = 0.0;         // proportional slip of the left wheel (0.02 = counts 2% more)
+  double slip_right = 0.0;        // proportional slip of the right wheel
+  double scale_error = 0.0;       // common wheel-radius error (0.01 = counts 1% more)
+  double bias_left_ticks_per_s = 0.0;   // additive bias of the left wheel while it turns, ticks/s
+  double bias_right_ticks_per_s = 0.0;  // additive bias of the right wheel, ticks/s
+  double slip_event_rate_hz = 0.0;      // rate of sudden slip events (Poisson), 1/s, >= 0
+  double slip_event_m = 0.02;           // mean extra travel counted by one wheel per event, m
+};
+
+// The scenario names: "straight", "lab-wall", "loop", "corridor".
+std::vector<std::string> ScenarioNames();
+
+// The options of `scenario` for `seed`: scenario-specific encoder errors, speeds and frame count.
+// Throws Error(kConfig) for an unknown scenario (listing the known ones).
+SyntheticOptions ScenarioDefaults(const std::string& scenario, uint64_t seed);
+
+// Sets the field `name` from text. Throws Error(kConfig) "name: expected ..., got 'text'" for an
+// unknown name (listing the known ones) or a value that does not parse or is out of range.
+void SetSyntheticOption(const std::string& name, const std::string& text,
+                        SyntheticOptions* options);
+// Every field as (name, value) in a fixed order, formatted so that they round-trip exactly; used
+// for metadata.yaml and the cache key.
+std::vector<std::pair<std::string, std::string>> SyntheticOptionValues(
+    const SyntheticOptions& options);
+// Throws Error(kConfig) naming the first field out of range.
+void ValidateSyntheticOptions(const SyntheticOptions& options);
+
+// The rectified calibration and robot model the options describe.
+StereoCalibration SyntheticCalibration(const SyntheticOptions& options);
+RobotModel SyntheticRobot(const SyntheticOptions& options);
+
+// One axis-aligned textured rectangle: the plane coordinate[axis] = position, bounded in the two
+// other axes (u = axis+1, v = axis+2, modulo 3).
+struct WorldQuad {
+  int axis = 0;                   // 0 = x, 1 = y, 2 = z (the plane's normal)
+  double position = 0.0;          // m
+  double u_min = 0, u_max = 0;    // m, along axis (axis+1)%3
+  double v_min = 0, v_max = 0;    // m, along axis (axis+2)%3
+  int texture = 0;                // index into SyntheticWorld::textures
+  double texture_offset_u = 0.0;  // texels, so that quads sharing a texture look different
+  double texture_offset_v = 0.0;
+  float gain = 1.0f;  // brightness factor
+};
+
+// A mip-mapped 8-bit texture whose side is a power of two (it tiles).
+struct MipTexture {
+  std::vector<cv::Mat> levels;  // CV_8UC1, level 0 = full resolution
+};
+
+// The scene: rectangles and their textures.
+struct SyntheticWorld {
+  std::vector<WorldQuad> quads;
+  std::vector<MipTexture> textures;
+  double texel_m = 0.01;
+};
+
+// The robot's motion as constant-velocity pieces.
+struct MotionSegment {
+  double duration_s = 0.0;
+  double v_m_per_s = 0.0;                 // forward speed
+  double omega_rad_per_s = 0.0;           // yaw rate
+  double lateral_m_per_s = 0.0;           // sideways skid (to the left), unseen by the encoders
+  double encoder_scale = 1.0;             // scripted factor on the counted travel of both wheels
+  double encoder_extra_dtheta_rad = 0.0;  // scripted heading error the encoders add over it
+};
+
+// A scenario fully laid out: the world, the robot's path and the frame times.
+struct ScenarioPlan {
+  SyntheticWorld world;
+  double start_x_m = 0.0, start_y_m = 0.0, start_theta_rad = 0.0;  // world_from_robot at t=0
+  std::vector<MotionSegment> segments;
+  std::vector<int64_t> frame_t_ns;  // increasing
+  std::string description;          // one line for metadata.yaml
+};
+
+// Builds the world and the path of options.scenario. Throws Error(kConfig) on bad options.
+ScenarioPlan BuildScenario(const SyntheticOptions& options);
+
+// Exact world_from_robot of the plan at time t (after the last segment the robot stands still).
+Eigen::Isometry3d PlanPoseAt(const ScenarioPlan& plan, int64_t t_ns);
+
+// Encoder samples at options.odometry_hz from t = 0 to `until_t_ns` inclusive, with the error
+// model of `options` (and the segments' scripted errors) applied.
+std::vector<WheelOdometrySample> SimulateEncoders(const ScenarioPlan& plan,
+                                                  const SyntheticOptions& options,
+                                                  int64_t until_t_ns);
+
+// Ray-casting renderer of a SyntheticWorld. Keeps its buffers between calls: render many frames
+// with one renderer; not thread-safe.
+class SyntheticRenderer {
+ public:
+  SyntheticRenderer(const PinholeStereo& camera, const SyntheticOptions& options);
+  ~SyntheticRenderer();
+  SyntheticRenderer(const SyntheticRenderer&) = delete;
+  SyntheticRenderer& operator=(const SyntheticRenderer&) = delete;
+
+  // Renders the view of a camera at `world_from_cam` (camera x right, y down, z forward) into
+  // `image` (CV_8UC1, allocated when needed). `gain` scales the exposure; `noise_seed` selects the
+  // image noise. When `depth` is non-null it receives the z-depth in the camera frame (CV_32FC1,
+  // m; 0 where nothing was hit).
+  void Render(const SyntheticWorld& world, const Eigen::Isometry3d& world_from_cam, double gain,
+              uint64_t noise_seed, cv::Mat* image, cv::Mat* depth = nullptr);
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+struct GenerateStats {
+  int frames = 0;
+  double seconds = 0.0;         // total wall time
+  double render_seconds = 0.0;  // of which rendering (without PNG encoding and writing)
+};
+
+// Renders the sequence of `options` into `out_dir` (created; must not hold a sequence already)
+// in the native format. Throws Error(kConfig) on bad options, Error(kIo) when writing fails.
+GenerateStats GenerateSequence(const SyntheticOptions& options, const std::string& out_dir);
+
+// "straight-seed1": the sequence name used by the synthetic source.
+std::string SyntheticSequenceName(const SyntheticOptions& options);
+// Hex digest identifying the files GenerateSequence writes for `options` (every option and the
+// generator version): the synthetic source's cache key.
+std::string SyntheticCacheKey(const SyntheticOptions& options);
+
+}  // namespace datasets
+}  // namespace stereobench
+
+#endif  // STEREOBENCH_DATASETS_SYNTHETIC_H_

@@ -1,0 +1,837 @@
+#include "stereobench/datasets/native_format.h"
+
+#include "stereobench/error.h"
+#include "stereobench/host/atomic_file.h"
+#include "stereobench/text_table.h"
+
+#include <opencv2/imgcodecs.hpp>
+#include <yaml-cpp/yaml.h>
+
+#include <algorithm>
+#include <cctype>
+#include <cerrno>
+#include <cinttypes>
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <sstream>
+#include <unistd.h>
+
+namespace stereobench {
+namespace datasets {
+namespace {
+
+namespace fs = std::filesystem;
+
+// ------------------------------------------------------------------------------------------
+// Number formatting: fixed precision so that identical values give identical bytes.
+
+std::string FormatDouble(double v) {
+  char buf[64];
+  std::snprintf(buf, sizeof(buf), "%.17g", v);
+  return buf;
+}
+
+std::string FormatFixed(double v, int digits) {
+  char buf[64];
+  std::snprintf(buf, sizeof(buf), "%.*f", digits, v);
+  // "-0.000000000" and "0.000000000" must not differ by the sign of a rounded zero.
+  if (buf[0] == '-') {
+    bool all_zero = true;
+    for (const char* c = buf + 1; *c; ++c) {
+      if (*c != '0' && *c != '.') all_zero = false;
+    }
+    if (all_zero) return std::string(buf + 1);
+  }
+  return buf;
+}
+
+// ------------------------------------------------------------------------------------------
+// YAML reading with file:line messages.
+
+std::string At(const std::string& file, const YAML::Node& node) {
+  const YAML::Mark mark = node.Mark();
+  if (mark.line < 0) return file;
+  return file + ":" + std::to_string(mark.line + 1);
+}
+
+YAML::Node LoadYaml(const std::string& text, const std::string& file) {
+  try {
+    YAML::Node root = YAML::Load(text);
+    if (!root.IsMap()) {
+      throw Error(ErrorCode::kInput, file + ":1: expected a YAML mapping at the top level");
+    }
+    return root;
+  } catch (const YAML::Exception& e) {
+    throw Error(ErrorCode::kInput,
+                file + ":" + std::to_string(e.mark.line + 1) + ": not valid YAML: " + e.msg);
+  }
+}
+
+YAML::Node Require(const YAML::Node& map, const std::string& key, const std::string& file) {
+  YAML::Node node = map[key];
+  if (!node) {
+    throw Error(ErrorCode::kInput, At(file, map) + ": missing key '" + key + "'");
+  }
+  return node;
+}
+
+double ToDouble(const YAML::Node& node, const std::string& key, const std::string& file) {
+  if (node.IsScalar()) {
+    const std::string s = node.Scalar();
+    char* end = nullptr;
+    errno = 0;
+    const double v = std::strtod(s.c_str(), &end);
+    if (!s.empty() && end == s.c_str() + s.size() && errno == 0 && std::isfinite(v)) return v;
+    throw Error(ErrorCode::kInput,
+                At(file, node) + ": " + key + ": expected a number, got '" + s + "'");
+  }
+  throw Error(ErrorCode::kInput, At(file, node) + ": " + key + ": expected a number");
+}
+
+double RequirePositive(const YAML::Node& map, const std::string& key, const std::string& file) {
+  const YAML::Node node = Require(map, key, file);
+  const double v = ToDouble(node, key, file);
+  if (!(v > 0)) {
+    throw Error(ErrorCode::kInput,
+                At(file, node) + ": " + key + ": expected a number > 0, got " + node.Scalar());
+  }
+  return v;
+}
+
+int RequirePositiveInt(const YAML::Node& map, const std::string& key, const std::string& file) {
+  const YAML::Node node = Require(map, key, file);
+  const double v = ToDouble(node, key, file);
+  if (!(v > 0) || v != std::floor(v) || v > 1e6) {
+    throw Error(ErrorCode::kInput,
+                At(file, node) + ": " + key + ": expected an integer > 0, got " + node.Scalar());
+  }
+  return static_cast<int>(v);
+}
+
+std::vector<double> ToNumbers(const YAML::Node& node, const std::string& key,
+                              const std::string& file, size_t count_min, size_t count_max) {
+  if (!node.IsSequence() || node.size() < count_min || node.size() > count_max) {
+    const std::string want = count_min == count_max
+                                 ? std::to_string(count_min)
+                                 : std::to_string(count_min) + ".." + std::to_string(count_max);
+    throw Error(ErrorCode::kInput,
+                At(file, node) + ": " + key + ": expected a list of " + want + " numbers");
+  }
+  std::vector<double> out;
+  for (const YAML::Node& item : node) out.push_back(ToDouble(item, key, file));
+  return out;
+}
+
+RawCamera ParseRawCamera(const YAML::Node& node, const std::string& key, const std::string& file) {
+  if (!node.IsMap()) {
+    throw Error(ErrorCode::kInput, At(file, node) + ": " + key + ": expected a mapping");
+  }
+  RawCamera cam;
+  const std::vector<double> k = ToNumbers(Require(node, "K", file), key + ".K", file, 9, 9);
+  for (int i = 0; i < 9; ++i) cam.K.val[i] = k[i];
+  if (node["D"]) cam.D = ToNumbers(node["D"], key + ".D", file, 0, 14);
+  cam.width = RequirePositiveInt(node, "width", file);
+  cam.height = RequirePositiveInt(node, "height", file);
+  if (!(cam.K(0, 0) > 0) || !(cam.K(1, 1) > 0)) {
+    throw Error(ErrorCode::kInput,
+                At(file, node) + ": " + key + ".K: expected positive focal lengths");
+  }
+  return cam;
+}
+
+Eigen::Isometry3d ParsePose(const YAML::Node& node, const std::string& key,
+                            const std::string& file) {
+  Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+  if (node.IsSequence()) {
+    const std::vector<double> m = ToNumbers(node, key, file, 16, 16);
+    Eigen::Matrix4d mat;
+    for (int r = 0; r < 4; ++r)
+      for (int c = 0; c < 4; ++c) mat(r, c) = m[4 * r + c];
+    const Eigen::Matrix3d rot = mat.topLeftCorner<3, 3>();
+    if ((rot * rot.transpose() - Eigen::Matrix3d::Identity()).norm() > 1e-6 ||
+        rot.determinant() < 0 || mat.row(3) != Eigen::RowVector4d(0, 0, 0, 1)) {
+      throw Error(ErrorCode::kInput, At(file, node) + ": " + key +
+                                         ": expected a rigid 4x4 matrix (row-major, rotation "
+                                         "orthonormal, last row 0 0 0 1)");
+    }
+    pose.linear() = rot;
+    pose.translation() = mat.topRightCorner<3, 1>();
+    return pose;
+  }
+  if (node.IsMap()) {
+    const std::vector<double> t =
+        ToNumbers(Require(node, "translation", file), key + ".translation", file, 3, 3);
+    const std::vector<double> q =
+        ToNumbers(Require(node, "quaternion", file), key + ".quaternion", file, 4, 4);
+    Eigen::Quaterniond quat(q[3], q[0], q[1], q[2]);
+    if (std::abs(quat.norm() - 1.0) > 1e-3) {
+      throw Error(ErrorCode::kInput, At(file, node) + ": " + key +
+                                         ".quaternion: expected a unit quaternion [qx, qy, qz, "
+                                         "qw], norm is " +
+                                         FormatDouble(quat.norm()));
+    }
+    pose.linear() = quat.normalized().toRotationMatrix();
+    pose.translation() = Eigen::Vector3d(t[0], t[1], t[2]);
+    return pose;
+  }
+  throw Error(ErrorCode::kInput,
+              At(file, node) + ": " + key +
+                  ": expected {translation: [x, y, z], quaternion: [qx, qy, qz, qw]} or 16 "
+                  "numbers (4x4 row-major)");
+}
+
+// ------------------------------------------------------------------------------------------
+// CSV reading.
+
+struct CsvFile {
+  std::string path;  // for messages
+  std::vector<TextRow> rows;
+  bool last_line_unterminated = false;
+  int last_line = 0;
+};
+
+CsvFile ReadCsv(const std::string& path, const std::string& expected_header) {
+  CsvFile csv;
+  csv.path = path;
+  const std::string text = ReadFileOrThrow(path);
+  csv.last_line_unterminated = !text.empty() && text.back() != '\n';
+  TextTableOptions options;
+  options.skip_comments = true;
+  csv.rows = ParseTextTable(text, path, options);
+  if (csv.rows.empty()) {
+    throw Error(ErrorCode::kInput,
+                path + ":1: expected the header '" + expected_header + "', the file is empty");
+  }
+  std::string header;
+  for (size_t i = 0; i < csv.rows[0].fields.size(); ++i) {
+    header += (i ? "," : "") + csv.rows[0].fields[i];
+  }
+  if (header != expected_header) {
+    throw Error(ErrorCode::kInput, path + ":" + std::to_string(csv.rows[0].line) +
+                                       ": expected the header '" + expected_header + "', got '" +
+                                       header + "'");
+  }
+  csv.last_line = csv.rows.back().line;
+  csv.rows.erase(csv.rows.begin());
+  return csv;
+}
+
+// True when `row` is the unterminated last line of the file: a recording killed mid-write.
+bool IsTruncatedTail(const CsvFile& csv, const TextRow& row) {
+  return csv.last_line_unterminated && row.line == csv.last_line;
+}
+
+std::string Where(const std::string& file, int line) { return file + ":" + std::to_string(line); }
+
+// Reads the width and height from a PNG header (the IHDR chunk) without decoding the image.
+bool PngSize(const std::string& path, int* width, int* height, std::string* why) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) {
+    *why = std::strerror(errno);
+    return false;
+  }
+  unsigned char h[24];
+  in.read(reinterpret_cast<char*>(h), sizeof(h));
+  static const unsigned char kSig[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
+  if (in.gcount() != 24 || std::memcmp(h, kSig, 8) != 0 || std::memcmp(h + 12, "IHDR", 4) != 0) {
+    *why = "not a PNG file";
+    return false;
+  }
+  auto be32 = [](const unsigned char* p) {
+    return (uint32_t(p[0]) << 24) | (uint32_t(p[1]) << 16) | (uint32_t(p[2]) << 8) | p[3];
+  };
+  *width = static_cast<int>(be32(h + 16));
+  *height = static_cast<int>(be32(h + 20));
+  return true;
+}
+
+void WriteAll(std::FILE* f, const std::string& text, const std::string& path) {
+  if (std::fwrite(text.data(), 1, text.size(), f) != text.size()) {
+    throw Error(ErrorCode::kIo, path + ": cannot write: " + std::strerror(errno));
+  }
+}
+
+std::FILE* OpenCsv(const std::string& path, const char* header) {
+  std::FILE* f = std::fopen(path.c_str(), "wb");
+  if (f == nullptr) throw Error(ErrorCode::kIo, path + ": cannot create: " + std::strerror(errno));
+  WriteAll(f, std::string(header) + "\n", path);
+  if (std::fflush(f) != 0) {
+    throw Error(ErrorCode::kIo, path + ": cannot write: " + std::strerror(errno));
+  }
+  return f;
+}
+
+void WriteImageAtomic(const std::string& path, const cv::Mat& image, int compression) {
+  std::vector<uchar> png;
+  if (!cv::imencode(".png", image, png, {cv::IMWRITE_PNG_COMPRESSION, compression})) {
+    throw Error(ErrorCode::kIo, path + ": cannot encode PNG");
+  }
+  const std::string tmp = path + ".tmp";
+  std::FILE* f = std::fopen(tmp.c_str(), "wb");
+  if (f == nullptr) throw Error(ErrorCode::kIo, tmp + ": cannot create: " + std::strerror(errno));
+  const bool ok = std::fwrite(png.data(), 1, png.size(), f) == png.size();
+  const bool closed = std::fclose(f) == 0;
+  if (!ok || !closed) {
+    std::remove(tmp.c_str());
+    throw Error(ErrorCode::kIo, tmp + ": cannot write: " + std::strerror(errno));
+  }
+  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
+    const std::string why = std::strerror(errno);
+    std::remove(tmp.c_str());
+    throw Error(ErrorCode::kIo, path + ": cannot rename into place: " + why);
+  }
+}
+
+std::string Lower(std::string s) {
+  for (char& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return s;
+}
+
+}  // namespace
+
+// --------------------------------------------------------------------------------------------
+// YAML files.
+
+std::string CalibrationToYaml(const StereoCalibration& calibration) {
+  const PinholeStereo& r = calibration.rectified;
+  std::ostringstream os;
+  os << "# Rectified stereo calibration (stereobench native format).\n";
+  os << "fx: " << FormatDouble(r.fx) << "\n";
+  os << "fy: " << FormatDouble(r.fy) << "\n";
+  os << "cx: " << FormatDouble(r.cx) << "\n";
+  os << "cy: " << FormatDouble(r.cy) << "\n";
+  os << "baseline_m: " << FormatDouble(r.baseline_m) << "\n";
+  os << "width: " << r.width << "\n";
+  os << "height: " << r.height << "\n";
+  const Eigen::Quaterniond q(calibration.robot_from_cam.linear());
+  const Eigen::Vector3d t = calibration.robot_from_cam.translation();
+  os << "robot_from_cam:\n";
+  os << "  translation: [" << FormatDouble(t.x()) << ", " << FormatDouble(t.y()) << ", "
+     << FormatDouble(t.z()) << "]\n";
+  os << "  quaternion: [" << FormatDouble(q.x()) << ", " << FormatDouble(q.y()) << ", "
+     << FormatDouble(q.z()) << ", " << FormatDouble(q.w()) << "]\n";
+  if (calibration.raw) {
+    auto list = [](const double* v, size_t n) {
+      std::string s = "[";
+      for (size_t i = 0; i < n; ++i) s += (i ? ", " : "") + FormatDouble(v[i]);
+      return s + "]";
+    };
+    const RawStereo& raw = *calibration.raw;
+    os << "raw:\n";
+    for (const auto& [name, cam] : {std::make_pair("left", &raw.left), {"right", &raw.right}}) {
+      os << "  " << name << ":\n";
+      os << "    K: " << list(cam->K.val, 9) << "\n";
+      os << "    D: " << list(cam->D.data(), cam->D.size()) << "\n";
+      os << "    width: " << cam->width << "\n";
+      os << "    height: " << cam->height << "\n";
+    }
+    os << "  R: " << list(raw.R.val, 9) << "\n";
+    os << "  T: " << list(raw.T.val, 3) << "\n";
+  }
+  return os.str();
+}
+
+std::string RobotToYaml(const RobotModel& robot) {
+  std::ostringstream os;
+  os << "# Differential-drive wheel model (stereobench native format).\n";
+  os << "wheel_radius_m: " << FormatDouble(robot.wheel_radius_m) << "\n";
+  os << "wheel_base_m: " << FormatDouble(robot.wheel_base_m) << "\n";
+  os << "ticks_per_rev: " << FormatDouble(robot.ticks_per_rev) << "\n";
+  return os.str();
+}
+
+std::string MetadataToYaml(const NativeMetadata& metadata) {
+  YAML::Emitter out;
+  out << YAML::BeginMap;
+  for (const auto& [key, value] : metadata.fields) {
+    out << YAML::Key << key << YAML::Value << YAML::DoubleQuoted << value;
+  }
+  if (!metadata.parameters.empty()) {
+    out << YAML::Key << "parameters" << YAML::Value << YAML::BeginMap;
+    for (const auto& [key, value] : metadata.parameters) {
+      out << YAML::Key << key << YAML::Value << YAML::DoubleQuoted << value;
+    }
+    out << YAML::EndMap;
+  }
+  out << YAML::EndMap;
+  return std::string("# Identity of this sequence (stereobench native format).\n") + out.c_str() +
+         "\n";
+}
+
+StereoCalibration ParseCalibrationYaml(const std::string& text, const std::string& file) {
+  const YAML::Node root = LoadYaml(text, file);
+  StereoCalibration calib;
+  PinholeStereo& r = calib.rectified;
+  r.fx = RequirePositive(root, "fx", file);
+  r.fy = RequirePositive(root, "fy", file);
+  r.cx = ToDouble(Require(root, "cx", file), "cx", file);
+  r.cy = ToDouble(Require(root, "cy", file), "cy", file);
+  r.baseline_m = RequirePositive(root, "baseline_m", file);
+  r.width = RequirePositiveInt(root, "width", file);
+  r.height = RequirePositiveInt(root, "height", file);
+  if (root["robot_from_cam"]) {
+    calib.robot_from_cam = ParsePose(root["robot_from_cam"], "robot_from_cam", file);
+  }
+  if (root["raw"]) {
+    const YAML::Node raw_node = root["raw"];
+    if (!raw_node.IsMap()) {
+      throw Error(ErrorCode::kInput, At(file, raw_node) + ": raw: expected a mapping");
+    }
+    RawStereo raw;
+    raw.left = ParseRawCamera(Require(raw_node, "left", file), "raw.left", file);
+    raw.right = ParseRawCamera(Require(raw_node, "right", file), "raw.right", file);
+    const std::vector<double> rot = ToNumbers(Require(raw_node, "R", file), "raw.R", file, 9, 9);
+    const std::vector<double> t = ToNumbers(Require(raw_node, "T", file), "raw.T", file, 3, 3);
+    for (int i = 0; i < 9; ++i) raw.R.val[i] = rot[i];
+    for (int i = 0; i < 3; ++i) raw.T.val[i] = t[i];
+    calib.raw = raw;
+  }
+  return calib;
+}
+
+RobotModel ParseRobotYaml(const std::string& text, const std::string& file) {
+  const YAML::Node root = LoadYaml(text, file);
+  RobotModel robot;
+  robot.wheel_radius_m = RequirePositive(root, "wheel_radius_m", file);
+  robot.wheel_base_m = RequirePositive(root, "wheel_base_m", file);
+  robot.ticks_per_rev = RequirePositive(root, "ticks_per_rev", file);
+  return robot;
+}
+
+std::map<std::string, std::string> ParseMetadataYaml(const std::string& text,
+                                                     const std::string& file) {
+  const YAML::Node root = LoadYaml(text, file);
+  std::map<std::string, std::string> out;
+  for (const auto& kv : root) {
+    const std::string key = kv.first.as<std::string>();
+    if (kv.second.IsScalar()) {
+      out[key] = kv.second.Scalar();
+    } else if (kv.second.IsMap()) {
+      for (const auto& sub : kv.second) {
+        if (!sub.second.IsScalar()) {
+          throw Error(ErrorCode::kInput, At(file, sub.second) + ": " + key + "." +
+                                             sub.first.as<std::string>() + ": expected a scalar");
+        }
+        out[key + "." + sub.first.as<std::string>()] = sub.second.Scalar();
+      }
+    } else if (!kv.second.IsNull()) {
+      throw Error(ErrorCode::kInput,
+                  At(file, kv.second) + ": " + key + ": expected a scalar or a mapping");
+    }
+  }
+  return out;
+}
+
+// --------------------------------------------------------------------------------------------
+// Writer.
+
+NativeWriter::NativeWriter(const std::string& dir, const StereoCalibration& calibration,
+                           const std::optional<RobotModel>& robot, const NativeMetadata& metadata,
+                           const NativeWriterOptions& options)
+    : dir_(dir), calibration_(calibration), options_(options) {
+  const PinholeStereo& r = calibration.rectified;
+  if (!(r.fx > 0) || !(r.fy > 0) || !(r.baseline_m > 0) || r.width <= 0 || r.height <= 0) {
+    throw Error(ErrorCode::kInput, dir +
+                                       ": calibration: expected fx, fy, baseline_m, width and "
+                                       "height > 0");
+  }
+  EnsureWritableDir(dir);
+  if (fs::exists(fs::path(dir) / "frames.csv")) {
+    throw Error(ErrorCode::kInput,
+                dir + "/frames.csv: exists already: record into an empty directory");
+  }
+  EnsureWritableDir(dir + "/left");
+  EnsureWritableDir(dir + "/right");
+  WriteFileAtomic(dir + "/calib.yaml", CalibrationToYaml(calibration));
+  if (robot) WriteFileAtomic(dir + "/robot.yaml", RobotToYaml(*robot));
+  WriteFileAtomic(dir + "/metadata.yaml", MetadataToYaml(metadata));
+  frames_ = OpenCsv(dir + "/frames.csv", "t_ns,left,right");
+  if (robot) odometry_ = OpenCsv(dir + "/odometry.csv", "t_ns,left_ticks,right_ticks");
+}
+
+NativeWriter::~NativeWriter() {
+  for (std::FILE* f : {frames_, odometry_, groundtruth_}) {
+    if (f != nullptr) std::fclose(f);
+  }
+}
+
+void NativeWriter::AppendFrame(int64_t t_ns, const cv::Mat& left, const cv::Mat& right) {
+  if (frames_ == nullptr) throw Error(ErrorCode::kInternal, dir_ + ": writer is closed");
+  const PinholeStereo& r = calibration_.rectified;
+  for (const cv::Mat* m : {&left, &right}) {
+    if (m->type() != CV_8UC1 || m->cols != r.width || m->rows != r.height) {
+      throw Error(ErrorCode::kInput, dir_ + ": frame " + std::to_string(frames_written_) +
+                                         ": expected 8-bit gray images of " +
+                                         std::to_string(r.width) + "x" + std::to_string(r.height) +
+                                         ", got " + std::to_string(m->cols) + "x" +
+                                         std::to_string(m->rows));
+    }
+  }
+  if (frames_written_ > 0 && t_ns <= last_frame_t_ns_) {
+    throw Error(ErrorCode::kInput, dir_ + ": frame " + std::to_string(frames_written_) + ": t_ns " +
+                                       std::to_string(t_ns) +
+                                       " is not after the previous frame's " +
+                                       std::to_string(last_frame_t_ns_));
+  }
+  char name[32];
+  std::snprintf(name, sizeof(name), "%06" PRId64 ".png", frames_written_);
+  const std::string left_rel = std::string("left/") + name;
+  const std::string right_rel = std::string("right/") + name;
+  WriteImageAtomic(dir_ + "/" + left_rel, left, options_.png_compression);
+  WriteImageAtomic(dir_ + "/" + right_rel, right, options_.png_compression);
+  // Odometry and ground truth up to this frame go out before the line that makes it visible, so
+  // a reader of a killed recording never sees a frame without its samples.
+  Flush();
+  WriteAll(frames_, std::to_string(t_ns) + "," + left_rel + "," + right_rel + "\n",
+           dir_ + "/frames.csv");
+  if (std::fflush(frames_) != 0) {
+    throw Error(ErrorCode::kIo, dir_ + "/frames.csv: cannot write: " + std::strerror(errno));
+  }
+  if (options_.fsync_each_frame) ::fsync(fileno(frames_));
+  last_frame_t_ns_ = t_ns;
+  ++frames_written_;
+}
+
+void NativeWriter::AppendOdometry(const WheelOdometrySample& s) {
+  if (odometry_ == nullptr) {
+    throw Error(ErrorCode::kInternal, dir_ +
+                                          ": no robot model given or writer closed: cannot "
+                                          "record odometry");
+  }
+  if (any_odometry_ && s.t_ns <= last_odometry_t_ns_) {
+    throw Error(ErrorCode::kInput, dir_ + "/odometry.csv: t_ns " + std::to_string(s.t_ns) +
+                                       " is not after the previous sample's " +
+                                       std::to_string(last_odometry_t_ns_));
+  }
+  WriteAll(odometry_,
+           std::to_string(s.t_ns) + "," + std::to_string(s.left_ticks) + "," +
+               std::to_string(s.right_ticks) + "\n",
+           dir_ + "/odometry.csv");
+  any_odometry_ = true;
+  last_odometry_t_ns_ = s.t_ns;
+}
+
+void NativeWriter::AppendGroundTruth(const TimedPose& p) {
+  if (groundtruth_ == nullptr) {
+    if (frames_ == nullptr) throw Error(ErrorCode::kInternal, dir_ + ": writer is closed");
+    groundtruth_ = OpenCsv(dir_ + "/groundtruth.csv", "t_ns,x,y,z,qx,qy,qz,qw");
+  }
+  if (any_groundtruth_ && p.t_ns <= last_groundtruth_t_ns_) {
+    throw Error(ErrorCode::kInput, dir_ + "/groundtruth.csv: t_ns " + std::to_string(p.t_ns) +
+                                       " is not after the previous pose's " +
+                                       std::to_string(last_groundtruth_t_ns_));
+  }
+  Eigen::Quaterniond q(p.pose.linear());
+  q.normalize();
+  if (q.w() < 0) q.coeffs() = -q.coeffs();  // one canonical sign
+  const Eigen::Vector3d t = p.pose.translation();
+  std::string line = std::to_string(p.t_ns);
+  for (double v : {t.x(), t.y(), t.z()}) line += "," + FormatFixed(v, 9);
+  for (double v : {q.x(), q.y(), q.z(), q.w()}) line += "," + FormatFixed(v, 12);
+  WriteAll(groundtruth_, line + "\n", dir_ + "/groundtruth.csv");
+  any_groundtruth_ = true;
+  last_groundtruth_t_ns_ = p.t_ns;
+}
+
+void NativeWriter::Flush() {
+  for (std::FILE* f : {odometry_, groundtruth_}) {
+    if (f == nullptr) continue;
+    if (std::fflush(f) != 0) {
+      throw Error(ErrorCode::kIo, dir_ + ": cannot write: " + std::strerror(errno));
+    }
+    if (options_.fsync_each_frame) ::fsync(fileno(f));
+  }
+}
+
+void NativeWriter::Close() {
+  if (frames_ == nullptr) return;
+  Flush();
+  bool ok = true;
+  for (std::FILE** f : {&frames_, &odometry_, &groundtruth_}) {
+    if (*f == nullptr) continue;
+    ok = (std::fclose(*f) == 0) && ok;
+    *f = nullptr;
+  }
+  if (!ok) throw Error(ErrorCode::kIo, dir_ + ": cannot close: " + std::strerror(errno));
+}
+
+// --------------------------------------------------------------------------------------------
+// Reader.
+
+NativeReader::NativeReader(const std::string& dir, const NativeReadOptions& options)
+    : dir_(dir), options_(options) {
+  if (!fs::is_directory(dir)) {
+    throw Error(ErrorCode::kInput, dir +
+                                       ": not a directory (expected a native sequence with "
+                                       "calib.yaml and frames.csv)");
+  }
+  const std::string calib_path = dir + "/calib.yaml";
+  calibration_ = ParseCalibrationYaml(ReadFileOrThrow(calib_path), calib_path);
+  const std::string robot_path = dir + "/robot.yaml";
+  if (fs::exists(robot_path)) robot_ = ParseRobotYaml(ReadFileOrThrow(robot_path), robot_path);
+  const std::string meta_path = dir + "/metadata.yaml";
+  if (fs::exists(meta_path)) metadata_ = ParseMetadataYaml(ReadFileOrThrow(meta_path), meta_path);
+
+  // frames.csv
+  const std::string frames_path = dir + "/frames.csv";
+  const CsvFile frames_csv = ReadCsv(frames_path, "t_ns,left,right");
+  const PinholeStereo& r = calibration_.rectified;
+  for (const TextRow& row : frames_csv.rows) {
+    try {
+      ExpectColumns(frames_path, row, 3, "t_ns,left,right");
+      NativeFrameEntry e;
+      e.t_ns = ParseIntField(frames_path, row, 0, "t_ns");
+      e.left = row.fields[1];
+      e.right = row.fields[2];
+      e.line = row.line;
+      const std::string where = Where(frames_path, row.line);
+      if (!frames_.empty() && e.t_ns <= frames_.back().t_ns) {
+        throw Error(ErrorCode::kInput,
+                    where + ": t_ns " + std::to_string(e.t_ns) +
+                        (e.t_ns == frames_.back().t_ns ? " duplicates" : " is before") +
+                        " the previous frame's " + std::to_string(frames_.back().t_ns) + " (line " +
+                        std::to_string(frames_.back().line) + "): timestamps must increase");
+      }
+      int size[2][2] = {{0, 0}, {0, 0}};
+      for (int side = 0; side < 2; ++side) {
+        const std::string& rel = side == 0 ? e.left : e.right;
+        const std::string path = dir + "/" + rel;
+        if (rel.empty() || !fs::is_regular_file(path)) {
+          throw Error(ErrorCode::kInput, where + ": " + (side == 0 ? "left" : "right") +
+                                             " image '" + rel + "' is missing (" + path + ")");
+        }
+        if (options.check_images) {
+          std::string why;
+          if (!PngSize(path, &size[side][0], &size[side][1], &why)) {
+            throw Error(ErrorCode::kInput, where + ": " + path + ": cannot read image: " + why);
+          }
+        }
+      }
+      if (options.check_images) {
+        if (size[0][0] != size[1][0] || size[0][1] != size[1][1]) {
+          throw Error(ErrorCode::kInput, where + ": left image is " + std::to_string(size[0][0]) +
+                                             "x" + std::to_string(size[0][1]) +
+                                             " but right image is " + std::to_string(size[1][0]) +
+                                             "x" + std::to_string(size[1][1]));
+        }
+        if (size[0][0] != r.width || size[0][1] != r.height) {
+          throw Error(ErrorCode::kInput, where + ": images are " + std::to_string(size[0][0]) +
+                                             "x" + std::to_string(size[0][1]) +
+                                             " but calib.yaml says " + std::to_string(r.width) +
+                                             "x" + std::to_string(r.height));
+        }
+      }
+      frames_.push_back(std::move(e));
+    } catch (const Error& error) {
+      if (IsTruncatedTail(frames_csv, row)) {
+        skipped_.push_back(Where(frames_path, row.line) +
+                           ": truncated last line ignored (killed recording?): " + error.what());
+        continue;
+      }
+      if (options.on_error == OnError::kSkip) {
+        skipped_.push_back(error.what());
+        continue;
+      }
+      throw;
+    }
+  }
+  if (frames_.empty()) {
+    throw Error(ErrorCode::kInput, frames_path + ": the sequence is empty (no usable frame)");
+  }
+
+  // odometry.csv: the samples are not frames, so a bad row fails in both modes.
+  const std::string odo_path = dir + "/odometry.csv";
+  if (fs::exists(odo_path)) {
+    if (!robot_) {
+      throw Error(ErrorCode::kInput, odo_path +
+                                         ": odometry without robot.yaml (wheel_radius_m, "
+                                         "wheel_base_m, ticks_per_rev)");
+    }
+    const CsvFile csv = ReadCsv(odo_path, "t_ns,left_ticks,right_ticks");
+    for (const TextRow& row : csv.rows) {
+      try {
+        ExpectColumns(odo_path, row, 3, "t_ns,left_ticks,right_ticks");
+        WheelOdometrySample s;
+        s.t_ns = ParseIntField(odo_path, row, 0, "t_ns");
+        s.left_ticks = ParseIntField(odo_path, row, 1, "left_ticks");
+        s.right_ticks = ParseIntField(odo_path, row, 2, "right_ticks");
+        if (!odometry_.empty() && s.t_ns <= odometry_.back().t_ns) {
+          throw Error(ErrorCode::kInput,
+                      Where(odo_path, row.line) + ": t_ns " + std::to_string(s.t_ns) +
+                          (s.t_ns == odometry_.back().t_ns ? " duplicates" : " is before") +
+                          " the previous sample's " + std::to_string(odometry_.back().t_ns) +
+                          ": timestamps must increase");
+        }
+        odometry_.push_back(s);
+      } catch (const Error& error) {
+        if (IsTruncatedTail(csv, row)) {
+          skipped_.push_back(Where(odo_path, row.line) +
+                             ": truncated last line ignored (killed recording?)");
+          continue;
+        }
+        throw;
+      }
+    }
+  }
+
+  // groundtruth.csv
+  const std::string gt_path = dir + "/groundtruth.csv";
+  if (fs::exists(gt_path)) {
+    const CsvFile csv = ReadCsv(gt_path, "t_ns,x,y,z,qx,qy,qz,qw");
+    static const char* kNames[] = {"t_ns", "x", "y", "z", "qx", "qy", "qz", "qw"};
+    for (const TextRow& row : csv.rows) {
+      try {
+        ExpectColumns(gt_path, row, 8, "t_ns,x,y,z,qx,qy,qz,qw");
+        TimedPose p;
+        p.t_ns = ParseIntField(gt_path, row, 0, "t_ns");
+        double v[7];
+        for (int i = 0; i < 7; ++i) v[i] = ParseDoubleField(gt_path, row, i + 1, kNames[i + 1]);
+        Eigen::Quaterniond q(v[6], v[3], v[4], v[5]);
+        if (std::abs(q.norm() - 1.0) > 1e-3) {
+          throw Error(ErrorCode::kInput, Where(gt_path, row.line) +
+                                             ": expected a unit quaternion, norm is " +
+                                             FormatDouble(q.norm()));
+        }
+        p.pose.linear() = q.normalized().toRotationMatrix();
+        p.pose.translation() = Eigen::Vector3d(v[0], v[1], v[2]);
+        if (!groundtruth_.empty() && p.t_ns <= groundtruth_.back().t_ns) {
+          throw Error(ErrorCode::kInput,
+                      Where(gt_path, row.line) + ": t_ns " + std::to_string(p.t_ns) +
+                          (p.t_ns == groundtruth_.back().t_ns ? " duplicates" : " is before") +
+                          " the previous pose's " + std::to_string(groundtruth_.back().t_ns) +
+                          ": timestamps must increase");
+        }
+        groundtruth_.push_back(p);
+      } catch (const Error& error) {
+        if (IsTruncatedTail(csv, row)) {
+          skipped_.push_back(Where(gt_path, row.line) +
+                             ": truncated last line ignored (killed recording?)");
+          continue;
+        }
+        throw;
+      }
+    }
+  }
+}
+
+void NativeReader::LoadImages(size_t i, cv::Mat* left, cv::Mat* right) const {
+  SB_CHECK(i < frames_.size());
+  const NativeFrameEntry& e = frames_[i];
+  const PinholeStereo& r = calibration_.rectified;
+  for (int side = 0; side < 2; ++side) {
+    const std::string path = dir_ + "/" + (side == 0 ? e.left : e.right);
+    cv::Mat& out = side == 0 ? *left : *right;
+    out = cv::imread(path, cv::IMREAD_UNCHANGED);
+    if (out.empty()) {
+      throw Error(ErrorCode::kInput, Where(dir_ + "/frames.csv", e.line) + ": " + path +
+                                         ": cannot decode (truncated or not a PNG?)");
+    }
+    if (out.type() != CV_8UC1) {
+      throw Error(ErrorCode::kInput, Where(dir_ + "/frames.csv", e.line) + ": " + path +
+                                         ": expected an 8-bit gray image, got " +
+                                         std::to_string(out.channels()) + " channel(s) of depth " +
+                                         std::to_string(out.depth()));
+    }
+    if (out.cols != r.width || out.rows != r.height) {
+      throw Error(ErrorCode::kInput, Where(dir_ + "/frames.csv", e.line) + ": " + path +
+                                         ": image is " + std::to_string(out.cols) + "x" +
+                                         std::to_string(out.rows) + " but calib.yaml says " +
+                                         std::to_string(r.width) + "x" + std::to_string(r.height));
+    }
+  }
+}
+
+std::vector<WheelOdometrySample> NativeReader::OdometryBetween(int64_t after_t_ns,
+                                                               int64_t upto_t_ns) const {
+  auto lo = std::upper_bound(odometry_.begin(), odometry_.end(), after_t_ns,
+                             [](int64_t t, const WheelOdometrySample& s) { return t < s.t_ns; });
+  auto hi = std::upper_bound(lo, odometry_.end(), upto_t_ns,
+                             [](int64_t t, const WheelOdometrySample& s) { return t < s.t_ns; });
+  return std::vector<WheelOdometrySample>(lo, hi);
+}
+
+std::optional<Eigen::Isometry3d> NativeReader::GroundTruthAt(int64_t t_ns) const {
+  if (groundtruth_.empty()) return std::nullopt;
+  auto it = std::lower_bound(groundtruth_.begin(), groundtruth_.end(), t_ns,
+                             [](const TimedPose& p, int64_t t) { return p.t_ns < t; });
+  if (it == groundtruth_.end()) return std::nullopt;
+  if (it->t_ns == t_ns) return it->pose;
+  if (it == groundtruth_.begin()) return std::nullopt;
+  const TimedPose& a = *(it - 1);
+  const TimedPose& b = *it;
+  const double s = static_cast<double>(t_ns - a.t_ns) / static_cast<double>(b.t_ns - a.t_ns);
+  Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+  const Eigen::Quaterniond qa(a.pose.linear()), qb(b.pose.linear());
+  pose.linear() = qa.slerp(s, qb).toRotationMatrix();
+  pose.translation() = (1 - s) * a.pose.translation() + s * b.pose.translation();
+  return pose;
+}
+
+// --------------------------------------------------------------------------------------------
+// Player.
+
+NativePlayer::NativePlayer(const std::string& dir, const NativeReadOptions& options)
+    : reader_(dir, options) {
+  info_.name = fs::path(dir).filename().string();
+  if (info_.name.empty()) info_.name = fs::path(dir).parent_path().filename().string();
+  info_.calibration = reader_.calibration();
+  if (reader_.robot() && !reader_.odometry().empty()) info_.robot = reader_.robot();
+  info_.has_groundtruth = !reader_.groundtruth().empty();
+  const auto& meta = reader_.metadata();
+  auto sim = meta.find("odometry_simulated");
+  info_.odometry_simulated = sim != meta.end() && Lower(sim->second) == "true";
+  auto note = meta.find("odometry_note");
+  if (note != meta.end()) info_.odometry_note = note->second;
+  auto name = meta.find("name");
+  if (name != meta.end() && !name->second.empty()) info_.name = name->second;
+  info_.num_frames = static_cast<int64_t>(reader_.frames().size());
+  info_.metadata = meta;
+  info_.metadata["path"] = fs::absolute(dir).lexically_normal().string();
+  info_.metadata["format"] = "stereobench-native";
+}
+
+bool NativePlayer::Next(SourceFrame* out) {
+  const auto& frames = reader_.frames();
+  while (next_ < frames.size()) {
+    const size_t i = next_++;
+    try {
+      reader_.LoadImages(i, &out->frame.left, &out->frame.right);
+    } catch (const Error& e) {
+      if (reader_.options().on_error != OnError::kSkip) throw;
+      decode_skipped_.push_back(e.what());
+      continue;
+    }
+    const NativeFrameEntry& e = frames[i];
+    out->frame.index = emitted_++;
+    out->frame.t_ns = e.t_ns;
+    out->frame.calibration = &info_.calibration;
+    // The window starts after the previous *returned* frame, so the samples of a dropped frame
+    // still reach the next one.
+    out->odometry = reader_.OdometryBetween(
+        have_prev_ ? prev_t_ns_ : std::numeric_limits<int64_t>::min(), e.t_ns);
+    out->world_from_robot_gt = reader_.GroundTruthAt(e.t_ns);
+    have_prev_ = true;
+    prev_t_ns_ = e.t_ns;
+    return true;
+  }
+  return false;
+}
+
+std::vector<std::string> NativePlayer::Skipped() const {
+  std::vector<std::string> all = reader_.skipped();
+  all.insert(all.end(), decode_skipped_.begin(), decode_skipped_.end());
+  return all;
+}
+
+OnError ParseOnError(const std::string& text) {
+  const std::string t = Lower(text);
+  if (t == "fail") return OnError::kFail;
+  if (t == "skip") return OnError::kSkip;
+  throw Error(ErrorCode::kConfig, "on_error: expected one of fail, skip, got '" + text + "'");
+}
+
+}  // namespace datasets
+}  // namespace stereobench

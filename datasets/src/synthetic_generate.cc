@@ -1,0 +1,105 @@
+// GenerateSequence: renders a scenario into the native format.
+#include "stereobench/datasets/native_format.h"
+#include "stereobench/datasets/synthetic.h"
+#include "stereobench/error.h"
+
+#include <chrono>
+#include <cmath>
+
+namespace stereobench {
+namespace datasets {
+namespace {
+
+double Seconds(std::chrono::steady_clock::time_point since) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - since).count();
+}
+
+uint64_t MixSeed(uint64_t seed, uint64_t frame, uint64_t side) {
+  uint64_t h = seed * 0x9E3779B97F4A7C15ULL ^ (frame + 1) * 0xC2B2AE3D27D4EB4FULL ^
+               (side + 1) * 0x165667B19E3779F9ULL;
+  h ^= h >> 29;
+  return h * 0xBF58476D1CE4E5B9ULL;
+}
+
+std::string OdometryNote(const SyntheticOptions& o) {
+  char buf[512];
+  std::snprintf(buf, sizeof(buf),
+                "simulated encoders (%g ticks/rev, %g Hz): Gaussian noise %g ticks/sample, slip "
+                "left %g right %g, scale error %g, bias %g/%g ticks/s, slip events %g/s of ~%g m",
+                o.ticks_per_rev, o.odometry_hz, o.tick_noise_sigma, o.slip_left, o.slip_right,
+                o.scale_error, o.bias_left_ticks_per_s, o.bias_right_ticks_per_s,
+                o.slip_event_rate_hz, o.slip_event_m);
+  std::string note = buf;
+  if (o.scenario == "lab-wall") {
+    note += "; plus the per-step errors of the thesis's Table 2 (forward scale and heading drift)";
+  }
+  return note;
+}
+
+}  // namespace
+
+GenerateStats GenerateSequence(const SyntheticOptions& options, const std::string& out_dir) {
+  const auto start = std::chrono::steady_clock::now();
+  const ScenarioPlan plan = BuildScenario(options);  // validates the options
+  const StereoCalibration calib = SyntheticCalibration(options);
+  const RobotModel robot = SyntheticRobot(options);
+
+  NativeMetadata meta;
+  meta.fields = {
+      {"generator", "stereobench-synthetic"},
+      {"generator_version", std::to_string(kSyntheticGeneratorVersion)},
+      {"name", SyntheticSequenceName(options)},
+      {"scenario", options.scenario},
+      {"seed", std::to_string(options.seed)},
+      {"cache_key", SyntheticCacheKey(options)},
+      {"description", plan.description},
+      {"groundtruth", "exact world_from_robot of the simulated robot"},
+      {"odometry_simulated", "true"},
+      {"odometry_note", OdometryNote(options)},
+      {"notes", "images rendered by CPU ray casting of a procedurally textured world"},
+  };
+  meta.parameters = SyntheticOptionValues(options);
+  NativeWriter writer(out_dir, calib, robot, meta);
+
+  const int64_t last_t_ns = plan.frame_t_ns.back();
+  const std::vector<WheelOdometrySample> odometry = SimulateEncoders(plan, options, last_t_ns);
+  size_t next_sample = 0;
+  SyntheticRenderer renderer(calib.rectified, options);
+  Eigen::Isometry3d left_from_right = Eigen::Isometry3d::Identity();
+  left_from_right.translation().x() = options.baseline_m;
+  const double phase = (options.seed % 1000) * 0.001 * 2.0 * M_PI;
+
+  GenerateStats stats;
+  cv::Mat left, right;
+  for (size_t k = 0; k < plan.frame_t_ns.size(); ++k) {
+    const int64_t t_ns = plan.frame_t_ns[k];
+    // Encoder samples and ground truth up to this frame, ground truth at every sample time and
+    // at the frame time.
+    bool frame_pose_written = false;
+    while (next_sample < odometry.size() && odometry[next_sample].t_ns <= t_ns) {
+      const WheelOdometrySample& s = odometry[next_sample++];
+      writer.AppendOdometry(s);
+      writer.AppendGroundTruth({s.t_ns, PlanPoseAt(plan, s.t_ns)});
+      frame_pose_written = s.t_ns == t_ns;
+    }
+    const Eigen::Isometry3d world_from_robot = PlanPoseAt(plan, t_ns);
+    if (!frame_pose_written) writer.AppendGroundTruth({t_ns, world_from_robot});
+
+    const Eigen::Isometry3d world_from_left = world_from_robot * calib.robot_from_cam;
+    const double gain =
+        1.0 + options.exposure_change * std::sin(2.0 * M_PI * t_ns * 1e-9 / 7.0 + phase);
+    const auto render_start = std::chrono::steady_clock::now();
+    renderer.Render(plan.world, world_from_left, gain, MixSeed(options.seed, k, 0), &left);
+    renderer.Render(plan.world, world_from_left * left_from_right, gain,
+                    MixSeed(options.seed, k, 1), &right);
+    stats.render_seconds += Seconds(render_start);
+    writer.AppendFrame(t_ns, left, right);
+    ++stats.frames;
+  }
+  writer.Close();
+  stats.seconds = Seconds(start);
+  return stats;
+}
+
+}  // namespace datasets
+}  // namespace stereobench

@@ -1,0 +1,304 @@
+// Options of the synthetic generator: the random number generator, the per-scenario defaults,
+// setting fields by name and the cache key.
+#include "stereobench/datasets/synthetic.h"
+#include "stereobench/error.h"
+
+#include <cerrno>
+#include <cmath>
+#include <cstdlib>
+#include <cstring>
+
+namespace stereobench {
+namespace datasets {
+namespace {
+
+uint64_t SplitMix64(uint64_t* state) {
+  uint64_t z = (*state += 0x9e3779b97f4a7c15ULL);
+  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
+  z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
+  return z ^ (z >> 31);
+}
+
+uint64_t Rotl(uint64_t x, int k) { return (x << k) | (x >> (64 - k)); }
+
+// One option field: its name, where it lives, its range and doc (for messages).
+struct Field {
+  const char* name;
+  enum Type { kDouble, kInt, kU64, kString } type;
+  double SyntheticOptions::*d = nullptr;
+  int SyntheticOptions::*i = nullptr;
+  double min_value = -1e300;
+  double max_value = 1e300;
+  bool min_exclusive = false;
+};
+
+const std::vector<Field>& Fields() {
+  using O = SyntheticOptions;
+  static const std::vector<Field> kFields = {
+      {"scenario", Field::kString},
+      {"seed", Field::kU64},
+      {"frames", Field::kInt, nullptr, &O::frames, 0, 1e7},
+      {"width", Field::kInt, nullptr, &O::width, 16, 16384},
+      {"height", Field::kInt, nullptr, &O::height, 16, 16384},
+      {"hfov_deg", Field::kDouble, &O::hfov_deg, nullptr, 1, 170, true},
+      {"baseline_m", Field::kDouble, &O::baseline_m, nullptr, 0, 10, true},
+      {"fps", Field::kDouble, &O::fps, nullptr, 0, 1000, true},
+      {"camera_height_m", Field::kDouble, &O::camera_height_m, nullptr, 0.05, 2.5},
+      {"image_noise_sigma", Field::kDouble, &O::image_noise_sigma, nullptr, 0, 100},
+      {"blur_sigma_px", Field::kDouble, &O::blur_sigma_px, nullptr, 0, 20},
+      {"exposure_change", Field::kDouble, &O::exposure_change, nullptr, 0, 0.9},
+      {"texel_m", Field::kDouble, &O::texel_m, nullptr, 0, 1, true},
+      {"wheel_radius_m", Field::kDouble, &O::wheel_radius_m, nullptr, 0, 10, true},
+      {"wheel_base_m", Field::kDouble, &O::wheel_base_m, nullptr, 0, 10, true},
+      {"ticks_per_rev", Field::kDouble, &O::ticks_per_rev, nullptr, 0, 1e9, true},
+      {"odometry_hz", Field::kDouble, &O::odometry_hz, nullptr, 0, 10000, true},
+      {"speed_m_per_s", Field::kDouble, &O::speed_m_per_s, nullptr, 0, 10, true},
+      {"tick_noise_sigma", Field::kDouble, &O::tick_noise_sigma, nullptr, 0, 1e6},
+      {"slip_left", Field::kDouble, &O::slip_left, nullptr, -0.9, 10},
+      {"slip_right", Field::kDouble, &O::slip_right, nullptr, -0.9, 10},
+      {"scale_error", Field::kDouble, &O::scale_error, nullptr, -0.9, 10},
+      {"bias_left_ticks_per_s", Field::kDouble, &O::bias_left_ticks_per_s, nullptr, -1e6, 1e6},
+      {"bias_right_ticks_per_s", Field::kDouble, &O::bias_right_ticks_per_s, nullptr, -1e6, 1e6},
+      {"slip_event_rate_hz", Field::kDouble, &O::slip_event_rate_hz, nullptr, 0, 100},
+      {"slip_event_m", Field::kDouble, &O::slip_event_m, nullptr, 0, 10},
+  };
+  return kFields;
+}
+
+std::string FieldNames() {
+  std::string names;
+  for (const Field& f : Fields()) names += (names.empty() ? "" : ", ") + std::string(f.name);
+  return names;
+}
+
+// Shortest text that parses back to the same double.
+std::string ExactDouble(double v) {
+  char buf[64];
+  for (int precision = 6; precision <= 17; ++precision) {
+    std::snprintf(buf, sizeof(buf), "%.*g", precision, v);
+    if (std::strtod(buf, nullptr) == v) break;
+  }
+  return buf;
+}
+
+std::string Range(const Field& f) {
+  return std::string(f.min_exclusive ? "(" : "[") + ExactDouble(f.min_value) + ", " +
+         ExactDouble(f.max_value) + "]";
+}
+
+void CheckRange(const Field& f, double v) {
+  const bool low = f.min_exclusive ? !(v > f.min_value) : !(v >= f.min_value);
+  if (low || !(v <= f.max_value)) {
+    throw Error(ErrorCode::kConfig,
+                std::string(f.name) + " = " + ExactDouble(v) + ", must be in " + Range(f));
+  }
+}
+
+}  // namespace
+
+Rng::Rng(uint64_t seed) {
+  uint64_t state = seed;
+  for (uint64_t& s : s_) s = SplitMix64(&state);
+}
+
+uint64_t Rng::NextU64() {
+  const uint64_t result = Rotl(s_[1] * 5, 7) * 9;
+  const uint64_t t = s_[1] << 17;
+  s_[2] ^= s_[0];
+  s_[3] ^= s_[1];
+  s_[1] ^= s_[2];
+  s_[0] ^= s_[3];
+  s_[2] ^= t;
+  s_[3] = Rotl(s_[3], 45);
+  return result;
+}
+
+double Rng::Uniform() { return static_cast<double>(NextU64() >> 11) * 0x1.0p-53; }
+
+int Rng::UniformInt(int n) {
+  return static_cast<int>((NextU64() >> 33) % static_cast<uint64_t>(n));
+}
+
+double Rng::Normal() {
+  if (has_spare_) {
+    has_spare_ = false;
+    return spare_;
+  }
+  double u, v, s;
+  do {
+    u = 2.0 * Uniform() - 1.0;
+    v = 2.0 * Uniform() - 1.0;
+    s = u * u + v * v;
+  } while (s >= 1.0 || s == 0.0);
+  const double f = std::sqrt(-2.0 * std::log(s) / s);
+  spare_ = v * f;
+  has_spare_ = true;
+  return u * f;
+}
+
+std::vector<std::string> ScenarioNames() { return {"straight", "lab-wall", "loop", "corridor"}; }
+
+SyntheticOptions ScenarioDefaults(const std::string& scenario, uint64_t seed) {
+  SyntheticOptions o;
+  o.scenario = scenario;
+  o.seed = seed;
+  // The encoder errors are drawn from their own stream so that they do not shift when the
+  // texture generation changes.
+  Rng rng(seed * 0x2545F4914F6CDD1DULL + 17);
+  if (scenario == "straight") {
+    // The feature-map paper's five straight runs: ~4 m in 100 frames, one wheel slipping a few
+    // percent (heading drift, hence lateral error) and a wheel-radius error (forward error).
+    o.speed_m_per_s = 0.4;
+    const double big = rng.Uniform(0.01, 0.03);
+    const double small = rng.Uniform(0.0, 0.004);
+    const bool left_slips = rng.Uniform() < 0.5;
+    o.slip_left = left_slips ? big : small;
+    o.slip_right = left_slips ? small : big;
+    o.scale_error = rng.Uniform(-0.04, 0.04);
+    o.tick_noise_sigma = 1.0;
+    o.slip_event_rate_hz = 0.1;
+    o.slip_event_m = 0.02;
+  } else if (scenario == "lab-wall") {
+    // The thesis's lab experiment: the encoder errors are scripted per step from its Table 2
+    // (see BuildScenario), so only counting noise remains here.
+    o.speed_m_per_s = 0.25;
+    o.camera_height_m = 1.0;
+    o.tick_noise_sigma = 0.5;
+  } else if (scenario == "loop") {
+    o.speed_m_per_s = 0.5;
+    o.slip_left = rng.Uniform(0.0, 0.015);
+    o.slip_right = rng.Uniform(0.0, 0.015);
+    o.scale_error = rng.Uniform(-0.02, 0.02);
+    o.tick_noise_sigma = 1.0;
+    o.slip_event_rate_hz = 0.05;
+  } else if (scenario == "corridor") {
+    o.speed_m_per_s = 0.8;
+    o.slip_left = rng.Uniform(0.0, 0.01);
+    o.slip_right = rng.Uniform(0.0, 0.01);
+    o.scale_error = rng.Uniform(-0.02, 0.02);
+    o.tick_noise_sigma = 1.0;
+    o.slip_event_rate_hz = 0.05;
+  } else {
+    std::string names;
+    for (const std::string& n : ScenarioNames()) names += (names.empty() ? "" : ", ") + n;
+    throw Error(ErrorCode::kConfig,
+                "scenario: unknown scenario '" + scenario + "', expected one of " + names);
+  }
+  return o;
+}
+
+void SetSyntheticOption(const std::string& name, const std::string& text,
+                        SyntheticOptions* options) {
+  for (const Field& f : Fields()) {
+    if (name != f.name) continue;
+    if (f.type == Field::kString) {
+      options->scenario = text;
+      return;
+    }
+    char* end = nullptr;
+    errno = 0;
+    if (f.type == Field::kU64) {
+      const unsigned long long v = std::strtoull(text.c_str(), &end, 10);
+      if (text.empty() || text[0] == '-' || *end != '\0' || errno != 0) {
+        throw Error(ErrorCode::kConfig,
+                    name + ": expected a non-negative integer, got '" + text + "'");
+      }
+      options->seed = v;
+      return;
+    }
+    const double v = std::strtod(text.c_str(), &end);
+    if (text.empty() || *end != '\0' || errno != 0 || !std::isfinite(v)) {
+      throw Error(ErrorCode::kConfig,
+                  name + ": expected a number in " + Range(f) + ", got '" + text + "'");
+    }
+    if (f.type == Field::kInt && v != std::floor(v)) {
+      throw Error(ErrorCode::kConfig,
+                  name + ": expected an integer in " + Range(f) + ", got '" + text + "'");
+    }
+    CheckRange(f, v);
+    if (f.type == Field::kInt) {
+      options->*f.i = static_cast<int>(v);
+    } else {
+      options->*f.d = v;
+    }
+    return;
+  }
+  throw Error(ErrorCode::kConfig,
+              "unknown generator option '" + name + "', expected one of " + FieldNames());
+}
+
+std::vector<std::pair<std::string, std::string>> SyntheticOptionValues(
+    const SyntheticOptions& options) {
+  std::vector<std::pair<std::string, std::string>> out;
+  for (const Field& f : Fields()) {
+    switch (f.type) {
+      case Field::kString:
+        out.emplace_back(f.name, options.scenario);
+        break;
+      case Field::kU64:
+        out.emplace_back(f.name, std::to_string(options.seed));
+        break;
+      case Field::kInt:
+        out.emplace_back(f.name, std::to_string(options.*f.i));
+        break;
+      case Field::kDouble:
+        out.emplace_back(f.name, ExactDouble(options.*f.d));
+        break;
+    }
+  }
+  return out;
+}
+
+void ValidateSyntheticOptions(const SyntheticOptions& options) {
+  ScenarioDefaults(options.scenario, options.seed);  // throws for an unknown scenario
+  for (const Field& f : Fields()) {
+    if (f.type == Field::kInt) CheckRange(f, options.*f.i);
+    if (f.type == Field::kDouble) CheckRange(f, options.*f.d);
+  }
+}
+
+StereoCalibration SyntheticCalibration(const SyntheticOptions& options) {
+  StereoCalibration calib;
+  PinholeStereo& r = calib.rectified;
+  r.width = options.width;
+  r.height = options.height;
+  r.fx = 0.5 * options.width / std::tan(0.5 * options.hfov_deg * M_PI / 180.0);
+  r.fy = r.fx;  // square pixels
+  // Pixel centres at integer coordinates: the optical axis passes through the image centre.
+  r.cx = 0.5 * (options.width - 1);
+  r.cy = 0.5 * (options.height - 1);
+  r.baseline_m = options.baseline_m;
+  calib.robot_from_cam = StereoCalibration::ForwardLookingRobotFromCam(options.camera_height_m);
+  return calib;
+}
+
+RobotModel SyntheticRobot(const SyntheticOptions& options) {
+  RobotModel robot;
+  robot.wheel_radius_m = options.wheel_radius_m;
+  robot.wheel_base_m = options.wheel_base_m;
+  robot.ticks_per_rev = options.ticks_per_rev;
+  return robot;
+}
+
+std::string SyntheticSequenceName(const SyntheticOptions& options) {
+  return options.scenario + "-seed" + std::to_string(options.seed);
+}
+
+std::string SyntheticCacheKey(const SyntheticOptions& options) {
+  // FNV-1a over "generator version; name=value; ..." (stable, no dependency on std::hash).
+  std::string text = "stereobench-synthetic v" + std::to_string(kSyntheticGeneratorVersion);
+  for (const auto& [name, value] : SyntheticOptionValues(options)) {
+    text += ";" + name + "=" + value;
+  }
+  uint64_t h = 0xcbf29ce484222325ULL;
+  for (unsigned char c : text) {
+    h ^= c;
+    h *= 0x100000001b3ULL;
+  }
+  char buf[17];
+  std::snprintf(buf, sizeof(buf), "%016llx", static_cast<unsigned long long>(h));
+  return buf;
+}
+
+}  // namespace datasets
+}  // namespace stereobench
