@@ -27,6 +27,8 @@ add_custom_target(stereobench_git_revision
 file(GLOB STEREOBENCH_APP_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/app/*.cc)
 add_executable(stereobench ${STEREOBENCH_APP_SOURCES})
 add_dependencies(stereobench stereobench_git_revision)
+# The generated header is not a real output of the custom target, so list it explicitly.
+set_source_files_properties(${CMAKE_BINARY_DIR}/generated/git_revision.h PROPERTIES GENERATED TRUE)
 stereobench_target_defaults(stereobench)
 target_include_directories(stereobench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/app ${CMAKE_BINARY_DIR}/generated)
 target_link_libraries(stereobench PRIVATE stereobench_core stereobench_datasets stereobench_reports

@@ -1,9 +1,108 @@
-// Placeholder until the run command lands.
+// `stereobench run PIPELINE --dataset SPEC --out DIR`: one pipeline over one dataset.
 #include "commands.h"
+#include "git_revision.h"
 #include "stereobench/error.h"
+#include "stereobench/host/dataset_spec.h"
+#include "stereobench/host/loader.h"
+#include "stereobench/host/metrics.h"
+#include "stereobench/host/pipeline_config.h"
+#include "stereobench/host/runner.h"
+
+#include <cstdio>
+#include <cstdlib>
+#include <string>
 
 namespace stereobench {
+namespace {
 
-int CmdRun(const Args&) { throw Error(ErrorCode::kInternal, "run: not built yet"); }
+int Usage() {
+  std::fprintf(stderr,
+               "usage: stereobench run PIPELINE --dataset SPEC --out DIR [--max-frames N]\n"
+               "                       [--plugin-path DIR]... [--quiet] [--progress bar|lines]\n"
+               "  SPEC: synthetic:NAME?seed=N&key=value, native:DIR, kitti:DIR, euroc:DIR\n");
+  return 2;
+}
+
+}  // namespace
+
+int CmdRun(const Args& args) {
+  std::string pipeline_file, dataset_text, out_dir;
+  std::vector<std::string> plugin_dirs;
+  RunOptions options;
+  for (size_t i = 0; i < args.size(); ++i) {
+    const std::string& a = args[i];
+    const bool has_value = i + 1 < args.size();
+    if (a == "--dataset" && has_value) {
+      dataset_text = args[++i];
+    } else if (a == "--out" && has_value) {
+      out_dir = args[++i];
+    } else if (a == "--plugin-path" && has_value) {
+      plugin_dirs.push_back(args[++i]);
+    } else if (a == "--max-frames" && has_value) {
+      char* end = nullptr;
+      options.max_frames = std::strtoll(args[++i].c_str(), &end, 10);
+      if (*end != '\0' || options.max_frames <= 0) {
+        std::fprintf(stderr, "stereobench run: --max-frames: expected an integer > 0, got '%s'\n",
+                     args[i].c_str());
+        return 2;
+      }
+    } else if (a == "--quiet" || a == "-q") {
+      options.progress = ProgressMode::kNone;
+    } else if (a == "--progress" && has_value) {
+      const std::string m = args[++i];
+      if (m == "bar") {
+        options.progress = ProgressMode::kBar;
+      } else if (m == "lines") {
+        options.progress = ProgressMode::kLines;
+      } else {
+        return Usage();
+      }
+    } else if (!a.empty() && a[0] != '-' && pipeline_file.empty()) {
+      pipeline_file = a;
+    } else {
+      std::fprintf(stderr, "stereobench run: unexpected argument '%s'\n", a.c_str());
+      return Usage();
+    }
+  }
+  if (pipeline_file.empty() || dataset_text.empty() || out_dir.empty()) return Usage();
+
+  options.out_dir = out_dir;
+  options.git_revision = STEREOBENCH_GIT_REVISION;
+  options.command_line = "stereobench run";
+  for (const std::string& a : args) options.command_line += " " + a;
+
+  PluginRegistry registry;
+  registry.Scan(PluginRegistry::DefaultSearchPath(plugin_dirs));
+  for (const std::string& r : registry.refusals()) {
+    std::fprintf(stderr, "warning: plugin refused: %s\n", r.c_str());
+  }
+  const PipelineConfig pipeline = LoadPipeline(pipeline_file, registry);
+  const DatasetSpec dataset = ParseDatasetSpec(dataset_text, registry);
+  const RunSummary summary = RunPipeline(pipeline, dataset, registry, options);
+
+  std::printf("pipeline   %s (%s)\n", pipeline.name.c_str(), pipeline_file.c_str());
+  std::printf("dataset    %s (%s)\n", summary.sequence_name.c_str(), dataset_text.c_str());
+  if (!summary.odometry_note.empty()) {
+    std::printf("odometry   %s\n", summary.odometry_note.c_str());
+  }
+  std::printf("frames     %lld in %.2f s: %.1f frames/s, peak RSS %.0f MB\n",
+              static_cast<long long>(summary.frames), summary.wall_s, summary.fps,
+              summary.peak_rss_kb / 1024.0);
+  if (summary.has_groundtruth && !summary.groundtruth.empty()) {
+    const AteResult ate = ComputeAte(summary.groundtruth, summary.estimate, AteOptions{});
+    std::printf(
+        "ATE        RMSE %.4f m, mean %.4f m, median %.4f m, max %.4f m "
+        "(SE(3) Umeyama, %zu poses)\n",
+        ate.translation_m.rmse, ate.translation_m.mean, ate.translation_m.median,
+        ate.translation_m.max, ate.matched);
+  } else {
+    std::printf("ATE        no ground truth in this dataset\n");
+  }
+  std::printf(
+      "results    %s/ (manifest.yaml, trajectory.tum, trajectory.kitti, frames.csv, "
+      "map_points.csv)\n",
+      out_dir.c_str());
+  return 0;
+}
 
 }  // namespace stereobench

@@ -1,5 +1,6 @@
 // The `stereobench` command: dispatches to the subcommands of commands.h.
 #include "commands.h"
+#include "stereobench/datasets/dataset_command.h"
 #include "stereobench/error.h"
 
 #include <cstdio>
@@ -38,6 +39,7 @@ int main(int argc, char** argv) {
     if (command == "validate") return stereobench::CmdValidate(args);
     if (command == "run") return stereobench::CmdRun(args);
     if (command == "eval") return stereobench::CmdEval(args);
+    if (command == "dataset") return stereobench::datasets::RunDatasetCommand(args);
     std::fprintf(stderr, "stereobench: unknown command '%s'\n\n", command.c_str());
     PrintUsage(stderr);
     return 2;

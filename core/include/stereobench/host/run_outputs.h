@@ -1,0 +1,53 @@
+// The files of a run folder, written atomically (temporary name, then rename).
+#ifndef STEREOBENCH_HOST_RUN_OUTPUTS_H_
+#define STEREOBENCH_HOST_RUN_OUTPUTS_H_
+
+#include "stereobench/host/dataset_spec.h"
+#include "stereobench/host/pipeline_config.h"
+#include "stereobench/interfaces.h"
+
+#include <Eigen/Core>
+
+#include <string>
+#include <vector>
+
+namespace stereobench {
+
+struct RunSummary;
+
+// One exported feature-map point in the world frame (map_points.csv).
+struct MapPoint {
+  Eigen::Vector3d world;
+  const char* origin;  // "stereo_matched", "block_matched", "tracked", "detected"
+  int64_t frame;
+};
+
+struct PluginRecord {
+  std::string stage, name, version, path, fingerprint;
+};
+
+struct RunManifestInputs {
+  const PipelineConfig* pipeline = nullptr;
+  const DatasetSpec* dataset = nullptr;
+  const SequenceInfo* info = nullptr;
+  std::string command_line;
+  std::string git_revision;
+  std::vector<PluginRecord> plugins;
+  std::vector<std::string> skipped;  // frames dropped by the source, with reasons
+};
+
+// Writes trajectory.tum, trajectory.kitti, groundtruth.tum (when known), frames.csv,
+// map_points.csv and, last, manifest.yaml into summary.out_dir. The manifest is written last so
+// that its presence marks a complete run.
+void WriteRunFolder(const RunSummary& summary, const std::vector<MapPoint>& map,
+                    const RunManifestInputs& inputs);
+
+// frames.csv text of a run (also used by `stereobench bench`).
+std::string FormatFramesCsv(const RunSummary& summary);
+
+// "model name" of the first CPU in /proc/cpuinfo and the number of online CPUs.
+std::string CpuDescription();
+
+}  // namespace stereobench
+
+#endif  // STEREOBENCH_HOST_RUN_OUTPUTS_H_

@@ -1,0 +1,85 @@
+// Running one pipeline over one dataset: the frame loop, per-stage timing and counts, and the
+// run folder (manifest.yaml, trajectory.tum, trajectory.kitti, groundtruth.tum, frames.csv,
+// map_points.csv).
+#ifndef STEREOBENCH_HOST_RUNNER_H_
+#define STEREOBENCH_HOST_RUNNER_H_
+
+#include "stereobench/host/dataset_spec.h"
+#include "stereobench/host/loader.h"
+#include "stereobench/host/pipeline_config.h"
+#include "stereobench/types.h"
+
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+namespace stereobench {
+
+enum class ProgressMode {
+  kAuto,   // a bar when stderr is a terminal, periodic lines otherwise
+  kBar,    // a one-line bar redrawn in place
+  kLines,  // a plain line every few seconds
+  kNone,   // --quiet
+};
+
+struct RunOptions {
+  std::string out_dir;      // created if missing; must be writable
+  int64_t max_frames = -1;  // stop after this many frames; -1 = all
+  ProgressMode progress = ProgressMode::kAuto;
+  std::string command_line;              // echoed into the manifest
+  std::string git_revision = "unknown";  // of the build, echoed into the manifest
+  // Voxel size of the exported feature map (map_points.csv): one point per voxel keeps the file
+  // bounded on long runs.
+  double map_voxel_m = 0.05;
+};
+
+// Per-frame record; one row of frames.csv.
+struct FrameRecord {
+  int64_t index = 0;
+  int64_t t_ns = 0;
+  int detected = 0;  // detections in the left image
+  int tracked = 0;   // features carried over by the tracker
+  int replaced = 0;  // new detections added to keep the target count (frame 0: all kept ones)
+  std::vector<int> matched_by_stage;  // per stereo-chain plugin
+  int matched = 0;                    // total with a right correspondence
+  int points = 0;                     // triangulated 3D points
+  bool estimate_valid = false;
+  int estimate_used = 0;
+  int estimate_inliers = 0;
+  double estimate_fitness = 0.0;
+  bool vision_used = false;
+  bool vision_rejected = false;
+  double x_m = 0, y_m = 0, yaw_rad = 0;
+  // Milliseconds: source (decode), detect, track, stereo, estimate, fusion, whole frame.
+  double decode_ms = 0, detect_ms = 0, track_ms = 0, stereo_ms = 0, estimate_ms = 0, fusion_ms = 0,
+         total_ms = 0;
+};
+
+struct RunSummary {
+  std::string out_dir;
+  std::string sequence_name;
+  int64_t frames = 0;
+  double wall_s = 0.0;
+  double fps = 0.0;  // frames per second of processing, decode included
+  bool has_groundtruth = false;
+  std::vector<TimedPose> estimate;     // world_from_robot
+  std::vector<TimedPose> groundtruth;  // world_from_robot, re-based to start at the identity
+  std::vector<FrameRecord> records;
+  std::vector<std::string> stage_names;  // stereo-chain plugin names, for the matched columns
+  std::string odometry_note;             // non-empty when encoders were simulated
+  int64_t peak_rss_kb = 0;
+};
+
+// Runs `pipeline` on `dataset` with plugins from `registry` and writes the run folder. Throws
+// Error naming the stage, plugin and frame when a plugin fails; files already written stay
+// complete (every file is written under a temporary name and renamed).
+RunSummary RunPipeline(const PipelineConfig& pipeline, const DatasetSpec& dataset,
+                       const PluginRegistry& registry, const RunOptions& options);
+
+// Peak resident set size of this process in kB (VmHWM), 0 when unknown.
+int64_t PeakRssKb();
+
+}  // namespace stereobench
+
+#endif  // STEREOBENCH_HOST_RUNNER_H_

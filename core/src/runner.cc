@@ -1,0 +1,474 @@
+#include "stereobench/host/runner.h"
+
+#include "stereobench/error.h"
+#include "stereobench/host/atomic_file.h"
+#include "stereobench/host/run_outputs.h"
+#include "stereobench/kinematics.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <exception>
+#include <fstream>
+#include <functional>
+#include <optional>
+#include <string>
+#include <unistd.h>
+#include <unordered_map>
+
+namespace stereobench {
+namespace {
+
+double MsSince(int64_t start_ns) { return (SteadyNowNs() - start_ns) * 1e-6; }
+
+// Runs one plugin call; any exception becomes an Error naming the stage, plugin and frame, so a
+// failing plugin stops the run with a clear message instead of taking the host down.
+template <class F>
+auto Guarded(const char* stage, const std::string& plugin, int64_t frame, F&& call)
+    -> decltype(call()) {
+  try {
+    return call();
+  } catch (const std::exception& e) {
+    throw Error(ErrorCode::kPlugin, std::string(stage) + " plugin '" + plugin +
+                                        "' failed at frame " + std::to_string(frame) + ": " +
+                                        e.what());
+  } catch (...) {
+    throw Error(ErrorCode::kPlugin, std::string(stage) + " plugin '" + plugin +
+                                        "' failed at frame " + std::to_string(frame) +
+                                        ": non-standard exception");
+  }
+}
+
+// Adds detections farther than `min_distance_px` from every kept feature until `target` features
+// are kept, strongest first (detections arrive strongest first). Uses a grid of cell size
+// min_distance_px so the cost is linear in the number of features.
+int Replenish(const FeatureSet& detections, int target, float min_distance_px, int64_t* next_id,
+              FeatureSet* features) {
+  if (static_cast<int>(features->size()) >= target) return 0;
+  const float cell = std::max(min_distance_px, 1.0f);
+  const float min_d2 = min_distance_px * min_distance_px;
+  std::unordered_map<int64_t, std::vector<cv::Point2f>> grid;
+  auto key = [cell](const cv::Point2f& p) {
+    const int64_t cx = static_cast<int64_t>(std::floor(p.x / cell));
+    const int64_t cy = static_cast<int64_t>(std::floor(p.y / cell));
+    return (cx << 32) ^ (cy & 0xffffffff);
+  };
+  auto near = [&](const cv::Point2f& p) {
+    const int64_t cx = static_cast<int64_t>(std::floor(p.x / cell));
+    const int64_t cy = static_cast<int64_t>(std::floor(p.y / cell));
+    for (int64_t dx = -1; dx <= 1; ++dx) {
+      for (int64_t dy = -1; dy <= 1; ++dy) {
+        auto it = grid.find(((cx + dx) << 32) ^ ((cy + dy) & 0xffffffff));
+        if (it == grid.end()) continue;
+        for (const cv::Point2f& q : it->second) {
+          const cv::Point2f d = p - q;
+          if (d.x * d.x + d.y * d.y < min_d2) return true;
+        }
+      }
+    }
+    return false;
+  };
+  for (const Feature& f : features->features) grid[key(f.left)].push_back(f.left);
+
+  const bool with_descriptors = !detections.descriptors.empty();
+  std::vector<int> chosen;
+  for (size_t i = 0; i < detections.size(); ++i) {
+    if (static_cast<int>(features->size() + chosen.size()) >= target) break;
+    const Feature& d = detections.features[i];
+    if (min_distance_px > 0 && near(d.left)) continue;
+    grid[key(d.left)].push_back(d.left);
+    chosen.push_back(static_cast<int>(i));
+  }
+  if (chosen.empty()) return 0;
+  cv::Mat new_rows;
+  if (with_descriptors) {
+    new_rows.create(static_cast<int>(chosen.size()), detections.descriptors.cols,
+                    detections.descriptors.type());
+  }
+  int base_row = features->descriptors.rows;
+  for (size_t k = 0; k < chosen.size(); ++k) {
+    Feature f = detections.features[chosen[k]];
+    f.id = (*next_id)++;
+    f.tracked = false;
+    f.track_length = 0;
+    f.has_right = false;
+    f.has_point = false;
+    f.matched_by = -1;
+    f.origin = FeatureOrigin::kDetected;
+    if (with_descriptors && f.descriptor_row >= 0) {
+      detections.descriptors.row(f.descriptor_row).copyTo(new_rows.row(static_cast<int>(k)));
+      f.descriptor_row = base_row + static_cast<int>(k);
+    } else {
+      f.descriptor_row = -1;
+    }
+    features->features.push_back(f);
+  }
+  if (with_descriptors) {
+    if (features->descriptors.empty()) {
+      features->descriptors = new_rows;
+    } else if (features->descriptors.type() == new_rows.type() &&
+               features->descriptors.cols == new_rows.cols) {
+      cv::vconcat(features->descriptors, new_rows, features->descriptors);
+    }
+  }
+  return static_cast<int>(chosen.size());
+}
+
+// Camera-frame covariance rotated into the robot frame (rotation of both blocks by the mounting
+// rotation; the lever arm's coupling is neglected, as it is second order for the small
+// frame-to-frame motions fused here).
+Eigen::Matrix<double, 6, 6> RotateCovariance(const Eigen::Matrix3d& R,
+                                             const Eigen::Matrix<double, 6, 6>& cov) {
+  Eigen::Matrix<double, 6, 6> A = Eigen::Matrix<double, 6, 6>::Zero();
+  A.topLeftCorner<3, 3>() = R;
+  A.bottomRightCorner<3, 3>() = R;
+  return A * cov * A.transpose();
+}
+
+class Progress {
+ public:
+  Progress(ProgressMode mode, int64_t total) : total_(total), start_ns_(SteadyNowNs()) {
+    if (mode == ProgressMode::kAuto) mode = ::isatty(2) ? ProgressMode::kBar : ProgressMode::kLines;
+    mode_ = mode;
+  }
+  void Update(int64_t done) {
+    if (mode_ == ProgressMode::kNone) return;
+    const int64_t now = SteadyNowNs();
+    const double elapsed_s = (now - start_ns_) * 1e-9;
+    const double fps = elapsed_s > 0 ? done / elapsed_s : 0.0;
+    if (mode_ == ProgressMode::kBar) {
+      if (now - last_ns_ < 100'000'000 && done != total_) return;
+      last_ns_ = now;
+      const int width = 30;
+      const double frac = total_ > 0 ? std::min(1.0, double(done) / total_) : 0.0;
+      const int filled = static_cast<int>(frac * width);
+      const double eta = (fps > 0 && total_ > 0) ? (total_ - done) / fps : 0.0;
+      std::fprintf(stderr, "\r[%.*s%*s] %lld/%s frames  %.1f fps  ETA %.0f s ", filled,
+                   "##############################", width - filled, "",
+                   static_cast<long long>(done), total_ > 0 ? std::to_string(total_).c_str() : "?",
+                   fps, eta);
+    } else if (now - last_ns_ > 5'000'000'000LL || done == total_) {
+      last_ns_ = now;
+      std::fprintf(stderr, "progress: %lld/%s frames, %.1f fps\n", static_cast<long long>(done),
+                   total_ > 0 ? std::to_string(total_).c_str() : "?", fps);
+    }
+  }
+  void Finish() {
+    if (mode_ == ProgressMode::kBar) std::fprintf(stderr, "\n");
+  }
+
+ private:
+  ProgressMode mode_;
+  int64_t total_;
+  int64_t start_ns_;
+  int64_t last_ns_ = 0;
+};
+
+// One point per voxel, first come first kept: bounded by the size of the scene, not the length of
+// the run.
+class MapAccumulator {
+ public:
+  explicit MapAccumulator(double voxel_m) : voxel_m_(voxel_m > 0 ? voxel_m : 0.05) {}
+  void Add(const Eigen::Vector3d& world_point, const char* origin, int64_t frame) {
+    const auto q = [this](double v) { return static_cast<int64_t>(std::floor(v / voxel_m_)); };
+    const int64_t key = (q(world_point.x()) * 73856093) ^ (q(world_point.y()) * 19349663) ^
+                        (q(world_point.z()) * 83492791);
+    if (!seen_.emplace(key, true).second) return;
+    points_.push_back(MapPoint{world_point, origin, frame});
+  }
+  const std::vector<MapPoint>& points() const { return points_; }
+
+ private:
+  double voxel_m_;
+  std::unordered_map<int64_t, bool> seen_;
+  std::vector<MapPoint> points_;
+};
+
+}  // namespace
+
+int64_t PeakRssKb() {
+  std::ifstream in("/proc/self/status");
+  std::string line;
+  while (std::getline(in, line)) {
+    if (line.rfind("VmHWM:", 0) == 0) return std::atoll(line.c_str() + 6);
+  }
+  return 0;
+}
+
+RunSummary RunPipeline(const PipelineConfig& pipeline, const DatasetSpec& dataset,
+                       const PluginRegistry& registry, const RunOptions& options) {
+  // Fail on an unusable output folder before any work is done.
+  EnsureWritableDir(options.out_dir);
+  const HostServices& host = DefaultHostServices();
+
+  PluginInstance<Source> source =
+      registry.Create<Source>(dataset.source_plugin, dataset.params, host);
+  Guarded("source", dataset.source_plugin, -1, [&] { source->Open(dataset.location); });
+  const SequenceInfo info = source->Info();
+  const StereoCalibration& calib = info.calibration;
+
+  PluginInstance<Detector> detector;
+  if (pipeline.detector) {
+    detector =
+        registry.Create<Detector>(pipeline.detector->plugin, pipeline.detector->params, host);
+  }
+  std::vector<PluginInstance<StereoMatcher>> stereo;
+  bool needs_right_features = false;
+  for (const StageConfig& s : pipeline.stereo) {
+    stereo.push_back(registry.Create<StereoMatcher>(s.plugin, s.params, host));
+    needs_right_features |= (stereo.back().library().info().flags & SB_FLAG_NEEDS_RIGHT_FEATURES);
+  }
+  PluginInstance<Tracker> tracker;
+  if (pipeline.tracker) {
+    tracker = registry.Create<Tracker>(pipeline.tracker->plugin, pipeline.tracker->params, host);
+  }
+  PluginInstance<Estimator> estimator;
+  if (pipeline.estimator) {
+    estimator =
+        registry.Create<Estimator>(pipeline.estimator->plugin, pipeline.estimator->params, host);
+  }
+  PluginInstance<Fusion> fusion =
+      registry.Create<Fusion>(pipeline.fusion.plugin, pipeline.fusion.params, host);
+  if ((fusion.library().info().flags & SB_FLAG_NEEDS_ODOMETRY) && !info.robot) {
+    throw Error(ErrorCode::kConfig, "fusion plugin '" + pipeline.fusion.plugin +
+                                        "' needs wheel odometry, but dataset '" + dataset.text +
+                                        "' has none (enable simulate_encoders on the source)");
+  }
+
+  // Minimum spacing of replacement detections: the detector's own spacing when it declares one.
+  float replace_min_distance_px = 8.0f;
+  if (pipeline.detector && pipeline.detector->params.Has("min_distance_px")) {
+    replace_min_distance_px =
+        static_cast<float>(pipeline.detector->params.GetDouble("min_distance_px"));
+  }
+
+  RunSummary summary;
+  summary.out_dir = options.out_dir;
+  summary.sequence_name = info.name;
+  summary.has_groundtruth = info.has_groundtruth;
+  summary.odometry_note = info.odometry_simulated ? info.odometry_note : "";
+  for (const StageConfig& s : pipeline.stereo) summary.stage_names.push_back(s.plugin);
+
+  Progress progress(options.progress, options.max_frames > 0 && info.num_frames > 0
+                                          ? std::min(options.max_frames, info.num_frames)
+                                          : std::max(options.max_frames, info.num_frames));
+  MapAccumulator map(options.map_voxel_m);
+  FeatureSet prev_features;
+  cv::Mat prev_left;
+  std::optional<WheelOdometrySample> last_odometry;
+  std::optional<Eigen::Isometry3d> gt_origin_inv;
+  int64_t next_id = 0;
+  const int64_t run_start_ns = SteadyNowNs();
+
+  SourceFrame item;
+  for (int64_t n = 0; options.max_frames < 0 || n < options.max_frames; ++n) {
+    FrameRecord rec;
+    const int64_t frame_start_ns = SteadyNowNs();
+    const bool more =
+        Guarded("source", dataset.source_plugin, n, [&] { return source->Next(&item); });
+    rec.decode_ms = MsSince(frame_start_ns);
+    if (!more) break;
+    const StereoFrame& frame = item.frame;
+    rec.index = frame.index;
+    rec.t_ns = frame.t_ns;
+    const bool first = (n == 0);
+
+    // Odometry prior of the camera motion since the previous frame.
+    std::optional<Eigen::Isometry3d> cam_prior;
+    if (info.robot && !item.odometry.empty()) {
+      if (last_odometry && !first) {
+        cam_prior = CamMotionFromRobotMotion(
+            calib.robot_from_cam, IntegrateOdometry(*info.robot, *last_odometry, item.odometry));
+      }
+    }
+
+    FeatureSet features;
+    if (detector) {
+      FeatureSet detections;
+      int64_t t0 = SteadyNowNs();
+      Guarded("detector", detector.name(), n, [&] {
+        detector->Detect(frame.left, cv::Mat(), detector->TargetCount(), &detections);
+      });
+      rec.detected = static_cast<int>(detections.size());
+      FeatureSet right_features;
+      if (needs_right_features) {
+        Guarded("detector", detector.name(), n, [&] {
+          detector->Detect(frame.right, cv::Mat(), detector->TargetCount(), &right_features);
+        });
+      }
+      rec.detect_ms = MsSince(t0);
+
+      t0 = SteadyNowNs();
+      if (tracker && !first && !prev_features.features.empty()) {
+        TrackInput in;
+        in.prev_image = &prev_left;
+        in.image = &frame.left;
+        in.prev = &prev_features;
+        in.detections = &detections;
+        in.calibration = &calib;
+        in.cam_prev_from_cam_cur_prior = cam_prior;
+        Guarded("tracker", tracker.name(), n, [&] { tracker->Track(in, &features); });
+        // Predict each tracked feature's disparity from its previous 3D point and the odometry
+        // prior; the stereo stage re-matches every feature.
+        std::unordered_map<int64_t, const Feature*> prev_by_id;
+        for (const Feature& f : prev_features.features) prev_by_id[f.id] = &f;
+        for (Feature& f : features.features) {
+          f.has_right = false;
+          f.has_point = false;
+          f.matched_by = -1;
+          f.predicted_disparity_px = 0;
+          auto it = prev_by_id.find(f.id);
+          if (it == prev_by_id.end() || !it->second->has_point) continue;
+          const Eigen::Vector3d p =
+              cam_prior ? Eigen::Vector3d(cam_prior->inverse() * it->second->cam_point)
+                        : it->second->cam_point;
+          if (p.z() > 1e-3) {
+            f.predicted_disparity_px =
+                static_cast<float>(calib.rectified.fx * calib.rectified.baseline_m / p.z());
+          }
+        }
+        rec.tracked = static_cast<int>(features.size());
+      }
+      rec.track_ms = MsSince(t0);
+      rec.replaced = Replenish(detections, detector->TargetCount(),
+                               tracker ? replace_min_distance_px : 0.0f, &next_id, &features);
+
+      t0 = SteadyNowNs();
+      StereoInput stereo_in;
+      stereo_in.frame = &frame;
+      stereo_in.right_features = needs_right_features ? &right_features : nullptr;
+      rec.matched_by_stage.assign(stereo.size(), 0);
+      for (size_t s = 0; s < stereo.size(); ++s) {
+        Guarded("stereo", stereo[s].name(), n, [&] { stereo[s]->Match(stereo_in, &features); });
+        for (Feature& f : features.features) {
+          if (f.has_right && f.matched_by < 0) {
+            f.matched_by = static_cast<int>(s);
+            ++rec.matched_by_stage[s];
+          }
+        }
+      }
+      const PinholeStereo& r = calib.rectified;
+      for (Feature& f : features.features) {
+        if (!f.has_right) continue;
+        ++rec.matched;
+        if (f.has_point || f.disparity_px <= 0) continue;
+        const double z = r.fx * r.baseline_m / f.disparity_px;
+        f.cam_point =
+            Eigen::Vector3d((f.left.x - r.cx) * z / r.fx, (f.left.y - r.cy) * z / r.fy, z);
+        f.has_point = true;
+      }
+      for (const Feature& f : features.features) rec.points += f.has_point ? 1 : 0;
+      rec.stereo_ms = MsSince(t0);
+    }
+
+    RobotMotionEstimate vision;
+    bool have_vision = false;
+    if (estimator) {
+      const int64_t t0 = SteadyNowNs();
+      EstimatorInput in;
+      in.frame = &frame;
+      in.prev = &prev_features;
+      in.cur = &features;
+      in.cam_prev_from_cam_cur_prior = cam_prior;
+      const MotionEstimate est =
+          Guarded("estimator", estimator.name(), n, [&] { return estimator->Estimate(in); });
+      rec.estimate_ms = MsSince(t0);
+      rec.estimate_valid = est.valid && !first;
+      rec.estimate_used = est.used;
+      rec.estimate_inliers = est.inliers;
+      rec.estimate_fitness = est.fitness;
+      const bool finite = est.cam_prev_from_cam_cur.matrix().allFinite() &&
+                          (!est.has_covariance || est.covariance.allFinite());
+      if (!first) {
+        have_vision = true;
+        vision.valid = est.valid && finite;
+        vision.used = est.used;
+        vision.robot_prev_from_robot_cur =
+            RobotMotionFromCamMotion(calib.robot_from_cam, est.cam_prev_from_cam_cur);
+        vision.has_covariance = est.has_covariance;
+        if (est.has_covariance) {
+          vision.covariance = RotateCovariance(calib.robot_from_cam.linear(), est.covariance);
+        }
+      }
+    }
+
+    const int64_t t0 = SteadyNowNs();
+    FusionInput fin;
+    fin.t_ns = frame.t_ns;
+    fin.first_frame = first;
+    fin.odometry = &item.odometry;
+    fin.robot = info.robot ? &*info.robot : nullptr;
+    fin.vision = have_vision ? &vision : nullptr;
+    std::vector<WheelOdometrySample> with_last;
+    if (last_odometry && !item.odometry.empty()) {
+      // Fusion integrates from the previous frame's last sample: hand it the full chain.
+      with_last.reserve(item.odometry.size() + 1);
+      with_last.push_back(*last_odometry);
+      with_last.insert(with_last.end(), item.odometry.begin(), item.odometry.end());
+      fin.odometry = &with_last;
+    }
+    const FusionOutput out =
+        Guarded("fusion", fusion.name(), n, [&] { return fusion->Update(fin); });
+    rec.fusion_ms = MsSince(t0);
+    rec.vision_used = out.vision_used;
+    rec.vision_rejected = out.vision_rejected;
+    if (!out.world_from_robot.matrix().allFinite()) {
+      throw Error(ErrorCode::kPlugin, "fusion plugin '" + pipeline.fusion.plugin +
+                                          "' returned a non-finite pose at frame " +
+                                          std::to_string(n));
+    }
+    PlanarFromPose(out.world_from_robot, &rec.x_m, &rec.y_m, &rec.yaw_rad);
+    summary.estimate.push_back(TimedPose{frame.t_ns, out.world_from_robot});
+    if (item.world_from_robot_gt) {
+      if (!gt_origin_inv) gt_origin_inv = item.world_from_robot_gt->inverse();
+      summary.groundtruth.push_back(
+          TimedPose{frame.t_ns, *gt_origin_inv * *item.world_from_robot_gt});
+    }
+
+    // Feature map in the world frame of the estimate.
+    const Eigen::Isometry3d world_from_cam = out.world_from_robot * calib.robot_from_cam;
+    for (const Feature& f : features.features) {
+      if (!f.has_point) continue;
+      const char* origin = f.tracked ? "tracked" : ToString(f.origin);
+      map.Add(world_from_cam * f.cam_point, origin, frame.index);
+    }
+
+    if (!item.odometry.empty()) last_odometry = item.odometry.back();
+    prev_features = std::move(features);
+    prev_left = frame.left;
+    rec.total_ms = MsSince(frame_start_ns);
+    summary.records.push_back(std::move(rec));
+    ++summary.frames;
+    progress.Update(summary.frames);
+  }
+  progress.Finish();
+  summary.wall_s = (SteadyNowNs() - run_start_ns) * 1e-9;
+  summary.fps = summary.wall_s > 0 ? summary.frames / summary.wall_s : 0.0;
+  summary.peak_rss_kb = PeakRssKb();
+  if (summary.frames == 0) {
+    throw Error(ErrorCode::kInput, "dataset '" + dataset.text + "' delivered no frames");
+  }
+
+  RunManifestInputs manifest;
+  manifest.pipeline = &pipeline;
+  manifest.dataset = &dataset;
+  manifest.info = &info;
+  manifest.command_line = options.command_line;
+  manifest.git_revision = options.git_revision;
+  manifest.skipped = source->Skipped();
+  auto add_plugin = [&](const char* stage, const PluginLibrary& lib) {
+    manifest.plugins.push_back(
+        {stage, lib.info().name, lib.info().version, lib.path(), lib.info().build_fingerprint});
+  };
+  add_plugin("source", source.library());
+  if (detector) add_plugin("detector", detector.library());
+  for (const auto& s : stereo) add_plugin("stereo", s.library());
+  if (tracker) add_plugin("tracker", tracker.library());
+  if (estimator) add_plugin("estimator", estimator.library());
+  add_plugin("fusion", fusion.library());
+  WriteRunFolder(summary, map.points(), manifest);
+  return summary;
+}
+
+}  // namespace stereobench
