@@ -1,0 +1,1 @@
+stereobench_add_plugin(sb_detector_shi_tomasi SOURCES shi_tomasi.cc LIBS opencv_imgproc)

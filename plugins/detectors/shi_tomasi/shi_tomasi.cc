@@ -1,0 +1,310 @@
+// Detector `shi_tomasi`: KLT "good features to track" as in Birchfield's KLT library, which the
+// thesis uses (its KLT parameter table gives the defaults below).
+//
+// Selection follows KLT's KLTSelectGoodFeatures():
+//  1. optional smoothing with a Gaussian of sigma = smooth_sigma_fact * window_px
+//     (smoothBeforeSelecting, smooth_sigma_fact 0.1 -> 0.7 px);
+//  2. gradients with KLT's derivative-of-Gaussian kernels of sigma grad_sigma on the grey values
+//     (0..255), normalised so that a unit ramp has gradient 1;
+//  3. for each pixel the 2x2 gradient matrix summed (not averaged) over a window_px x window_px
+//     window and its minimum eigenvalue: KLT's trackability, in grey-level^2 / px^2;
+//  4. pixels with minimum eigenvalue >= min_eigenvalue (an absolute threshold, KLT's meaning of
+//     the thesis's min_eigenvalue 1) are taken strongest first, each one rejected when it lies
+//     closer than min_distance_px to one already taken.
+// Relation to OpenCV: cv::cornerMinEigenVal(blockSize = w, ksize = 3) returns
+// lambda_cv = 4 * lambda_klt / (255^2 * w^2) for the same image gradients (its Sobel derivatives
+// are scaled by 1 / (4 * w * 255)), so KLT's threshold 1 at w = 7 is a relative qualityLevel of no
+// fixed value (it depends on the strongest corner); that is why an absolute threshold is
+// implemented here instead of cv::goodFeaturesToTrack.
+// Departures from KLT, each for speed or for the host's needs: a 3x3 non-maximum suppression
+// before sorting (KLT sorts every pixel; the result differs only where a suppression disk boundary
+// falls between a pixel and its stronger neighbour), Euclidean rather than KLT's square minimum
+// distance, optional grid bucketing and sub-pixel refinement (both off by default).
+#include "stereobench/error.h"
+#include "stereobench/plugin.h"
+
+#include <opencv2/imgproc.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+#include <vector>
+
+namespace stereobench {
+namespace {
+
+// KLT's Gaussian and derivative-of-Gaussian kernels (convolve.c, _computeKernels): taps are kept
+// while they exceed 1% of the peak; the Gaussian sums to 1, the derivative maps a unit ramp to 1.
+void KltKernels(double sigma, cv::Mat* gauss, cv::Mat* deriv) {
+  constexpr int kMaxHalfWidth = 35;
+  constexpr double kFactor = 0.01;
+  const double max_deriv = sigma * std::exp(-0.5);
+  int hw_gauss = kMaxHalfWidth;
+  while (hw_gauss > 0 && std::exp(-hw_gauss * hw_gauss / (2 * sigma * sigma)) < kFactor) {
+    --hw_gauss;
+  }
+  int hw_deriv = kMaxHalfWidth;
+  while (hw_deriv > 1 &&
+         hw_deriv * std::exp(-hw_deriv * hw_deriv / (2 * sigma * sigma)) / max_deriv < kFactor) {
+    --hw_deriv;
+  }
+  gauss->create(2 * hw_gauss + 1, 1, CV_32F);
+  double sum = 0;
+  for (int i = -hw_gauss; i <= hw_gauss; ++i) sum += std::exp(-i * i / (2 * sigma * sigma));
+  for (int i = -hw_gauss; i <= hw_gauss; ++i) {
+    gauss->at<float>(i + hw_gauss) =
+        static_cast<float>(std::exp(-i * i / (2 * sigma * sigma)) / sum);
+  }
+  deriv->create(2 * hw_deriv + 1, 1, CV_32F);
+  double den = 0;
+  for (int i = -hw_deriv; i <= hw_deriv; ++i) den += i * i * std::exp(-i * i / (2 * sigma * sigma));
+  // cv::sepFilter2D correlates: tap +i weighs pixel x+i, so +i*g gives d/dx with the right sign.
+  for (int i = -hw_deriv; i <= hw_deriv; ++i) {
+    deriv->at<float>(i + hw_deriv) =
+        static_cast<float>(i * std::exp(-i * i / (2 * sigma * sigma)) / den);
+  }
+}
+
+struct Candidate {
+  float value;
+  int x;
+  int y;
+};
+
+class ShiTomasi : public Detector {
+ public:
+  ShiTomasi(const ParamValues& p, const HostServices& host) : host_(host) {
+    max_features_ = static_cast<int>(p.GetInt("max_features"));
+    min_distance_px_ = p.GetDouble("min_distance_px");
+    window_px_ = static_cast<int>(p.GetInt("window_px"));
+    min_eigenvalue_ = p.GetDouble("min_eigenvalue");
+    grad_sigma_ = p.GetDouble("grad_sigma");
+    smooth_ = p.GetBool("smooth_before_selecting");
+    smooth_sigma_fact_ = p.GetDouble("smooth_sigma_fact");
+    border_px_ = static_cast<int>(p.GetInt("border_px"));
+    grid_cols_ = static_cast<int>(p.GetInt("grid_cols"));
+    grid_rows_ = static_cast<int>(p.GetInt("grid_rows"));
+    subpixel_ = p.GetBool("subpixel");
+    if (window_px_ % 2 == 0) {
+      throw Error(ErrorCode::kConfig, "shi_tomasi.window_px: expected an odd integer, got " +
+                                          std::to_string(window_px_));
+    }
+    if ((grid_cols_ == 0) != (grid_rows_ == 0)) {
+      throw Error(ErrorCode::kConfig,
+                  "shi_tomasi.grid_cols/grid_rows: both must be 0 (no grid) or both > 0, got " +
+                      std::to_string(grid_cols_) + " x " + std::to_string(grid_rows_));
+    }
+    KltKernels(grad_sigma_, &grad_gauss_, &grad_deriv_);
+    const double smooth_sigma = smooth_sigma_fact_ * window_px_;
+    smooth_ = smooth_ && smooth_sigma > 0;
+    if (smooth_) {
+      cv::Mat unused;
+      KltKernels(smooth_sigma, &smooth_gauss_, &unused);
+    }
+  }
+
+  int TargetCount() const override { return max_features_; }
+
+  void Detect(const cv::Mat& image, const cv::Mat& mask, int max_features,
+              FeatureSet* out) override {
+    if (image.empty() || image.type() != CV_8UC1) {
+      throw Error(ErrorCode::kInput, "shi_tomasi: expected a non-empty CV_8UC1 image, got type " +
+                                         std::to_string(image.type()));
+    }
+    if (!mask.empty() && (mask.size() != image.size() || mask.type() != CV_8UC1)) {
+      throw Error(ErrorCode::kInput, "shi_tomasi: the mask must be CV_8UC1 of the image's size");
+    }
+    if (max_features <= 0) return;
+    ComputeMinEigen(image);
+    CollectCandidates(mask);
+    Select(image.cols, image.rows, max_features);
+    if (subpixel_ && !selected_.empty()) {
+      const int half = window_px_ / 2;
+      cv::cornerSubPix(image, selected_, cv::Size(half, half), cv::Size(-1, -1),
+                       cv::TermCriteria(cv::TermCriteria::COUNT + cv::TermCriteria::EPS, 20, 0.01));
+    }
+    out->features.reserve(out->features.size() + selected_.size());
+    for (size_t i = 0; i < selected_.size(); ++i) {
+      Feature f;
+      f.left = selected_[i];
+      f.response = selected_value_[i];
+      f.origin = FeatureOrigin::kDetected;
+      out->features.push_back(f);
+    }
+  }
+
+ private:
+  // min_eig_ = KLT trackability of every pixel (0 inside the border).
+  void ComputeMinEigen(const cv::Mat& image) {
+    image.convertTo(float_, CV_32F);
+    if (smooth_) cv::sepFilter2D(float_, float_, CV_32F, smooth_gauss_, smooth_gauss_);
+    cv::sepFilter2D(float_, gx_, CV_32F, grad_deriv_, grad_gauss_);
+    cv::sepFilter2D(float_, gy_, CV_32F, grad_gauss_, grad_deriv_);
+    cv::multiply(gx_, gx_, gxx_);
+    cv::multiply(gx_, gy_, gxy_);
+    cv::multiply(gy_, gy_, gyy_);
+    const cv::Size window(window_px_, window_px_);
+    cv::boxFilter(gxx_, gxx_, CV_32F, window, cv::Point(-1, -1), false);
+    cv::boxFilter(gxy_, gxy_, CV_32F, window, cv::Point(-1, -1), false);
+    cv::boxFilter(gyy_, gyy_, CV_32F, window, cv::Point(-1, -1), false);
+    min_eig_.create(image.size(), CV_32F);
+    for (int y = 0; y < image.rows; ++y) {
+      const float* a = gxx_.ptr<float>(y);
+      const float* b = gxy_.ptr<float>(y);
+      const float* c = gyy_.ptr<float>(y);
+      float* e = min_eig_.ptr<float>(y);
+      for (int x = 0; x < image.cols; ++x) {
+        const float d = a[x] - c[x];
+        e[x] = 0.5f * (a[x] + c[x] - std::sqrt(d * d + 4.f * b[x] * b[x]));
+      }
+    }
+    // Pixels whose window or gradient kernel reaches past the image see replicated borders.
+    border_ = border_px_ >= 0 ? border_px_
+                              : window_px_ / 2 + std::max(grad_deriv_.rows, grad_gauss_.rows) / 2;
+  }
+
+  void CollectCandidates(const cv::Mat& mask) {
+    cv::dilate(min_eig_, dilated_, cv::Mat());
+    candidates_.clear();
+    const float threshold = static_cast<float>(std::max(min_eigenvalue_, 1e-12));
+    for (int y = border_; y < min_eig_.rows - border_; ++y) {
+      const float* e = min_eig_.ptr<float>(y);
+      const float* d = dilated_.ptr<float>(y);
+      const uint8_t* m = mask.empty() ? nullptr : mask.ptr<uint8_t>(y);
+      for (int x = border_; x < min_eig_.cols - border_; ++x) {
+        if (e[x] >= threshold && e[x] == d[x] && (m == nullptr || m[x] != 0)) {
+          candidates_.push_back({e[x], x, y});
+        }
+      }
+    }
+    // Strongest first; ties broken by position so the result does not depend on the sort.
+    std::sort(candidates_.begin(), candidates_.end(), [](const Candidate& a, const Candidate& b) {
+      if (a.value != b.value) return a.value > b.value;
+      if (a.y != b.y) return a.y < b.y;
+      return a.x < b.x;
+    });
+  }
+
+  // Greedy selection with the minimum distance enforced through a grid of cells of side
+  // min_distance_px (only the 3x3 neighbouring cells can hold a conflicting feature), and, with
+  // bucketing, a per-bucket quota in a first pass and the strongest leftovers in a second.
+  void Select(int width, int height, int max_features) {
+    selected_.clear();
+    selected_value_.clear();
+    const double min_d = min_distance_px_;
+    const double cell = std::max(min_d, 1.0);
+    const int cells_x = static_cast<int>(std::ceil(width / cell)) + 1;
+    const int cells_y = static_cast<int>(std::ceil(height / cell)) + 1;
+    cells_.assign(static_cast<size_t>(cells_x) * cells_y, std::vector<cv::Point2f>());
+    taken_.assign(candidates_.size(), 0);
+    const bool grid = grid_cols_ > 0;
+    const int buckets = grid ? grid_cols_ * grid_rows_ : 1;
+    const int quota = grid ? (max_features + buckets - 1) / buckets : max_features;
+    bucket_count_.assign(buckets, 0);
+
+    auto far_enough = [&](const Candidate& c) {
+      if (min_d <= 0) return true;
+      const int cx = static_cast<int>(c.x / cell), cy = static_cast<int>(c.y / cell);
+      for (int j = std::max(cy - 1, 0); j <= std::min(cy + 1, cells_y - 1); ++j) {
+        for (int i = std::max(cx - 1, 0); i <= std::min(cx + 1, cells_x - 1); ++i) {
+          for (const cv::Point2f& q : cells_[j * cells_x + i]) {
+            const double dx = q.x - c.x, dy = q.y - c.y;
+            if (dx * dx + dy * dy < min_d * min_d) return false;
+          }
+        }
+      }
+      return true;
+    };
+    auto take = [&](size_t k) {
+      const Candidate& c = candidates_[k];
+      cells_[static_cast<int>(c.y / cell) * cells_x + static_cast<int>(c.x / cell)].emplace_back(
+          static_cast<float>(c.x), static_cast<float>(c.y));
+      taken_[k] = 1;
+    };
+    auto bucket_of = [&](const Candidate& c) {
+      if (!grid) return 0;
+      const int bx = std::min(c.x * grid_cols_ / width, grid_cols_ - 1);
+      const int by = std::min(c.y * grid_rows_ / height, grid_rows_ - 1);
+      return by * grid_cols_ + bx;
+    };
+
+    int count = 0;
+    for (size_t k = 0; k < candidates_.size() && count < max_features; ++k) {
+      const int b = bucket_of(candidates_[k]);
+      if (bucket_count_[b] >= quota || !far_enough(candidates_[k])) continue;
+      take(k);
+      ++bucket_count_[b];
+      ++count;
+    }
+    if (grid) {
+      for (size_t k = 0; k < candidates_.size() && count < max_features; ++k) {
+        if (taken_[k] || !far_enough(candidates_[k])) continue;
+        take(k);
+        ++count;
+      }
+    }
+    // Output strongest first: candidates_ is sorted, so walk it in order.
+    for (size_t k = 0; k < candidates_.size(); ++k) {
+      if (!taken_[k]) continue;
+      selected_.emplace_back(static_cast<float>(candidates_[k].x),
+                             static_cast<float>(candidates_[k].y));
+      selected_value_.push_back(candidates_[k].value);
+    }
+  }
+
+  const HostServices& host_;
+  int max_features_;
+  double min_distance_px_;
+  int window_px_;
+  double min_eigenvalue_;
+  double grad_sigma_;
+  bool smooth_;
+  double smooth_sigma_fact_;
+  int border_px_;
+  int grid_cols_;
+  int grid_rows_;
+  bool subpixel_;
+  int border_ = 0;
+  cv::Mat grad_gauss_, grad_deriv_, smooth_gauss_;
+  // Per-frame buffers, kept between frames to avoid reallocation.
+  cv::Mat float_, gx_, gy_, gxx_, gxy_, gyy_, min_eig_, dilated_;
+  std::vector<Candidate> candidates_;
+  std::vector<uint8_t> taken_;
+  std::vector<std::vector<cv::Point2f>> cells_;
+  std::vector<int> bucket_count_;
+  std::vector<cv::Point2f> selected_;
+  std::vector<float> selected_value_;
+};
+
+const StereobenchParamSpec kParams[] = {
+    IntParam("max_features", 25, 1, 100000, "",
+             "features kept per frame, tracked + replaced (thesis: 25); TargetCount()"),
+    DoubleParam("min_distance_px", 20, 0, 10000, "px",
+                "minimum distance between two selected features (KLT mindist, thesis: 20)"),
+    IntParam("window_px", 7, 3, 63, "px",
+             "odd side of the window the gradient matrix is summed over (KLT window_size: 7)"),
+    DoubleParam("min_eigenvalue", 1, 0, 1e12, "grey^2/px^2",
+                "absolute KLT threshold on the window-summed min eigenvalue (thesis: 1)"),
+    DoubleParam("grad_sigma", 1, 0.1, 10, "px",
+                "sigma of the derivative-of-Gaussian gradient kernels (KLT grad_sigma: 1)"),
+    BoolParam("smooth_before_selecting", true,
+              "smooth the image with sigma = smooth_sigma_fact * window_px first (KLT: TRUE)"),
+    DoubleParam("smooth_sigma_fact", 0.1, 0, 10, "",
+                "smoothing sigma as a fraction of window_px (KLT smooth_sigma_fact: 0.1)"),
+    IntParam("border_px", -1, -1, 10000, "px",
+             "pixels skipped at each image edge; -1 = window half + gradient kernel half"),
+    IntParam("grid_cols", 0, 0, 1000, "",
+             "bucketing grid columns for an even spread; 0 = no grid (with grid_rows)"),
+    IntParam("grid_rows", 0, 0, 1000, "",
+             "bucketing grid rows; each bucket takes ceil(max/buckets) first, leftovers after"),
+    BoolParam("subpixel", false,
+              "refine positions with cv::cornerSubPix over window_px (KLT: integer pixels)"),
+};
+
+}  // namespace
+}  // namespace stereobench
+
+STEREOBENCH_REGISTER_PLUGIN(
+    stereobench::ShiTomasi, "shi_tomasi", "1.0.0",
+    "KLT good features to track (Birchfield's KLT min-eigenvalue selection)", stereobench::kParams,
+    SB_FLAG_NONE)

@@ -1,0 +1,1 @@
+stereobench_add_plugin(sb_estimator_mean_shift SOURCES mean_shift.cc)

@@ -1,0 +1,1 @@
+stereobench_add_plugin(sb_estimator_rigid_3d3d SOURCES rigid_3d3d.cc)

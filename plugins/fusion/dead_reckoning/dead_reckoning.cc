@@ -1,0 +1,107 @@
+// Fusion `dead_reckoning`: the pose as the composition of per-frame motion increments, taken from
+// the vision estimate, the wheel encoders, or the vision estimate with the encoders as fallback.
+//
+// source: auto      vision increment when the frame's estimate is valid, else the encoder one;
+//         encoders  the differential-drive encoder increment only (the encoder-only baseline);
+//         vision    the vision increment only (identity when it is invalid).
+// The encoder increment is IntegrateOdometry() (exact arcs) from the last sample of the previous
+// frame through this frame's samples. With planar: true every increment is projected onto the
+// ground plane (x, y, yaw) before it is composed, so the pose stays at z = 0 with no roll or
+// pitch, which is exact for a ground robot and removes the vision estimate's out-of-plane noise.
+//
+// No uncertainty model: covariance_xy_theta stays zero (the ekf plugin propagates one).
+#include "stereobench/error.h"
+#include "stereobench/kinematics.h"
+#include "stereobench/plugin.h"
+
+#include <string>
+
+namespace stereobench {
+namespace {
+
+enum class Source { kAuto, kEncoders, kVision };
+
+Eigen::Isometry3d Planar(const Eigen::Isometry3d& motion) {
+  double x, y, theta;
+  PlanarFromPose(motion, &x, &y, &theta);
+  return PlanarPose(x, y, theta);
+}
+
+class DeadReckoning : public Fusion {
+ public:
+  DeadReckoning(const ParamValues& p, const HostServices& host) : host_(host) {
+    const std::string& s = p.GetString("source");
+    source_ = s == "encoders" ? Source::kEncoders : s == "vision" ? Source::kVision : Source::kAuto;
+    planar_ = p.GetBool("planar");
+  }
+
+  FusionOutput Update(const FusionInput& input) override {
+    FusionOutput out;
+    const bool has_samples =
+        input.robot != nullptr && input.odometry != nullptr && !input.odometry->empty();
+    if (source_ == Source::kEncoders && input.robot == nullptr) {
+      throw Error(ErrorCode::kInput,
+                  "dead_reckoning: source: encoders needs wheel odometry, and this sequence has "
+                  "none; use source: vision or auto");
+    }
+    // The encoder increment since the previous frame; the first sample ever seen is the origin.
+    Eigen::Isometry3d encoder_motion = Eigen::Isometry3d::Identity();
+    bool encoder_valid = false;
+    if (has_samples) {
+      const WheelOdometrySample& base = has_last_ ? last_ : input.odometry->front();
+      encoder_motion = IntegrateOdometry(*input.robot, base, *input.odometry);
+      last_ = input.odometry->back();
+      has_last_ = true;
+      encoder_valid = true;
+    } else if (input.robot != nullptr && has_last_) {
+      encoder_valid = true;  // no new samples: the robot did not move
+    }
+    if (input.first_frame) {
+      world_from_robot_ = Eigen::Isometry3d::Identity();
+      out.world_from_robot = world_from_robot_;
+      return out;
+    }
+
+    const bool vision_valid = input.vision != nullptr && input.vision->valid;
+    Eigen::Isometry3d motion = Eigen::Isometry3d::Identity();
+    if (source_ == Source::kVision || (source_ == Source::kAuto && vision_valid)) {
+      if (vision_valid) {
+        motion = input.vision->robot_prev_from_robot_cur;
+        out.vision_used = true;
+      }
+    } else if (encoder_valid) {
+      motion = encoder_motion;
+    } else if (!warned_) {
+      host_.Warn("dead_reckoning: neither a valid vision estimate nor wheel odometry at t_ns " +
+                 std::to_string(input.t_ns) + "; holding the pose");
+      warned_ = true;
+    }
+    if (planar_) motion = Planar(motion);
+    world_from_robot_ = world_from_robot_ * motion;
+    if (planar_) world_from_robot_ = Planar(world_from_robot_);
+    out.world_from_robot = world_from_robot_;
+    return out;
+  }
+
+ private:
+  const HostServices& host_;
+  Source source_;
+  bool planar_;
+  Eigen::Isometry3d world_from_robot_ = Eigen::Isometry3d::Identity();
+  WheelOdometrySample last_;
+  bool has_last_ = false;
+  bool warned_ = false;
+};
+
+const StereobenchParamSpec kParams[] = {
+    EnumParam("source", "auto", "auto,encoders,vision",
+              "increments from: vision with encoder fallback, encoders only, vision only"),
+    BoolParam("planar", true, "project every increment onto the ground plane (x, y, yaw)"),
+};
+
+}  // namespace
+}  // namespace stereobench
+
+STEREOBENCH_REGISTER_PLUGIN(stereobench::DeadReckoning, "dead_reckoning", "1.0.0",
+                            "pose by composing vision or wheel-encoder increments",
+                            stereobench::kParams, SB_FLAG_NONE)

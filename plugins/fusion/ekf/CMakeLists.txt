@@ -1,0 +1,1 @@
+stereobench_add_plugin(sb_fusion_ekf SOURCES ekf.cc)

@@ -1,0 +1,1 @@
+stereobench_add_plugin(sb_stereo_block_matching SOURCES block_matching.cc)

@@ -1,0 +1,341 @@
+// Stereo `block_matching`: the feature-map paper's recovery of unmatched features. For every left
+// feature without a right correspondence, the block around it is compared with blocks along the
+// same row of the rectified right image over a disparity range, and the best one is refined to
+// sub-pixel precision and checked (uniqueness, left-right consistency, texture) before it is
+// accepted as origin kBlockMatched. It can also run alone, as the only stereo matcher.
+//
+// Speed: the cost of one feature is computed for all candidate positions at once, one template
+// pixel at a time, over contiguous right-image row segments. The inner loop runs over candidates
+// on uint8 data with 16-bit accumulators (SAD, census), which the compiler vectorises with the
+// baseline SSE2 instruction set; no allocation happens per feature.
+#include "stereobench/error.h"
+#include "stereobench/plugin.h"
+
+#include <opencv2/core.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <string>
+#include <vector>
+
+namespace stereobench {
+namespace {
+
+enum class Cost { kSad, kSsd, kNcc, kCensus };
+enum class Subpixel { kParabola, kEquiangular, kNone };
+
+Cost ParseCost(const std::string& s) {
+  if (s == "ssd") return Cost::kSsd;
+  if (s == "ncc") return Cost::kNcc;
+  if (s == "census") return Cost::kCensus;
+  return Cost::kSad;
+}
+
+Subpixel ParseSubpixel(const std::string& s) {
+  if (s == "equiangular") return Subpixel::kEquiangular;
+  if (s == "none") return Subpixel::kNone;
+  return Subpixel::kParabola;
+}
+
+class BlockMatching : public StereoMatcher {
+ public:
+  BlockMatching(const ParamValues& p, const HostServices& /*host*/) {
+    window_px_ = static_cast<int>(p.GetInt("window_px"));
+    min_disparity_px_ = static_cast<int>(p.GetInt("min_disparity_px"));
+    max_disparity_px_ = static_cast<int>(p.GetInt("max_disparity_px"));
+    cost_ = ParseCost(p.GetString("cost"));
+    subpixel_ = ParseSubpixel(p.GetString("subpixel"));
+    uniqueness_ratio_ = p.GetDouble("uniqueness_ratio");
+    lr_check_ = p.GetBool("lr_check");
+    max_lr_diff_px_ = p.GetDouble("max_lr_diff_px");
+    min_texture_stddev_ = p.GetDouble("min_texture_stddev");
+    use_predicted_disparity_ = p.GetBool("use_predicted_disparity");
+    search_radius_px_ = p.GetDouble("search_radius_px");
+    if (window_px_ % 2 == 0) {
+      throw Error(ErrorCode::kConfig, "block_matching.window_px: expected an odd integer, got " +
+                                          std::to_string(window_px_));
+    }
+    if (min_disparity_px_ > max_disparity_px_) {
+      throw Error(ErrorCode::kConfig,
+                  "block_matching.min_disparity_px = " + std::to_string(min_disparity_px_) +
+                      " must be <= max_disparity_px = " + std::to_string(max_disparity_px_));
+    }
+    const size_t n = static_cast<size_t>(max_disparity_px_ - min_disparity_px_ + 1);
+    acc16_.resize(n);
+    acc32_.resize(n);
+    acc_s_.resize(n);
+    acc_ss_.resize(n);
+    cost_buf_.resize(n);
+  }
+
+  void Match(const StereoInput& input, FeatureSet* left) override {
+    if (input.frame == nullptr) {
+      throw Error(ErrorCode::kInternal, "block_matching: StereoInput::frame is null");
+    }
+    const cv::Mat& l = input.frame->left;
+    const cv::Mat& r = input.frame->right;
+    if (l.type() != CV_8UC1 || r.type() != CV_8UC1 || l.size() != r.size()) {
+      throw Error(ErrorCode::kInput,
+                  "block_matching: expected two CV_8UC1 images of the same size");
+    }
+    for (Feature& f : left->features) {
+      if (!f.has_right) MatchOne(l, r, &f);
+    }
+  }
+
+ private:
+  // Costs (smaller is better) of the window centred at (tx, ty) in `tmpl` against the windows
+  // centred at (x_begin + k, ty) in `search`, k in [0, n), written to cost_buf_.
+  void Costs(const cv::Mat& tmpl, int tx, int ty, const cv::Mat& search, int x_begin, int n) {
+    const int h = window_px_ / 2;
+    float* cost = cost_buf_.data();
+    switch (cost_) {
+      case Cost::kSad: {
+        // 16-bit accumulators hold window_px^2 * 255 up to window_px = 15.
+        if (window_px_ <= 15) {
+          uint16_t* acc = acc16_.data();
+          std::fill(acc, acc + n, 0);
+          for (int dy = -h; dy <= h; ++dy) {
+            const uint8_t* trow = tmpl.ptr<uint8_t>(ty + dy) + tx;
+            const uint8_t* srow = search.ptr<uint8_t>(ty + dy) + x_begin;
+            for (int dx = -h; dx <= h; ++dx) {
+              const uint8_t t = trow[dx];
+              const uint8_t* s = srow + dx;
+              for (int k = 0; k < n; ++k) {
+                const uint8_t hi = std::max(t, s[k]), lo = std::min(t, s[k]);
+                acc[k] = static_cast<uint16_t>(acc[k] + static_cast<uint8_t>(hi - lo));
+              }
+            }
+          }
+          for (int k = 0; k < n; ++k) cost[k] = acc[k];
+        } else {
+          int32_t* acc = acc32_.data();
+          std::fill(acc, acc + n, 0);
+          for (int dy = -h; dy <= h; ++dy) {
+            const uint8_t* trow = tmpl.ptr<uint8_t>(ty + dy) + tx;
+            const uint8_t* srow = search.ptr<uint8_t>(ty + dy) + x_begin;
+            for (int dx = -h; dx <= h; ++dx) {
+              const int t = trow[dx];
+              const uint8_t* s = srow + dx;
+              for (int k = 0; k < n; ++k) acc[k] += std::abs(t - static_cast<int>(s[k]));
+            }
+          }
+          for (int k = 0; k < n; ++k) cost[k] = static_cast<float>(acc[k]);
+        }
+        break;
+      }
+      case Cost::kSsd: {
+        int32_t* acc = acc32_.data();
+        std::fill(acc, acc + n, 0);
+        for (int dy = -h; dy <= h; ++dy) {
+          const uint8_t* trow = tmpl.ptr<uint8_t>(ty + dy) + tx;
+          const uint8_t* srow = search.ptr<uint8_t>(ty + dy) + x_begin;
+          for (int dx = -h; dx <= h; ++dx) {
+            const int t = trow[dx];
+            const uint8_t* s = srow + dx;
+            for (int k = 0; k < n; ++k) {
+              const int d = t - static_cast<int>(s[k]);
+              acc[k] += d * d;
+            }
+          }
+        }
+        for (int k = 0; k < n; ++k) cost[k] = static_cast<float>(acc[k]);
+        break;
+      }
+      case Cost::kNcc: {
+        int32_t* acc_ts = acc32_.data();
+        int32_t* acc_s = acc_s_.data();
+        int32_t* acc_ss = acc_ss_.data();
+        std::fill(acc_ts, acc_ts + n, 0);
+        std::fill(acc_s, acc_s + n, 0);
+        std::fill(acc_ss, acc_ss + n, 0);
+        int64_t sum_t = 0, sum_tt = 0;
+        for (int dy = -h; dy <= h; ++dy) {
+          const uint8_t* trow = tmpl.ptr<uint8_t>(ty + dy) + tx;
+          const uint8_t* srow = search.ptr<uint8_t>(ty + dy) + x_begin;
+          for (int dx = -h; dx <= h; ++dx) {
+            const int t = trow[dx];
+            sum_t += t;
+            sum_tt += t * t;
+            const uint8_t* s = srow + dx;
+            for (int k = 0; k < n; ++k) {
+              const int v = s[k];
+              acc_ts[k] += t * v;
+              acc_s[k] += v;
+              acc_ss[k] += v * v;
+            }
+          }
+        }
+        const double area = static_cast<double>(window_px_) * window_px_;
+        const double var_t = area * static_cast<double>(sum_tt) -
+                             static_cast<double>(sum_t) * static_cast<double>(sum_t);
+        for (int k = 0; k < n; ++k) {
+          const double var_s = area * acc_ss[k] - static_cast<double>(acc_s[k]) * acc_s[k];
+          const double cov = area * acc_ts[k] - static_cast<double>(sum_t) * acc_s[k];
+          cost[k] = (var_t > 0 && var_s > 0)
+                        ? static_cast<float>(1.0 - cov / std::sqrt(var_t * var_s))
+                        : 2.0f;
+        }
+        break;
+      }
+      case Cost::kCensus: {
+        // Census over the whole window: one bit per pixel, "brighter than the window centre";
+        // the cost is the Hamming distance between the template's and the candidate's bits.
+        uint16_t* acc = acc16_.data();
+        std::fill(acc, acc + n, 0);
+        const uint8_t t_center = tmpl.ptr<uint8_t>(ty)[tx];
+        const uint8_t* s_center = search.ptr<uint8_t>(ty) + x_begin;
+        for (int dy = -h; dy <= h; ++dy) {
+          const uint8_t* trow = tmpl.ptr<uint8_t>(ty + dy) + tx;
+          const uint8_t* srow = search.ptr<uint8_t>(ty + dy) + x_begin;
+          for (int dx = -h; dx <= h; ++dx) {
+            const uint8_t t_bit = trow[dx] > t_center ? 1 : 0;
+            const uint8_t* s = srow + dx;
+            for (int k = 0; k < n; ++k) {
+              const uint8_t s_bit = s[k] > s_center[k] ? 1 : 0;
+              acc[k] = static_cast<uint16_t>(acc[k] + (s_bit ^ t_bit));
+            }
+          }
+        }
+        for (int k = 0; k < n; ++k) cost[k] = acc[k];
+        break;
+      }
+    }
+  }
+
+  static int ArgMin(const float* cost, int n) {
+    int best = 0;
+    for (int k = 1; k < n; ++k) {
+      if (cost[k] < cost[best]) best = k;
+    }
+    return best;
+  }
+
+  // Standard deviation of the grey values of the window centred at (x, y).
+  double WindowStddev(const cv::Mat& img, int x, int y) const {
+    const int h = window_px_ / 2;
+    int64_t sum = 0, sum_sq = 0;
+    for (int dy = -h; dy <= h; ++dy) {
+      const uint8_t* row = img.ptr<uint8_t>(y + dy) + x;
+      for (int dx = -h; dx <= h; ++dx) {
+        sum += row[dx];
+        sum_sq += row[dx] * row[dx];
+      }
+    }
+    const double area = static_cast<double>(window_px_) * window_px_;
+    const double mean = sum / area;
+    return std::sqrt(std::max(0.0, sum_sq / area - mean * mean));
+  }
+
+  void MatchOne(const cv::Mat& l, const cv::Mat& r, Feature* f) {
+    const int h = window_px_ / 2;
+    const int width = l.cols, height = l.rows;
+    const int xl = static_cast<int>(std::lround(f->left.x));
+    const int y = static_cast<int>(std::lround(f->left.y));
+    if (xl - h < 0 || xl + h >= width || y - h < 0 || y + h >= height) return;
+    if (min_texture_stddev_ > 0 && WindowStddev(l, xl, y) < min_texture_stddev_) return;
+
+    int d_lo = min_disparity_px_, d_hi = max_disparity_px_;
+    if (use_predicted_disparity_ && f->predicted_disparity_px > 0) {
+      d_lo = std::max(d_lo,
+                      static_cast<int>(std::floor(f->predicted_disparity_px - search_radius_px_)));
+      d_hi = std::min(d_hi,
+                      static_cast<int>(std::ceil(f->predicted_disparity_px + search_radius_px_)));
+    }
+    const int x_begin = std::max(h, xl - d_hi);
+    const int x_end = std::min(width - 1 - h, xl - d_lo);  // inclusive
+    const int n = x_end - x_begin + 1;
+    if (n < 3) return;
+
+    Costs(l, xl, y, r, x_begin, n);
+    const float* cost = cost_buf_.data();
+    const int best = ArgMin(cost, n);
+    // A minimum at either end of the range is not bracketed: the true match may lie outside it
+    // (beyond the image edge or the disparity limits), so the candidate is not trusted.
+    if (best == 0 || best == n - 1) return;
+    if (uniqueness_ratio_ < 1.0) {
+      float second = std::numeric_limits<float>::infinity();
+      for (int k = 0; k < n; ++k) {
+        if (std::abs(k - best) > 1) second = std::min(second, cost[k]);
+      }
+      if (std::isfinite(second) && !(cost[best] < uniqueness_ratio_ * second)) return;
+    }
+    const double c_minus = cost[best - 1], c0 = cost[best], c_plus = cost[best + 1];
+    double offset = 0.0;
+    if (subpixel_ == Subpixel::kParabola) {
+      const double denom = c_minus - 2.0 * c0 + c_plus;
+      if (denom > 0) offset = 0.5 * (c_minus - c_plus) / denom;
+    } else if (subpixel_ == Subpixel::kEquiangular) {
+      // Symmetric V fit, unbiased for costs linear in the offset (SAD).
+      const double slope = std::max(c_minus, c_plus) - c0;
+      if (slope > 0) offset = 0.5 * (c_minus - c_plus) / slope;
+    }
+    offset = std::clamp(offset, -0.5, 0.5);
+    const int xr = x_begin + best;
+
+    if (lr_check_) {
+      // Match the chosen right window back into the left image over the same disparity range.
+      const int xs_begin = std::max(h, xr + d_lo);
+      const int xs_end = std::min(width - 1 - h, xr + d_hi);
+      const int m = xs_end - xs_begin + 1;
+      if (m < 1) return;
+      Costs(r, xr, y, l, xs_begin, m);
+      const int back = xs_begin + ArgMin(cost_buf_.data(), m);
+      if (std::abs(back - xl) > max_lr_diff_px_) return;
+    }
+
+    const double disparity = xl - (xr + offset);
+    if (disparity <= 0) return;
+    f->disparity_px = static_cast<float>(disparity);
+    f->right = cv::Point2f(static_cast<float>(f->left.x - disparity), f->left.y);
+    f->has_right = true;
+    f->origin = FeatureOrigin::kBlockMatched;
+  }
+
+  int window_px_;
+  int min_disparity_px_;
+  int max_disparity_px_;
+  Cost cost_;
+  Subpixel subpixel_;
+  double uniqueness_ratio_;
+  bool lr_check_;
+  double max_lr_diff_px_;
+  double min_texture_stddev_;
+  bool use_predicted_disparity_;
+  double search_radius_px_;
+  // Per-feature buffers sized once for the full disparity range.
+  std::vector<uint16_t> acc16_;
+  std::vector<int32_t> acc32_, acc_s_, acc_ss_;
+  std::vector<float> cost_buf_;
+};
+
+const StereobenchParamSpec kParams[] = {
+    IntParam("window_px", 11, 3, 31, "px", "odd side of the square matching block"),
+    IntParam("min_disparity_px", 1, 0, 4096, "px",
+             "smallest disparity searched (x_left - x_right)"),
+    IntParam("max_disparity_px", 128, 1, 4096, "px", "largest disparity searched"),
+    EnumParam("cost", "sad", "sad,ssd,ncc,census",
+              "block cost: sum of absolute/squared differences, 1 - NCC, census Hamming"),
+    EnumParam("subpixel", "parabola", "parabola,equiangular,none",
+              "sub-pixel refinement of the best disparity from its two neighbours' costs"),
+    DoubleParam("uniqueness_ratio", 0.9, 0, 1, "",
+                "accept when best cost < ratio * best cost outside +-1 px of it; 1 = off"),
+    BoolParam("lr_check", true, "match the right block back into the left image"),
+    DoubleParam("max_lr_diff_px", 1, 0, 100, "px",
+                "largest left-right disagreement accepted by the consistency check"),
+    DoubleParam("min_texture_stddev", 2, 0, 255, "grey",
+                "reject left blocks whose grey-value standard deviation is below this"),
+    BoolParam("use_predicted_disparity", true,
+              "narrow the search around Feature::predicted_disparity_px when it is > 0"),
+    DoubleParam("search_radius_px", 8, 0, 4096, "px",
+                "half-width of the search around a predicted disparity"),
+};
+
+}  // namespace
+}  // namespace stereobench
+
+STEREOBENCH_REGISTER_PLUGIN(stereobench::BlockMatching, "block_matching", "1.0.0",
+                            "block matching along the epipolar row for unmatched left features",
+                            stereobench::kParams, SB_FLAG_NONE)

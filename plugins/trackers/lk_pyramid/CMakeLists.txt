@@ -1,0 +1,1 @@
+stereobench_add_plugin(sb_tracker_lk_pyramid SOURCES lk_pyramid.cc LIBS opencv_video)
