@@ -24,7 +24,7 @@ namespace stereobench {
 namespace {
 
 enum class Cost { kSad, kSsd, kNcc, kCensus };
-enum class Subpixel { kParabola, kEquiangular, kNone };
+enum class Subpixel { kAuto, kParabola, kEquiangular, kNone };
 
 Cost ParseCost(const std::string& s) {
   if (s == "ssd") return Cost::kSsd;
@@ -34,9 +34,10 @@ Cost ParseCost(const std::string& s) {
 }
 
 Subpixel ParseSubpixel(const std::string& s) {
+  if (s == "parabola") return Subpixel::kParabola;
   if (s == "equiangular") return Subpixel::kEquiangular;
   if (s == "none") return Subpixel::kNone;
-  return Subpixel::kParabola;
+  return Subpixel::kAuto;
 }
 
 class BlockMatching : public StereoMatcher {
@@ -47,6 +48,13 @@ class BlockMatching : public StereoMatcher {
     max_disparity_px_ = static_cast<int>(p.GetInt("max_disparity_px"));
     cost_ = ParseCost(p.GetString("cost"));
     subpixel_ = ParseSubpixel(p.GetString("subpixel"));
+    if (subpixel_ == Subpixel::kAuto) {
+      // A parabola through an L1 cost (SAD, census) is biased towards the integer disparity
+      // (pixel locking: 0.25 px reads as about 0.17 px); the V-shaped equiangular fit matches
+      // the cost's shape. Squared costs (SSD, 1 - NCC) are locally quadratic: parabola.
+      subpixel_ = (cost_ == Cost::kSad || cost_ == Cost::kCensus) ? Subpixel::kEquiangular
+                                                                  : Subpixel::kParabola;
+    }
     uniqueness_ratio_ = p.GetDouble("uniqueness_ratio");
     lr_check_ = p.GetBool("lr_check");
     max_lr_diff_px_ = p.GetDouble("max_lr_diff_px");
@@ -181,20 +189,33 @@ class BlockMatching : public StereoMatcher {
         break;
       }
       case Cost::kCensus: {
-        // Census over the whole window: one bit per pixel, "brighter than the window centre";
-        // the cost is the Hamming distance between the template's and the candidate's bits.
-        uint16_t* acc = acc16_.data();
-        std::fill(acc, acc + n, 0);
-        const uint8_t t_center = tmpl.ptr<uint8_t>(ty)[tx];
-        const uint8_t* s_center = search.ptr<uint8_t>(ty) + x_begin;
+        // Census over the whole window, one bit per pixel: "brighter than the window mean" (the
+        // modified census transform; comparing with the centre pixel instead makes every window
+        // centred on an extremum all-zero, hence alike). The cost is the Hamming distance
+        // between the template's bits and the candidate's. Integer arithmetic: v * area > sum.
+        const int area = window_px_ * window_px_;
+        int32_t* acc_s = acc_s_.data();
+        std::fill(acc_s, acc_s + n, 0);
+        int32_t sum_t = 0;
         for (int dy = -h; dy <= h; ++dy) {
           const uint8_t* trow = tmpl.ptr<uint8_t>(ty + dy) + tx;
           const uint8_t* srow = search.ptr<uint8_t>(ty + dy) + x_begin;
           for (int dx = -h; dx <= h; ++dx) {
-            const uint8_t t_bit = trow[dx] > t_center ? 1 : 0;
+            sum_t += trow[dx];
+            const uint8_t* s = srow + dx;
+            for (int k = 0; k < n; ++k) acc_s[k] += s[k];
+          }
+        }
+        uint16_t* acc = acc16_.data();
+        std::fill(acc, acc + n, 0);
+        for (int dy = -h; dy <= h; ++dy) {
+          const uint8_t* trow = tmpl.ptr<uint8_t>(ty + dy) + tx;
+          const uint8_t* srow = search.ptr<uint8_t>(ty + dy) + x_begin;
+          for (int dx = -h; dx <= h; ++dx) {
+            const int t_bit = trow[dx] * area > sum_t ? 1 : 0;
             const uint8_t* s = srow + dx;
             for (int k = 0; k < n; ++k) {
-              const uint8_t s_bit = s[k] > s_center[k] ? 1 : 0;
+              const int s_bit = s[k] * area > acc_s[k] ? 1 : 0;
               acc[k] = static_cast<uint16_t>(acc[k] + (s_bit ^ t_bit));
             }
           }
@@ -276,9 +297,10 @@ class BlockMatching : public StereoMatcher {
     const int xr = x_begin + best;
 
     if (lr_check_) {
-      // Match the chosen right window back into the left image over the same disparity range.
-      const int xs_begin = std::max(h, xr + d_lo);
-      const int xs_end = std::min(width - 1 - h, xr + d_hi);
+      // Match the chosen right window back into the left image over the full disparity range:
+      // a range narrowed by the prediction would make the check agree with a wrong prediction.
+      const int xs_begin = std::max(h, xr + min_disparity_px_);
+      const int xs_end = std::min(width - 1 - h, xr + max_disparity_px_);
       const int m = xs_end - xs_begin + 1;
       if (m < 1) return;
       Costs(r, xr, y, l, xs_begin, m);
@@ -318,8 +340,9 @@ const StereobenchParamSpec kParams[] = {
     IntParam("max_disparity_px", 128, 1, 4096, "px", "largest disparity searched"),
     EnumParam("cost", "sad", "sad,ssd,ncc,census",
               "block cost: sum of absolute/squared differences, 1 - NCC, census Hamming"),
-    EnumParam("subpixel", "parabola", "parabola,equiangular,none",
-              "sub-pixel refinement of the best disparity from its two neighbours' costs"),
+    EnumParam("subpixel", "auto", "auto,parabola,equiangular,none",
+              "sub-pixel fit of the best cost and its two neighbours; auto = equiangular for "
+              "sad/census, parabola for ssd/ncc"),
     DoubleParam("uniqueness_ratio", 0.9, 0, 1, "",
                 "accept when best cost < ratio * best cost outside +-1 px of it; 1 = off"),
     BoolParam("lr_check", true, "match the right block back into the left image"),

@@ -1,0 +1,133 @@
+// lk_pyramid: a known translation of a textured image is tracked; features leaving the image are
+// dropped; the odometry prior brings a motion too large for the pyramid within reach.
+#include "test_util.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+namespace stereobench {
+namespace {
+
+using test::Make;
+
+FeatureSet Grid(int x0, int x1, int y0, int y1, int step) {
+  FeatureSet fs;
+  int64_t id = 100;
+  for (int y = y0; y <= y1; y += step) {
+    for (int x = x0; x <= x1; x += step) {
+      Feature f;
+      f.id = id++;
+      f.left = cv::Point2f(x, y);
+      f.track_length = 3;
+      f.has_right = true;  // must be cleared on the tracked copy
+      fs.features.push_back(f);
+    }
+  }
+  return fs;
+}
+
+TEST(LkPyramid, TracksKnownTranslation) {
+  const cv::Mat prev = test::MultiScaleTexture(320, 240, 3, 2.0);
+  const double dx = 3.5, dy = -2.25;
+  const cv::Mat cur = test::Shifted(prev, dx, dy);
+  FeatureSet before = Grid(40, 280, 40, 200, 20);
+  auto lk = Make<Tracker>("lk_pyramid");
+  TrackInput in;
+  in.prev_image = &prev;
+  in.image = &cur;
+  in.prev = &before;
+  FeatureSet after;
+  lk->Track(in, &after);
+  ASSERT_GE(after.size(), before.size() * 95 / 100);
+  for (const Feature& f : after.features) {
+    const Feature* orig = nullptr;
+    for (const Feature& b : before.features) {
+      if (b.id == f.id) orig = &b;
+    }
+    ASSERT_NE(orig, nullptr);
+    EXPECT_NEAR(f.left.x, orig->left.x + dx, 0.1);
+    EXPECT_NEAR(f.left.y, orig->left.y + dy, 0.1);
+    EXPECT_TRUE(f.tracked);
+    EXPECT_EQ(f.track_length, 4);
+    EXPECT_EQ(f.origin, FeatureOrigin::kTracked);
+    EXPECT_FALSE(f.has_right);
+  }
+}
+
+TEST(LkPyramid, DropsFeaturesLeavingTheImage) {
+  // Two crops of one wider texture: the scene moves 25 px to the right, so features within
+  // 25 px of the right edge leave the image (no artificial border enters the current image).
+  const cv::Mat wide = test::MultiScaleTexture(345, 240, 4, 2.0);
+  const cv::Mat prev = wide(cv::Rect(25, 0, 320, 240)).clone();
+  const cv::Mat cur = wide(cv::Rect(0, 0, 320, 240)).clone();
+  FeatureSet before = Grid(40, 310, 40, 200, 10);
+  auto lk = Make<Tracker>("lk_pyramid");
+  TrackInput in;
+  in.prev_image = &prev;
+  in.image = &cur;
+  in.prev = &before;
+  FeatureSet after;
+  lk->Track(in, &after);
+  int kept_inside = 0;
+  for (const Feature& b : before.features) {
+    const Feature* f = nullptr;
+    for (const Feature& a : after.features) {
+      if (a.id == b.id) f = &a;
+    }
+    if (b.left.x + 25 > 319) {
+      EXPECT_EQ(f, nullptr) << "feature at " << b.left << " should have left the image";
+    } else if (b.left.x + 25 < 300 && f != nullptr) {
+      ++kept_inside;
+      EXPECT_NEAR(f->left.x, b.left.x + 25, 0.1);
+    }
+  }
+  EXPECT_GT(kept_inside, 380);  // of 408 features that stay well inside
+}
+
+TEST(LkPyramid, OdometryPriorPredictsLargeMotion) {
+  // 60 px of flow with one pyramid level and a 15 px window is out of LK's reach; the prior
+  // (camera moving 0.6 m left at 3 m depth, fx = 300) predicts it.
+  const cv::Mat prev = test::MultiScaleTexture(400, 240, 5, 2.0);
+  const double flow = 60;
+  const cv::Mat cur = test::Shifted(prev, flow, 0);
+  StereoCalibration calib;
+  calib.rectified = {300, 300, 200, 120, 0.1, 400, 240};
+  const double z = 3.0;
+  FeatureSet before = Grid(30, 300, 30, 210, 15);
+  for (Feature& f : before.features) {
+    f.cam_point = Eigen::Vector3d((f.left.x - 200) * z / 300, (f.left.y - 120) * z / 300, z);
+    f.has_point = true;
+  }
+  Eigen::Isometry3d cam_prev_from_cam_cur = Eigen::Isometry3d::Identity();
+  cam_prev_from_cam_cur.translation() = Eigen::Vector3d(-flow * z / 300, 0, 0);
+
+  auto count_correct = [&](bool use_prior) {
+    ParamValues p;
+    p.Set("use_prior", use_prior);
+    p.Set("max_level", int64_t{1});
+    p.Set("window_px", int64_t{15});
+    auto lk = Make<Tracker>("lk_pyramid", p);
+    TrackInput in;
+    in.prev_image = &prev;
+    in.image = &cur;
+    in.prev = &before;
+    in.calibration = &calib;
+    in.cam_prev_from_cam_cur_prior = cam_prev_from_cam_cur;
+    FeatureSet after;
+    lk->Track(in, &after);
+    int correct = 0;
+    for (const Feature& a : after.features) {
+      const Feature& b = before.features[a.id - 100];
+      if (std::hypot(a.left.x - b.left.x - flow, a.left.y - b.left.y) < 0.1) ++correct;
+    }
+    return correct;
+  };
+  const int with_prior = count_correct(true);
+  const int without_prior = count_correct(false);
+  EXPECT_GE(with_prior, static_cast<int>(0.9 * before.size()));
+  EXPECT_LT(without_prior, static_cast<int>(0.3 * before.size()));
+}
+
+}  // namespace
+}  // namespace stereobench
