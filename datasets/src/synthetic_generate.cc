@@ -2,9 +2,17 @@
 #include "stereobench/datasets/native_format.h"
 #include "stereobench/datasets/synthetic.h"
 #include "stereobench/error.h"
+#include "stereobench/host/atomic_file.h"
 
+#include <atomic>
+#include <cerrno>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <unistd.h>
 
 namespace stereobench {
 namespace datasets {
@@ -99,6 +107,60 @@ GenerateStats GenerateSequence(const SyntheticOptions& options, const std::strin
   writer.Close();
   stats.seconds = Seconds(start);
   return stats;
+}
+
+}  // namespace datasets
+}  // namespace stereobench
+
+namespace stereobench {
+namespace datasets {
+
+std::string DefaultSyntheticCacheDir() {
+  if (const char* d = std::getenv("STEREOBENCH_CACHE_DIR"); d != nullptr && *d != '\0') return d;
+  if (const char* d = std::getenv("XDG_CACHE_HOME"); d != nullptr && *d != '\0') {
+    return std::string(d) + "/stereobench";
+  }
+  if (const char* d = std::getenv("HOME"); d != nullptr && *d != '\0') {
+    return std::string(d) + "/.cache/stereobench";
+  }
+  return "/tmp/stereobench-cache";
+}
+
+std::string EnsureSyntheticSequence(const SyntheticOptions& options, const std::string& cache_root,
+                                    bool* generated) {
+  namespace fs = std::filesystem;
+  ValidateSyntheticOptions(options);
+  if (generated != nullptr) *generated = false;
+  const fs::path parent = fs::path(cache_root) / "synthetic";
+  const std::string leaf = SyntheticSequenceName(options) + "-" + SyntheticCacheKey(options);
+  const fs::path final_dir = parent / leaf;
+  if (fs::is_regular_file(final_dir / "frames.csv")) return final_dir.string();
+  EnsureWritableDir(parent.string());
+  // A unique temporary name per process and call; a killed run leaves only a ".tmp-" directory
+  // that no reader ever opens.
+  static std::atomic<int> counter{0};
+  const fs::path tmp_dir = parent / (".tmp-" + leaf + "-" + std::to_string(::getpid()) + "-" +
+                                     std::to_string(counter++));
+  std::error_code ec;
+  fs::remove_all(tmp_dir, ec);
+  try {
+    GenerateSequence(options, tmp_dir.string());
+  } catch (...) {
+    fs::remove_all(tmp_dir, ec);
+    throw;
+  }
+  if (std::rename(tmp_dir.c_str(), final_dir.c_str()) != 0) {
+    const int err = errno;
+    fs::remove_all(tmp_dir, ec);
+    // Another process finished the same sequence first: use theirs (identical by construction).
+    if (fs::is_regular_file(final_dir / "frames.csv")) return final_dir.string();
+    throw Error(ErrorCode::kIo, final_dir.string() +
+                                    ": cannot move the generated sequence into "
+                                    "place: " +
+                                    std::strerror(err));
+  }
+  if (generated != nullptr) *generated = true;
+  return final_dir.string();
 }
 
 }  // namespace datasets

@@ -154,7 +154,10 @@ SyntheticOptions ScenarioDefaults(const std::string& scenario, uint64_t seed) {
     const bool left_slips = rng.Uniform() < 0.5;
     o.slip_left = left_slips ? big : small;
     o.slip_right = left_slips ? small : big;
-    o.scale_error = rng.Uniform(-0.04, 0.04);
+    // The forward error (wheel radius plus the mean slip) is 1.5-4% of either sign, so that the
+    // encoder-only track drifts visibly along x as well as across.
+    const double forward_error = (rng.Uniform() < 0.5 ? -1.0 : 1.0) * rng.Uniform(0.015, 0.04);
+    o.scale_error = forward_error - 0.5 * (o.slip_left + o.slip_right);
     o.tick_noise_sigma = 1.0;
     o.slip_event_rate_hz = 0.1;
     o.slip_event_m = 0.02;
@@ -163,18 +166,18 @@ SyntheticOptions ScenarioDefaults(const std::string& scenario, uint64_t seed) {
     // (see BuildScenario), so only counting noise remains here.
     o.speed_m_per_s = 0.25;
     o.camera_height_m = 1.0;
-    o.tick_noise_sigma = 0.5;
+    o.tick_noise_sigma = 0.1;
   } else if (scenario == "loop") {
     o.speed_m_per_s = 0.5;
-    o.slip_left = rng.Uniform(0.0, 0.015);
-    o.slip_right = rng.Uniform(0.0, 0.015);
+    o.slip_left = rng.Uniform(0.0, 0.004);
+    o.slip_right = rng.Uniform(0.0, 0.004);
     o.scale_error = rng.Uniform(-0.02, 0.02);
     o.tick_noise_sigma = 1.0;
     o.slip_event_rate_hz = 0.05;
   } else if (scenario == "corridor") {
     o.speed_m_per_s = 0.8;
-    o.slip_left = rng.Uniform(0.0, 0.01);
-    o.slip_right = rng.Uniform(0.0, 0.01);
+    o.slip_left = rng.Uniform(0.0, 0.004);
+    o.slip_right = rng.Uniform(0.0, 0.004);
     o.scale_error = rng.Uniform(-0.02, 0.02);
     o.tick_noise_sigma = 1.0;
     o.slip_event_rate_hz = 0.05;

@@ -209,6 +209,18 @@ std::string SyntheticSequenceName(const SyntheticOptions& options);
 // generator version): the synthetic source's cache key.
 std::string SyntheticCacheKey(const SyntheticOptions& options);
 
+// The cache root of generated sequences: $STEREOBENCH_CACHE_DIR, else
+// $XDG_CACHE_HOME/stereobench, else ~/.cache/stereobench (else /tmp/stereobench-cache).
+std::string DefaultSyntheticCacheDir();
+
+// The directory of the sequence of `options` under `cache_root`
+// (<cache_root>/synthetic/<name>-<cache key>), generating it first when it is not there. The
+// sequence is generated into a temporary sibling directory and renamed into place when complete,
+// so concurrent or killed runs never see half a sequence; when another process wins the race its
+// result is used. `generated` (optional) tells whether this call rendered it.
+std::string EnsureSyntheticSequence(const SyntheticOptions& options, const std::string& cache_root,
+                                    bool* generated = nullptr);
+
 }  // namespace datasets
 }  // namespace stereobench
 

@@ -1,0 +1,11 @@
+# Tests of the datasets library (native format, synthetic generator) and of the `native` and
+# `synthetic` source plugins, loaded through the real loader.
+stereobench_add_test(datasets_test
+  SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/test_util.cc
+          ${CMAKE_CURRENT_SOURCE_DIR}/native_format_test.cc
+          ${CMAKE_CURRENT_SOURCE_DIR}/synthetic_test.cc
+          ${CMAKE_CURRENT_SOURCE_DIR}/source_plugins_test.cc
+  LIBS stereobench_datasets stereobench::core opencv_imgcodecs opencv_imgproc)
+target_compile_definitions(datasets_test PRIVATE
+  STEREOBENCH_TEST_BUILD_DIR="${CMAKE_BINARY_DIR}")
+add_dependencies(datasets_test sb_sources_native sb_sources_synthetic)

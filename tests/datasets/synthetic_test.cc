@@ -1,0 +1,337 @@
+// The synthetic generator: determinism, the renderer's geometry, the encoder model against
+// ground truth, the scenarios' drift, options and the `dataset synth` command.
+#include "stereobench/datasets/synthetic.h"
+
+#include "stereobench/datasets/dataset_command.h"
+#include "stereobench/datasets/native_format.h"
+#include "stereobench/error.h"
+#include "stereobench/kinematics.h"
+#include "test_util.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+
+namespace stereobench {
+namespace {
+
+namespace fs = std::filesystem;
+using datasets::SyntheticOptions;
+using testing_util::ReadAll;
+using testing_util::SmallOptions;
+using testing_util::TempDir;
+
+TEST(SyntheticRng, DeterministicWithStandardNormals) {
+  datasets::Rng a(7), b(7), c(8);
+  for (int i = 0; i < 10; ++i) EXPECT_EQ(a.NextU64(), b.NextU64());
+  EXPECT_NE(a.NextU64(), c.NextU64());
+  datasets::Rng rng(42);
+  const int n = 200000;
+  double sum = 0, sum2 = 0;
+  for (int i = 0; i < n; ++i) {
+    const double x = rng.Normal();
+    sum += x;
+    sum2 += x * x;
+  }
+  // Standard errors: 1/sqrt(n) = 0.0022 for the mean, sqrt(2/n) = 0.0032 for the variance.
+  EXPECT_NEAR(sum / n, 0.0, 0.01);
+  EXPECT_NEAR(sum2 / n, 1.0, 0.015);
+}
+
+// Every file of `a` and `b` (recursively) with identical bytes.
+void ExpectSameFiles(const std::string& a, const std::string& b) {
+  size_t files = 0;
+  for (const auto& entry : fs::recursive_directory_iterator(a)) {
+    if (!entry.is_regular_file()) continue;
+    const fs::path rel = fs::relative(entry.path(), a);
+    ASSERT_TRUE(fs::exists(fs::path(b) / rel)) << rel;
+    EXPECT_EQ(ReadAll(entry.path().string()), ReadAll((fs::path(b) / rel).string())) << rel;
+    ++files;
+  }
+  EXPECT_GE(files, 13u);  // 5 yaml/csv files + 2 x 4 images
+}
+
+TEST(Synthetic, SameSeedSameBytesOtherSeedOtherBytes) {
+  TempDir tmp;
+  const SyntheticOptions o1 = SmallOptions("straight", 1, 4);
+  datasets::GenerateSequence(o1, tmp / "a");
+  datasets::GenerateSequence(o1, tmp / "b");
+  ExpectSameFiles(tmp / "a", tmp / "b");
+  datasets::GenerateSequence(SmallOptions("straight", 2, 4), tmp / "c");
+  EXPECT_NE(ReadAll(tmp / "a/left/000000.png"), ReadAll(tmp / "c/left/000000.png"));
+  EXPECT_NE(ReadAll(tmp / "a/odometry.csv"), ReadAll(tmp / "c/odometry.csv"));
+  EXPECT_NE(datasets::SyntheticCacheKey(o1),
+            datasets::SyntheticCacheKey(SmallOptions("straight", 2, 4)));
+}
+
+TEST(Synthetic, GeneratedSequenceReadsBack) {
+  TempDir tmp;
+  SyntheticOptions o = SmallOptions("loop", 3, 6);
+  datasets::GenerateSequence(o, tmp / "s");
+  datasets::NativeReader reader(tmp / "s");
+  ASSERT_EQ(reader.frames().size(), 6u);
+  const StereoCalibration expected = datasets::SyntheticCalibration(o);
+  const PinholeStereo& r = reader.calibration().rectified;
+  EXPECT_EQ(r.width, 160);
+  EXPECT_EQ(r.height, 120);
+  // 60 deg horizontal FOV: fx = 80 / tan(30 deg).
+  EXPECT_NEAR(r.fx, 80.0 / std::tan(M_PI / 6), 1e-9);
+  EXPECT_EQ(r.fx, expected.rectified.fx);
+  EXPECT_EQ(r.baseline_m, 0.12);
+  EXPECT_EQ(reader.metadata().at("scenario"), "loop");
+  EXPECT_EQ(reader.metadata().at("seed"), "3");
+  EXPECT_EQ(reader.metadata().at("odometry_simulated"), "true");
+  EXPECT_EQ(reader.metadata().at("parameters.width"), "160");
+  cv::Mat left, right;
+  reader.LoadImages(5, &left, &right);
+  EXPECT_EQ(left.size(), cv::Size(160, 120));
+  // 10 Hz frames and 50 Hz encoders: 5 samples per frame window after the first.
+  EXPECT_EQ(reader.frames()[5].t_ns, 500000000);
+  EXPECT_EQ(reader.OdometryBetween(reader.frames()[4].t_ns, reader.frames()[5].t_ns).size(), 5u);
+  EXPECT_EQ(reader.odometry().back().t_ns, reader.frames().back().t_ns);
+  // Ground truth at frame time matches the plan.
+  const datasets::ScenarioPlan plan = datasets::BuildScenario(o);
+  EXPECT_TRUE(
+      reader.GroundTruthAt(500000000)->isApprox(datasets::PlanPoseAt(plan, 500000000), 1e-8));
+}
+
+// A camera in front of a single textured wall: the renderer's depth is the wall's distance and
+// the stereo disparity of the texture is fx * b / Z (found here by block matching a patch).
+TEST(SyntheticRenderer, DisparityOfAPlaneAtKnownDepth) {
+  SyntheticOptions o = SmallOptions("straight", 1, 1);
+  o.width = 320;
+  o.height = 240;
+  o.image_noise_sigma = 0;
+  const datasets::ScenarioPlan plan = datasets::BuildScenario(o);
+  datasets::SyntheticWorld world;
+  world.textures = plan.world.textures;
+  world.texel_m = 0.005;
+  const double Z = 2.5;
+  datasets::WorldQuad wall;
+  wall.axis = 0;  // the plane x = Z, spanning y and z
+  wall.position = Z;
+  wall.u_min = -5;
+  wall.u_max = 5;
+  wall.v_min = -5;
+  wall.v_max = 5;
+  wall.texture = 1;  // the poster texture: dense corners
+  world.quads.push_back(wall);
+  const StereoCalibration calib = datasets::SyntheticCalibration(o);
+  datasets::SyntheticRenderer renderer(calib.rectified, o);
+  const Eigen::Isometry3d world_from_left = StereoCalibration::ForwardLookingRobotFromCam(0.0);
+  Eigen::Isometry3d left_from_right = Eigen::Isometry3d::Identity();
+  left_from_right.translation().x() = o.baseline_m;
+  cv::Mat left, right, depth;
+  renderer.Render(world, world_from_left, 1.0, 1, &left, &depth);
+  renderer.Render(world, world_from_left * left_from_right, 1.0, 2, &right);
+  EXPECT_NEAR(depth.at<float>(120, 160), Z, 1e-5);
+  EXPECT_NEAR(depth.at<float>(10, 300), Z, 1e-5);  // a fronto-parallel plane: same z everywhere
+
+  const double fx = calib.rectified.fx;
+  const double expected_disparity = fx * o.baseline_m / Z;  // 277.1 * 0.12 / 2.5 = 13.3 px
+  int checked = 0;
+  for (int cy = 40; cy <= 200; cy += 40) {
+    for (int cx = 60; cx <= 260; cx += 50) {
+      const int half = 7;
+      const cv::Mat patch = left(cv::Rect(cx - half, cy - half, 2 * half + 1, 2 * half + 1));
+      std::vector<double> cost;
+      for (int d = 0; d <= 30; ++d) {
+        const cv::Mat cand = right(cv::Rect(cx - d - half, cy - half, 2 * half + 1, 2 * half + 1));
+        cost.push_back(cv::norm(patch, cand, cv::NORM_L1));
+      }
+      const int best = static_cast<int>(std::min_element(cost.begin(), cost.end()) - cost.begin());
+      if (best == 0 || best == 30) continue;
+      if (cv::norm(patch - cv::mean(patch)[0], cv::NORM_L1) < 500) continue;  // flat patch
+      const double c0 = cost[best - 1], c1 = cost[best], c2 = cost[best + 1];
+      const double sub = best + 0.5 * (c0 - c2) / (c0 - 2 * c1 + c2);
+      EXPECT_NEAR(sub, expected_disparity, 0.35) << "patch at " << cx << "," << cy;
+      ++checked;
+    }
+  }
+  EXPECT_GE(checked, 15);
+}
+
+// The floor seen from a level camera at height h: the ray through row y hits it at depth
+// z = h * fy / (y - cy).
+TEST(SyntheticRenderer, FloorDepthMatchesCameraHeight) {
+  SyntheticOptions o = SmallOptions("loop", 1, 1);
+  const datasets::ScenarioPlan plan = datasets::BuildScenario(o);
+  const StereoCalibration calib = datasets::SyntheticCalibration(o);
+  datasets::SyntheticRenderer renderer(calib.rectified, o);
+  // In the middle of the loop room's empty band, looking along +x toward the far wall.
+  const Eigen::Isometry3d world_from_robot = PlanarPose(-2.5, -2.0, 0.0);
+  cv::Mat image, depth;
+  renderer.Render(plan.world, world_from_robot * calib.robot_from_cam, 1.0, 1, &image, &depth);
+  const double h = o.camera_height_m;
+  for (int y = 100; y < 120; y += 5) {
+    const double expected = h * calib.rectified.fy / (y - calib.rectified.cy);
+    EXPECT_NEAR(depth.at<float>(y, 80), expected, 1e-4 * expected) << "row " << y;
+  }
+}
+
+// With every encoder error off, integrating the ticks reproduces the ground-truth motion (up to
+// the tick quantisation: 2*pi*0.1 m / 4096 = 0.15 mm per tick).
+TEST(SyntheticEncoders, ExactTicksIntegrateToGroundTruth) {
+  for (const std::string scenario : {"loop", "lab-wall", "straight"}) {
+    SyntheticOptions o = datasets::ScenarioDefaults(scenario, 1);
+    o.tick_noise_sigma = 0;
+    o.slip_left = o.slip_right = o.scale_error = 0;
+    o.slip_event_rate_hz = 0;
+    datasets::ScenarioPlan plan = datasets::BuildScenario(o);
+    for (datasets::MotionSegment& s : plan.segments) {  // lab-wall's scripted errors too
+      s.encoder_scale = 1.0;
+      s.encoder_extra_dtheta_rad = 0.0;
+      s.lateral_m_per_s = 0.0;
+    }
+    const auto samples = datasets::SimulateEncoders(plan, o, plan.frame_t_ns.back());
+    const RobotModel robot = datasets::SyntheticRobot(o);
+    Eigen::Isometry3d world_from_robot = datasets::PlanPoseAt(plan, 0);
+    WheelOdometrySample last = samples.front();
+    size_t next = 1;
+    for (int64_t t : plan.frame_t_ns) {
+      std::vector<WheelOdometrySample> window;
+      while (next < samples.size() && samples[next].t_ns <= t) window.push_back(samples[next++]);
+      const Eigen::Isometry3d motion = IntegrateOdometry(robot, last, window);
+      if (!window.empty()) last = window.back();
+      world_from_robot = world_from_robot * motion;
+      const Eigen::Isometry3d gt = datasets::PlanPoseAt(plan, t);
+      EXPECT_LT((world_from_robot.translation() - gt.translation()).norm(), 2e-3)
+          << scenario << " t=" << t;
+      double x, y, th, gx, gy, gth;
+      PlanarFromPose(world_from_robot, &x, &y, &th);
+      PlanarFromPose(gt, &gx, &gy, &gth);
+      EXPECT_LT(std::abs(std::remainder(th - gth, 2 * M_PI)), 2e-3) << scenario << " t=" << t;
+    }
+    if (scenario == "loop") {
+      // The loop closes: the robot ends where it started.
+      EXPECT_LT((datasets::PlanPoseAt(plan, plan.frame_t_ns.back()).translation() -
+                 datasets::PlanPoseAt(plan, 0).translation())
+                    .norm(),
+                1e-6);
+    }
+  }
+}
+
+// The encoder-only track of an experiment: (x, y, heading) after integrating every sample.
+void EncoderEnd(const SyntheticOptions& o, double* x, double* y, double* th, double* gx,
+                double* gy) {
+  const datasets::ScenarioPlan plan = datasets::BuildScenario(o);
+  const auto samples = datasets::SimulateEncoders(plan, o, plan.frame_t_ns.back());
+  const Eigen::Isometry3d end =
+      datasets::PlanPoseAt(plan, 0) *
+      IntegrateOdometry(datasets::SyntheticRobot(o), samples.front(),
+                        std::vector<WheelOdometrySample>(samples.begin() + 1, samples.end()));
+  PlanarFromPose(end, x, y, th);
+  const Eigen::Isometry3d gt = datasets::PlanPoseAt(plan, plan.frame_t_ns.back());
+  *gx = gt.translation().x();
+  *gy = gt.translation().y();
+}
+
+TEST(SyntheticScenarios, StraightExperimentsDriftInXAndY) {
+  for (uint64_t seed = 1; seed <= 5; ++seed) {
+    const SyntheticOptions o = datasets::ScenarioDefaults("straight", seed);
+    double x, y, th, gx, gy;
+    EncoderEnd(o, &x, &y, &th, &gx, &gy);
+    EXPECT_NEAR(gx, 4.0, 1e-9);  // ~4 m straight ahead
+    EXPECT_NEAR(gy, 0.0, 1e-9);
+    // Forward error 1.5-4% of 4 m, and a heading drift from 1-3% differential slip.
+    EXPECT_GT(std::abs(x - gx), 0.03) << "seed " << seed;
+    EXPECT_GT(std::abs(y - gy), 0.05) << "seed " << seed;
+    EXPECT_GT(std::abs(th), 1.0 * M_PI / 180) << "seed " << seed;
+  }
+}
+
+TEST(SyntheticScenarios, LabWallFollowsTheThesisTables) {
+  // Without the counting noise, so that the scripted per-step errors can be checked tightly.
+  SyntheticOptions o = datasets::ScenarioDefaults("lab-wall", 1);
+  o.tick_noise_sigma = 0.0;
+  const datasets::ScenarioPlan plan = datasets::BuildScenario(o);
+  ASSERT_EQ(plan.frame_t_ns.size(), 5u);
+  const auto samples = datasets::SimulateEncoders(plan, o, plan.frame_t_ns.back());
+  const RobotModel robot = datasets::SyntheticRobot(o);
+  // Thesis Table 1 (true dz, dx in cm) and Table 2 (odometry heading in deg, dz in cm).
+  const double true_dz[4] = {100, 99, 99, 102}, true_dx[4] = {0, 6.5, 5.5, 6.0};
+  const double odo_heading[4] = {-0.53, -0.84, -1.20, -1.52}, odo_dz[4] = {98.4, 98.3, 98.2, 103.4};
+  Eigen::Isometry3d odo = Eigen::Isometry3d::Identity();
+  WheelOdometrySample last = samples.front();
+  size_t next = 1;
+  for (int k = 1; k < 5; ++k) {
+    const Eigen::Isometry3d a = datasets::PlanPoseAt(plan, plan.frame_t_ns[k - 1]);
+    const Eigen::Isometry3d b = datasets::PlanPoseAt(plan, plan.frame_t_ns[k]);
+    EXPECT_NEAR((b.translation() - a.translation()).x(), true_dz[k - 1] / 100, 1e-9);
+    EXPECT_NEAR((b.translation() - a.translation()).y(), -true_dx[k - 1] / 100, 1e-9);
+    std::vector<WheelOdometrySample> window;
+    while (next < samples.size() && samples[next].t_ns <= plan.frame_t_ns[k]) {
+      window.push_back(samples[next++]);
+    }
+    const Eigen::Isometry3d step = IntegrateOdometry(robot, last, window);
+    last = window.back();
+    odo = odo * step;
+    double x, y, th;
+    PlanarFromPose(odo, &x, &y, &th);
+    EXPECT_NEAR(th * 180 / M_PI, odo_heading[k - 1], 0.03) << "location " << k;
+    EXPECT_NEAR(step.translation().norm() * 100, odo_dz[k - 1], 0.3) << "location " << k;
+  }
+  // The robot starts 721.5 cm from the wall.
+  EXPECT_NEAR(plan.world.quads[6].position - datasets::PlanPoseAt(plan, 0).translation().x(),
+              7.215 - 0.002, 1e-9);
+}
+
+TEST(SyntheticOptionsTest, SetValidateAndList) {
+  SyntheticOptions o = datasets::ScenarioDefaults("corridor", 2);
+  datasets::SetSyntheticOption("hfov_deg", "75.5", &o);
+  EXPECT_EQ(o.hfov_deg, 75.5);
+  datasets::SetSyntheticOption("frames", "12", &o);
+  EXPECT_EQ(o.frames, 12);
+  try {
+    datasets::SetSyntheticOption("fov", "60", &o);
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_EQ(e.code(), ErrorCode::kConfig);
+    EXPECT_NE(std::string(e.what()).find("hfov_deg"), std::string::npos) << e.what();
+  }
+  try {
+    datasets::SetSyntheticOption("baseline_m", "-0.1", &o);
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("baseline_m = -0.1, must be in (0, 10]"),
+              std::string::npos)
+        << e.what();
+  }
+  EXPECT_THROW(datasets::SetSyntheticOption("width", "12.5", &o), Error);
+  EXPECT_THROW(datasets::SetSyntheticOption("width", "abc", &o), Error);
+  EXPECT_THROW(datasets::ScenarioDefaults("maze", 1), Error);
+  // The listed values round-trip: setting them all again gives the same cache key.
+  SyntheticOptions copy = datasets::ScenarioDefaults("straight", 9);
+  for (const auto& [k, v] : datasets::SyntheticOptionValues(o)) {
+    datasets::SetSyntheticOption(k, v, &copy);
+  }
+  EXPECT_EQ(datasets::SyntheticCacheKey(copy), datasets::SyntheticCacheKey(o));
+  EXPECT_EQ(copy.slip_left, o.slip_left);
+}
+
+TEST(DatasetCommand, SynthWritesASequence) {
+  TempDir tmp;
+  const std::string out = tmp / "seq";
+  EXPECT_EQ(datasets::RunDatasetCommand({"synth", "--scenario", "corridor", "--seed", "4", "--out",
+                                         out, "--frames", "3", "--width", "96", "--height", "64",
+                                         "--image_noise_sigma", "0"}),
+            0);
+  datasets::NativeReader reader(out);
+  EXPECT_EQ(reader.frames().size(), 3u);
+  EXPECT_EQ(reader.calibration().rectified.width, 96);
+  EXPECT_EQ(reader.metadata().at("parameters.image_noise_sigma"), "0");
+  EXPECT_EQ(reader.metadata().at("seed"), "4");
+  // Errors: message and exit code 2.
+  EXPECT_EQ(datasets::RunDatasetCommand({"synth", "--scenario", "maze", "--out", tmp / "x"}), 2);
+  EXPECT_EQ(datasets::RunDatasetCommand(
+                {"synth", "--scenario", "loop", "--out", tmp / "y", "--no_such_option", "1"}),
+            2);
+  EXPECT_EQ(datasets::RunDatasetCommand({"synth", "--scenario", "loop"}), 2);  // no --out
+  EXPECT_EQ(datasets::RunDatasetCommand({"synth", "--scenario", "corridor", "--out", out}), 2);
+  EXPECT_FALSE(fs::exists(tmp / "x"));
+}
+
+}  // namespace
+}  // namespace stereobench
