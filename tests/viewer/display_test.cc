@@ -1,0 +1,109 @@
+// The private Xvfb: start, connect, stop, and the errors when it cannot be had.
+#include "stereobench/viewer/display.h"
+
+#include "stereobench/error.h"
+#include "viewer_fixture.h"
+
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+
+namespace stereobench::viewer {
+namespace {
+
+using testing::ChildrenNamed;
+using testing::ProcessExists;
+using testing::ScopedNoDisplay;
+
+TEST(Display, UnsetOrDeadDisplayIsNotUsable) {
+  ScopedNoDisplay no_display;
+  EXPECT_FALSE(DisplayIsUsable());
+  // A display number nobody serves (Xvfb picks free numbers from 0 upwards).
+  EXPECT_FALSE(DisplayIsUsable(":4711"));
+}
+
+TEST(Display, XvfbServesItsDisplayAndIsGoneAfterDestruction) {
+  int pid = 0;
+  std::string name;
+  {
+    XvfbServer server;
+    pid = server.pid();
+    name = server.display_name();
+    ASSERT_GT(pid, 0);
+    ASSERT_EQ(name[0], ':');
+    EXPECT_TRUE(DisplayIsUsable(name));
+    EXPECT_EQ(ChildrenNamed("Xvfb"), std::vector<int>{pid});
+  }
+  // Stopped and reaped: not even a zombie is left, and the display is free again.
+  EXPECT_FALSE(ProcessExists(pid));
+  EXPECT_TRUE(ChildrenNamed("Xvfb").empty());
+  EXPECT_FALSE(DisplayIsUsable(name));
+}
+
+TEST(Display, MissingXvfbSaysInstallXvfb) {
+  XvfbOptions options;
+  options.executable = "/nonexistent/bin/Xvfb";
+  try {
+    XvfbServer server(options);
+    ADD_FAILURE() << "started a server that does not exist";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.code(), ErrorCode::kConfig);
+    EXPECT_NE(std::string(e.what()).find("install xvfb"), std::string::npos) << e.what();
+  }
+  options.executable = "stereobench-no-such-xvfb";  // looked up in PATH
+  EXPECT_THROW(XvfbServer server(options), Error);
+}
+
+TEST(Display, ServerThatExitsEarlyIsReportedAndReaped) {
+  // `false` exits at once without reporting a display number.
+  XvfbOptions options;
+  options.executable = "false";
+  options.start_timeout_s = 5.0;
+  try {
+    XvfbServer server(options);
+    ADD_FAILURE() << "a server that exited was accepted";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.code(), ErrorCode::kIo);
+    EXPECT_NE(std::string(e.what()).find("exited"), std::string::npos) << e.what();
+  }
+  EXPECT_TRUE(ChildrenNamed("false").empty());
+}
+
+TEST(Display, ScopedDisplaySetsAndRestoresDisplay) {
+  {
+    ScopedNoDisplay no_display;
+    int pid = 0;
+    {
+      ScopedDisplay display;
+      ASSERT_NE(display.private_server(), nullptr);
+      pid = display.private_server()->pid();
+      ASSERT_NE(std::getenv("DISPLAY"), nullptr);
+      EXPECT_EQ(std::string(std::getenv("DISPLAY")), display.display_name());
+      EXPECT_TRUE(DisplayIsUsable());
+    }
+    EXPECT_EQ(std::getenv("DISPLAY"), nullptr);  // unset again, as before
+    EXPECT_FALSE(ProcessExists(pid));
+  }
+  {
+    ScopedNoDisplay dead_display(":4711");
+    {
+      ScopedDisplay display;
+      EXPECT_NE(display.private_server(), nullptr);
+      EXPECT_NE(std::string(std::getenv("DISPLAY")), ":4711");
+    }
+    ASSERT_NE(std::getenv("DISPLAY"), nullptr);
+    EXPECT_EQ(std::string(std::getenv("DISPLAY")), ":4711");
+  }
+  {
+    // A usable display is used as is: nothing is started.
+    XvfbServer server;
+    ScopedNoDisplay live_display(server.display_name().c_str());
+    ScopedDisplay display;
+    EXPECT_EQ(display.private_server(), nullptr);
+    EXPECT_EQ(display.display_name(), server.display_name());
+    EXPECT_EQ(ChildrenNamed("Xvfb").size(), 1u);
+  }
+}
+
+}  // namespace
+}  // namespace stereobench::viewer

@@ -1,0 +1,58 @@
+// Internal: the VTK scene shared by off-screen renders and the interactive view.
+#ifndef STEREOBENCH_VIEWER_SRC_SCENE_H_
+#define STEREOBENCH_VIEWER_SRC_SCENE_H_
+
+#include "stereobench/viewer/render.h"
+#include "stereobench/viewer/run_data.h"
+
+#include <vtkActor.h>
+#include <vtkCamera.h>
+#include <vtkLegendBoxActor.h>
+#include <vtkPolyDataMapper.h>
+#include <vtkRenderWindow.h>
+#include <vtkRenderer.h>
+#include <vtkSmartPointer.h>
+
+#include <array>
+#include <string>
+
+namespace stereobench::viewer::internal {
+
+// Geometry built once per run; actors are made per panel from it (sharing the mappers).
+class Scene {
+ public:
+  Scene(const RunData& run, double point_size_px, double line_width_px);
+
+  // Adds one panel to `window` covering viewport [x0, x1] x [0, 1]: a base renderer (layer 0)
+  // holding the map and the trajectories, and an overlay (layer 1) drawing the trajectories
+  // again on top, so points never hide them. Both share the panel's camera, which is set from
+  // `camera`. Returns the base renderer.
+  vtkRenderer* AddPanel(vtkRenderWindow* window, double x0, double x1, const ViewCamera& camera,
+                        const std::string& label, bool with_legend);
+
+  const SceneBounds& bounds() const { return bounds_; }
+
+  // Sets `vtk_camera` from `camera` and the clipping range from the scene bounds.
+  void ApplyCamera(const ViewCamera& camera, vtkRenderer* renderer) const;
+
+ private:
+  vtkSmartPointer<vtkActor> MakePointsActor() const;
+  vtkSmartPointer<vtkActor> MakeTrajectoryActor(bool estimated) const;
+  vtkSmartPointer<vtkLegendBoxActor> MakeLegend() const;
+
+  const RunData& run_;
+  double point_size_px_;
+  double line_width_px_;
+  SceneBounds bounds_;
+  vtkSmartPointer<vtkPolyDataMapper> points_mapper_;
+  vtkSmartPointer<vtkPolyDataMapper> estimated_mapper_;
+  vtkSmartPointer<vtkPolyDataMapper> truth_mapper_;
+  std::array<size_t, kNumPointOrigins> origin_counts_{};
+};
+
+// Copies `camera` into a vtkCamera (the single place where ViewCamera meets VTK).
+void SetVtkCamera(const ViewCamera& camera, vtkCamera* vtk_camera);
+
+}  // namespace stereobench::viewer::internal
+
+#endif  // STEREOBENCH_VIEWER_SRC_SCENE_H_
