@@ -6,7 +6,12 @@
 
 #include <gtest/gtest.h>
 
+#include <csignal>
 #include <cstdlib>
+#include <fstream>
+#include <sys/prctl.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 namespace stereobench::viewer {
 namespace {
@@ -67,6 +72,50 @@ TEST(Display, ServerThatExitsEarlyIsReportedAndReaped) {
     EXPECT_NE(std::string(e.what()).find("exited"), std::string::npos) << e.what();
   }
   EXPECT_TRUE(ChildrenNamed("false").empty());
+}
+
+TEST(Display, XvfbDiesWithAKilledOwner) {
+  // A child process starts a server, reports its pid, and is killed with SIGKILL (no
+  // destructor runs): PR_SET_PDEATHSIG must take the server down anyway. This process becomes a
+  // subreaper, so the orphaned server is re-parented here and its exit can be waited for.
+  ASSERT_EQ(::prctl(PR_SET_CHILD_SUBREAPER, 1), 0);
+  int report[2];
+  ASSERT_EQ(::pipe(report), 0);
+  const pid_t owner = ::fork();
+  ASSERT_GE(owner, 0);
+  if (owner == 0) {
+    ::close(report[0]);
+    int xvfb_pid = -1;
+    try {
+      XvfbServer server;
+      xvfb_pid = server.pid();
+      [[maybe_unused]] ssize_t n = ::write(report[1], &xvfb_pid, sizeof(xvfb_pid));
+      for (;;) ::pause();
+    } catch (...) {
+      [[maybe_unused]] ssize_t n = ::write(report[1], &xvfb_pid, sizeof(xvfb_pid));
+    }
+    ::_exit(1);
+  }
+  ::close(report[1]);
+  int xvfb_pid = -1;
+  ASSERT_EQ(::read(report[0], &xvfb_pid, sizeof(xvfb_pid)), ssize_t(sizeof(xvfb_pid)));
+  ::close(report[0]);
+  ASSERT_GT(xvfb_pid, 0);
+  EXPECT_TRUE(ProcessExists(xvfb_pid));
+  ::kill(owner, SIGKILL);
+  int status = 0;
+  ::waitpid(owner, &status, 0);
+  bool exited = false;
+  for (int i = 0; i < 300 && !exited; ++i) {
+    exited = ::waitpid(xvfb_pid, &status, WNOHANG) == xvfb_pid;
+    if (!exited) ::usleep(10000);
+  }
+  EXPECT_TRUE(exited) << "Xvfb " << xvfb_pid << " outlived its killed owner";
+  if (!exited) {
+    ::kill(xvfb_pid, SIGKILL);
+    ::waitpid(xvfb_pid, &status, 0);
+  }
+  ::prctl(PR_SET_CHILD_SUBREAPER, 0);
 }
 
 TEST(Display, ScopedDisplaySetsAndRestoresDisplay) {

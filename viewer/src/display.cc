@@ -102,9 +102,11 @@ XvfbServer::XvfbServer(const XvfbOptions& options) {
   }
 
   // Everything the child needs is prepared before fork: after it, only async-signal-safe calls.
+  // -noreset: by default an X server regenerates itself when its last client disconnects, and
+  // connections attempted during that reset fail; our readiness probe is such a last client.
   std::vector<std::string> args = {executable,  "-displayfd", std::to_string(display_pipe[1]),
                                    "-screen",   "0",          options.screen,
-                                   "-nolisten", "tcp"};
+                                   "-nolisten", "tcp",        "-noreset"};
   std::vector<char*> argv;
   for (std::string& arg : args) argv.push_back(arg.data());
   argv.push_back(nullptr);

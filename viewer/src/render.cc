@@ -41,6 +41,16 @@ constexpr double kFitMargin = 1.08;
 // a frame (m).
 constexpr double kMinHalfExtentM = 0.5;
 
+using Vec3 = std::array<double, 3>;
+double Dot(const Vec3& a, const Vec3& b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
+Vec3 Cross(const Vec3& a, const Vec3& b) {
+  return {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
+}
+Vec3 Normalized(const Vec3& a) {
+  const double n = std::sqrt(Dot(a, a));
+  return {a[0] / n, a[1] / n, a[2] / n};
+}
+
 void CheckRange(const char* field, double value, double lo, double hi) {
   if (!(value >= lo && value <= hi)) {
     char buffer[160];
@@ -131,10 +141,28 @@ ViewCamera FitViewCamera(ViewKind view, const SceneBounds& bounds, double aspect
   const std::array<double, 3> eye_dir = {-std::cos(elevation) * std::cos(azimuth),
                                          -std::cos(elevation) * std::sin(azimuth),
                                          std::sin(elevation)};
-  // The bounding sphere fits inside the narrower of the two half fields of view.
+  // The smallest distance at which all eight bound corners fit in the frustum (looking at the
+  // centre): for a corner at `along` towards the eye and (x, y) across the view, the depth
+  // d - along must reach |x| / tan(half_h) and |y| / tan(half_v). Tighter than a bounding
+  // sphere for the long, flat scenes of ground robots.
   const double half_v = 0.5 * kObliqueViewAngleDeg * kPi / 180.0;
-  const double half_h = std::atan(aspect * std::tan(half_v));
-  const double distance = kFitMargin * radius / std::sin(std::min(half_v, half_h));
+  const double tan_v = std::tan(half_v) / kFitMargin;
+  const double tan_h = aspect * std::tan(half_v) / kFitMargin;
+  const std::array<double, 3> up = {0, 0, 1};
+  // right = forward x up with forward = -eye_dir; true_up = right x forward.
+  const std::array<double, 3> right =
+      Normalized(Cross({-eye_dir[0], -eye_dir[1], -eye_dir[2]}, up));
+  const std::array<double, 3> true_up = Cross(right, {-eye_dir[0], -eye_dir[1], -eye_dir[2]});
+  double distance = 0.0;
+  for (int corner = 0; corner < 8; ++corner) {
+    const std::array<double, 3> offset = {(corner & 1) ? half[0] : -half[0],
+                                          (corner & 2) ? half[1] : -half[1],
+                                          (corner & 4) ? half[2] : -half[2]};
+    const double along = Dot(offset, eye_dir);
+    distance = std::max(distance, along + std::abs(Dot(offset, right)) / tan_h);
+    distance = std::max(distance, along + std::abs(Dot(offset, true_up)) / tan_v);
+  }
+  distance = std::max(distance, radius * 1e-3 + 1e-3);
   for (int i = 0; i < 3; ++i) camera.position[i] = center[i] + distance * eye_dir[i];
   camera.view_up = {0, 0, 1};
   return camera;

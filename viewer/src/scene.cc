@@ -194,6 +194,7 @@ vtkSmartPointer<vtkLegendBoxActor> Scene::MakeLegend() const {
   legend->GetEntryTextProperty()->ShadowOff();
   legend->GetEntryTextProperty()->BoldOff();
   legend->GetEntryTextProperty()->ItalicOff();
+  legend->GetEntryTextProperty()->SetVerticalJustificationToCentered();
   // Top-left corner of the panel, about 5% of its height per entry.
   const double height = 0.05 * static_cast<double>(entries.size());
   legend->GetPositionCoordinate()->SetCoordinateSystemToNormalizedViewport();

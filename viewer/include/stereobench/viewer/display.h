@@ -27,8 +27,8 @@ struct XvfbOptions {
 };
 
 // A private Xvfb server owned by this object (RAII). The constructor starts
-// `Xvfb -displayfd FD -screen 0 <screen> -nolisten tcp` (the server picks a free display number
-// and writes it to FD once it listens), waits until a connection succeeds, and throws
+// `Xvfb -displayfd FD -screen 0 <screen> -nolisten tcp -noreset` (the server picks a free display
+// number and writes it to FD once it listens), waits until a connection succeeds, and throws
 // Error(kConfig) when Xvfb is not installed ("install xvfb") or Error(kIo) when it does not come
 // up in time (with the tail of its log). The destructor sends SIGTERM, waits for the process
 // (SIGKILL after 5 s), so no server outlives the object. The server also receives SIGTERM if
