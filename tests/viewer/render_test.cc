@@ -160,6 +160,20 @@ TEST_F(Render, ObliqueOnlyIsOnePanel) {
   EXPECT_FALSE(result.cameras[0].parallel);
 }
 
+TEST_F(Render, UsableDisplayIsUsedAsIs) {
+  XvfbServer desktop;  // stands in for a user's X server
+  ScopedNoDisplay display(desktop.display_name().c_str());
+  RenderOptions options;
+  options.layout = ViewLayout::kTop;
+  options.width_px = 64;
+  options.height_px = 48;
+  const RenderResult result = RenderRunToPng(KnownRun(), options, dir_ / "d.png");
+  EXPECT_EQ(result.xvfb_pid, 0);
+  EXPECT_EQ(result.display_name, desktop.display_name());
+  EXPECT_EQ(ChildrenNamed("Xvfb"), std::vector<int>{desktop.pid()});
+  EXPECT_EQ(cv::imread(dir_ / "d.png", cv::IMREAD_COLOR).cols, 64);
+}
+
 TEST_F(Render, FailureAfterXvfbStartedStillStopsIt) {
   // The output path is a directory: rendering succeeds, the final rename fails.
   const std::string blocked = dir_ / "blocked.png";

@@ -32,7 +32,7 @@ class Scene {
 
   const SceneBounds& bounds() const { return bounds_; }
 
-  // Sets `vtk_camera` from `camera` and the clipping range from the scene bounds.
+  // Sets the renderer's camera from `camera` and its clipping range from the scene bounds.
   void ApplyCamera(const ViewCamera& camera, vtkRenderer* renderer) const;
 
  private:
