@@ -6,8 +6,10 @@
 
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <csignal>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <sys/prctl.h>
 #include <sys/wait.h>
@@ -72,6 +74,45 @@ TEST(Display, ServerThatExitsEarlyIsReportedAndReaped) {
     EXPECT_NE(std::string(e.what()).find("exited"), std::string::npos) << e.what();
   }
   EXPECT_TRUE(ChildrenNamed("false").empty());
+}
+
+// Writes an executable shell script standing in for Xvfb.
+std::string FakeServer(const testing::TempDir& dir, const std::string& body) {
+  const std::string path = dir / "fake-xvfb";
+  std::ofstream(path) << "#!/bin/sh\n" << body << "\n";
+  std::filesystem::permissions(path, std::filesystem::perms::owner_all);
+  return path;
+}
+
+TEST(Display, FailedStartQuotesTheServerOutput) {
+  testing::TempDir dir;
+  XvfbOptions options;
+  options.executable = FakeServer(dir, "echo 'fake: cannot open screen' >&2; exit 3");
+  try {
+    XvfbServer server(options);
+    ADD_FAILURE() << "accepted a failing server";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("fake: cannot open screen"), std::string::npos)
+        << e.what();
+  }
+}
+
+TEST(Display, SilentServerTimesOutAndIsStopped) {
+  testing::TempDir dir;
+  XvfbOptions options;
+  options.executable = FakeServer(dir, "exec sleep 30");
+  options.start_timeout_s = 0.3;
+  const auto start = std::chrono::steady_clock::now();
+  try {
+    XvfbServer server(options);
+    ADD_FAILURE() << "accepted a silent server";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.code(), ErrorCode::kIo);
+    EXPECT_NE(std::string(e.what()).find("did not report a display number"), std::string::npos)
+        << e.what();
+  }
+  EXPECT_LT(std::chrono::steady_clock::now() - start, std::chrono::seconds(5));
+  EXPECT_TRUE(ChildrenNamed("sleep").empty()) << "the silent server was not stopped";
 }
 
 TEST(Display, XvfbDiesWithAKilledOwner) {

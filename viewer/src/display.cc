@@ -9,10 +9,10 @@
 #include <cstdlib>
 #include <cstring>
 #include <fcntl.h>
-#include <fstream>
 #include <poll.h>
 #include <sstream>
 #include <sys/prctl.h>
+#include <sys/stat.h>
 #include <sys/wait.h>
 #include <thread>
 #include <unistd.h>
@@ -40,12 +40,16 @@ std::string FindExecutable(const std::string& program) {
   return {};
 }
 
-std::string LogTail(const std::string& path, size_t max_chars = 1500) {
-  std::ifstream in(path);
-  std::stringstream buffer;
-  buffer << in.rdbuf();
-  std::string text = buffer.str();
-  if (text.size() > max_chars) text = "..." + text.substr(text.size() - max_chars);
+// The end of what the server wrote to `log_fd` (an unlinked file), to explain a failed start.
+std::string LogTail(int log_fd, size_t max_chars = 1500) {
+  struct stat info;
+  if (::fstat(log_fd, &info) != 0) return "(no output)";
+  const off_t size = info.st_size;
+  const off_t start = size > static_cast<off_t>(max_chars) ? size - max_chars : 0;
+  std::string text(static_cast<size_t>(size - start), '\0');
+  const ssize_t got = ::pread(log_fd, text.data(), text.size(), start);
+  text.resize(got > 0 ? static_cast<size_t>(got) : 0);
+  if (start > 0) text = "..." + text;
   while (!text.empty() && (text.back() == '\n' || text.back() == ' ')) text.pop_back();
   return text.empty() ? std::string("(no output)") : text;
 }
@@ -79,14 +83,15 @@ XvfbServer::XvfbServer(const XvfbOptions& options) {
                     "DISPLAY to a running X server");
   }
 
-  // The server's output goes to a log file, read back only to explain a failed start.
+  // The server's output goes to a log file, read back only to explain a failed start. It is
+  // unlinked at once, so nothing is left in /tmp whatever happens to either process.
   char log_template[] = "/tmp/stereobench-xvfb-XXXXXX.log";
-  const int log_fd = ::mkstemps(log_template, 4);
+  int log_fd = ::mkostemps(log_template, 4, O_CLOEXEC);
   if (log_fd < 0) {
     throw Error(ErrorCode::kIo,
                 std::string("/tmp: cannot create the Xvfb log file: ") + std::strerror(errno));
   }
-  log_path_ = log_template;
+  ::unlink(log_template);
 
   // display_pipe: Xvfb writes "N\n" there once it listens (-displayfd). exec_pipe: the child
   // writes errno there when exec fails; on success close-on-exec closes it, giving EOF.
@@ -96,8 +101,7 @@ XvfbServer::XvfbServer(const XvfbOptions& options) {
     const std::string reason = std::strerror(errno);
     CloseFd(&display_pipe[0]);
     CloseFd(&display_pipe[1]);
-    ::close(log_fd);
-    ::unlink(log_path_.c_str());
+    CloseFd(&log_fd);
     throw Error(ErrorCode::kIo, "cannot create pipes to start Xvfb: " + reason);
   }
 
@@ -134,13 +138,12 @@ XvfbServer::XvfbServer(const XvfbOptions& options) {
     ::_exit(127);
   }
   const int fork_errno = errno;
-  ::close(log_fd);
   CloseFd(&display_pipe[1]);
   CloseFd(&exec_pipe[1]);
   if (pid < 0) {
     CloseFd(&display_pipe[0]);
     CloseFd(&exec_pipe[0]);
-    ::unlink(log_path_.c_str());
+    CloseFd(&log_fd);
     throw Error(ErrorCode::kIo,
                 std::string("cannot fork to start Xvfb: ") + std::strerror(fork_errno));
   }
@@ -150,8 +153,9 @@ XvfbServer::XvfbServer(const XvfbOptions& options) {
   const auto fail = [&](const std::string& what) {
     CloseFd(&display_pipe[0]);
     CloseFd(&exec_pipe[0]);
-    const std::string log = LogTail(log_path_);
-    Stop();
+    Stop();  // first, so that the log holds everything the server wrote
+    const std::string log = LogTail(log_fd);
+    CloseFd(&log_fd);
     throw Error(ErrorCode::kIo, what + "; Xvfb output: " + log);
   };
 
@@ -207,6 +211,7 @@ XvfbServer::XvfbServer(const XvfbOptions& options) {
     }
     std::this_thread::sleep_for(std::chrono::milliseconds(5));
   }
+  CloseFd(&log_fd);
 }
 
 XvfbServer::~XvfbServer() { Stop(); }
@@ -232,10 +237,6 @@ void XvfbServer::Stop() {
       }
     }
     pid_ = -1;
-  }
-  if (!log_path_.empty()) {
-    ::unlink(log_path_.c_str());
-    log_path_.clear();
   }
 }
 

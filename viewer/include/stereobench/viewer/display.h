@@ -49,7 +49,6 @@ class XvfbServer {
 
   pid_t pid_ = -1;
   std::string display_name_;
-  std::string log_path_;  // the server's stdout/stderr, removed when the server stops
 };
 
 // Makes $DISPLAY usable for the lifetime of the object: when the current $DISPLAY can be
