@@ -17,7 +17,7 @@ void PrintUsage(FILE* out) {
       "\n"
       "commands:\n"
       "  plugins [--json] [--plugin-path DIR]   list plugins and their parameters\n"
-      "  validate FILE...                       check pipeline files without running\n"
+      "  validate FILE... [--plugin-path DIR]   check pipeline files without running\n"
       "  run PIPELINE --dataset SPEC --out DIR  run a pipeline on a dataset\n"
       "  eval --gt FILE --est FILE              trajectory metrics\n"
       "  dataset synth --scenario NAME --seed N --out DIR\n"
@@ -39,6 +39,9 @@ int main(int argc, char** argv) {
     if (command == "validate") return stereobench::CmdValidate(args);
     if (command == "run") return stereobench::CmdRun(args);
     if (command == "eval") return stereobench::CmdEval(args);
+    if (command == "render" || command == "view" || command == "export") {
+      return stereobench::CmdViewer(command, args);
+    }
     if (command == "dataset") return stereobench::datasets::RunDatasetCommand(args);
     std::fprintf(stderr, "stereobench: unknown command '%s'\n\n", command.c_str());
     PrintUsage(stderr);

@@ -1,0 +1,166 @@
+// End-to-end: `stereobench run` on a synthetic sequence, through the real program and plugins.
+#include "stereobench/host/metrics.h"
+#include "stereobench/host/trajectory_io.h"
+#include "stereobench/text_table.h"
+
+#include <gtest/gtest.h>
+#include <yaml-cpp/yaml.h>
+
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <string>
+#include <sys/wait.h>
+
+namespace stereobench {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct Result {
+  int exit_code = -1;
+  std::string output;
+};
+
+// Runs `stereobench ARGS` with the synthetic cache inside the build tree; returns its exit code
+// and its combined output.
+Result Stereobench(const std::string& args) {
+  const std::string cmd = "cd " SB_SOURCE_DIR " && STEREOBENCH_CACHE_DIR=" SB_BINARY_DIR
+                          "/cache " SB_BINARY_DIR "/bin/stereobench " +
+                          args + " 2>&1";
+  Result r;
+  FILE* pipe = ::popen(cmd.c_str(), "r");
+  if (pipe == nullptr) return r;
+  std::array<char, 4096> buf;
+  size_t n;
+  while ((n = std::fread(buf.data(), 1, buf.size(), pipe)) > 0) r.output.append(buf.data(), n);
+  const int status = ::pclose(pipe);
+  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return r;
+}
+
+std::string OutDir(const std::string& name) {
+  const std::string dir = std::string(SB_BINARY_DIR) + "/tests/e2e_out/" + name;
+  fs::remove_all(dir);
+  return dir;
+}
+
+// 60 frames of the `straight` scenario at 640x480: the robot drives 2.4 m along a textured room.
+constexpr const char* kDataset = "'synthetic:straight?seed=1&frames=60'";
+
+TEST(EndToEnd, FirstSliceTracksTheStraightRun) {
+  const std::string out = OutDir("first-slice");
+  const Result r = Stereobench("run pipelines/first-slice.yaml --dataset " + std::string(kDataset) +
+                               " --out " + out + " --quiet");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("ATE        RMSE"), std::string::npos) << r.output;
+
+  const auto gt = ReadTrajectory(out + "/groundtruth.tum");
+  const auto est = ReadTrajectory(out + "/trajectory.tum");
+  ASSERT_EQ(gt.size(), 60u);
+  ASSERT_EQ(est.size(), 60u);
+  const double path_m = PathDistances([&] {
+                          std::vector<Eigen::Isometry3d> p;
+                          for (const TimedPose& t : gt) p.push_back(t.pose);
+                          return p;
+                        }())
+                            .back();
+  ASSERT_GT(path_m, 2.0);
+
+  // Bound: 0.06 m SE(3)-aligned translation RMSE over a 2.4 m run (2.5 % of the path). An
+  // estimator that returns no motion leaves the estimate at the start (RMSE = path/sqrt(12) =
+  // 0.69 m); a wrong scale of 10 % gives about 0.07 m; a sign error in the camera-to-robot
+  // conversion turns the forward motion sideways or backwards, far beyond the bound. The first
+  // slice reaches about 0.02 m here.
+  const AteResult ate = ComputeAte(gt, est, AteOptions{});
+  EXPECT_LT(ate.translation_m.rmse, 0.06) << r.output;
+  // Without any alignment beyond the common start, the end point is within 5 % of the path.
+  const Eigen::Vector3d end_error = gt.back().pose.translation() - est.back().pose.translation();
+  EXPECT_LT(end_error.norm(), 0.05 * path_m);
+
+  // The vision estimate was used on (nearly) every frame: this is not the encoders in disguise.
+  const auto rows = ReadTextTable(out + "/frames.csv", TextTableOptions{',', true, true});
+  ASSERT_EQ(rows.size(), 60u);
+  int vision_used = 0;
+  for (const TextRow& row : rows) vision_used += row.fields[12] == "1" ? 1 : 0;
+  EXPECT_GE(vision_used, 55);
+}
+
+TEST(EndToEnd, RunFolderIsCompleteAndDescribesTheRun) {
+  const std::string out = OutDir("manifest");
+  const Result r = Stereobench("run pipelines/first-slice.yaml --dataset " + std::string(kDataset) +
+                               " --out " + out + " --quiet --max-frames 5");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  for (const char* f : {"manifest.yaml", "trajectory.tum", "trajectory.kitti", "groundtruth.tum",
+                        "frames.csv", "map_points.csv"}) {
+    EXPECT_TRUE(fs::exists(out + "/" + f)) << f;
+  }
+  for (const auto& e : fs::directory_iterator(out)) {
+    EXPECT_EQ(e.path().string().find(".tmp."), std::string::npos) << e.path();
+  }
+  const YAML::Node m = YAML::LoadFile(out + "/manifest.yaml");
+  // Every effective parameter, defaults included, is echoed.
+  EXPECT_EQ(m["pipeline"]["detector"]["plugin"].as<std::string>(), "shi_tomasi");
+  EXPECT_EQ(m["pipeline"]["detector"]["max_features"].as<int>(), 400);
+  EXPECT_TRUE(m["pipeline"]["detector"]["window_px"].IsDefined());
+  EXPECT_EQ(m["pipeline"]["stereo"][0]["plugin"].as<std::string>(), "block_matching");
+  EXPECT_EQ(m["dataset"]["source_parameters"]["seed"].as<int>(), 1);
+  EXPECT_EQ(m["plugins"].size(), 6u);
+  EXPECT_TRUE(m["stereobench"]["git_revision"].IsDefined());
+  EXPECT_TRUE(m["cpu"].IsDefined());
+  EXPECT_EQ(m["result"]["frames"].as<int>(), 5);
+  EXPECT_EQ(ReadTrajectory(out + "/trajectory.kitti", TrajectoryFormat::kKitti).size(), 5u);
+}
+
+TEST(EndToEnd, EncoderOnlyIsWorseThanVisionOnTheSlippingRun) {
+  // seed 1 has a 2 % slip on the right wheel and a 4 % scale error: dead reckoning drifts.
+  const std::string vision = OutDir("vision");
+  const std::string encoders = OutDir("encoders");
+  ASSERT_EQ(Stereobench("run pipelines/first-slice.yaml --dataset " + std::string(kDataset) +
+                        " --out " + vision + " --quiet")
+                .exit_code,
+            0);
+  ASSERT_EQ(Stereobench("run pipelines/encoder-only.yaml --dataset " + std::string(kDataset) +
+                        " --out " + encoders + " --quiet")
+                .exit_code,
+            0);
+  AteOptions first;
+  first.alignment = Alignment::kFirstPose;
+  const auto gt = ReadTrajectory(vision + "/groundtruth.tum");
+  const double e_vision =
+      ComputeAte(gt, ReadTrajectory(vision + "/trajectory.tum"), first).translation_m.rmse;
+  const double e_encoders =
+      ComputeAte(gt, ReadTrajectory(encoders + "/trajectory.tum"), first).translation_m.rmse;
+  EXPECT_LT(e_vision, e_encoders);
+}
+
+TEST(EndToEnd, BadPipelineExitsWithCode2AndNamesThePlace) {
+  const std::string dir = OutDir("bad");
+  fs::create_directories(dir);
+  const std::string file = dir + "/bad.yaml";
+  FILE* f = std::fopen(file.c_str(), "w");
+  std::fputs(
+      "name: bad\ndetector: { plugin: shi_tomasi, max_features: -3 }\nfusion: { plugin: "
+      "dead_reckoning }\n",
+      f);
+  std::fclose(f);
+  // Column 47 is the "-3" after "detector: { plugin: shi_tomasi, max_features: ".
+  const Result r = Stereobench("run " + file + " --dataset " + std::string(kDataset) + " --out " +
+                               dir + "/out --quiet");
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find(
+                file + ":2:47: detector.max_features: expected an integer in [1, 100000], got -3"),
+            std::string::npos)
+      << r.output;
+  EXPECT_FALSE(fs::exists(dir + "/out/manifest.yaml"));
+}
+
+TEST(EndToEnd, UnknownDatasetSourceListsTheInstalledOnes) {
+  const Result r = Stereobench("run pipelines/encoder-only.yaml --dataset 'kitty:/nowhere' --out " +
+                               OutDir("kitty") + " --quiet");
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("synthetic"), std::string::npos) << r.output;
+}
+
+}  // namespace
+}  // namespace stereobench
