@@ -1,0 +1,1 @@
+stereobench_add_plugin(sb_detector_brisk SOURCES brisk_detector.cc LIBS opencv_features2d)

@@ -1,0 +1,1 @@
+stereobench_add_plugin(sb_detector_fast SOURCES fast_detector.cc LIBS opencv_features2d)

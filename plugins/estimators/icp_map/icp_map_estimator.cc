@@ -1,0 +1,278 @@
+// Estimator plugin `icp_map`: the feature-map localisation of Kim & Kim ("Generation of Feature
+// Map for Improving Localization of Mobile Robot based on Stereo Camera"): the triangulated
+// feature points of frame t are aligned by ICP with the feature map of frames 0..t-1, then merged
+// into it. The map lives in the first camera's frame.
+//
+// Per frame: the current points are moved by the pose guess (previous pose · odometry prior, or
+// the previous pose without a prior), the map is cropped to a sphere around the guessed camera
+// position (speed; crop_radius_m = 0 uses the whole map), PCL's point-to-point ICP aligns them,
+// and a valid alignment is merged into the map, which is then voxel-downsampled (voxel_m) and
+// capped at max_points (the points farthest from the current camera go first), so the map stays
+// bounded however long the sequence.
+#include "stereobench/plugin.h"
+
+#include <Eigen/Geometry>
+#include <pcl/filters/voxel_grid.h>
+#include <pcl/point_cloud.h>
+#include <pcl/point_types.h>
+#include <pcl/registration/icp.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <vector>
+
+namespace stereobench {
+namespace {
+
+using Cloud = pcl::PointCloud<pcl::PointXYZ>;
+
+class IcpMapEstimator : public Estimator {
+ public:
+  IcpMapEstimator(const ParamValues& p, const HostServices& /*host*/)
+      : max_correspondence_m_(p.GetDouble("max_correspondence_m")),
+        max_iterations_(static_cast<int>(p.GetInt("max_iterations"))),
+        transformation_epsilon_(p.GetDouble("transformation_epsilon")),
+        euclidean_fitness_epsilon_(p.GetDouble("euclidean_fitness_epsilon")),
+        voxel_m_(p.GetDouble("voxel_m")),
+        max_points_(static_cast<size_t>(p.GetInt("max_points"))),
+        crop_radius_m_(p.GetDouble("crop_radius_m")),
+        min_points_(static_cast<int>(p.GetInt("min_points"))),
+        min_inliers_(static_cast<int>(p.GetInt("min_inliers"))),
+        max_fitness_m2_(p.GetDouble("max_fitness_m2")),
+        max_depth_m_(p.GetDouble("max_depth_m")),
+        reciprocal_(p.GetBool("reciprocal")),
+        max_invalid_frames_(static_cast<int>(p.GetInt("max_invalid_frames"))),
+        map_(new Cloud),
+        target_(new Cloud),
+        source_(new Cloud) {}
+
+  MotionEstimate Estimate(const EstimatorInput& input) override {
+    MotionEstimate out;
+    if (input.cur == nullptr)
+      throw Error(ErrorCode::kInput, "icp_map: EstimatorInput::cur is null");
+
+    // Current points in the current camera frame.
+    cur_points_.clear();
+    for (const Feature& f : input.cur->features) {
+      if (!f.has_point || !f.cam_point.allFinite()) continue;
+      if (max_depth_m_ > 0 && f.cam_point.z() > max_depth_m_) continue;
+      cur_points_.push_back(f.cam_point);
+    }
+    const int n = static_cast<int>(cur_points_.size());
+    out.used = n;
+
+    if (!initialised_) {
+      first_from_prev_ = Eigen::Isometry3d::Identity();
+      Merge(first_from_prev_);
+      initialised_ = map_->size() > 0;
+      out.reason = initialised_ ? "first frame: map initialised with " +
+                                      std::to_string(map_->size()) + " points"
+                                : "first frame: no triangulated points";
+      return out;
+    }
+
+    const Eigen::Isometry3d prior =
+        input.cam_prev_from_cam_cur_prior.value_or(Eigen::Isometry3d::Identity());
+    const Eigen::Isometry3d first_from_guess = first_from_prev_ * prior;
+    if (n < min_points_) {
+      first_from_prev_ = first_from_guess;  // dead-reckon on the prior; keep the map clean
+      out.reason = "too few triangulated points: " + std::to_string(n) +
+                   " < min_points = " + std::to_string(min_points_);
+      return out;
+    }
+
+    CropMap(first_from_guess.translation());
+    if (static_cast<int>(target_->size()) < min_points_) {
+      // Nothing of the map around here (a jump, or the map was emptied): re-seed at the guess.
+      first_from_prev_ = first_from_guess;
+      Merge(first_from_guess);
+      out.reason = "map has " + std::to_string(target_->size()) +
+                   " points near the current pose; re-seeded at the prior";
+      return out;
+    }
+
+    // Source: current points at the guess, expressed relative to the guessed camera position so
+    // that PCL's float arithmetic works on small coordinates (the map crop is shifted likewise).
+    const Eigen::Vector3d origin = first_from_guess.translation();
+    source_->resize(n);
+    for (int i = 0; i < n; ++i) {
+      const Eigen::Vector3d q = first_from_guess * cur_points_[i] - origin;
+      (*source_)[i] = pcl::PointXYZ(static_cast<float>(q.x()), static_cast<float>(q.y()),
+                                    static_cast<float>(q.z()));
+    }
+    for (auto& pt : target_->points) {
+      pt.x -= static_cast<float>(origin.x());
+      pt.y -= static_cast<float>(origin.y());
+      pt.z -= static_cast<float>(origin.z());
+    }
+    pcl::IterativeClosestPoint<pcl::PointXYZ, pcl::PointXYZ> icp;
+    icp.setMaxCorrespondenceDistance(max_correspondence_m_);
+    icp.setMaximumIterations(max_iterations_);
+    icp.setTransformationEpsilon(transformation_epsilon_);
+    icp.setEuclideanFitnessEpsilon(euclidean_fitness_epsilon_);
+    icp.setUseReciprocalCorrespondences(reciprocal_);
+    icp.setInputSource(source_);
+    icp.setInputTarget(target_);
+    Cloud aligned;
+    icp.align(aligned);
+
+    // The correction found in the shifted frame, back in the first camera's frame.
+    const Eigen::Matrix4d c = icp.getFinalTransformation().cast<double>();
+    Eigen::Isometry3d shifted_correction = Eigen::Isometry3d::Identity();
+    shifted_correction.linear() = c.topLeftCorner<3, 3>();
+    shifted_correction.translation() = c.topRightCorner<3, 1>();
+    // Orthonormalise: the float 4x4 carries rounding.
+    shifted_correction.linear() =
+        Eigen::Quaterniond(shifted_correction.linear()).normalized().toRotationMatrix();
+    const Eigen::Translation3d to_origin(origin);
+    const Eigen::Isometry3d first_from_cur =
+        to_origin * shifted_correction * to_origin.inverse() * first_from_guess;
+
+    // Inliers: aligned points with a map neighbour within max_correspondence_m.
+    int inliers = 0;
+    double sum_sq = 0;
+    auto tree = icp.getSearchMethodTarget();
+    std::vector<int> index(1);
+    std::vector<float> sq_dist(1);
+    const double max_sq = max_correspondence_m_ * max_correspondence_m_;
+    for (const auto& pt : aligned.points) {
+      if (tree->nearestKSearch(pt, 1, index, sq_dist) > 0 && sq_dist[0] <= max_sq) {
+        ++inliers;
+        sum_sq += sq_dist[0];
+      }
+    }
+    out.inliers = inliers;
+    out.fitness = inliers > 0 ? sum_sq / inliers : std::numeric_limits<double>::infinity();
+
+    const Eigen::Isometry3d first_from_prev = first_from_prev_;
+    if (!icp.hasConverged() || inliers < min_inliers_ || out.fitness > max_fitness_m2_) {
+      first_from_prev_ = first_from_guess;
+      out.reason = std::string(icp.hasConverged() ? "ICP converged" : "ICP did not converge") +
+                   " with " + std::to_string(inliers) +
+                   " inliers (min_inliers = " + std::to_string(min_inliers_) + "), fitness " +
+                   std::to_string(out.fitness) +
+                   " m^2 (max_fitness_m2 = " + std::to_string(max_fitness_m2_) + ")";
+      // A failed frame is not merged (it would smear the map). When frames keep failing the map
+      // no longer describes the scene around the camera: start it again at the guessed pose.
+      if (++invalid_streak_ >= max_invalid_frames_) {
+        map_->clear();
+        Merge(first_from_guess);
+        invalid_streak_ = 0;
+        out.reason += "; map reset after " + std::to_string(max_invalid_frames_) + " failed frames";
+      }
+      return out;
+    }
+    invalid_streak_ = 0;
+    out.valid = true;
+    out.cam_prev_from_cam_cur = first_from_prev.inverse() * first_from_cur;
+    first_from_prev_ = first_from_cur;
+    Merge(first_from_cur);
+    return out;
+  }
+
+  std::vector<Eigen::Vector3d> MapPoints() const override {
+    std::vector<Eigen::Vector3d> points;
+    points.reserve(map_->size());
+    for (const auto& pt : map_->points) points.emplace_back(pt.x, pt.y, pt.z);
+    return points;
+  }
+
+ private:
+  // target_ = the map points within crop_radius_m of `center` (all of them when 0).
+  void CropMap(const Eigen::Vector3d& center) {
+    target_->clear();
+    const double r2 = crop_radius_m_ * crop_radius_m_;
+    for (const auto& pt : map_->points) {
+      if (crop_radius_m_ > 0) {
+        const double dx = pt.x - center.x(), dy = pt.y - center.y(), dz = pt.z - center.z();
+        if (dx * dx + dy * dy + dz * dz > r2) continue;
+      }
+      target_->push_back(pt);
+    }
+  }
+
+  // Adds the current points at `first_from_cur` to the map, downsamples and caps it.
+  void Merge(const Eigen::Isometry3d& first_from_cur) {
+    for (const Eigen::Vector3d& p : cur_points_) {
+      const Eigen::Vector3d q = first_from_cur * p;
+      map_->push_back(pcl::PointXYZ(static_cast<float>(q.x()), static_cast<float>(q.y()),
+                                    static_cast<float>(q.z())));
+    }
+    if (voxel_m_ > 0 && !map_->empty()) {
+      pcl::VoxelGrid<pcl::PointXYZ> grid;
+      const float leaf = static_cast<float>(voxel_m_);
+      grid.setLeafSize(leaf, leaf, leaf);
+      grid.setInputCloud(map_);
+      Cloud::Ptr filtered(new Cloud);
+      grid.filter(*filtered);
+      map_ = filtered;
+    }
+    if (map_->size() > max_points_) {
+      // Keep the max_points nearest to the current camera.
+      const Eigen::Vector3f c = first_from_cur.translation().cast<float>();
+      auto d2 = [&c](const pcl::PointXYZ& p) { return (p.getVector3fMap() - c).squaredNorm(); };
+      std::nth_element(
+          map_->points.begin(), map_->points.begin() + max_points_, map_->points.end(),
+          [&d2](const pcl::PointXYZ& a, const pcl::PointXYZ& b) { return d2(a) < d2(b); });
+      map_->points.resize(max_points_);
+      map_->width = static_cast<uint32_t>(max_points_);
+      map_->height = 1;
+    }
+  }
+
+  double max_correspondence_m_;
+  int max_iterations_;
+  double transformation_epsilon_;
+  double euclidean_fitness_epsilon_;
+  double voxel_m_;
+  size_t max_points_;
+  double crop_radius_m_;
+  int min_points_;
+  int min_inliers_;
+  double max_fitness_m2_;
+  double max_depth_m_;
+  bool reciprocal_;
+  int max_invalid_frames_;
+  int invalid_streak_ = 0;
+
+  bool initialised_ = false;
+  Eigen::Isometry3d first_from_prev_ = Eigen::Isometry3d::Identity();  // previous camera pose
+  Cloud::Ptr map_;                                                     // first camera frame
+  Cloud::Ptr target_;                                                  // per-frame crop of the map
+  Cloud::Ptr source_;  // per-frame current points at the guess
+  std::vector<Eigen::Vector3d> cur_points_;
+};
+
+const StereobenchParamSpec kParams[] = {
+    DoubleParam("max_correspondence_m", 0.5, 0.001, 100.0, "m",
+                "ICP pairs farther apart are ignored"),
+    IntParam("max_iterations", 50, 1, 10000, "", "ICP iteration cap"),
+    DoubleParam("transformation_epsilon", 1e-8, 0.0, 1.0, "",
+                "ICP stops when the transform changes less (squared)"),
+    DoubleParam("euclidean_fitness_epsilon", 1e-6, 0.0, 1.0, "m^2",
+                "ICP stops when the mean squared error changes less"),
+    DoubleParam("voxel_m", 0.05, 0.0, 10.0, "m", "map voxel-grid leaf, 0 = no downsampling"),
+    IntParam("max_points", 100000, 100, 100000000, "",
+             "map size cap; the points farthest from the camera are dropped"),
+    DoubleParam("crop_radius_m", 30.0, 0.0, 1e6, "m",
+                "ICP target = map points within this distance of the guess, 0 = whole map"),
+    IntParam("min_points", 10, 3, 1000000, "", "fewest current 3D points to align"),
+    IntParam("min_inliers", 10, 3, 1000000, "", "fewest points with a map neighbour after ICP"),
+    DoubleParam("max_fitness_m2", 0.05, 0.0, 1e6, "m^2",
+                "largest mean squared inlier distance of a valid estimate"),
+    DoubleParam("max_depth_m", 40.0, 0.0, 1e6, "m",
+                "current points deeper than this are ignored (noisy), 0 = none"),
+    BoolParam("reciprocal", true,
+              "pair points only when each is the other's nearest (resists new, unmapped points)"),
+    IntParam("max_invalid_frames", 5, 1, 1000000, "",
+             "consecutive failed frames after which the map restarts at the guessed pose"),
+};
+
+}  // namespace
+}  // namespace stereobench
+
+STEREOBENCH_REGISTER_PLUGIN(stereobench::IcpMapEstimator, "icp_map", "1.0.0",
+                            "ICP of the frame's feature points against the accumulated feature "
+                            "map (Kim)",
+                            stereobench::kParams, SB_FLAG_NONE)

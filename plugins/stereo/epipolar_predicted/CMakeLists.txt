@@ -1,0 +1,1 @@
+stereobench_add_plugin(sb_stereo_epipolar_predicted SOURCES epipolar_predicted_matcher.cc)

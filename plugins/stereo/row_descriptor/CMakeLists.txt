@@ -1,0 +1,1 @@
+stereobench_add_plugin(sb_stereo_row_descriptor SOURCES row_descriptor_matcher.cc)

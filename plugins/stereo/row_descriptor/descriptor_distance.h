@@ -1,0 +1,77 @@
+// Descriptor distances shared by the descriptor-matching plugins (row_descriptor, the descriptor
+// tracker). Header-only, compiled into each plugin: plugins never link one another.
+#ifndef STEREOBENCH_PLUGINS_DESCRIPTOR_DISTANCE_H_
+#define STEREOBENCH_PLUGINS_DESCRIPTOR_DISTANCE_H_
+
+#include "stereobench/error.h"
+#include "stereobench/types.h"
+
+#include <opencv2/core.hpp>
+#include <opencv2/core/hal/hal.hpp>
+
+#include <cmath>
+#include <limits>
+#include <string>
+
+namespace stereobench {
+
+// Distance between rows of two descriptor matrices of one type: Hamming (bits) for binary
+// descriptors (CV_8U: ORB, BRISK, AKAZE M-LDB), L2 for float ones (CV_32F: SIFT, KAZE).
+class DescriptorDistance {
+ public:
+  // Checks that `a` and `b` can be compared; `what` names the caller for the message.
+  DescriptorDistance(const cv::Mat& a, const cv::Mat& b, const std::string& what) : a_(a), b_(b) {
+    if (a.empty() || b.empty()) {
+      throw Error(ErrorCode::kInput,
+                  what +
+                      ": features carry no descriptors; use a detector that declares "
+                      "descriptors (orb, akaze, sift, brisk), not fast or shi_tomasi");
+    }
+    if (a.type() != b.type() || a.cols != b.cols) {
+      throw Error(ErrorCode::kInput, what + ": descriptors differ in type or width (" +
+                                         std::to_string(a.type()) + "/" + std::to_string(a.cols) +
+                                         " vs " + std::to_string(b.type()) + "/" +
+                                         std::to_string(b.cols) + "): use one detector");
+    }
+    if (a.depth() == CV_8U) {
+      binary_ = true;
+    } else if (a.depth() == CV_32F) {
+      binary_ = false;
+    } else {
+      throw Error(ErrorCode::kInput, what + ": descriptor type " + std::to_string(a.type()) +
+                                         " is neither CV_8U (binary) nor CV_32F (float)");
+    }
+    length_ = a.cols * a.channels();
+  }
+
+  bool binary() const { return binary_; }
+  // Descriptor length in bits (binary) or floats.
+  int length() const { return binary_ ? length_ * 8 : length_; }
+
+  // The largest distance a match may have: `max_hamming_fraction` of the bits for binary
+  // descriptors, `max_l2_distance` for float ones; a bound <= 0 means none (infinity).
+  float Gate(double max_hamming_fraction, double max_l2_distance) const {
+    const double bound = binary_ ? max_hamming_fraction * length() : max_l2_distance;
+    return bound > 0 ? static_cast<float>(bound) : std::numeric_limits<float>::infinity();
+  }
+
+  // Distance between row `i` of a and row `j` of b; infinity when either row is missing.
+  float operator()(int i, int j) const {
+    if (i < 0 || j < 0 || i >= a_.rows || j >= b_.rows)
+      return std::numeric_limits<float>::infinity();
+    if (binary_) {
+      return static_cast<float>(cv::hal::normHamming(a_.ptr<uchar>(i), b_.ptr<uchar>(j), length_));
+    }
+    return std::sqrt(cv::hal::normL2Sqr_(a_.ptr<float>(i), b_.ptr<float>(j), length_));
+  }
+
+ private:
+  const cv::Mat& a_;
+  const cv::Mat& b_;
+  bool binary_ = true;
+  int length_ = 0;
+};
+
+}  // namespace stereobench
+
+#endif  // STEREOBENCH_PLUGINS_DESCRIPTOR_DISTANCE_H_

@@ -1,0 +1,165 @@
+// Stereo plugin `row_descriptor`: the feature-matching stereo of Kim & Kim ("Generation of
+// Feature Map for Improving Localization of Mobile Robot based on Stereo Camera"): features are
+// detected in both rectified images and matched by descriptor; a pair is kept when the two
+// features "are located on the same y-coordinate", and its disparity is d = x_left - x_right
+// (depth b·f/d, triangulated by the host).
+//
+// Right features are sorted by row once per frame, so each left feature is compared only with
+// the right features of its row band [y - max_row_diff_px, y + max_row_diff_px] whose disparity
+// lies in [min_disparity_px, max_disparity_px], not with every right feature.
+#include "../row_descriptor/descriptor_distance.h"
+#include "stereobench/plugin.h"
+
+#include <algorithm>
+#include <limits>
+#include <utility>
+#include <vector>
+
+namespace stereobench {
+namespace {
+
+struct RowDescriptorOptions {
+  double max_row_diff_px = 1.0;        // |y_left - y_right| bound, px, >= 0
+  double min_disparity_px = 1.0;       // smallest accepted x_left - x_right, px
+  double max_disparity_px = 128.0;     // largest accepted x_left - x_right, px
+  double ratio = 0.8;                  // best / second-best distance must be below it, (0, 1]
+  bool cross_check = true;             // the right feature's best left match must be this one
+  double max_hamming_fraction = 0.25;  // binary: gate as a fraction of the bits, 0 = none
+  double max_l2_distance = 0;          // float: L2 gate, 0 = none
+};
+
+class RowDescriptorMatcher : public StereoMatcher {
+ public:
+  RowDescriptorMatcher(const ParamValues& p, const HostServices& /*host*/) {
+    o_.max_row_diff_px = p.GetDouble("max_row_diff_px");
+    o_.min_disparity_px = p.GetDouble("min_disparity_px");
+    o_.max_disparity_px = p.GetDouble("max_disparity_px");
+    o_.ratio = p.GetDouble("ratio");
+    o_.cross_check = p.GetBool("cross_check");
+    o_.max_hamming_fraction = p.GetDouble("max_hamming_fraction");
+    o_.max_l2_distance = p.GetDouble("max_l2_distance");
+    if (o_.min_disparity_px > o_.max_disparity_px) {
+      throw Error(ErrorCode::kConfig,
+                  "row_descriptor: min_disparity_px = " + std::to_string(o_.min_disparity_px) +
+                      " exceeds max_disparity_px = " + std::to_string(o_.max_disparity_px));
+    }
+  }
+
+  void Match(const StereoInput& input, FeatureSet* left) override {
+    if (input.right_features == nullptr) {
+      throw Error(ErrorCode::kInput,
+                  "row_descriptor: StereoInput::right_features is null; the host must run the "
+                  "detector on the right image (the plugin declares SB_FLAG_NEEDS_RIGHT_FEATURES)");
+    }
+    const FeatureSet& right = *input.right_features;
+    if (left->features.empty() || right.features.empty()) return;
+    const DescriptorDistance distance(left->descriptors, right.descriptors, "row_descriptor");
+    const float gate = distance.Gate(o_.max_hamming_fraction, o_.max_l2_distance);
+
+    // Right features with a descriptor, sorted by row.
+    by_row_.clear();
+    for (size_t j = 0; j < right.features.size(); ++j) {
+      if (right.features[j].descriptor_row >= 0) {
+        by_row_.emplace_back(right.features[j].left.y, static_cast<int>(j));
+      }
+    }
+    std::sort(by_row_.begin(), by_row_.end());
+
+    constexpr float kInf = std::numeric_limits<float>::infinity();
+    const size_t n_left = left->features.size();
+    best_right_.assign(n_left, -1);
+    best_right_dist_.assign(n_left, kInf);
+    // For the cross-check and duplicate removal: the best left feature of each right feature over
+    // every pair compared (the candidate relation is symmetric, so this is the right feature's
+    // best match among the left features whose band contains it).
+    best_left_.assign(right.features.size(), -1);
+    best_left_dist_.assign(right.features.size(), kInf);
+
+    const float dy = static_cast<float>(o_.max_row_diff_px);
+    for (size_t i = 0; i < n_left; ++i) {
+      const Feature& f = left->features[i];
+      if (f.has_right || f.descriptor_row < 0) continue;
+      float best = kInf, second = kInf;
+      int best_j = -1;
+      auto it = std::lower_bound(by_row_.begin(), by_row_.end(),
+                                 std::make_pair(f.left.y - dy, std::numeric_limits<int>::min()));
+      for (; it != by_row_.end() && it->first <= f.left.y + dy; ++it) {
+        const Feature& r = right.features[it->second];
+        const double d = f.left.x - r.left.x;
+        if (d < o_.min_disparity_px || d > o_.max_disparity_px) continue;
+        const float dist = distance(f.descriptor_row, r.descriptor_row);
+        if (dist < best) {
+          second = best;
+          best = dist;
+          best_j = it->second;
+        } else if (dist < second) {
+          second = dist;
+        }
+        if (dist < best_left_dist_[it->second]) {
+          best_left_dist_[it->second] = dist;
+          best_left_[it->second] = static_cast<int>(i);
+        }
+      }
+      if (best_j < 0) continue;
+      if (o_.ratio < 1.0 && second < kInf && best >= o_.ratio * second)
+        continue;  // ambiguous along the row
+      if (best > gate) continue;
+      best_right_[i] = best_j;
+      best_right_dist_[i] = best;
+    }
+
+    if (!o_.cross_check) {
+      // Still one left feature per right feature: the closest descriptor keeps it.
+      best_left_.assign(right.features.size(), -1);
+      best_left_dist_.assign(right.features.size(), kInf);
+      for (size_t i = 0; i < n_left; ++i) {
+        const int j = best_right_[i];
+        if (j >= 0 && best_right_dist_[i] < best_left_dist_[j]) {
+          best_left_dist_[j] = best_right_dist_[i];
+          best_left_[j] = static_cast<int>(i);
+        }
+      }
+    }
+    for (size_t i = 0; i < n_left; ++i) {
+      const int j = best_right_[i];
+      if (j < 0 || best_left_[j] != static_cast<int>(i)) continue;
+      Feature& f = left->features[i];
+      f.right = right.features[j].left;
+      f.has_right = true;
+      f.disparity_px = f.left.x - f.right.x;
+      f.origin = FeatureOrigin::kStereoMatched;
+    }
+  }
+
+ private:
+  RowDescriptorOptions o_;
+  // Per-frame scratch, kept to avoid reallocating.
+  std::vector<std::pair<float, int>> by_row_;
+  std::vector<int> best_right_, best_left_;
+  std::vector<float> best_right_dist_, best_left_dist_;
+};
+
+const StereobenchParamSpec kParams[] = {
+    DoubleParam("max_row_diff_px", 1.0, 0.0, 100.0, "px",
+                "largest |y_left - y_right| of a pair (paper: same y-coordinate, rectified)"),
+    DoubleParam("min_disparity_px", 1.0, 0.0, 10000.0, "px",
+                "smallest disparity x_left - x_right kept (> 0: in front of the rig)"),
+    DoubleParam("max_disparity_px", 128.0, 0.0, 10000.0, "px",
+                "largest disparity kept (nearest depth fx*b/max)"),
+    DoubleParam("ratio", 0.8, 0.01, 1.0, "",
+                "Lowe ratio: best distance must be < ratio * second best in the band (1 = off)"),
+    BoolParam("cross_check", true, "keep a pair only when each is the other's best match"),
+    DoubleParam("max_hamming_fraction", 0.25, 0.0, 1.0, "",
+                "binary descriptors: largest Hamming distance as a fraction of the bits (0.25 = "
+                "64 of ORB's 256), 0 = none"),
+    DoubleParam("max_l2_distance", 0.0, 0.0, 1e9, "",
+                "float descriptors (SIFT, KAZE): largest L2 distance, 0 = none"),
+};
+
+}  // namespace
+}  // namespace stereobench
+
+STEREOBENCH_REGISTER_PLUGIN(stereobench::RowDescriptorMatcher, "row_descriptor", "1.0.0",
+                            "descriptor matching of left/right features on the same row (Kim)",
+                            stereobench::kParams,
+                            SB_FLAG_NEEDS_RIGHT_FEATURES | SB_FLAG_NEEDS_DESCRIPTORS)

@@ -1,0 +1,1 @@
+stereobench_add_plugin(sb_tracker_descriptor SOURCES descriptor_tracker.cc)

@@ -1,0 +1,169 @@
+// icp_map on synthetic 3D feature points: a known rigid motion between two frames, and a long
+// drive along a corridor during which the map must stay bounded and the pose must not drift.
+#include "methods_test_util.h"
+
+#include <Eigen/Geometry>
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <optional>
+#include <random>
+#include <vector>
+
+namespace stereobench {
+namespace {
+
+using methods_test::Create;
+
+double RotationErrorDeg(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b) {
+  return Eigen::AngleAxisd(a.linear().transpose() * b.linear()).angle() * 180 / M_PI;
+}
+
+// The features of one frame: world points (first camera frame) seen from `first_from_cam`,
+// within the field of view and depth range, with Gaussian noise of `sigma_m`. `kept` (when
+// given) plays tracker and detector: the points of the previous frame still in view are kept, and
+// random visible ones replace the lost ones up to `max_points`.
+FeatureSet View(const std::vector<Eigen::Vector3d>& world, const Eigen::Isometry3d& first_from_cam,
+                double sigma_m, std::mt19937* gen, size_t max_points = 100000,
+                std::vector<int>* kept = nullptr) {
+  std::normal_distribution<double> noise(0, sigma_m);
+  const Eigen::Isometry3d cam_from_first = first_from_cam.inverse();
+  auto visible = [&](int i) {
+    const Eigen::Vector3d p = cam_from_first * world[i];
+    return p.z() > 0.5 && p.z() < 12 && std::abs(p.x()) < 0.8 * p.z() &&
+           std::abs(p.y()) < 0.6 * p.z();
+  };
+  std::vector<int> chosen;
+  if (kept != nullptr) {
+    for (int i : *kept) {
+      if (visible(i) && chosen.size() < max_points) chosen.push_back(i);
+    }
+  }
+  std::vector<char> taken(world.size(), 0);
+  for (int i : chosen) taken[i] = 1;
+  std::vector<int> fresh;
+  for (int i = 0; i < static_cast<int>(world.size()); ++i) {
+    if (!taken[i] && visible(i)) fresh.push_back(i);
+  }
+  std::shuffle(fresh.begin(), fresh.end(), *gen);
+  for (size_t k = 0; k < fresh.size() && chosen.size() < max_points; ++k)
+    chosen.push_back(fresh[k]);
+  if (kept != nullptr) *kept = chosen;
+  FeatureSet s;
+  for (int i : chosen) {
+    Feature f;
+    f.id = i;
+    f.has_point = true;
+    f.cam_point =
+        cam_from_first * world[i] + Eigen::Vector3d(noise(*gen), noise(*gen), noise(*gen));
+    s.features.push_back(f);
+  }
+  return s;
+}
+
+MotionEstimate Step(Estimator* est, const FeatureSet& prev, const FeatureSet& cur,
+                    std::optional<Eigen::Isometry3d> prior) {
+  EstimatorInput in;
+  in.prev = &prev;
+  in.cur = &cur;
+  in.cam_prev_from_cam_cur_prior = prior;
+  return est->Estimate(in);
+}
+
+TEST(IcpMap, RecoversAKnownRigidMotion) {
+  std::mt19937 gen(4);
+  std::uniform_real_distribution<double> ux(-4, 4), uy(-2, 2), uz(1, 10);
+  std::vector<Eigen::Vector3d> world(800);
+  for (auto& w : world) w = Eigen::Vector3d(ux(gen), uy(gen), uz(gen));
+  Eigen::Isometry3d motion = Eigen::Isometry3d::Identity();  // cam0_from_cam1
+  motion.linear() =
+      Eigen::AngleAxisd(3.0 * M_PI / 180, Eigen::Vector3d::UnitY()).toRotationMatrix();
+  motion.translation() = Eigen::Vector3d(0.1, 0.0, 0.3);
+  const FeatureSet f0 = View(world, Eigen::Isometry3d::Identity(), 0.005, &gen);
+  const FeatureSet f1 = View(world, motion, 0.005, &gen);
+  ASSERT_GT(f1.size(), 300u);
+
+  // The prior is odometry-like: off by 4 cm and 1 degree.
+  Eigen::Isometry3d prior = motion;
+  prior.translation() += Eigen::Vector3d(0.03, -0.01, 0.025);
+  prior.linear() = prior.linear() *
+                   Eigen::AngleAxisd(1.0 * M_PI / 180, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+
+  auto est = Create<Estimator>("icp_map");
+  const MotionEstimate first = Step(est.get(), FeatureSet{}, f0, std::nullopt);
+  EXPECT_FALSE(first.valid);
+  EXPECT_GT(est->MapPoints().size(), 100u);
+  const MotionEstimate m = Step(est.get(), f0, f1, prior);
+  ASSERT_TRUE(m.valid) << m.reason;
+  EXPECT_LT((m.cam_prev_from_cam_cur.translation() - motion.translation()).norm(), 0.01);
+  EXPECT_LT(RotationErrorDeg(m.cam_prev_from_cam_cur, motion), 0.2);
+  EXPECT_GT(m.inliers, static_cast<int>(f1.size()) * 8 / 10);
+  EXPECT_LT(m.fitness, 0.001);  // m^2: noise of 5 mm per axis in both frames
+}
+
+TEST(IcpMap, MapStaysBoundedOnALongDrive) {
+  // A corridor 80 m long; the camera drives 0.2 m per frame along its z axis for 200 frames.
+  std::mt19937 gen(8);
+  std::uniform_real_distribution<double> ux(-3, 3), uy(-1.5, 1.5), uz(0, 60);
+  std::vector<Eigen::Vector3d> world(20000);
+  for (auto& w : world) w = Eigen::Vector3d(ux(gen), uy(gen), uz(gen));
+  ParamValues p;
+  p.Set("max_points", int64_t{4000});
+  auto est = Create<Estimator>("icp_map", p);
+  Eigen::Isometry3d step = Eigen::Isometry3d::Identity();
+  step.translation() = Eigen::Vector3d(0, 0, 0.2);
+  Eigen::Isometry3d truth = Eigen::Isometry3d::Identity();
+  Eigen::Isometry3d estimate = Eigen::Isometry3d::Identity();
+  std::uniform_real_distribution<double> slip(0.9, 1.1);  // odometry: +-10 % of the step
+  FeatureSet prev;
+  std::vector<int> kept;
+  int valid = 0;
+  const int frames = 200;
+  for (int t = 0; t < frames; ++t) {
+    if (t > 0) truth = truth * step;
+    FeatureSet cur = View(world, truth, 0.01, &gen, 400, &kept);
+    std::optional<Eigen::Isometry3d> prior;
+    if (t > 0) {
+      Eigen::Isometry3d odo = step;
+      odo.translation() *= slip(gen);
+      prior = odo;
+    }
+    const MotionEstimate m = Step(est.get(), prev, cur, prior);
+    if (m.valid) {
+      ++valid;
+      estimate = estimate * m.cam_prev_from_cam_cur;
+    } else if (prior) {
+      estimate = estimate * *prior;
+    }
+    ASSERT_LE(est->MapPoints().size(), 4000u) << "frame " << t;
+    prev = std::move(cur);
+  }
+  EXPECT_GE(valid, frames * 9 / 10);
+  // 40 m driven; the odometry alone would be off by up to 10 % per step.
+  EXPECT_LT((estimate.translation() - truth.translation()).norm(), 0.1)
+      << "estimate " << estimate.translation().transpose() << " truth "
+      << truth.translation().transpose();
+  // The map covers the recent part of the corridor: points near the last pose.
+  int near = 0;
+  for (const Eigen::Vector3d& q : est->MapPoints()) near += (q - truth.translation()).norm() < 12;
+  EXPECT_GT(near, 1000);
+}
+
+TEST(IcpMap, InvalidWhenTooFewPoints) {
+  auto est = Create<Estimator>("icp_map");
+  FeatureSet few;
+  for (int i = 0; i < 5; ++i) {
+    Feature f;
+    f.has_point = true;
+    f.cam_point = Eigen::Vector3d(i, 0, 3);
+    few.features.push_back(f);
+  }
+  Step(est.get(), FeatureSet{}, few, std::nullopt);
+  const MotionEstimate m = Step(est.get(), few, few, std::nullopt);
+  EXPECT_FALSE(m.valid);
+  EXPECT_NE(m.reason.find("too few"), std::string::npos) << m.reason;
+}
+
+}  // namespace
+}  // namespace stereobench

@@ -1,0 +1,154 @@
+// pnp_ransac on synthetic 3D-2D correspondences with a known pose and a known outlier fraction.
+#include "methods_test_util.h"
+
+#include <Eigen/Eigenvalues>
+#include <Eigen/Geometry>
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+namespace stereobench {
+namespace {
+
+using methods_test::Create;
+
+StereoCalibration Calibration() {
+  StereoCalibration c;
+  c.rectified.fx = 700;
+  c.rectified.fy = 700;
+  c.rectified.cx = 620;
+  c.rectified.cy = 188;
+  c.rectified.baseline_m = 0.5;
+  c.rectified.width = 1241;
+  c.rectified.height = 376;
+  return c;
+}
+
+Eigen::Isometry3d TruePose() {
+  Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
+  t.linear() = Eigen::AngleAxisd(5.0 * M_PI / 180, Eigen::Vector3d(0.2, 1.0, 0.1).normalized())
+                   .toRotationMatrix();
+  t.translation() = Eigen::Vector3d(0.2, -0.05, 0.8);
+  return t;
+}
+
+// `n` points in front of the previous camera, seen again by the current one at
+// cam_prev_from_cam_cur = TruePose(); a fraction `outliers` get a random pixel instead.
+void MakeCorrespondences(int n, double outliers, uint32_t seed, FeatureSet* prev, FeatureSet* cur,
+                         int* n_outliers) {
+  const StereoCalibration calib = Calibration();
+  const PinholeStereo& k = calib.rectified;
+  const Eigen::Isometry3d cur_from_prev = TruePose().inverse();
+  std::mt19937 gen(seed);
+  std::uniform_real_distribution<double> ux(-6, 6), uy(-2, 2), uz(5, 30), u01(0, 1);
+  std::uniform_real_distribution<float> px(0, static_cast<float>(k.width)),
+      py(0, static_cast<float>(k.height));
+  std::normal_distribution<float> noise(0, 0.3f);
+  *n_outliers = 0;
+  for (int i = 0; i < n;) {
+    const Eigen::Vector3d p_prev(ux(gen), uy(gen), uz(gen));
+    const Eigen::Vector3d p_cur = cur_from_prev * p_prev;
+    const cv::Point2f uv(static_cast<float>(k.fx * p_cur.x() / p_cur.z() + k.cx),
+                         static_cast<float>(k.fy * p_cur.y() / p_cur.z() + k.cy));
+    if (uv.x < 0 || uv.y < 0 || uv.x >= k.width || uv.y >= k.height) continue;
+    Feature a;
+    a.id = 7 * i + 3;
+    a.has_point = true;
+    a.cam_point = p_prev;
+    prev->features.push_back(a);
+    Feature b;
+    b.id = a.id;
+    b.tracked = true;
+    b.origin = FeatureOrigin::kTracked;
+    if (i < static_cast<int>(std::lround(outliers * n))) {
+      b.left = cv::Point2f(px(gen), py(gen));
+      ++*n_outliers;
+    } else {
+      b.left = uv + cv::Point2f(noise(gen), noise(gen));
+    }
+    cur->features.push_back(b);
+    ++i;
+  }
+  // A current feature that is not tracked and one whose id is unknown: both must be ignored.
+  Feature fresh;
+  fresh.id = -1;
+  fresh.left = cv::Point2f(10, 10);
+  cur->features.push_back(fresh);
+  Feature unknown;
+  unknown.id = 999999;
+  unknown.tracked = true;
+  cur->features.push_back(unknown);
+}
+
+double RotationErrorDeg(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b) {
+  return Eigen::AngleAxisd(a.linear().transpose() * b.linear()).angle() * 180 / M_PI;
+}
+
+void ExpectRecoversPose(const ParamValues& params) {
+  FeatureSet prev, cur;
+  int n_outliers = 0;
+  MakeCorrespondences(200, 0.3, 9, &prev, &cur, &n_outliers);
+  const StereoCalibration calib = Calibration();
+  StereoFrame frame;
+  frame.calibration = &calib;
+  EstimatorInput in;
+  in.frame = &frame;
+  in.prev = &prev;
+  in.cur = &cur;
+  auto est = Create<Estimator>("pnp_ransac", params);
+  const MotionEstimate m = est->Estimate(in);
+  ASSERT_TRUE(m.valid) << m.reason;
+  EXPECT_LT(RotationErrorDeg(m.cam_prev_from_cam_cur, TruePose()), 0.1);
+  EXPECT_LT((m.cam_prev_from_cam_cur.translation() - TruePose().translation()).norm(), 0.01);
+  // Inliers: the 140 clean correspondences (a random pixel can land near its true one rarely).
+  EXPECT_GE(m.inliers, 200 - n_outliers - 3);
+  EXPECT_LE(m.inliers, 200 - n_outliers + 3);
+  EXPECT_LT(m.fitness, 1.0);  // RMS px of the inliers; the noise is 0.3 px per axis
+  ASSERT_TRUE(m.has_covariance);
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 6, 6>> eig(m.covariance);
+  EXPECT_GT(eig.eigenvalues().minCoeff(), 0.0);
+  // 1 px noise, 140 points at 5-30 m: translation sigma is centimetres, not metres.
+  EXPECT_LT(std::sqrt(m.covariance(2, 2)), 0.2);
+}
+
+TEST(PnpRansac, RecoversAKnownPoseWith30PercentOutliers) { ExpectRecoversPose(ParamValues{}); }
+
+TEST(PnpRansac, RecoversAKnownPoseWithAp3pAndCauchy) {
+  ParamValues p;
+  p.Set("method", std::string("ap3p"));
+  p.Set("loss", std::string("cauchy"));
+  ExpectRecoversPose(p);
+}
+
+TEST(PnpRansac, InvalidWithAReason) {
+  auto est = Create<Estimator>("pnp_ransac");
+  const StereoCalibration calib = Calibration();
+  StereoFrame frame;
+  frame.calibration = &calib;
+  FeatureSet empty, prev, cur;
+  EstimatorInput in;
+  in.frame = &frame;
+  in.prev = &empty;
+  in.cur = &cur;
+  MotionEstimate first = est->Estimate(in);
+  EXPECT_FALSE(first.valid);
+  EXPECT_FALSE(first.reason.empty());
+  int n_outliers = 0;
+  MakeCorrespondences(5, 0.0, 1, &prev, &cur, &n_outliers);  // below min_points = 6
+  in.prev = &prev;
+  const MotionEstimate few = est->Estimate(in);
+  EXPECT_FALSE(few.valid);
+  EXPECT_NE(few.reason.find("too few"), std::string::npos) << few.reason;
+  // All outliers: RANSAC finds no consensus of min_inliers.
+  FeatureSet prev2, cur2;
+  MakeCorrespondences(100, 1.0, 2, &prev2, &cur2, &n_outliers);
+  in.prev = &prev2;
+  in.cur = &cur2;
+  const MotionEstimate junk = est->Estimate(in);
+  EXPECT_FALSE(junk.valid);
+  EXPECT_FALSE(junk.reason.empty());
+}
+
+}  // namespace
+}  // namespace stereobench

@@ -1,0 +1,394 @@
+// The stereo matchers row_descriptor (Kim & Kim) and epipolar_predicted (thesis), on rendered
+// image pairs with a known disparity and on constructed features with known answers.
+#include "methods_test_util.h"
+
+#include <Eigen/Geometry>
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <random>
+#include <vector>
+
+namespace stereobench {
+namespace {
+
+using methods_test::Create;
+using methods_test::TexturedImage;
+
+StereoCalibration RectifiedCalibration(double fx = 500, double baseline_m = 0.1) {
+  StereoCalibration c;
+  c.rectified.fx = fx;
+  c.rectified.fy = fx;
+  c.rectified.cx = 320;
+  c.rectified.cy = 240;
+  c.rectified.baseline_m = baseline_m;
+  c.rectified.width = 640;
+  c.rectified.height = 480;
+  return c;
+}
+
+// A rectified pair of a fronto-parallel textured plane: right = left shifted by `disparity_px`
+// columns (x_right = x_left - d) and `row_shift_px` rows.
+void PlanePair(int disparity_px, int row_shift_px, cv::Mat* left, cv::Mat* right) {
+  const cv::Mat big = TexturedImage(640 + 64, 480 + 16, 11);
+  *left = big(cv::Rect(0, 8, 640, 480)).clone();
+  *right = big(cv::Rect(disparity_px, 8 + row_shift_px, 640, 480)).clone();
+}
+
+struct PairFeatures {
+  FeatureSet left, right;
+};
+
+PairFeatures DetectOrb(const cv::Mat& left, const cv::Mat& right) {
+  ParamValues p;
+  p.Set("n_features", int64_t{800});
+  p.Set("n_levels", int64_t{1});  // single scale: keypoints on integer pixels, exact disparities
+  auto orb = Create<Detector>("orb", p);
+  PairFeatures f;
+  orb->Detect(left, cv::Mat(), 800, &f.left);
+  orb->Detect(right, cv::Mat(), 800, &f.right);
+  return f;
+}
+
+int RunRowDescriptor(const ParamValues& params, const cv::Mat& left, const cv::Mat& right,
+                     FeatureSet* matched) {
+  PairFeatures f = DetectOrb(left, right);
+  const StereoCalibration calib = RectifiedCalibration();
+  StereoFrame frame;
+  frame.left = left;
+  frame.right = right;
+  frame.calibration = &calib;
+  auto matcher = Create<StereoMatcher>("row_descriptor", params);
+  StereoInput in;
+  in.frame = &frame;
+  in.right_features = &f.right;
+  matcher->Match(in, &f.left);
+  int n = 0;
+  for (const Feature& x : f.left.features) n += x.has_right;
+  *matched = std::move(f.left);
+  return n;
+}
+
+TEST(RowDescriptor, MatchesShiftedTextureWithTheKnownDisparity) {
+  cv::Mat left, right;
+  PlanePair(12, 0, &left, &right);
+  FeatureSet out;
+  const int n = RunRowDescriptor(ParamValues{}, left, right, &out);
+  ASSERT_GT(n, static_cast<int>(out.size()) / 2) << "matched " << n << " of " << out.size();
+  int exact = 0;
+  for (const Feature& f : out.features) {
+    if (!f.has_right) continue;
+    EXPECT_EQ(f.origin, FeatureOrigin::kStereoMatched);
+    EXPECT_FLOAT_EQ(f.disparity_px, f.left.x - f.right.x);
+    EXPECT_LE(std::abs(f.left.y - f.right.y), 1.0f);
+    exact += std::abs(f.disparity_px - 12.0f) < 0.01f;
+  }
+  EXPECT_GE(exact, n * 98 / 100) << exact << " of " << n << " at the true disparity";
+}
+
+TEST(RowDescriptor, RejectsPairsOffTheRow) {
+  // The right image is also 8 rows lower: the true pairs are off the row. (A descriptor changes
+  // little over 2-3 px, so a smaller offset would let neighbouring corners match.)
+  cv::Mat left, right;
+  PlanePair(12, 8, &left, &right);
+  FeatureSet strict, loose;
+  const int n_strict = RunRowDescriptor(ParamValues{}, left, right, &strict);
+  ParamValues loose_params;
+  loose_params.Set("max_row_diff_px", 9.0);
+  const int n_loose = RunRowDescriptor(loose_params, left, right, &loose);
+  EXPECT_LT(n_strict, static_cast<int>(strict.size()) / 20) << "pairs 8 rows apart matched";
+  for (const Feature& f : strict.features) {
+    if (f.has_right) {
+      EXPECT_LE(std::abs(f.left.y - f.right.y), 1.0f);
+    }
+  }
+  ASSERT_GT(n_loose, static_cast<int>(loose.size()) / 2);
+  int true_pairs = 0;
+  for (const Feature& f : loose.features) {
+    if (f.has_right) {
+      true_pairs +=
+          std::abs(f.right.y - f.left.y + 8.0f) < 0.01f && std::abs(f.disparity_px - 12.0f) < 0.01f;
+    }
+  }
+  EXPECT_GE(true_pairs, n_loose * 98 / 100);
+}
+
+TEST(RowDescriptor, RespectsTheDisparityRange) {
+  cv::Mat left, right;
+  PlanePair(30, 0, &left, &right);
+  ParamValues p;
+  p.Set("max_disparity_px", 20.0);  // the true disparity 30 is out of range
+  FeatureSet out;
+  const int n = RunRowDescriptor(p, left, right, &out);
+  EXPECT_LT(n, static_cast<int>(out.size()) / 20);
+  for (const Feature& f : out.features) {
+    if (f.has_right) {
+      EXPECT_LE(f.disparity_px, 20.0f);
+    }
+  }
+}
+
+// Constructed features with hand-made descriptors: known answers for the row band, the
+// disparity sign, the ratio test, the cross-check and the L2 path.
+Feature At(float x, float y, int row) {
+  Feature f;
+  f.left = cv::Point2f(x, y);
+  f.descriptor_row = row;
+  return f;
+}
+
+TEST(RowDescriptor, PicksTheSameRowPositiveDisparityCandidate) {
+  cv::RNG rng(5);
+  cv::Mat d(4, 32, CV_8U);
+  rng.fill(d, cv::RNG::UNIFORM, 0, 256);
+  FeatureSet left, right;
+  left.features = {At(100, 50, 0), At(400, 300, 1)};
+  left.descriptors = d.rowRange(0, 2).clone();
+  // Right: an exact copy of left[0]'s descriptor off the row (y 60), another at a negative
+  // disparity, and a slightly different one on the row at d = 10 (the answer).
+  cv::Mat rd(3, 32, CV_8U);
+  d.row(0).copyTo(rd.row(0));
+  d.row(0).copyTo(rd.row(1));
+  d.row(0).copyTo(rd.row(2));
+  rd.at<uchar>(2, 0) ^= 0x1;
+  right.features = {At(90, 60, 0), At(110, 50, 1), At(90, 50.5f, 2)};
+  right.descriptors = rd;
+  // left[1] was matched by an earlier plugin of the chain: it must stay as it is.
+  left.features[1].has_right = true;
+  left.features[1].right = cv::Point2f(1, 2);
+  left.features[1].origin = FeatureOrigin::kBlockMatched;
+
+  auto matcher = Create<StereoMatcher>("row_descriptor");
+  StereoInput in;
+  in.right_features = &right;
+  matcher->Match(in, &left);
+  ASSERT_TRUE(left.features[0].has_right);
+  EXPECT_FLOAT_EQ(left.features[0].right.x, 90.0f);
+  EXPECT_FLOAT_EQ(left.features[0].right.y, 50.5f);
+  EXPECT_FLOAT_EQ(left.features[0].disparity_px, 10.0f);
+  EXPECT_EQ(left.features[1].origin, FeatureOrigin::kBlockMatched);
+  EXPECT_FLOAT_EQ(left.features[1].right.x, 1.0f);
+}
+
+TEST(RowDescriptor, RatioTestAndCrossCheckWithFloatDescriptors) {
+  // L2 descriptors: left A = e0, left B = e1; right R1 = e0 (A's), R2 = 0.9 e0 + 0.1 e1.
+  cv::Mat ld = cv::Mat::zeros(2, 8, CV_32F), rd = cv::Mat::zeros(2, 8, CV_32F);
+  ld.at<float>(0, 0) = 1;
+  ld.at<float>(1, 1) = 1;
+  rd.at<float>(0, 0) = 1;
+  rd.at<float>(1, 0) = 0.9f;
+  rd.at<float>(1, 1) = 0.1f;
+  auto run = [&](double ratio, bool cross_check) {
+    FeatureSet left, right;
+    left.features = {At(200, 100, 0), At(210, 100, 1)};
+    left.descriptors = ld;
+    right.features = {At(180, 100, 0), At(185, 100, 1)};
+    right.descriptors = rd;
+    ParamValues p;
+    p.Set("ratio", ratio);
+    p.Set("cross_check", cross_check);
+    auto matcher = Create<StereoMatcher>("row_descriptor", p);
+    StereoInput in;
+    in.right_features = &right;
+    matcher->Match(in, &left);
+    return left;
+  };
+  // A: best R1 (0), second R2 (0.14): passes the ratio. B: best R2 (1.27) vs R1 (1.41): ratio
+  // 0.9 fails at 0.8.
+  FeatureSet a = run(0.8, true);
+  EXPECT_TRUE(a.features[0].has_right);
+  EXPECT_FLOAT_EQ(a.features[0].right.x, 180.0f);
+  EXPECT_FALSE(a.features[1].has_right);
+  // Without the ratio test B takes R2, but R2's best left feature is A (|R2 - A| = 0.14 <
+  // |R2 - B| = 1.27), so the cross-check refuses it; without the cross-check it stands.
+  FeatureSet b = run(1.0, true);
+  EXPECT_TRUE(b.features[0].has_right);
+  EXPECT_FALSE(b.features[1].has_right);
+  FeatureSet c = run(1.0, false);
+  EXPECT_TRUE(c.features[0].has_right);
+  ASSERT_TRUE(c.features[1].has_right);
+  EXPECT_FLOAT_EQ(c.features[1].right.x, 185.0f);
+}
+
+TEST(RowDescriptor, ExplainsMissingRightFeaturesAndDescriptors) {
+  auto matcher = Create<StereoMatcher>("row_descriptor");
+  FeatureSet left;
+  left.features = {At(1, 1, -1)};
+  StereoInput in;
+  EXPECT_THROW(matcher->Match(in, &left), Error);
+  FeatureSet right;
+  right.features = {At(0, 1, -1)};
+  in.right_features = &right;
+  EXPECT_THROW(matcher->Match(in, &left), Error);  // no descriptors at all
+}
+
+// ---------------------------------------------------------------------------------------------
+// epipolar_predicted
+
+FeatureSet Points(const std::vector<cv::Point2f>& pts) {
+  FeatureSet s;
+  for (const cv::Point2f& p : pts) {
+    Feature f;
+    f.left = p;
+    s.features.push_back(f);
+  }
+  return s;
+}
+
+void RunEpipolar(const ParamValues& p, const StereoCalibration& calib, const FeatureSet& right,
+                 FeatureSet* left) {
+  auto matcher = Create<StereoMatcher>("epipolar_predicted", p);
+  StereoFrame frame;
+  frame.calibration = &calib;
+  StereoInput in;
+  in.frame = &frame;
+  in.right_features = &right;
+  matcher->Match(in, left);
+}
+
+TEST(EpipolarPredicted, ChoosesTheCandidateClosestToThePrediction) {
+  const StereoCalibration calib = RectifiedCalibration();
+  FeatureSet left = Points({{300, 200}});
+  left.features[0].predicted_disparity_px = 20;
+  // On the line: d = 10, 19, 30. Off the line by 25 px with the exact disparity: not a candidate.
+  const FeatureSet right = Points({{290, 200}, {281, 200}, {270, 200}, {280, 225}});
+  RunEpipolar(ParamValues{}, calib, right, &left);
+  ASSERT_TRUE(left.features[0].has_right);
+  EXPECT_FLOAT_EQ(left.features[0].right.x, 281.0f);
+  EXPECT_FLOAT_EQ(left.features[0].disparity_px, 19.0f);
+  EXPECT_EQ(left.features[0].origin, FeatureOrigin::kStereoMatched);
+}
+
+TEST(EpipolarPredicted, EpipolarDistanceBoundsTheCandidates) {
+  const StereoCalibration calib = RectifiedCalibration();
+  // d = 20 (the prediction) 15 px off the line; d = 17 on it.
+  const FeatureSet right = Points({{280, 215}, {283, 200}});
+  FeatureSet wide = Points({{300, 200}});
+  wide.features[0].predicted_disparity_px = 20;
+  FeatureSet narrow = wide;
+  RunEpipolar(ParamValues{}, calib, right, &wide);  // thesis: 20 px
+  ParamValues p;
+  p.Set("max_epipolar_dist_px", 10.0);
+  RunEpipolar(p, calib, right, &narrow);
+  ASSERT_TRUE(wide.features[0].has_right);
+  EXPECT_FLOAT_EQ(wide.features[0].right.x, 280.0f);
+  ASSERT_TRUE(narrow.features[0].has_right);
+  EXPECT_FLOAT_EQ(narrow.features[0].right.x, 283.0f);
+}
+
+TEST(EpipolarPredicted, WindowAndPriorDepth) {
+  const StereoCalibration calib = RectifiedCalibration();  // fx * b = 50 px m
+  // Own prediction 20, only candidate at d = 35: outside the 10 px window.
+  FeatureSet own = Points({{300, 200}});
+  own.features[0].predicted_disparity_px = 20;
+  RunEpipolar(ParamValues{}, calib, Points({{265, 200}}), &own);
+  EXPECT_FALSE(own.features[0].has_right);
+  // No own prediction: prior_depth_m = 2.5 gives d = 50 / 2.5 = 20; candidates 5, 21, 40.
+  FeatureSet prior = Points({{300, 200}});
+  RunEpipolar(ParamValues{}, calib, Points({{295, 200}, {279, 200}, {260, 200}}), &prior);
+  ASSERT_TRUE(prior.features[0].has_right);
+  EXPECT_FLOAT_EQ(prior.features[0].disparity_px, 21.0f);
+  // prior_depth_m = 1.25 gives d = 40.
+  FeatureSet near = Points({{300, 200}});
+  ParamValues p;
+  p.Set("prior_depth_m", 1.25);
+  RunEpipolar(p, calib, Points({{295, 200}, {279, 200}, {260, 200}}), &near);
+  ASSERT_TRUE(near.features[0].has_right);
+  EXPECT_FLOAT_EQ(near.features[0].disparity_px, 40.0f);
+}
+
+TEST(EpipolarPredicted, RemovesDuplicatesKeepingTheCloserPrediction) {
+  const StereoCalibration calib = RectifiedCalibration();
+  // A at x 300 predicts 20, B at x 310 predicts 35; the one right feature at 280 gives A d = 20
+  // (error 0) and B d = 30 (error 5): A keeps it, B stays unmatched.
+  FeatureSet left = Points({{310, 200}, {300, 200}});
+  left.features[0].predicted_disparity_px = 35;
+  left.features[1].predicted_disparity_px = 20;
+  RunEpipolar(ParamValues{}, calib, Points({{280, 200}}), &left);
+  EXPECT_FALSE(left.features[0].has_right);
+  ASSERT_TRUE(left.features[1].has_right);
+  EXPECT_FLOAT_EQ(left.features[1].disparity_px, 20.0f);
+}
+
+TEST(EpipolarPredicted, FollowsANonTrivialFundamentalMatrix) {
+  // A raw rig: different intrinsics, the right camera rotated 4 degrees about x and 2 about y.
+  StereoCalibration calib = RectifiedCalibration();
+  RawStereo raw;
+  raw.left.K = cv::Matx33d(520, 0, 310, 0, 515, 245, 0, 0, 1);
+  raw.right.K = cv::Matx33d(480, 0, 330, 0, 490, 235, 0, 0, 1);
+  const Eigen::Matrix3d r = (Eigen::AngleAxisd(4 * M_PI / 180, Eigen::Vector3d::UnitX()) *
+                             Eigen::AngleAxisd(2 * M_PI / 180, Eigen::Vector3d::UnitY()))
+                                .toRotationMatrix();
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) raw.R(i, j) = r(i, j);
+  const Eigen::Vector3d t(-0.12, 0.01, 0.005);
+  raw.T = cv::Vec3d(t.x(), t.y(), t.z());
+  calib.raw = raw;
+
+  auto project = [](const cv::Matx33d& k, const Eigen::Vector3d& p) {
+    return cv::Point2f(static_cast<float>(k(0, 0) * p.x() / p.z() + k(0, 2)),
+                       static_cast<float>(k(1, 1) * p.y() / p.z() + k(1, 2)));
+  };
+  std::mt19937 gen(3);
+  std::uniform_real_distribution<double> ux(-2, 2), uy(-1.5, 1.5), uz(3, 8);
+  FeatureSet left;
+  FeatureSet right;
+  std::vector<int> truth;  // right index of each left feature
+  const int n = 40;
+  for (int i = 0; i < n; ++i) {
+    const Eigen::Vector3d p(ux(gen), uy(gen), uz(gen));
+    Feature fl;
+    fl.left = project(raw.left.K, p);
+    Feature fr;
+    fr.left = project(raw.right.K, r * p + t);
+    fl.predicted_disparity_px = fl.left.x - fr.left.x + 0.4f;  // a good, not exact, prediction
+    left.features.push_back(fl);
+    right.features.push_back(fr);
+  }
+  // Shuffle the right features so that index order carries no information.
+  std::vector<int> order(n);
+  for (int i = 0; i < n; ++i) order[i] = i;
+  std::shuffle(order.begin(), order.end(), gen);
+  FeatureSet shuffled;
+  truth.assign(n, -1);
+  for (int k = 0; k < n; ++k) {
+    shuffled.features.push_back(right.features[order[k]]);
+    truth[order[k]] = k;
+  }
+  ParamValues p;
+  p.Set("geometry", std::string("raw"));
+  p.Set("max_epipolar_dist_px", 1.0);
+  p.Set("min_disparity_px", -1000.0);  // raw disparities need not be positive
+  FeatureSet raw_left = left;
+  RunEpipolar(p, calib, shuffled, &raw_left);
+  int correct = 0;
+  for (int i = 0; i < n; ++i) {
+    const Feature& f = raw_left.features[i];
+    if (f.has_right && f.right == shuffled.features[truth[i]].left) ++correct;
+  }
+  EXPECT_GE(correct, n * 9 / 10) << correct << " of " << n;
+
+  // The same data under the rectified model (horizontal lines) misses most of them: the
+  // rotation moves the right points by tens of rows.
+  p.Set("geometry", std::string("rectified"));
+  FeatureSet rect_left = left;
+  RunEpipolar(p, calib, shuffled, &rect_left);
+  int rect_correct = 0;
+  for (int i = 0; i < n; ++i) {
+    const Feature& f = rect_left.features[i];
+    if (f.has_right && f.right == shuffled.features[truth[i]].left) ++rect_correct;
+  }
+  EXPECT_LT(rect_correct, n / 4);
+}
+
+TEST(EpipolarPredicted, RawGeometryNeedsTheRawCalibration) {
+  const StereoCalibration calib = RectifiedCalibration();
+  ParamValues p;
+  p.Set("geometry", std::string("raw"));
+  FeatureSet left = Points({{300, 200}});
+  EXPECT_THROW(RunEpipolar(p, calib, Points({{280, 200}}), &left), Error);
+}
+
+}  // namespace
+}  // namespace stereobench
