@@ -260,6 +260,16 @@ TEST(EpipolarPredicted, ChoosesTheCandidateClosestToThePrediction) {
   EXPECT_EQ(left.features[0].origin, FeatureOrigin::kStereoMatched);
 }
 
+TEST(EpipolarPredicted, TiesGoToTheLowerDisparity) {
+  // d = 21 and d = 19 are equally far from the prediction 20: the thesis takes the lower one.
+  const StereoCalibration calib = RectifiedCalibration();
+  FeatureSet left = Points({{300, 200}});
+  left.features[0].predicted_disparity_px = 20;
+  RunEpipolar(ParamValues{}, calib, Points({{279, 200}, {281, 200}}), &left);
+  ASSERT_TRUE(left.features[0].has_right);
+  EXPECT_FLOAT_EQ(left.features[0].disparity_px, 19.0f);
+}
+
 TEST(EpipolarPredicted, EpipolarDistanceBoundsTheCandidates) {
   const StereoCalibration calib = RectifiedCalibration();
   // d = 20 (the prediction) 15 px off the line; d = 17 on it.

@@ -14,8 +14,10 @@
 
 #include <Eigen/Core>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
+#include <utility>
 #include <vector>
 
 namespace stereobench {
@@ -76,6 +78,12 @@ class EpipolarPredictedMatcher : public StereoMatcher {
 
     // The thesis's prediction for features without their own: d = f·B / Z.
     const double prior_disparity_px = rect.fx * rect.baseline_m / prior_depth_m_;
+    // The disparity window bounds x_right whatever F is, so right features sorted by x give each
+    // left feature its few candidates by binary search; the epipolar distance is checked on those.
+    by_x_.clear();
+    for (size_t j = 0; j < n_right; ++j)
+      by_x_.emplace_back(right.features[j].left.x, static_cast<int>(j));
+    std::sort(by_x_.begin(), by_x_.end());
     constexpr double kInf = std::numeric_limits<double>::infinity();
     choice_.assign(n_left, -1);
     choice_err_.assign(n_left, kInf);
@@ -89,15 +97,31 @@ class EpipolarPredictedMatcher : public StereoMatcher {
       const double predicted = own ? fl.predicted_disparity_px : prior_disparity_px;
       const double window = own ? disparity_window_px_ : prior_disparity_window_px_;
       const double max_line_value = max_epipolar_dist_px_ * norm;
-      for (size_t j = 0; j < n_right; ++j) {
-        const cv::Point2f& xr = right.features[j].left;
-        if (std::abs(line.x() * xr.x + line.y() * xr.y + line.z()) > max_line_value) continue;
+      // d = x_left - x_right in [max(min_disparity, predicted - window), predicted + window].
+      const double d_lo = std::max(min_disparity_px_, predicted - window);
+      const double d_hi = predicted + window;
+      if (d_lo > d_hi) continue;
+      const float x_lo = static_cast<float>(fl.left.x - d_hi);
+      const float x_hi = static_cast<float>(fl.left.x - d_lo);
+      auto it = std::lower_bound(by_x_.begin(), by_x_.end(),
+                                 std::make_pair(x_lo, std::numeric_limits<int>::min()));
+      // Ties in |d - predicted| go to the smaller disparity (the thesis picks "the lowest
+      // disparity near the predicted one"), then to the feature nearer the line.
+      double best_d = kInf, best_line = kInf;
+      for (; it != by_x_.end() && it->first <= x_hi; ++it) {
+        const cv::Point2f& xr = right.features[it->second].left;
+        const double line_value = std::abs(line.x() * xr.x + line.y() * xr.y + line.z());
+        if (line_value > max_line_value) continue;
         const double d = fl.left.x - xr.x;
-        if (d < min_disparity_px_) continue;
         const double err = std::abs(d - predicted);
-        if (err <= window && err < choice_err_[i]) {
+        const bool better =
+            err < choice_err_[i] ||
+            (err == choice_err_[i] && (d < best_d || (d == best_d && line_value < best_line)));
+        if (better) {
           choice_err_[i] = err;
-          choice_[i] = static_cast<int>(j);
+          choice_[i] = it->second;
+          best_d = d;
+          best_line = line_value;
         }
       }
     }
@@ -148,6 +172,7 @@ class EpipolarPredictedMatcher : public StereoMatcher {
   double min_disparity_px_;
   bool use_raw_;
   // Per-frame scratch.
+  std::vector<std::pair<float, int>> by_x_;
   std::vector<int> choice_, owner_;
   std::vector<double> choice_err_;
 };
