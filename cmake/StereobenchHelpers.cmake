@@ -17,6 +17,8 @@ function(stereobench_add_plugin name)
   add_library(${name} MODULE ${ARG_SOURCES})
   stereobench_target_defaults(${name})
   target_link_libraries(${name} PRIVATE stereobench::core ${ARG_LIBS})
+  # Header-only helpers shared by plugins (plugins/common/), compiled into each one.
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR})
   if(ARG_DEFINES)
     target_compile_definitions(${name} PRIVATE ${ARG_DEFINES})
   endif()

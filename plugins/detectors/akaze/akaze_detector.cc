@@ -1,6 +1,6 @@
 // Detector plugin `akaze`: OpenCV's AKAZE (nonlinear scale space, Fast Explicit Diffusion).
 // Descriptors are binary M-LDB (Hamming) by default, or float KAZE (L2).
-#include "../orb/feature2d_detector.h"
+#include "plugins/common/feature2d_detector.h"
 #include "stereobench/plugin.h"
 
 #include <opencv2/features2d.hpp>

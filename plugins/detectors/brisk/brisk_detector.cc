@@ -1,6 +1,6 @@
 // Detector plugin `brisk`: OpenCV's BRISK (AGAST corners over scale space, 64-byte binary
 // descriptors compared with the Hamming distance).
-#include "../orb/feature2d_detector.h"
+#include "plugins/common/feature2d_detector.h"
 #include "stereobench/plugin.h"
 
 #include <opencv2/features2d.hpp>

@@ -4,7 +4,7 @@
 // SB_FLAG_PROVIDES_DESCRIPTORS and never fills FeatureSet::descriptors: it is for trackers and
 // matchers that work on pixels (KLT, epipolar_predicted, block_matching). For FAST corners with a
 // binary descriptor use `orb` (its keypoints are FAST corners; `score_type: fast`, `n_levels: 1`).
-#include "../orb/feature2d_detector.h"
+#include "plugins/common/feature2d_detector.h"
 #include "stereobench/plugin.h"
 
 #include <opencv2/features2d.hpp>

@@ -3,7 +3,7 @@
 //
 // This is also the plugin for "FAST corners with a binary descriptor": ORB's keypoints are FAST
 // corners; `score_type: fast` ranks them by the FAST score and `n_levels: 1` keeps one scale.
-#include "../orb/feature2d_detector.h"
+#include "plugins/common/feature2d_detector.h"
 #include "stereobench/plugin.h"
 
 #include <opencv2/features2d.hpp>

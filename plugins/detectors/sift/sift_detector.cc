@@ -1,6 +1,6 @@
 // Detector plugin `sift`: OpenCV's SIFT (difference-of-Gaussians keypoints, 128-float
 // descriptors compared with the L2 distance).
-#include "../orb/feature2d_detector.h"
+#include "plugins/common/feature2d_detector.h"
 #include "stereobench/plugin.h"
 
 #include <opencv2/features2d.hpp>

@@ -7,7 +7,7 @@
 // Right features are sorted by row once per frame, so each left feature is compared only with
 // the right features of its row band [y - max_row_diff_px, y + max_row_diff_px] whose disparity
 // lies in [min_disparity_px, max_disparity_px], not with every right feature.
-#include "../row_descriptor/descriptor_distance.h"
+#include "plugins/common/descriptor_distance.h"
 #include "stereobench/plugin.h"
 
 #include <algorithm>

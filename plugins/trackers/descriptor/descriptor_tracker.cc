@@ -12,7 +12,7 @@
 // The output features are the matched detections carrying the previous id; their descriptors
 // are copied into the output FeatureSet (rows aligned with descriptor_row), so the next frame can
 // be tracked again.
-#include "../../stereo/row_descriptor/descriptor_distance.h"
+#include "plugins/common/descriptor_distance.h"
 #include "stereobench/plugin.h"
 
 #include <Eigen/Geometry>

@@ -3,9 +3,7 @@
 // one textured corner of the image cannot take every feature), computes descriptors for the kept
 // ones only and appends them to a FeatureSet.
 //
-// Header-only and compiled into each plugin separately: plugins never link one another. It lives
-// in the orb folder because every detector plugin folder is a plugin of its own; the others
-// include it as "../orb/feature2d_detector.h".
+// Header-only and compiled into each plugin separately: plugins never link one another.
 #ifndef STEREOBENCH_PLUGINS_DETECTORS_FEATURE2D_DETECTOR_H_
 #define STEREOBENCH_PLUGINS_DETECTORS_FEATURE2D_DETECTOR_H_
 
