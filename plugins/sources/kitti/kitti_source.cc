@@ -1,0 +1,401 @@
+// KITTI odometry sequences (Geiger, Lenz, Urtasun, CVPR 2012) in the official layout:
+//
+//   PATH/sequences/NN/image_0/000000.png   left, rectified 8-bit gray
+//   PATH/sequences/NN/image_1/000000.png   right
+//   PATH/sequences/NN/calib.txt            "P0: 12 numbers", "P1: ..." (P2, P3, Tr optional)
+//   PATH/sequences/NN/times.txt            one time in seconds per frame
+//   PATH/poses/NN.txt                      optional: left camera poses, 3x4 row-major, in the
+//                                          first camera's frame
+//
+// The location of a dataset spec is PATH/sequences/NN. Ground truth is turned into the robot frame
+// (x forward, y left, z up) of a camera mounted forward-looking at camera_height_m, with the world
+// chosen so that frame 0 is the identity. KITTI has no wheel encoders: they are simulated from the
+// ground truth when simulate_encoders is set (see simulated_encoders.h).
+#include "stereobench/datasets/simulated_encoders.h"
+#include "stereobench/error.h"
+#include "stereobench/plugin.h"
+#include "stereobench/text_table.h"
+
+#include <opencv2/imgcodecs.hpp>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace stereobench {
+namespace {
+
+namespace fs = std::filesystem;
+
+const StereobenchParamSpec kParams[] = {
+    EnumParam("on_error", "fail", "fail,skip",
+              "bad frame (missing/unreadable image, bad times row): fail the run, or skip the "
+              "frame and report it"),
+    DoubleParam("camera_height_m", 1.65, 0.0, 10.0, "m",
+                "height of the left camera above the ground (robot_from_cam)"),
+    StringParam("poses_path", "",
+                "ground-truth poses file; empty: LOCATION/../../poses/NN.txt when present"),
+    STEREOBENCH_SIMULATED_ENCODER_PARAMS(0.3, 1.6),
+};
+
+std::string Where(const std::string& file, int line) { return file + ":" + std::to_string(line); }
+
+// FNV-1a of a file's bytes, for the manifest's dataset identity.
+std::string HashFile(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  uint64_t h = 1469598103934665603ull;
+  for (std::istreambuf_iterator<char> it(in), end; it != end; ++it) {
+    h ^= static_cast<unsigned char>(*it);
+    h *= 1099511628211ull;
+  }
+  char text[32];
+  std::snprintf(text, sizeof(text), "%016llx", static_cast<unsigned long long>(h));
+  return text;
+}
+
+class KittiSource : public Source {
+ public:
+  KittiSource(const ParamValues& params, const HostServices& host)
+      : host_(host),
+        skip_errors_(params.GetString("on_error") == "skip"),
+        camera_height_m_(params.GetDouble("camera_height_m")),
+        poses_path_(params.GetString("poses_path")),
+        simulate_encoders_(params.GetBool("simulate_encoders")),
+        encoder_options_(SimulatedEncoderOptionsFromParams(params)) {}
+
+  void Open(const std::string& location) override;
+  const SequenceInfo& Info() const override { return info_; }
+  bool Next(SourceFrame* out) override;
+  std::vector<std::string> Skipped() const override { return skipped_; }
+
+ private:
+  struct Entry {
+    int64_t number = 0;  // KITTI frame number (row of times.txt)
+    int64_t t_ns = 0;
+    int times_line = 0;
+    std::optional<Eigen::Isometry3d> world_from_robot_gt;
+  };
+
+  std::string ImagePath(int camera, int64_t number) const {
+    char name[32];
+    std::snprintf(name, sizeof(name), "image_%d/%06lld.png", camera,
+                  static_cast<long long>(number));
+    return (dir_ / name).string();
+  }
+
+  // Problems with one frame: thrown, or with on_error: skip logged and recorded.
+  void FrameProblem(const std::string& message) {
+    if (!skip_errors_) throw Error(ErrorCode::kInput, message);
+    host_.Warn("kitti: skipping frame: " + message);
+    skipped_.push_back(message);
+  }
+
+  // Decodes both images of `e`; returns false with `reason` when they cannot be used.
+  bool ReadPair(const Entry& e, cv::Mat* left, cv::Mat* right, std::string* reason) const;
+  void ReadCalibration(const std::string& path);
+  std::vector<TimedPose> ReadPoses(const std::string& path, size_t expected);
+
+  HostServices host_;
+  bool skip_errors_;
+  double camera_height_m_;
+  std::string poses_path_;
+  bool simulate_encoders_;
+  SimulatedEncoderOptions encoder_options_;
+
+  fs::path dir_;
+  SequenceInfo info_;
+  std::vector<Entry> entries_;
+  size_t next_entry_ = 0;
+  int64_t delivered_ = 0;
+  std::vector<WheelOdometrySample> odometry_;
+  size_t next_sample_ = 0;
+  std::vector<std::string> skipped_;
+  // The first frame, decoded at Open to learn the image size, handed out by the first Next.
+  cv::Mat first_left_, first_right_;
+};
+
+bool KittiSource::ReadPair(const Entry& e, cv::Mat* left, cv::Mat* right,
+                           std::string* reason) const {
+  const std::string left_path = ImagePath(0, e.number);
+  const std::string right_path = ImagePath(1, e.number);
+  *left = cv::imread(left_path, cv::IMREAD_GRAYSCALE);
+  if (left->empty()) {
+    *reason = left_path + ": cannot read or decode the image (unreadable or truncated PNG?)";
+    return false;
+  }
+  *right = cv::imread(right_path, cv::IMREAD_GRAYSCALE);
+  if (right->empty()) {
+    *reason = right_path + ": cannot read or decode the image (unreadable or truncated PNG?)";
+    return false;
+  }
+  if (left->size() != right->size()) {
+    *reason = right_path + ": size " + std::to_string(right->cols) + "x" +
+              std::to_string(right->rows) + " differs from the left image's " +
+              std::to_string(left->cols) + "x" + std::to_string(left->rows) + " (" + left_path +
+              ")";
+    return false;
+  }
+  const PinholeStereo& rect = info_.calibration.rectified;
+  if (rect.width > 0 && (left->cols != rect.width || left->rows != rect.height)) {
+    *reason = left_path + ": size " + std::to_string(left->cols) + "x" +
+              std::to_string(left->rows) + ", expected " + std::to_string(rect.width) + "x" +
+              std::to_string(rect.height) + " (the size of the sequence's first frame)";
+    return false;
+  }
+  return true;
+}
+
+void KittiSource::ReadCalibration(const std::string& path) {
+  TextTableOptions options;
+  options.separator = ' ';
+  const std::vector<TextRow> rows = ReadTextTable(path, options);
+  std::map<std::string, const TextRow*> by_key;
+  for (const TextRow& row : rows) {
+    // Keys other than P0 and P1 (P2, P3, Tr, Tr_velo_to_cam ...) are tolerated and ignored.
+    if (!row.fields.empty()) by_key.emplace(row.fields[0], &row);
+  }
+  double p[2][12];
+  for (int cam = 0; cam < 2; ++cam) {
+    const std::string key = "P" + std::to_string(cam) + ":";
+    auto it = by_key.find(key);
+    if (it == by_key.end()) {
+      throw Error(ErrorCode::kInput, path + ": missing key '" + key + "' (expected a line '" + key +
+                                         " followed by 12 numbers, the 3x4 projection matrix)");
+    }
+    const TextRow& row = *it->second;
+    ExpectColumns(path, row, 13, (key + " p00 ... p23").c_str());
+    for (int i = 0; i < 12; ++i) p[cam][i] = ParseDoubleField(path, row, i + 1, key.c_str());
+  }
+  const int p0_line = by_key["P0:"]->line, p1_line = by_key["P1:"]->line;
+  PinholeStereo& rect = info_.calibration.rectified;
+  rect.fx = p[0][0];
+  rect.fy = p[0][5];
+  rect.cx = p[0][2];
+  rect.cy = p[0][6];
+  if (!(rect.fx > 0) || !(rect.fy > 0)) {
+    throw Error(ErrorCode::kInput, Where(path, p0_line) +
+                                       ": P0: focal length fx = " + std::to_string(rect.fx) +
+                                       ", fy = " + std::to_string(rect.fy) + ", both must be > 0");
+  }
+  if (!(p[1][0] > 0)) {
+    throw Error(ErrorCode::kInput, Where(path, p1_line) + ": P1: focal length P1[0][0] = " +
+                                       std::to_string(p[1][0]) + ", must be > 0");
+  }
+  rect.baseline_m = -p[1][3] / p[1][0];
+  if (!(rect.baseline_m > 0)) {
+    throw Error(ErrorCode::kInput,
+                Where(path, p1_line) +
+                    ": P1: baseline -P1[0][3]/P1[0][0] = " + std::to_string(rect.baseline_m) +
+                    " m, must be > 0 (is image_1 the right camera and P1 its projection?)");
+  }
+}
+
+std::vector<TimedPose> KittiSource::ReadPoses(const std::string& path, size_t expected) {
+  TextTableOptions options;
+  options.separator = ' ';
+  const std::vector<TextRow> rows = ReadTextTable(path, options);
+  if (rows.size() != expected) {
+    throw Error(ErrorCode::kInput, path + ": " + std::to_string(rows.size()) + " poses for the " +
+                                       std::to_string(expected) +
+                                       " frames of times.txt: expected one pose per frame");
+  }
+  std::vector<TimedPose> poses(rows.size());
+  for (size_t i = 0; i < rows.size(); ++i) {
+    ExpectColumns(path, rows[i], 12, "r00 r01 r02 tx r10 r11 r12 ty r20 r21 r22 tz");
+    Eigen::Matrix<double, 3, 4> m;
+    for (int k = 0; k < 12; ++k) m(k / 4, k % 4) = ParseDoubleField(path, rows[i], k, "pose");
+    const Eigen::Matrix3d r = m.leftCols<3>();
+    if (!(r.transpose() * r).isApprox(Eigen::Matrix3d::Identity(), 1e-3)) {
+      throw Error(ErrorCode::kInput,
+                  Where(path, rows[i].line) + ": the rotation part is not orthonormal");
+    }
+    // Re-orthonormalise: the file's 7 significant digits are not quite a rotation.
+    poses[i].pose.linear() = Eigen::Quaterniond(r).normalized().toRotationMatrix();
+    poses[i].pose.translation() = m.col(3);
+  }
+  return poses;
+}
+
+void KittiSource::Open(const std::string& location) {
+  dir_ = fs::path(location);
+  if (dir_.filename().empty()) dir_ = dir_.parent_path();  // trailing '/'
+  std::error_code ec;
+  if (!fs::is_directory(dir_, ec)) {
+    throw Error(ErrorCode::kInput,
+                location +
+                    ": no such directory (expected PATH/sequences/NN holding image_0/, "
+                    "image_1/, calib.txt and times.txt)");
+  }
+  const std::string sequence = dir_.filename().string();
+  const std::string calib_path = (dir_ / "calib.txt").string();
+  const std::string times_path = (dir_ / "times.txt").string();
+
+  info_ = SequenceInfo();
+  info_.name = "kitti-" + sequence;
+  ReadCalibration(calib_path);
+  info_.calibration.robot_from_cam =
+      StereoCalibration::ForwardLookingRobotFromCam(camera_height_m_);
+
+  // times.txt: the frame number is the row's position (blank lines aside).
+  TextTableOptions options;
+  options.separator = ' ';
+  const std::vector<TextRow> rows = ReadTextTable(times_path, options);
+  if (rows.empty()) {
+    throw Error(ErrorCode::kInput, times_path + ": no frames (empty sequence)");
+  }
+  entries_.clear();
+  std::vector<int64_t> row_t_ns(rows.size(), 0);
+  std::vector<bool> row_ok(rows.size(), false);
+  for (size_t i = 0; i < rows.size(); ++i) {
+    try {
+      ExpectColumns(times_path, rows[i], 1, "time in seconds");
+      const double t_s = ParseDoubleField(times_path, rows[i], 0, "time in seconds");
+      const int64_t t_ns = std::llround(t_s * 1e9);
+      if (!entries_.empty() && t_ns <= entries_.back().t_ns) {
+        throw Error(ErrorCode::kInput, Where(times_path, rows[i].line) + ": time " +
+                                           rows[i].fields[0] +
+                                           " s is not after the previous frame's (line " +
+                                           std::to_string(entries_.back().times_line) +
+                                           "): timestamps must increase strictly");
+      }
+      Entry e;
+      e.number = static_cast<int64_t>(i);
+      e.t_ns = t_ns;
+      e.times_line = rows[i].line;
+      for (int cam = 0; cam < 2; ++cam) {
+        const std::string image = ImagePath(cam, e.number);
+        if (!fs::is_regular_file(image, ec)) {
+          throw Error(ErrorCode::kInput, Where(times_path, e.times_line) + ": frame " +
+                                             std::to_string(e.number) + ": image file " + image +
+                                             " is missing");
+        }
+      }
+      row_t_ns[i] = t_ns;
+      row_ok[i] = true;
+      entries_.push_back(e);
+    } catch (const Error& error) {
+      FrameProblem(error.what());
+    }
+  }
+
+  // Ground truth: left camera poses in the first camera's frame, one row per times.txt row.
+  std::string poses_path = poses_path_;
+  if (poses_path.empty()) {
+    const fs::path guess = dir_.parent_path().parent_path() / "poses" / (sequence + ".txt");
+    if (fs::is_regular_file(guess, ec)) poses_path = guess.string();
+  }
+  std::vector<TimedPose> world_from_robot;  // every pose with a valid time, for the encoders
+  if (!poses_path.empty()) {
+    const std::vector<TimedPose> world_from_cam = ReadPoses(poses_path, rows.size());
+    const Eigen::Isometry3d robot_from_cam = info_.calibration.robot_from_cam;
+    const Eigen::Isometry3d cam_from_robot = robot_from_cam.inverse();
+    // world_from_robot(0) = I: anchor * world_from_cam(0) * cam_from_robot = I.
+    const Eigen::Isometry3d anchor = (world_from_cam[0].pose * cam_from_robot).inverse();
+    for (size_t i = 0; i < rows.size(); ++i) {
+      if (!row_ok[i]) continue;
+      world_from_robot.push_back({row_t_ns[i], anchor * world_from_cam[i].pose * cam_from_robot});
+    }
+    for (Entry& e : entries_) {
+      e.world_from_robot_gt = anchor * world_from_cam[e.number].pose * cam_from_robot;
+    }
+    info_.has_groundtruth = true;
+  }
+
+  // The image size comes from the first readable frame.
+  first_left_.release();
+  first_right_.release();
+  while (!entries_.empty()) {
+    std::string reason;
+    if (ReadPair(entries_.front(), &first_left_, &first_right_, &reason)) break;
+    FrameProblem(reason);
+    entries_.erase(entries_.begin());
+  }
+  if (entries_.empty()) {
+    throw Error(ErrorCode::kInput, times_path + ": no usable frames (empty sequence; " +
+                                       std::to_string(skipped_.size()) + " skipped)");
+  }
+  info_.calibration.rectified.width = first_left_.cols;
+  info_.calibration.rectified.height = first_left_.rows;
+  info_.num_frames = static_cast<int64_t>(entries_.size());
+
+  odometry_.clear();
+  next_sample_ = 0;
+  info_.metadata["dataset"] = "kitti odometry (Geiger, Lenz, Urtasun, CVPR 2012)";
+  info_.metadata["location"] = dir_.string();
+  info_.metadata["calib"] = calib_path;
+  info_.metadata["calib_fnv1a"] = HashFile(calib_path);
+  info_.metadata["times_fnv1a"] = HashFile(times_path);
+  info_.metadata["listed_frames"] = std::to_string(rows.size());
+  info_.metadata["camera_height_m"] = std::to_string(camera_height_m_);
+  info_.metadata["groundtruth"] = poses_path.empty() ? "none" : poses_path;
+  if (!poses_path.empty()) info_.metadata["groundtruth_fnv1a"] = HashFile(poses_path);
+  if (simulate_encoders_ && info_.has_groundtruth) {
+    std::vector<int64_t> frame_t_ns;
+    for (const Entry& e : entries_) frame_t_ns.push_back(e.t_ns);
+    odometry_ =
+        SimulateEncoders(world_from_robot, EncoderSampleTimes(frame_t_ns, encoder_options_.rate_hz),
+                         encoder_options_);
+    info_.robot = encoder_options_.robot;
+    info_.odometry_simulated = true;
+    info_.odometry_note = DescribeSimulatedEncoders(encoder_options_);
+    info_.metadata["odometry"] = info_.odometry_note;
+  } else if (simulate_encoders_) {
+    host_.Warn("kitti: " + dir_.string() +
+               ": no ground-truth poses, so no encoders can be simulated; the sequence has no "
+               "wheel odometry");
+    info_.metadata["odometry"] = "none (no ground truth to simulate encoders from)";
+  } else {
+    info_.metadata["odometry"] = "none (simulate_encoders: false)";
+  }
+  next_entry_ = 0;
+  delivered_ = 0;
+  host_.Info("kitti: " + dir_.string() + ": " + std::to_string(entries_.size()) + " frames, " +
+             std::to_string(first_left_.cols) + "x" + std::to_string(first_left_.rows) +
+             (info_.has_groundtruth ? ", ground truth " + poses_path : ", no ground truth"));
+}
+
+bool KittiSource::Next(SourceFrame* out) {
+  while (next_entry_ < entries_.size()) {
+    const Entry& e = entries_[next_entry_++];
+    cv::Mat left, right;
+    if (!first_left_.empty()) {
+      left = first_left_;
+      right = first_right_;
+      first_left_.release();
+      first_right_.release();
+    } else {
+      std::string reason;
+      if (!ReadPair(e, &left, &right, &reason)) {
+        FrameProblem(reason);
+        continue;
+      }
+    }
+    out->frame.index = delivered_++;
+    out->frame.t_ns = e.t_ns;
+    out->frame.left = left;
+    out->frame.right = right;
+    out->frame.calibration = &info_.calibration;
+    out->world_from_robot_gt = e.world_from_robot_gt;
+    // Samples up to this frame's time: those of frames skipped on the way belong here too.
+    out->odometry.clear();
+    while (next_sample_ < odometry_.size() && odometry_[next_sample_].t_ns <= e.t_ns) {
+      out->odometry.push_back(odometry_[next_sample_++]);
+    }
+    return true;
+  }
+  return false;
+}
+
+}  // namespace
+}  // namespace stereobench
+
+STEREOBENCH_REGISTER_PLUGIN(stereobench::KittiSource, "kitti", "1.0.0",
+                            "KITTI odometry sequence (PATH/sequences/NN), encoders simulated from "
+                            "ground truth",
+                            stereobench::kParams, SB_FLAG_NONE)
