@@ -44,7 +44,7 @@ struct SimulatedEncoderOptions {
   RobotModel robot{0.3, 1.6, 2048.0};
   // Standard deviation of each wheel's per-step distance error, in metres per metre travelled by
   // that wheel in the step; >= 0. 0 gives exact ticks (up to rounding).
-  double noise_per_m = 0.0;
+  double noise_per_m = 0.01;
   // Systematic relative error of both wheels' distances (a wrong wheel radius); > -1.
   double scale_error = 0.0;
   // Seed of the noise generator; the same seed gives the same ticks.
