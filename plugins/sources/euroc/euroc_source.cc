@@ -26,6 +26,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <future>
 #include <iterator>
 #include <optional>
 #include <sstream>
@@ -41,6 +42,9 @@ const StereobenchParamSpec kParams[] = {
     EnumParam("on_error", "fail", "fail,skip",
               "bad frame (missing/unreadable image, bad or unpaired data.csv row): fail the run, "
               "or skip the frame and report it"),
+    BoolParam("prefetch", true,
+              "decode and rectify the next frame in a background thread while the caller works "
+              "on this one"),
     STEREOBENCH_SIMULATED_ENCODER_PARAMS(0.05, 0.3),
 };
 
@@ -212,8 +216,11 @@ class EurocSource : public Source {
   EurocSource(const ParamValues& params, const HostServices& host)
       : host_(host),
         skip_errors_(params.GetString("on_error") == "skip"),
+        prefetch_(params.GetBool("prefetch")),
         simulate_encoders_(params.GetBool("simulate_encoders")),
         encoder_options_(SimulatedEncoderOptionsFromParams(params)) {}
+
+  ~EurocSource() override { WaitPending(); }
 
   void Open(const std::string& location) override;
   const SequenceInfo& Info() const override { return info_; }
@@ -225,6 +232,12 @@ class EurocSource : public Source {
     CsvImage left, right;
     std::optional<Eigen::Isometry3d> world_from_robot_gt;
   };
+  // Both rectified images of one frame, or why they cannot be used.
+  struct LoadedPair {
+    bool ok = false;
+    cv::Mat left, right;
+    std::string reason;
+  };
 
   void FrameProblem(const std::string& message) {
     if (!skip_errors_) throw Error(ErrorCode::kInput, message);
@@ -235,9 +248,17 @@ class EurocSource : public Source {
   std::vector<Entry> Pair(const std::vector<CsvImage>& left, const std::vector<CsvImage>& right);
   std::vector<TimedPose> ReadGroundTruth(const std::string& path);
   bool ReadRectified(const CsvImage& image, int camera, cv::Mat* out, std::string* reason) const;
+  // Both images of entries_[index], left and right on two threads; never throws, as it may run
+  // on the prefetch thread.
+  LoadedPair Load(size_t index) const;
+  void WaitPending() {
+    if (pending_.valid()) pending_.wait();
+    pending_ = std::future<LoadedPair>();
+  }
 
   HostServices host_;
   bool skip_errors_;
+  bool prefetch_;
   bool simulate_encoders_;
   SimulatedEncoderOptions encoder_options_;
 
@@ -252,6 +273,10 @@ class EurocSource : public Source {
   cv::Mat map1_[2], map2_[2];  // remap tables, left and right
   int64_t unpaired_ = 0;
   int64_t without_gt_ = 0;
+  // The frame being loaded in the background (prefetch), and its index in entries_. Declared
+  // last so that it is waited for before anything it reads is destroyed.
+  std::future<LoadedPair> pending_;
+  size_t pending_index_ = 0;
 };
 
 std::vector<CsvImage> EurocSource::ReadImageList(const std::string& camera) {
@@ -390,7 +415,26 @@ bool EurocSource::ReadRectified(const CsvImage& image, int camera, cv::Mat* out,
   return true;
 }
 
+EurocSource::LoadedPair EurocSource::Load(size_t index) const {
+  const Entry& e = entries_[index];
+  LoadedPair pair;
+  std::string right_reason;
+  try {
+    std::future<bool> right = std::async(
+        std::launch::async, [&] { return ReadRectified(e.right, 1, &pair.right, &right_reason); });
+    const bool left_ok = ReadRectified(e.left, 0, &pair.left, &pair.reason);
+    const bool right_ok = right.get();
+    pair.ok = left_ok && right_ok;
+    if (left_ok && !right_ok) pair.reason = right_reason;
+  } catch (const std::exception& ex) {
+    pair.ok = false;
+    pair.reason = e.left.path + ": " + ex.what();
+  }
+  return pair;
+}
+
 void EurocSource::Open(const std::string& location) {
+  WaitPending();
   dir_ = fs::path(location);
   if (dir_.filename().empty()) dir_ = dir_.parent_path();
   std::error_code ec;
@@ -560,13 +604,19 @@ void EurocSource::Open(const std::string& location) {
 
 bool EurocSource::Next(SourceFrame* out) {
   while (next_entry_ < entries_.size()) {
-    const Entry& e = entries_[next_entry_++];
-    std::string reason;
-    if (!ReadRectified(e.left, 0, &out->frame.left, &reason) ||
-        !ReadRectified(e.right, 1, &out->frame.right, &reason)) {
-      FrameProblem(reason);
+    const size_t index = next_entry_++;
+    const Entry& e = entries_[index];
+    LoadedPair pair = pending_.valid() && pending_index_ == index ? pending_.get() : Load(index);
+    if (prefetch_ && next_entry_ < entries_.size()) {
+      pending_index_ = next_entry_;
+      pending_ = std::async(std::launch::async, &EurocSource::Load, this, next_entry_);
+    }
+    if (!pair.ok) {
+      FrameProblem(pair.reason);
       continue;
     }
+    out->frame.left = pair.left;
+    out->frame.right = pair.right;
     out->frame.index = delivered_++;
     out->frame.t_ns = e.left.t_ns;
     out->frame.calibration = &info_.calibration;

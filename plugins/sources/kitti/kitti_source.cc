@@ -22,6 +22,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <future>
 #include <iterator>
 #include <map>
 #include <optional>
@@ -39,6 +40,8 @@ const StereobenchParamSpec kParams[] = {
               "frame and report it"),
     DoubleParam("camera_height_m", 1.65, 0.0, 10.0, "m",
                 "height of the left camera above the ground (robot_from_cam)"),
+    BoolParam("prefetch", true,
+              "decode the next frame in a background thread while the caller works on this one"),
     StringParam("poses_path", "",
                 "ground-truth poses file; empty: LOCATION/../../poses/NN.txt when present"),
     STEREOBENCH_SIMULATED_ENCODER_PARAMS(0.3, 1.6),
@@ -66,8 +69,11 @@ class KittiSource : public Source {
         skip_errors_(params.GetString("on_error") == "skip"),
         camera_height_m_(params.GetDouble("camera_height_m")),
         poses_path_(params.GetString("poses_path")),
+        prefetch_(params.GetBool("prefetch")),
         simulate_encoders_(params.GetBool("simulate_encoders")),
         encoder_options_(SimulatedEncoderOptionsFromParams(params)) {}
+
+  ~KittiSource() override { WaitPending(); }
 
   void Open(const std::string& location) override;
   const SequenceInfo& Info() const override { return info_; }
@@ -75,6 +81,13 @@ class KittiSource : public Source {
   std::vector<std::string> Skipped() const override { return skipped_; }
 
  private:
+  // Both images of one frame, or why they cannot be used.
+  struct LoadedPair {
+    bool ok = false;
+    cv::Mat left, right;
+    std::string reason;
+  };
+
   struct Entry {
     int64_t number = 0;  // KITTI frame number (row of times.txt)
     int64_t t_ns = 0;
@@ -98,6 +111,21 @@ class KittiSource : public Source {
 
   // Decodes both images of `e`; returns false with `reason` when they cannot be used.
   bool ReadPair(const Entry& e, cv::Mat* left, cv::Mat* right, std::string* reason) const;
+  // ReadPair of entries_[index] that never throws: it may run on the prefetch thread.
+  LoadedPair Load(size_t index) const {
+    LoadedPair pair;
+    try {
+      pair.ok = ReadPair(entries_[index], &pair.left, &pair.right, &pair.reason);
+    } catch (const std::exception& e) {
+      pair.ok = false;
+      pair.reason = ImagePath(0, entries_[index].number) + ": " + e.what();
+    }
+    return pair;
+  }
+  void WaitPending() {
+    if (pending_.valid()) pending_.wait();
+    pending_ = std::future<LoadedPair>();
+  }
   void ReadCalibration(const std::string& path);
   std::vector<TimedPose> ReadPoses(const std::string& path, size_t expected);
 
@@ -105,6 +133,7 @@ class KittiSource : public Source {
   bool skip_errors_;
   double camera_height_m_;
   std::string poses_path_;
+  bool prefetch_;
   bool simulate_encoders_;
   SimulatedEncoderOptions encoder_options_;
 
@@ -117,19 +146,26 @@ class KittiSource : public Source {
   size_t next_sample_ = 0;
   std::vector<std::string> skipped_;
   // The first frame, decoded at Open to learn the image size, handed out by the first Next.
-  cv::Mat first_left_, first_right_;
+  std::optional<LoadedPair> first_;
+  // The frame being decoded in the background (prefetch), and its index in entries_. Declared
+  // last so that it is waited for before anything it reads is destroyed.
+  std::future<LoadedPair> pending_;
+  size_t pending_index_ = 0;
 };
 
 bool KittiSource::ReadPair(const Entry& e, cv::Mat* left, cv::Mat* right,
                            std::string* reason) const {
   const std::string left_path = ImagePath(0, e.number);
   const std::string right_path = ImagePath(1, e.number);
+  // The two decodes are independent: the right one runs on another thread.
+  std::future<cv::Mat> right_future = std::async(
+      std::launch::async, [&right_path] { return cv::imread(right_path, cv::IMREAD_GRAYSCALE); });
   *left = cv::imread(left_path, cv::IMREAD_GRAYSCALE);
+  *right = right_future.get();
   if (left->empty()) {
     *reason = left_path + ": cannot read or decode the image (unreadable or truncated PNG?)";
     return false;
   }
-  *right = cv::imread(right_path, cv::IMREAD_GRAYSCALE);
   if (right->empty()) {
     *reason = right_path + ": cannot read or decode the image (unreadable or truncated PNG?)";
     return false;
@@ -223,6 +259,9 @@ std::vector<TimedPose> KittiSource::ReadPoses(const std::string& path, size_t ex
 }
 
 void KittiSource::Open(const std::string& location) {
+  WaitPending();
+  first_.reset();
+  skipped_.clear();
   dir_ = fs::path(location);
   if (dir_.filename().empty()) dir_ = dir_.parent_path();  // trailing '/'
   std::error_code ec;
@@ -308,20 +347,19 @@ void KittiSource::Open(const std::string& location) {
   }
 
   // The image size comes from the first readable frame.
-  first_left_.release();
-  first_right_.release();
   while (!entries_.empty()) {
-    std::string reason;
-    if (ReadPair(entries_.front(), &first_left_, &first_right_, &reason)) break;
-    FrameProblem(reason);
+    first_ = Load(0);
+    if (first_->ok) break;
+    FrameProblem(first_->reason);
+    first_.reset();
     entries_.erase(entries_.begin());
   }
   if (entries_.empty()) {
     throw Error(ErrorCode::kInput, times_path + ": no usable frames (empty sequence; " +
                                        std::to_string(skipped_.size()) + " skipped)");
   }
-  info_.calibration.rectified.width = first_left_.cols;
-  info_.calibration.rectified.height = first_left_.rows;
+  info_.calibration.rectified.width = first_->left.cols;
+  info_.calibration.rectified.height = first_->left.rows;
   info_.num_frames = static_cast<int64_t>(entries_.size());
 
   odometry_.clear();
@@ -356,30 +394,35 @@ void KittiSource::Open(const std::string& location) {
   next_entry_ = 0;
   delivered_ = 0;
   host_.Info("kitti: " + dir_.string() + ": " + std::to_string(entries_.size()) + " frames, " +
-             std::to_string(first_left_.cols) + "x" + std::to_string(first_left_.rows) +
+             std::to_string(first_->left.cols) + "x" + std::to_string(first_->left.rows) +
              (info_.has_groundtruth ? ", ground truth " + poses_path : ", no ground truth"));
 }
 
 bool KittiSource::Next(SourceFrame* out) {
   while (next_entry_ < entries_.size()) {
-    const Entry& e = entries_[next_entry_++];
-    cv::Mat left, right;
-    if (!first_left_.empty()) {
-      left = first_left_;
-      right = first_right_;
-      first_left_.release();
-      first_right_.release();
+    const size_t index = next_entry_++;
+    const Entry& e = entries_[index];
+    LoadedPair pair;
+    if (index == 0 && first_) {
+      pair = std::move(*first_);
+      first_.reset();
+    } else if (pending_.valid() && pending_index_ == index) {
+      pair = pending_.get();
     } else {
-      std::string reason;
-      if (!ReadPair(e, &left, &right, &reason)) {
-        FrameProblem(reason);
-        continue;
-      }
+      pair = Load(index);
+    }
+    if (prefetch_ && next_entry_ < entries_.size()) {
+      pending_index_ = next_entry_;
+      pending_ = std::async(std::launch::async, &KittiSource::Load, this, next_entry_);
+    }
+    if (!pair.ok) {
+      FrameProblem(pair.reason);
+      continue;
     }
     out->frame.index = delivered_++;
     out->frame.t_ns = e.t_ns;
-    out->frame.left = left;
-    out->frame.right = right;
+    out->frame.left = pair.left;
+    out->frame.right = pair.right;
     out->frame.calibration = &info_.calibration;
     out->world_from_robot_gt = e.world_from_robot_gt;
     // Samples up to this frame's time: those of frames skipped on the way belong here too.
