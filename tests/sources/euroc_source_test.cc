@@ -409,6 +409,24 @@ TEST_F(EurocConstructed, IdealPairAndInterpolatedGroundTruth) {
   EXPECT_NEAR(theta, 0.1, 1e-5);
 }
 
+TEST_F(EurocConstructed, PrefetchOffAndEncoderRate) {
+  ParamValues p;
+  p.Set("prefetch", false);
+  p.Set("encoder_rate_hz", 100.0);
+  auto source = Open(p);
+  const auto frames = ReadAll(source.get());
+  ASSERT_EQ(frames.size(), 4u);
+  EXPECT_EQ(cv::norm(frames[3].frame.right, PatternImage(32, 24, 13), cv::NORM_INF), 0.0);
+  // Ground truth from frame 1 on; 100 Hz samples from frame 1's time: 1, then 5 per 50 ms frame.
+  EXPECT_TRUE(frames[0].odometry.empty());
+  ASSERT_EQ(frames[1].odometry.size(), 1u);
+  for (size_t i = 2; i < frames.size(); ++i) {
+    ASSERT_EQ(frames[i].odometry.size(), 5u) << i;
+    EXPECT_GT(frames[i].odometry.front().t_ns, frames[i - 1].frame.t_ns);
+    EXPECT_EQ(frames[i].odometry.back().t_ns, frames[i].frame.t_ns);
+  }
+}
+
 TEST_F(EurocConstructed, TrailingUnpairedRowsAreLeftOut) {
   std::ofstream(mav0_ + "/cam1/data.csv", std::ios::app)
       << std::to_string(Time(4)) << "," << Time(4) << ".png\n";

@@ -269,6 +269,45 @@ TEST_F(KittiConstructed, LoadsWithGroundTruth) {
   EXPECT_EQ(cv::norm(frames[1].frame.right, PatternImage(16, 8, 11), cv::NORM_INF), 0.0);
 }
 
+TEST_F(KittiConstructed, PrefetchOffGivesTheSameFrames) {
+  ParamValues off;
+  off.Set("prefetch", false);
+  auto plain = Open(off);
+  auto prefetched = Open();
+  const auto a = ReadAll(plain.get());
+  const auto b = ReadAll(prefetched.get());
+  ASSERT_EQ(a.size(), 3u);
+  ASSERT_EQ(b.size(), 3u);
+  for (size_t i = 0; i < a.size(); ++i) {
+    EXPECT_EQ(a[i].frame.t_ns, b[i].frame.t_ns);
+    EXPECT_EQ(cv::norm(a[i].frame.left, b[i].frame.left, cv::NORM_INF), 0.0);
+    EXPECT_EQ(cv::norm(a[i].frame.right, PatternImage(16, 8, int(i) + 10), cv::NORM_INF), 0.0);
+  }
+}
+
+TEST_F(KittiConstructed, EncoderRateSamplesBetweenFrames) {
+  ParamValues p;
+  p.Set("encoder_rate_hz", 50.0);
+  p.Set("encoder_noise_per_m", 0.0);
+  auto source = Open(p);
+  EXPECT_NE(source->Info().odometry_note.find("sampled at 50 Hz"), std::string::npos);
+  const auto frames = ReadAll(source.get());
+  ASSERT_EQ(frames.size(), 3u);
+  // Frames 0.1 s apart, samples every 20 ms from frame 0: 1, then 5 per frame, in
+  // (previous frame time, frame time].
+  ASSERT_EQ(frames[0].odometry.size(), 1u);
+  for (size_t i = 1; i < frames.size(); ++i) {
+    ASSERT_EQ(frames[i].odometry.size(), 5u) << i;
+    EXPECT_GT(frames[i].odometry.front().t_ns, frames[i - 1].frame.t_ns);
+    EXPECT_EQ(frames[i].odometry.back().t_ns, frames[i].frame.t_ns);
+  }
+  // 1 m per frame straight ahead: 0.2 m per 20 ms sample on both wheels.
+  const RobotModel& robot = *source->Info().robot;
+  const double m_per_tick = 2 * M_PI * robot.wheel_radius_m / robot.ticks_per_rev;
+  EXPECT_NEAR(frames[1].odometry[0].left_ticks * m_per_tick, 0.2, m_per_tick);
+  EXPECT_NEAR(frames[2].odometry[4].right_ticks * m_per_tick, 2.0, m_per_tick);
+}
+
 TEST_F(KittiConstructed, ToleratesExtraCalibRowsAndNoPoses) {
   WriteText(seq_ + "/calib.txt", std::string(kCalib) +
                                      "P2: 100 0 8 1 0 100 4 0 0 0 1 0\n"

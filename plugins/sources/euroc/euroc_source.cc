@@ -568,6 +568,7 @@ void EurocSource::Open(const std::string& location) {
   info_.metadata["cam0_sensor_fnv1a"] = HashFile(yaml0);
   info_.metadata["cam1_sensor_fnv1a"] = HashFile(yaml1);
   info_.metadata["cam0_csv_fnv1a"] = HashFile((dir_ / "cam0" / "data.csv").string());
+  info_.metadata["cam1_csv_fnv1a"] = HashFile((dir_ / "cam1" / "data.csv").string());
   info_.metadata["rectification"] = "cv::stereoRectify alpha 0, CALIB_ZERO_DISPARITY";
   info_.metadata["unpaired_rows"] = std::to_string(unpaired_);
   info_.metadata["groundtruth"] = info_.has_groundtruth ? gt_path : "none";
