@@ -3,6 +3,7 @@
 #include "stereobench/datasets/synthetic.h"
 #include "stereobench/error.h"
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <map>
@@ -90,10 +91,11 @@ int Synth(const std::vector<std::string>& args) {
   }
   const GenerateStats stats = GenerateSequence(options, out_dir);
   std::printf(
-      "%s: %d frames (%dx%d stereo) in %.2f s: %.1f frames/s (rendering alone %.1f "
-      "frames/s)\n",
+      "%s: %d frames generated (%dx%d stereo) in %.2f s: %.1f frames/s; one-core CPU "
+      "time %.2f s: %.1f frames/s; rendering alone %.1f frames/s\n",
       out_dir.c_str(), stats.frames, options.width, options.height, stats.seconds,
-      stats.frames / std::max(stats.seconds, 1e-9),
+      stats.frames / std::max(stats.seconds, 1e-9), stats.cpu_seconds,
+      stats.frames / std::max(stats.cpu_seconds, 1e-9),
       stats.frames / std::max(stats.render_seconds, 1e-9));
   return 0;
 }

@@ -264,9 +264,14 @@ std::FILE* OpenCsv(const std::string& path, const char* header) {
   return f;
 }
 
-void WriteImageAtomic(const std::string& path, const cv::Mat& image, int compression) {
+void WriteImageAtomic(const std::string& path, const cv::Mat& image, int compression,
+                      bool huffman_only) {
   std::vector<uchar> png;
-  if (!cv::imencode(".png", image, png, {cv::IMWRITE_PNG_COMPRESSION, compression})) {
+  std::vector<int> params = {cv::IMWRITE_PNG_COMPRESSION, compression};
+  if (huffman_only) {
+    params.insert(params.end(), {cv::IMWRITE_PNG_STRATEGY, cv::IMWRITE_PNG_STRATEGY_HUFFMAN_ONLY});
+  }
+  if (!cv::imencode(".png", image, png, params)) {
     throw Error(ErrorCode::kIo, path + ": cannot encode PNG");
   }
   const std::string tmp = path + ".tmp";
@@ -480,8 +485,10 @@ void NativeWriter::AppendFrame(int64_t t_ns, const cv::Mat& left, const cv::Mat&
   std::snprintf(name, sizeof(name), "%06" PRId64 ".png", frames_written_);
   const std::string left_rel = std::string("left/") + name;
   const std::string right_rel = std::string("right/") + name;
-  WriteImageAtomic(dir_ + "/" + left_rel, left, options_.png_compression);
-  WriteImageAtomic(dir_ + "/" + right_rel, right, options_.png_compression);
+  WriteImageAtomic(dir_ + "/" + left_rel, left, options_.png_compression,
+                   options_.png_huffman_only);
+  WriteImageAtomic(dir_ + "/" + right_rel, right, options_.png_compression,
+                   options_.png_huffman_only);
   // Odometry and ground truth up to this frame go out before the line that makes it visible, so
   // a reader of a killed recording never sees a frame without its samples.
   Flush();

@@ -11,6 +11,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <ctime>
 #include <filesystem>
 #include <unistd.h>
 
@@ -48,6 +49,7 @@ std::string OdometryNote(const SyntheticOptions& o) {
 
 GenerateStats GenerateSequence(const SyntheticOptions& options, const std::string& out_dir) {
   const auto start = std::chrono::steady_clock::now();
+  const std::clock_t cpu_start = std::clock();
   const ScenarioPlan plan = BuildScenario(options);  // validates the options
   const StereoCalibration calib = SyntheticCalibration(options);
   const RobotModel robot = SyntheticRobot(options);
@@ -106,6 +108,7 @@ GenerateStats GenerateSequence(const SyntheticOptions& options, const std::strin
   }
   writer.Close();
   stats.seconds = Seconds(start);
+  stats.cpu_seconds = static_cast<double>(std::clock() - cpu_start) / CLOCKS_PER_SEC;
   return stats;
 }
 

@@ -9,6 +9,9 @@
 #include "test_util.h"
 
 #include <gtest/gtest.h>
+#include <opencv2/features2d.hpp>
+#include <opencv2/imgproc.hpp>
+#include <opencv2/video/tracking.hpp>
 
 #include <cmath>
 #include <filesystem>
@@ -168,6 +171,73 @@ TEST(SyntheticRenderer, FloorDepthMatchesCameraHeight) {
     const double expected = h * calib.rectified.fy / (y - calib.rectified.cy);
     EXPECT_NEAR(depth.at<float>(y, 80), expected, 1e-4 * expected) << "row " << y;
   }
+}
+
+// The textures give both corner detectors and ORB structure, and the features are stable: KLT
+// tracks them from one frame to the next onto the position the known motion and the rendered
+// depth predict (so the texture does not alias or swim).
+TEST(SyntheticRenderer, FeaturesAreFoundAndMoveWithTheGeometry) {
+  SyntheticOptions o = SmallOptions("straight", 1, 2);
+  o.width = 320;
+  o.height = 240;
+  const datasets::ScenarioPlan plan = datasets::BuildScenario(o);
+  const StereoCalibration calib = datasets::SyntheticCalibration(o);
+  const PinholeStereo& cam = calib.rectified;
+  datasets::SyntheticRenderer renderer(calib.rectified, o);
+  const Eigen::Isometry3d world_from_cam0 = datasets::PlanPoseAt(plan, 0) * calib.robot_from_cam;
+  const Eigen::Isometry3d world_from_cam1 =
+      datasets::PlanPoseAt(plan, plan.frame_t_ns[1]) * calib.robot_from_cam;
+  cv::Mat img0, img1, depth0;
+  renderer.Render(plan.world, world_from_cam0, 1.0, 1, &img0, &depth0);
+  renderer.Render(plan.world, world_from_cam1, 1.0, 2, &img1);
+
+  std::vector<cv::Point2f> corners;
+  cv::goodFeaturesToTrack(img0, corners, 500, 0.01, 5);
+  EXPECT_GE(corners.size(), 150u);
+  std::vector<cv::KeyPoint> keypoints;
+  cv::ORB::create(1000)->detect(img0, keypoints);
+  EXPECT_GE(keypoints.size(), 500u);
+
+  std::vector<cv::Point2f> tracked;
+  std::vector<uchar> status;
+  std::vector<float> err;
+  cv::calcOpticalFlowPyrLK(img0, img1, corners, tracked, status, err);
+  const Eigen::Isometry3d cam1_from_cam0 = world_from_cam1.inverse() * world_from_cam0;
+  int agree = 0;
+  for (size_t i = 0; i < corners.size(); ++i) {
+    const float z = depth0.at<float>(cvRound(corners[i].y), cvRound(corners[i].x));
+    const Eigen::Vector3d p0((corners[i].x - cam.cx) / cam.fx * z,
+                             (corners[i].y - cam.cy) / cam.fy * z, z);
+    const Eigen::Vector3d p1 = cam1_from_cam0 * p0;
+    const cv::Point2f predicted(cam.fx * p1.x() / p1.z() + cam.cx,
+                                cam.fy * p1.y() / p1.z() + cam.cy);
+    if (status[i] && cv::norm(tracked[i] - predicted) < 1.0) ++agree;
+  }
+  // Corners on depth edges (box outlines against the wall) move inconsistently; the rest agree.
+  EXPECT_GE(agree, static_cast<int>(0.8 * corners.size())) << agree << " of " << corners.size();
+}
+
+// The corridor's plain stretch is low-texture: a corner detector finds little on its walls.
+TEST(SyntheticRenderer, CorridorHasALowTextureStretch) {
+  SyntheticOptions o = SmallOptions("corridor", 1, 0);
+  o.width = 320;
+  o.height = 240;
+  const datasets::ScenarioPlan plan = datasets::BuildScenario(o);
+  const StereoCalibration calib = datasets::SyntheticCalibration(o);
+  datasets::SyntheticRenderer renderer(calib.rectified, o);
+  // The strongest Shi-Tomasi response (minimum eigenvalue of the structure tensor) on the left
+  // wall (+y), seen from the corridor's middle so that the whole view is wall.
+  auto corner_strength = [&](double x_m) {
+    cv::Mat img, eig;
+    renderer.Render(plan.world, PlanarPose(x_m, 0.0, M_PI / 2) * calib.robot_from_cam, 1.0, 1,
+                    &img);
+    cv::cornerMinEigenVal(img(cv::Rect(60, 60, 200, 120)), eig, 5);
+    double max_value = 0;
+    cv::minMaxLoc(eig, nullptr, &max_value);
+    return max_value;
+  };
+  const double textured = corner_strength(7.0), plain = corner_strength(15.0);
+  EXPECT_LT(plain, 0.01 * textured) << "plain " << plain << " textured " << textured;
 }
 
 // With every encoder error off, integrating the ticks reproduces the ground-truth motion (up to

@@ -197,6 +197,9 @@ struct GenerateStats {
   int frames = 0;
   double seconds = 0.0;         // total wall time
   double render_seconds = 0.0;  // of which rendering (without PNG encoding and writing)
+  // Process CPU time over the whole call: the single-core cost (the generator runs on one
+  // thread), unaffected by other processes competing for the CPU.
+  double cpu_seconds = 0.0;
 };
 
 // Renders the sequence of `options` into `out_dir` (created; must not hold a sequence already)
