@@ -481,9 +481,8 @@ std::vector<WheelOdometrySample> SimulateEncoders(const ScenarioPlan& plan,
   }
   // True wheel travel (m) of both wheels over [a, b] seconds, including the segments' scripted
   // encoder errors (they belong to what the encoders count, not to the ground truth).
-  auto travel = [&](double a, double b, double* left, double* right, bool* scripted) {
+  auto travel = [&](double a, double b, double* left, double* right) {
     *left = *right = 0.0;
-    *scripted = false;
     for (size_t i = 0; i < plan.segments.size(); ++i) {
       const MotionSegment& s = plan.segments[i];
       const double lo = std::max(a, starts[i]), hi = std::min(b, starts[i] + s.duration_s);
@@ -494,7 +493,6 @@ std::vector<WheelOdometrySample> SimulateEncoders(const ScenarioPlan& plan,
       const double extra = s.encoder_extra_dtheta_rad * half_base * dt / s.duration_s;
       *left += l - extra;
       *right += r + extra;
-      if (s.encoder_scale != 1.0 || s.encoder_extra_dtheta_rad != 0.0) *scripted = true;
     }
   };
 
@@ -507,9 +505,7 @@ std::vector<WheelOdometrySample> SimulateEncoders(const ScenarioPlan& plan,
     const int64_t prev_ns = samples.back().t_ns;
     const double a = prev_ns * 1e-9, b = t_ns * 1e-9, dt = b - a;
     double left_m, right_m;
-    bool scripted;
-    travel(a, b, &left_m, &right_m, &scripted);
-    (void)scripted;
+    travel(a, b, &left_m, &right_m);
     double dl = left_m * (1.0 + o.scale_error) * (1.0 + o.slip_left) * ticks_per_m;
     double dr = right_m * (1.0 + o.scale_error) * (1.0 + o.slip_right) * ticks_per_m;
     const bool left_turns = std::abs(left_m) > 1e-12, right_turns = std::abs(right_m) > 1e-12;

@@ -1,4 +1,5 @@
 // The `native` and `synthetic` source plugins, loaded through the real plugin loader.
+#include "stereobench/datasets/native_format.h"
 #include "stereobench/datasets/synthetic.h"
 #include "stereobench/error.h"
 #include "stereobench/host/loader.h"
@@ -8,6 +9,7 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <thread>
 
 namespace stereobench {
 namespace {
@@ -133,6 +135,43 @@ TEST(SyntheticSourcePlugin, GeneratesOnceThenReadsFromTheCache) {
   other->Open("lab-wall");
   EXPECT_EQ(other->Info().name, "lab-wall-seed3");
   EXPECT_NE(other->Info().metadata.at("path"), path);
+}
+
+// Two runs generating the same sequence at once, next to the leftovers of a killed run: both get
+// the same complete sequence and nothing half-written is ever used.
+TEST(SyntheticCache, ConcurrentAndKilledRunsNeverSeeHalfASequence) {
+  TempDir cache;
+  const datasets::SyntheticOptions o = SmallOptions("loop", 7, 3);
+  const std::string leaf =
+      datasets::SyntheticSequenceName(o) + "-" + datasets::SyntheticCacheKey(o);
+  const fs::path killed = fs::path(cache.path()) / "synthetic" / (".tmp-" + leaf + "-1-0");
+  fs::create_directories(killed / "left");
+  testing_util::WriteAll((killed / "frames.csv").string(), "t_ns,left,right\n0,left/0");
+  std::string paths[2];
+  bool generated[2] = {false, false};
+  std::thread a(
+      [&] { paths[0] = datasets::EnsureSyntheticSequence(o, cache.path(), &generated[0]); });
+  std::thread b(
+      [&] { paths[1] = datasets::EnsureSyntheticSequence(o, cache.path(), &generated[1]); });
+  a.join();
+  b.join();
+  EXPECT_EQ(paths[0], paths[1]);
+  EXPECT_EQ(fs::path(paths[0]).filename().string(), leaf);
+  EXPECT_TRUE(generated[0] || generated[1]);
+  datasets::NativeReader reader(paths[0]);
+  EXPECT_EQ(reader.frames().size(), 3u);
+  EXPECT_TRUE(reader.skipped().empty());
+  // Only the final directory and the killed run's leftover remain.
+  int entries = 0;
+  for (const auto& e : fs::directory_iterator(fs::path(cache.path()) / "synthetic")) {
+    EXPECT_TRUE(e.path() == fs::path(paths[0]) || e.path() == killed) << e.path();
+    ++entries;
+  }
+  EXPECT_EQ(entries, 2);
+  // Once there, it is not generated again.
+  bool again = true;
+  EXPECT_EQ(datasets::EnsureSyntheticSequence(o, cache.path(), &again), paths[0]);
+  EXPECT_FALSE(again);
 }
 
 TEST(SyntheticSourcePlugin, RejectsUnknownScenarioAndOptions) {
