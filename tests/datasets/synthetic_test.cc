@@ -10,6 +10,7 @@
 
 #include <gtest/gtest.h>
 #include <opencv2/features2d.hpp>
+#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <opencv2/video/tracking.hpp>
 
@@ -238,6 +239,36 @@ TEST(SyntheticRenderer, CorridorHasALowTextureStretch) {
   };
   const double textured = corner_strength(7.0), plain = corner_strength(15.0);
   EXPECT_LT(plain, 0.01 * textured) << "plain " << plain << " textured " << textured;
+}
+
+// Exposure drift scales the image by 1 + a * sin(2 pi t / 7 s + phase); blur removes detail.
+TEST(Synthetic, ExposureAndBlurOptions) {
+  TempDir tmp;
+  SyntheticOptions base = SmallOptions("straight", 1, 3);
+  base.fps = 1.0;  // frames at 0, 1, 2 s
+  base.image_noise_sigma = 0;
+  SyntheticOptions exposed = base, blurred = base;
+  exposed.exposure_change = 0.3;
+  blurred.blur_sigma_px = 1.5;
+  datasets::GenerateSequence(base, tmp / "base");
+  datasets::GenerateSequence(exposed, tmp / "exposed");
+  datasets::GenerateSequence(blurred, tmp / "blurred");
+  const cv::Mat a = cv::imread(tmp / "base/left/000002.png", cv::IMREAD_GRAYSCALE);
+  const cv::Mat b = cv::imread(tmp / "exposed/left/000002.png", cv::IMREAD_GRAYSCALE);
+  const cv::Mat c = cv::imread(tmp / "blurred/left/000002.png", cv::IMREAD_GRAYSCALE);
+  const double phase = 0.001 * 2 * M_PI;                                 // seed 1
+  const double gain = 1 + 0.3 * std::sin(2 * M_PI * 2.0 / 7.0 + phase);  // 1.29
+  // Saturation at 255 pulls the ratio of means slightly below the gain.
+  const double ratio = cv::mean(b)[0] / cv::mean(a)[0];
+  EXPECT_LT(ratio, gain + 0.01);
+  EXPECT_GT(ratio, gain - 0.08);
+  cv::Mat lap_a, lap_c;
+  cv::Laplacian(a, lap_a, CV_32F);
+  cv::Laplacian(c, lap_c, CV_32F);
+  cv::Scalar mean, sd_a, sd_c;
+  cv::meanStdDev(lap_a, mean, sd_a);
+  cv::meanStdDev(lap_c, mean, sd_c);
+  EXPECT_LT(sd_c[0], 0.5 * sd_a[0]);
 }
 
 // With every encoder error off, integrating the ticks reproduces the ground-truth motion (up to
