@@ -78,6 +78,23 @@ TEST(Rigid3d3d, RecoversMotionWithGrossOutliers) {
   EXPECT_LT(std::sqrt(m.covariance(0, 0)), 0.001);
 }
 
+TEST(Rigid3d3d, EverySampleDrawSucceedsOnSmallSets) {
+  // 25 points (the thesis's feature count), 9 outliers: a first sample that fits no point at
+  // all must not stop RANSAC early, whatever the sampler's state.
+  FeatureSet prev, cur;
+  MakeRigidScene(25, 9, 0.0, &prev, &cur);
+  auto est = Make<Estimator>("rigid_3d3d");
+  EstimatorInput in;
+  in.prev = &prev;
+  in.cur = &cur;
+  for (int call = 0; call < 50; ++call) {
+    const MotionEstimate m = est->Estimate(in);
+    ASSERT_TRUE(m.valid) << "call " << call << ": " << m.reason;
+    EXPECT_EQ(m.inliers, 16);
+    EXPECT_TRUE(m.cam_prev_from_cam_cur.isApprox(KnownMotion(), 1e-9));
+  }
+}
+
 TEST(Rigid3d3d, DepthScaledThresholdKeepsFarPoints) {
   // Points at 20-40 m with depth noise z^2 * 0.2 px / (fx b): a 5 cm fixed threshold rejects
   // most of them, the depth-scaled one keeps them.

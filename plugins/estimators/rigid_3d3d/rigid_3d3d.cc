@@ -85,7 +85,9 @@ class Rigid3d3d : public Estimator {
         // Adaptive stopping: iterations that draw one all-inlier sample with `confidence`.
         const double w = static_cast<double>(count) / n;
         const double p_fail = 1.0 - w * w * w;
-        if (p_fail <= 1e-12) {
+        if (p_fail >= 1.0) {
+          // No inlier at all (a sample containing outliers fits none): nothing to adapt to.
+        } else if (p_fail <= 1e-12) {
           iterations = std::min(iterations, it + 1);
         } else {
           const double k = std::log(1.0 - confidence_) / std::log(p_fail);
