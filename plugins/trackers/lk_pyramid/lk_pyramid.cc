@@ -85,7 +85,7 @@ class LkPyramid : public Tracker {
                              max_level_, criteria, flags, min_eigenvalue_);
     const bool fb = fb_max_px_ > 0;
     if (fb) {
-      // Backward flow from the forward result, started at the original positions' mirror.
+      // Backward flow from the forward end points, started at the original positions.
       back_pts_ = prev_pts_;
       cv::calcOpticalFlowPyrLK(image, prev_image, cur_pts_, back_pts_, back_status_, error_, window,
                                max_level_, criteria, cv::OPTFLOW_USE_INITIAL_FLOW, min_eigenvalue_);
