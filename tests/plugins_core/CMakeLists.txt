@@ -1,6 +1,6 @@
 # Tests of the first slice's plugins, loaded through the real plugin loader.
 stereobench_add_test(plugins_core
-  SOURCES detector_test.cc stereo_test.cc tracker_test.cc estimator_test.cc fusion_test.cc
+  SOURCES detector_test.cc stereo_test.cc tracker_test.cc estimator_test.cc fusion_test.cc registry_test.cc
   LIBS stereobench::core opencv_imgproc)
 target_compile_definitions(plugins_core PRIVATE
   STEREOBENCH_DEFAULT_BUILD_DIR="${CMAKE_BINARY_DIR}")
