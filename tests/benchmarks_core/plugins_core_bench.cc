@@ -1,6 +1,6 @@
 // Per-frame cost of each first-slice plugin on synthetic textured frames at 640x480 and
 // 1241x376 (KITTI's size), loaded through the real plugin loader like the host does.
-// Arguments: width, height[, feature count].
+// Arguments: width, height[, feature count]. Runs with cv::setNumThreads(1).
 #include "stereobench/kinematics.h"
 #include "test_util.h"
 
@@ -205,4 +205,13 @@ BENCHMARK(BM_Ekf)->Unit(benchmark::kMicrosecond);
 }  // namespace
 }  // namespace stereobench
 
-BENCHMARK_MAIN();
+// One core, as the per-frame budgets are stated: OpenCV's worker threads would otherwise run
+// parts of the filters and LK outside the main thread, whose CPU time is what is reported.
+int main(int argc, char** argv) {
+  cv::setNumThreads(1);
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}

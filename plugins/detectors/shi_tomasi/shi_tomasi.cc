@@ -65,6 +65,16 @@ void KltKernels(double sigma, cv::Mat* gauss, cv::Mat* deriv) {
   }
 }
 
+// Full 1-D convolution of two tap vectors: filtering with `a` then `b` equals filtering once
+// with the result (both for correlation and convolution).
+cv::Mat Convolve1D(const cv::Mat& a, const cv::Mat& b) {
+  cv::Mat c(a.rows + b.rows - 1, 1, CV_32F, cv::Scalar(0));
+  for (int i = 0; i < a.rows; ++i) {
+    for (int j = 0; j < b.rows; ++j) c.at<float>(i + j) += a.at<float>(i) * b.at<float>(j);
+  }
+  return c;
+}
+
 struct Candidate {
   float value;
   int x;
@@ -98,8 +108,12 @@ class ShiTomasi : public Detector {
     const double smooth_sigma = smooth_sigma_fact_ * window_px_;
     smooth_ = smooth_ && smooth_sigma > 0;
     if (smooth_) {
-      cv::Mat unused;
-      KltKernels(smooth_sigma, &smooth_gauss_, &unused);
+      // Smoothing then differentiating is one separable filter per gradient: fold the
+      // smoothing Gaussian into both gradient kernels (one image pass less).
+      cv::Mat smooth_gauss, unused;
+      KltKernels(smooth_sigma, &smooth_gauss, &unused);
+      grad_deriv_ = Convolve1D(grad_deriv_, smooth_gauss);
+      grad_gauss_ = Convolve1D(grad_gauss_, smooth_gauss);
     }
   }
 
@@ -136,10 +150,8 @@ class ShiTomasi : public Detector {
  private:
   // min_eig_ = KLT trackability of every pixel (0 inside the border).
   void ComputeMinEigen(const cv::Mat& image) {
-    image.convertTo(float_, CV_32F);
-    if (smooth_) cv::sepFilter2D(float_, float_, CV_32F, smooth_gauss_, smooth_gauss_);
-    cv::sepFilter2D(float_, gx_, CV_32F, grad_deriv_, grad_gauss_);
-    cv::sepFilter2D(float_, gy_, CV_32F, grad_gauss_, grad_deriv_);
+    cv::sepFilter2D(image, gx_, CV_32F, grad_deriv_, grad_gauss_);
+    cv::sepFilter2D(image, gy_, CV_32F, grad_gauss_, grad_deriv_);
     cv::multiply(gx_, gx_, gxx_);
     cv::multiply(gx_, gy_, gxy_);
     cv::multiply(gy_, gy_, gyy_);
@@ -265,9 +277,9 @@ class ShiTomasi : public Detector {
   int grid_rows_;
   bool subpixel_;
   int border_ = 0;
-  cv::Mat grad_gauss_, grad_deriv_, smooth_gauss_;
+  cv::Mat grad_gauss_, grad_deriv_;  // with the smoothing folded in when it is on
   // Per-frame buffers, kept between frames to avoid reallocation.
-  cv::Mat float_, gx_, gy_, gxx_, gxy_, gyy_, min_eig_, dilated_;
+  cv::Mat gx_, gy_, gxx_, gxy_, gyy_, min_eig_, dilated_;
   std::vector<Candidate> candidates_;
   std::vector<uint8_t> taken_;
   std::vector<std::vector<cv::Point2f>> cells_;
