@@ -1,0 +1,18 @@
+# Kim & Kim, "feature matching" variant: ORB features in both rectified images, matched by
+# descriptor on the same row (disparity = x_left - x_right, depth = b f / d); the frame's 3D
+# feature map is registered by ICP against the map of frames 0..t-1 and fused with the wheel
+# encoders in an EKF. Features that find no descriptor match are dropped.
+name: kim-feature-matching
+description: orb + row_descriptor + icp_map + ekf
+detector:
+  plugin: orb
+  n_features: 1500
+stereo:
+  - plugin: row_descriptor
+    max_row_diff_px: 1.0
+    ratio: 0.8
+estimator:
+  plugin: icp_map
+  max_correspondence_m: 0.5
+fusion:
+  plugin: ekf

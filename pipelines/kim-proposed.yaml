@@ -1,0 +1,21 @@
+# Kim & Kim, proposed method: as kim-feature-matching, but every feature the descriptor matcher
+# leaves unmatched is recovered by block matching along the same row of the right image, so that
+# all extracted features enter the 3D feature map.
+name: kim-proposed
+description: orb + [row_descriptor, block_matching] + icp_map + ekf
+detector:
+  plugin: orb
+  n_features: 1500
+stereo:
+  - plugin: row_descriptor
+    max_row_diff_px: 1.0
+    ratio: 0.8
+  - plugin: block_matching
+    window_px: 11
+    max_disparity_px: 128
+    cost: sad
+estimator:
+  plugin: icp_map
+  max_correspondence_m: 0.5
+fusion:
+  plugin: ekf

@@ -1,0 +1,19 @@
+# A modern baseline: ORB features, same-row descriptor stereo with block-matching fallback,
+# descriptor tracking with the odometry prior, PnP + RANSAC refined by a Ceres motion-only
+# optimisation with a robust loss, fused with the encoders in an EKF.
+name: orb-pnp-ekf
+description: orb + [row_descriptor, block_matching] + descriptor + pnp_ransac + ekf
+detector:
+  plugin: orb
+  n_features: 1000
+  grid_cols: 4
+  grid_rows: 3
+stereo:
+  - plugin: row_descriptor
+  - plugin: block_matching
+tracker:
+  plugin: descriptor
+estimator:
+  plugin: pnp_ransac
+fusion:
+  plugin: ekf
