@@ -74,7 +74,10 @@ TEST(RowDescriptor, MatchesShiftedTextureWithTheKnownDisparity) {
   cv::Mat left, right;
   PlanePair(12, 0, &left, &right);
   FeatureSet out;
-  const int n = RunRowDescriptor(ParamValues{}, left, right, &out);
+  // The keypoints' own disparity (no refinement): exact on an integer shift.
+  ParamValues no_refinement;
+  no_refinement.Set("subpixel", false);
+  const int n = RunRowDescriptor(no_refinement, left, right, &out);
   ASSERT_GT(n, static_cast<int>(out.size()) / 2) << "matched " << n << " of " << out.size();
   int exact = 0;
   for (const Feature& f : out.features) {
@@ -85,6 +88,34 @@ TEST(RowDescriptor, MatchesShiftedTextureWithTheKnownDisparity) {
     exact += std::abs(f.disparity_px - 12.0f) < 0.01f;
   }
   EXPECT_GE(exact, n * 98 / 100) << exact << " of " << n << " at the true disparity";
+}
+
+TEST(RowDescriptor, SubpixelRefinementRecoversAFractionalDisparity) {
+  // Right = left shifted by 12.4 px (Lanczos): keypoint disparities are quantised to their
+  // pyramid level's grid, the refined ones recover the fraction.
+  cv::Mat left, right;
+  PlanePair(0, 0, &left, &right);
+  const cv::Mat shift = (cv::Mat_<double>(2, 3) << 1, 0, -12.4, 0, 1, 0);
+  cv::warpAffine(left, right, shift, left.size(), cv::INTER_LANCZOS4, cv::BORDER_REFLECT);
+  double raw_error = 0, refined_error = 0;
+  int raw_n = 0, refined_n = 0;
+  for (bool refine : {false, true}) {
+    ParamValues p;
+    p.Set("subpixel", refine);
+    FeatureSet out;
+    RunRowDescriptor(p, left, right, &out);
+    for (const Feature& f : out.features) {
+      if (!f.has_right || f.left.x < 40) continue;  // away from the warp's reflected border
+      EXPECT_FLOAT_EQ(f.disparity_px, f.left.x - f.right.x);
+      (refine ? refined_error : raw_error) += std::abs(f.disparity_px - 12.4);
+      ++(refine ? refined_n : raw_n);
+    }
+  }
+  ASSERT_GT(raw_n, 100);
+  ASSERT_GT(refined_n, 100);
+  // Quantised keypoints are off by 0.4 px or more on average; refined ones by under 0.1 px.
+  EXPECT_GT(raw_error / raw_n, 0.3);
+  EXPECT_LT(refined_error / refined_n, 0.1);
 }
 
 TEST(RowDescriptor, RejectsPairsOffTheRow) {

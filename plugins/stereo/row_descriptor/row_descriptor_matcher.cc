@@ -8,6 +8,7 @@
 // the right features of its row band [y - max_row_diff_px, y + max_row_diff_px] whose disparity
 // lies in [min_disparity_px, max_disparity_px], not with every right feature.
 #include "plugins/common/descriptor_distance.h"
+#include "plugins/common/subpixel_disparity.h"
 #include "stereobench/plugin.h"
 
 #include <algorithm>
@@ -22,6 +23,7 @@ struct RowDescriptorOptions {
   double max_row_diff_px = 1.0;        // |y_left - y_right| bound, px, >= 0
   double min_disparity_px = 1.0;       // smallest accepted x_left - x_right, px
   double max_disparity_px = 128.0;     // largest accepted x_left - x_right, px
+  bool subpixel = true;                // refine disparities by SAD along the row
   double ratio = 0.8;                  // best / second-best distance must be below it, (0, 1]
   bool cross_check = true;             // the right feature's best left match must be this one
   double max_hamming_fraction = 0.25;  // binary: gate as a fraction of the bits, 0 = none
@@ -34,6 +36,7 @@ class RowDescriptorMatcher : public StereoMatcher {
     o_.max_row_diff_px = p.GetDouble("max_row_diff_px");
     o_.min_disparity_px = p.GetDouble("min_disparity_px");
     o_.max_disparity_px = p.GetDouble("max_disparity_px");
+    o_.subpixel = p.GetBool("subpixel");
     o_.ratio = p.GetDouble("ratio");
     o_.cross_check = p.GetBool("cross_check");
     o_.max_hamming_fraction = p.GetDouble("max_hamming_fraction");
@@ -128,6 +131,13 @@ class RowDescriptorMatcher : public StereoMatcher {
       f.has_right = true;
       f.disparity_px = f.left.x - f.right.x;
       f.origin = FeatureOrigin::kStereoMatched;
+      // Keypoint positions are quantised to their pyramid level's grid; refine pairs on the same
+      // row (within a pixel) to sub-pixel disparity, keeping right.x = left.x - disparity.
+      if (o_.subpixel && input.frame != nullptr && std::abs(f.right.y - f.left.y) <= 1.0f &&
+          RefineDisparitySubpixel(input.frame->left, input.frame->right, f.left, &f.disparity_px)) {
+        f.right.x = f.left.x - f.disparity_px;
+        f.disparity_px = f.left.x - f.right.x;  // exactly, after float rounding
+      }
     }
   }
 
@@ -149,6 +159,9 @@ const StereobenchParamSpec kParams[] = {
     DoubleParam("ratio", 0.8, 0.01, 1.0, "",
                 "Lowe ratio: best distance must be < ratio * second best in the band (1 = off)"),
     BoolParam("cross_check", true, "keep a pair only when each is the other's best match"),
+    BoolParam("subpixel", true,
+              "refine each same-row pair's disparity to sub-pixel by SAD along the row (keypoints "
+              "sit on their pyramid level's grid)"),
     DoubleParam("max_hamming_fraction", 0.25, 0.0, 1.0, "",
                 "binary descriptors: largest Hamming distance as a fraction of the bits (0.25 = "
                 "64 of ORB's 256), 0 = none"),
