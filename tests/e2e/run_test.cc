@@ -67,13 +67,14 @@ TEST(EndToEnd, FirstSliceTracksTheStraightRun) {
                             .back();
   ASSERT_GT(path_m, 2.0);
 
-  // Bound: 0.06 m SE(3)-aligned translation RMSE over a 2.4 m run (2.5 % of the path). An
+  // Bound: 0.015 m SE(3)-aligned translation RMSE over a 2.4 m run (0.6 % of the path). An
   // estimator that returns no motion leaves the estimate at the start (RMSE = path/sqrt(12) =
-  // 0.69 m); a wrong scale of 10 % gives about 0.07 m; a sign error in the camera-to-robot
-  // conversion turns the forward motion sideways or backwards, far beyond the bound. The first
-  // slice reaches about 0.02 m here.
+  // 0.69 m); a sign error in the camera-to-robot conversion turns the forward motion sideways or
+  // backwards, far beyond the bound; a 3 % scale error gives about 0.02 m; the encoders alone
+  // (4 % scale error, 2 % slip) reach 0.019 m. The first slice reaches about 0.004 m here, so the
+  // bound leaves it a margin of almost 4.
   const AteResult ate = ComputeAte(gt, est, AteOptions{});
-  EXPECT_LT(ate.translation_m.rmse, 0.06) << r.output;
+  EXPECT_LT(ate.translation_m.rmse, 0.015) << r.output;
   // Without any alignment beyond the common start, the end point is within 5 % of the path.
   const Eigen::Vector3d end_error = gt.back().pose.translation() - est.back().pose.translation();
   EXPECT_LT(end_error.norm(), 0.05 * path_m);

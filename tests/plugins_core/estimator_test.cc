@@ -128,6 +128,45 @@ TEST(Rigid3d3d, DepthScaledThresholdKeepsFarPoints) {
   EXPECT_LT(b.inliers, 25);
 }
 
+TEST(Rigid3d3d, InverseDepthVarianceWeightingTrustsNearPoints) {
+  // 40 near points (2-4 m) and 40 far ones (25-40 m), each with the stereo depth noise
+  // z^2 * 0.5 px / (fx b) along z: equal weights let the far points' metre-scale noise into the
+  // translation; weighting by the inverse depth variance keeps it at the near points' level.
+  StereoCalibration calib;
+  calib.rectified = {700, 700, 600, 180, 0.5, 1241, 376};
+  StereoFrame frame;
+  frame.calibration = &calib;
+  const Eigen::Isometry3d t = KnownMotion();
+  double err_weighted = 0, err_equal = 0;
+  for (int trial = 0; trial < 20; ++trial) {
+    std::mt19937 rng(100 + trial);
+    std::uniform_real_distribution<double> ux(-3, 3), near(2, 4), far(25, 40);
+    std::normal_distribution<double> unit(0, 1);
+    FeatureSet prev, cur;
+    for (int i = 0; i < 80; ++i) {
+      const Eigen::Vector3d p(ux(rng), ux(rng) * 0.3, i < 40 ? near(rng) : far(rng));
+      const Eigen::Vector3d q = t * p;
+      const double sp = p.z() * p.z() * 0.5 / 350, sq = q.z() * q.z() * 0.5 / 350;
+      cur.features.push_back(PointFeature(i, p + Eigen::Vector3d(0, 0, sp * unit(rng))));
+      prev.features.push_back(PointFeature(i, q + Eigen::Vector3d(0, 0, sq * unit(rng))));
+    }
+    EstimatorInput in;
+    in.frame = &frame;
+    in.prev = &prev;
+    in.cur = &cur;
+    ParamValues equal;
+    equal.Set("weighting", std::string("none"));
+    const MotionEstimate a = Make<Estimator>("rigid_3d3d")->Estimate(in);
+    const MotionEstimate b = Make<Estimator>("rigid_3d3d", equal)->Estimate(in);
+    ASSERT_TRUE(a.valid && b.valid);
+    err_weighted += (a.cam_prev_from_cam_cur.translation() - t.translation()).norm() / 20;
+    err_equal += (b.cam_prev_from_cam_cur.translation() - t.translation()).norm() / 20;
+  }
+  // Near points alone carry ~1 cm of depth noise; the far ones ~1-2 m.
+  EXPECT_LT(err_weighted, 0.03);
+  EXPECT_LT(err_weighted * 3, err_equal);
+}
+
 TEST(Rigid3d3d, InvalidWithFewerThanThreePoints) {
   FeatureSet prev, cur;
   MakeRigidScene(2, 0, 0.0, &prev, &cur);

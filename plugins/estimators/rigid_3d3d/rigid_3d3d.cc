@@ -42,6 +42,7 @@ class Rigid3d3d : public Estimator {
     depth_scaled_ = p.GetString("threshold") == "depth_scaled";
     inlier_threshold_m_ = p.GetDouble("inlier_threshold_m");
     disparity_sigma_px_ = p.GetDouble("disparity_sigma_px");
+    weighted_ = p.GetString("weighting") == "inverse_depth_variance";
     threshold_sigmas_ = p.GetDouble("threshold_sigmas");
     max_iterations_ = static_cast<int>(p.GetInt("max_iterations"));
     confidence_ = p.GetDouble("confidence");
@@ -102,7 +103,7 @@ class Rigid3d3d : public Estimator {
     // Refit on all inliers, recount, refit once more on the recounted set.
     CountInliers(best, &inliers_);
     for (int round = 0; round < 2 && inliers_.size() >= 3; ++round) {
-      best = Fit(inliers_);
+      best = weighted_ ? WeightedFit(inliers_) : Fit(inliers_);
       CountInliers(best, &inliers_);
     }
     out.inliers = static_cast<int>(inliers_.size());
@@ -111,7 +112,7 @@ class Rigid3d3d : public Estimator {
                    std::to_string(n) + ", at least " + std::to_string(needed) + " needed";
       return out;
     }
-    best = Fit(inliers_);
+    best = weighted_ ? WeightedFit(inliers_) : Fit(inliers_);
 
     Eigen::Matrix<double, 6, 6> info = Eigen::Matrix<double, 6, 6>::Zero();
     double sum_sq = 0;
@@ -145,6 +146,7 @@ class Rigid3d3d : public Estimator {
     prev_pts_.clear();
     cur_pts_.clear();
     sigma_.clear();
+    weight_.clear();
     double fb = 0;
     if (input.frame != nullptr && input.frame->calibration != nullptr) {
       const PinholeStereo& cam = input.frame->calibration->rectified;
@@ -165,7 +167,38 @@ class Rigid3d3d : public Estimator {
         thr = std::max(thr, threshold_sigmas_ * std::sqrt(s_prev * s_prev + s_cur * s_cur));
       }
       sigma_.push_back(thr * thr);
+      // Weight of the final fit: the inverse of the stereo depth variance of both points (the
+      // noise of a triangulated point grows as z^2), so far points do not dominate.
+      double var = 1.0;
+      if (fb > 0) {
+        const double s_prev = p.z() * p.z() * disparity_sigma_px_ / fb;
+        const double s_cur = f.cam_point.z() * f.cam_point.z() * disparity_sigma_px_ / fb;
+        var = s_prev * s_prev + s_cur * s_cur + 1e-6;
+      }
+      weight_.push_back(1.0 / var);
     }
+  }
+
+  // Weighted Horn/Umeyama (no scale): minimises sum w_i |prev_i - (R cur_i + t)|^2.
+  Eigen::Isometry3d WeightedFit(const std::vector<int>& idx) const {
+    double total = 0;
+    Eigen::Vector3d c_src = Eigen::Vector3d::Zero(), c_dst = Eigen::Vector3d::Zero();
+    for (int i : idx) {
+      total += weight_[i];
+      c_src += weight_[i] * cur_pts_[i];
+      c_dst += weight_[i] * prev_pts_[i];
+    }
+    c_src /= total;
+    c_dst /= total;
+    Eigen::Matrix3d h = Eigen::Matrix3d::Zero();
+    for (int i : idx) h += weight_[i] * (cur_pts_[i] - c_src) * (prev_pts_[i] - c_dst).transpose();
+    const Eigen::JacobiSVD<Eigen::Matrix3d> svd(h, Eigen::ComputeFullU | Eigen::ComputeFullV);
+    Eigen::Matrix3d d = Eigen::Matrix3d::Identity();
+    d(2, 2) = (svd.matrixV() * svd.matrixU().transpose()).determinant() < 0 ? -1.0 : 1.0;
+    Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
+    t.linear() = svd.matrixV() * d * svd.matrixU().transpose();
+    t.translation() = c_dst - t.linear() * c_src;
+    return t;
   }
 
   Eigen::Isometry3d Fit(const std::vector<int>& idx) {
@@ -203,7 +236,9 @@ class Rigid3d3d : public Estimator {
   std::mt19937 rng_;
   std::unordered_map<int64_t, int> by_id_;
   std::vector<Eigen::Vector3d> prev_pts_, cur_pts_;
-  std::vector<double> sigma_;  // squared inlier threshold of each correspondence, m^2
+  std::vector<double> sigma_;   // squared inlier threshold of each correspondence, m^2
+  std::vector<double> weight_;  // 1 / depth variance of each correspondence, 1/m^2
+  bool weighted_;
   std::vector<int> idx_, inliers_;
   Eigen::Matrix3Xd src_, dst_;
 };
@@ -214,6 +249,8 @@ const StereobenchParamSpec kParams[] = {
               "noise"),
     DoubleParam("inlier_threshold_m", 0.05, 1e-6, 1000, "m",
                 "3D residual threshold (fixed mode), floor of the depth-scaled one"),
+    EnumParam("weighting", "inverse_depth_variance", "none,inverse_depth_variance",
+              "weights of the refit on the inliers: equal, or 1 / stereo depth variance"),
     DoubleParam("disparity_sigma_px", 0.5, 0, 100, "px",
                 "disparity noise behind the depth-scaled threshold z^2 sigma_d / (fx b)"),
     DoubleParam("threshold_sigmas", 3, 0, 100, "",
