@@ -8,6 +8,7 @@
 
 #include <array>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <string>
 #include <sys/wait.h>
@@ -133,6 +134,35 @@ TEST(EndToEnd, EncoderOnlyIsWorseThanVisionOnTheSlippingRun) {
   const double e_encoders =
       ComputeAte(gt, ReadTrajectory(encoders + "/trajectory.tum"), first).translation_m.rmse;
   EXPECT_LT(e_vision, e_encoders);
+}
+
+// The real-data folder: STEREOBENCH_DATA, else shared/data beside the repository.
+std::string DataDir() {
+  const char* env = std::getenv("STEREOBENCH_DATA");
+  return env != nullptr ? env : std::string(SB_SOURCE_DIR) + "/../shared/data";
+}
+
+TEST(EndToEnd, FirstSliceOnKitti06) {
+  const std::string seq = DataDir() + "/kitti-odometry/sequences/06";
+  if (!fs::exists(seq + "/calib.txt")) {
+    const char* require = std::getenv("STEREOBENCH_REQUIRE_DATA");
+    if (require != nullptr && std::string(require) == "1") FAIL() << "missing " << seq;
+    GTEST_SKIP() << "KITTI 06 not found at " << seq << " (set STEREOBENCH_DATA)";
+  }
+  const std::string out = OutDir("kitti06");
+  const Result r = Stereobench("run pipelines/first-slice.yaml --dataset kitti:" + seq + " --out " +
+                               out + " --quiet");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  // The odometry is simulated from the ground truth, and the run says so.
+  EXPECT_NE(r.output.find("simulated from ground truth"), std::string::npos) << r.output;
+  const auto gt = ReadTrajectory(out + "/groundtruth.tum");
+  const auto est = ReadTrajectory(out + "/trajectory.tum");
+  ASSERT_EQ(gt.size(), 51u);
+  // Bound: 0.40 m SE(3)-aligned RMSE over the clip's ~60 m of driving (0.7 % of the path). A
+  // vision estimate stuck at no motion leaves an error of ~17 m (path / sqrt(12)); a 2 % scale
+  // error about 0.35 m. The first slice reaches about 0.15 m on these frames.
+  const AteResult ate = ComputeAte(gt, est, AteOptions{});
+  EXPECT_LT(ate.translation_m.rmse, 0.40) << r.output;
 }
 
 TEST(EndToEnd, BadPipelineExitsWithCode2AndNamesThePlace) {
