@@ -13,6 +13,7 @@ using Args = std::vector<std::string>;
 int CmdPlugins(const Args& args);   // list plugins (--json)
 int CmdValidate(const Args& args);  // check pipeline files
 int CmdRun(const Args& args);       // run a pipeline on a dataset
+int CmdBench(const Args& args);     // time per frame and stage (cmd_bench.cc)
 int CmdEval(const Args& args);      // trajectory metrics (cmd_eval.cc)
 // render, view, export: runs stereobench-viewer (cmd_viewer.cc); returns only on error.
 int CmdViewer(const std::string& subcommand, const Args& args);

@@ -38,6 +38,7 @@ int main(int argc, char** argv) {
     if (command == "plugins") return stereobench::CmdPlugins(args);
     if (command == "validate") return stereobench::CmdValidate(args);
     if (command == "run") return stereobench::CmdRun(args);
+    if (command == "bench") return stereobench::CmdBench(args);
     if (command == "eval") return stereobench::CmdEval(args);
     if (command == "render" || command == "view" || command == "export") {
       return stereobench::CmdViewer(command, args);

@@ -58,7 +58,8 @@ std::string FormatFramesCsv(const RunSummary& summary) {
     os << ",matched_" << s << "_" << summary.stage_names[s];
   }
   os << ",points,estimate_valid,estimate_used,estimate_inliers,estimate_fitness,vision_used,"
-        "vision_rejected,x_m,y_m,yaw_rad,decode_ms,detect_ms,track_ms,stereo_ms,estimate_ms,"
+        "vision_rejected,x_m,y_m,yaw_rad,decode_ms,wait_ms,detect_ms,track_ms,stereo_ms,estimate_"
+        "ms,"
         "fusion_ms,total_ms\n";
   for (const FrameRecord& r : summary.records) {
     os << r.index << ',' << r.t_ns << ',' << r.detected << ',' << r.tracked << ',' << r.replaced
@@ -71,9 +72,9 @@ std::string FormatFramesCsv(const RunSummary& summary) {
        << (std::isfinite(r.estimate_fitness) ? Fixed(r.estimate_fitness, 6) : "nan") << ','
        << (r.vision_used ? 1 : 0) << ',' << (r.vision_rejected ? 1 : 0) << ',' << Fixed(r.x_m, 6)
        << ',' << Fixed(r.y_m, 6) << ',' << Fixed(r.yaw_rad, 6) << ',' << Fixed(r.decode_ms, 3)
-       << ',' << Fixed(r.detect_ms, 3) << ',' << Fixed(r.track_ms, 3) << ','
-       << Fixed(r.stereo_ms, 3) << ',' << Fixed(r.estimate_ms, 3) << ',' << Fixed(r.fusion_ms, 3)
-       << ',' << Fixed(r.total_ms, 3) << '\n';
+       << ',' << Fixed(r.wait_ms, 3) << ',' << Fixed(r.detect_ms, 3) << ',' << Fixed(r.track_ms, 3)
+       << ',' << Fixed(r.stereo_ms, 3) << ',' << Fixed(r.estimate_ms, 3) << ','
+       << Fixed(r.fusion_ms, 3) << ',' << Fixed(r.total_ms, 3) << '\n';
   }
   return os.str();
 }

@@ -8,12 +8,16 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <condition_variable>
 #include <cstdio>
+#include <deque>
 #include <exception>
 #include <fstream>
 #include <functional>
+#include <mutex>
 #include <optional>
 #include <string>
+#include <thread>
 #include <unistd.h>
 #include <unordered_map>
 
@@ -125,6 +129,83 @@ Eigen::Matrix<double, 6, 6> RotateCovariance(const Eigen::Matrix3d& R,
   A.bottomRightCorner<3, 3>() = R;
   return A * cov * A.transpose();
 }
+
+// Reads frames from the source on a thread of its own, at most `depth` frames ahead, so that
+// image decoding overlaps processing: a run's time per frame approaches the larger of decode and
+// process rather than their sum. With depth 0 frames are read on the caller's thread.
+class FramePrefetcher {
+ public:
+  FramePrefetcher(Source* source, std::string plugin, int depth)
+      : source_(source), plugin_(std::move(plugin)), depth_(depth) {
+    if (depth_ > 0) thread_ = std::thread([this] { Loop(); });
+  }
+  ~FramePrefetcher() {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      stop_ = true;
+    }
+    cv_.notify_all();
+    if (thread_.joinable()) thread_.join();
+  }
+  // The next frame; false at the end. `source_ms` is the time the source took to produce it
+  // (decode), `wait_ms` the time the caller waited for it.
+  bool Next(int64_t frame, SourceFrame* out, double* source_ms) {
+    if (depth_ == 0) {
+      const int64_t t0 = SteadyNowNs();
+      const bool more = Guarded("source", plugin_, frame, [&] { return source_->Next(out); });
+      *source_ms = MsSince(t0);
+      return more;
+    }
+    std::unique_lock<std::mutex> lock(mutex_);
+    cv_.wait(lock, [this] { return !queue_.empty(); });
+    Item item = std::move(queue_.front());
+    queue_.pop_front();
+    lock.unlock();
+    cv_.notify_all();
+    if (item.error) std::rethrow_exception(item.error);
+    *source_ms = item.source_ms;
+    if (!item.more) return false;
+    *out = std::move(item.frame);
+    return true;
+  }
+
+ private:
+  struct Item {
+    bool more = false;
+    SourceFrame frame;
+    double source_ms = 0;
+    std::exception_ptr error;
+  };
+  void Loop() {
+    for (int64_t n = 0;; ++n) {
+      Item item;
+      const int64_t t0 = SteadyNowNs();
+      try {
+        item.more = Guarded("source", plugin_, n, [&] { return source_->Next(&item.frame); });
+      } catch (...) {
+        item.error = std::current_exception();
+      }
+      item.source_ms = MsSince(t0);
+      const bool last = !item.more || item.error;
+      std::unique_lock<std::mutex> lock(mutex_);
+      cv_.wait(lock, [this] { return stop_ || static_cast<int>(queue_.size()) < depth_; });
+      if (stop_) return;
+      queue_.push_back(std::move(item));
+      lock.unlock();
+      cv_.notify_all();
+      if (last) return;
+    }
+  }
+
+  Source* source_;
+  std::string plugin_;
+  int depth_;
+  std::mutex mutex_;
+  std::condition_variable cv_;
+  std::deque<Item> queue_;
+  bool stop_ = false;
+  std::thread thread_;
+};
 
 class Progress {
  public:
@@ -262,12 +343,12 @@ RunSummary RunPipeline(const PipelineConfig& pipeline, const DatasetSpec& datase
   const int64_t run_start_ns = SteadyNowNs();
 
   SourceFrame item;
+  FramePrefetcher prefetcher(source.get(), dataset.source_plugin, options.prefetch_frames);
   for (int64_t n = 0; options.max_frames < 0 || n < options.max_frames; ++n) {
     FrameRecord rec;
     const int64_t frame_start_ns = SteadyNowNs();
-    const bool more =
-        Guarded("source", dataset.source_plugin, n, [&] { return source->Next(&item); });
-    rec.decode_ms = MsSince(frame_start_ns);
+    const bool more = prefetcher.Next(n, &item, &rec.decode_ms);
+    rec.wait_ms = MsSince(frame_start_ns);
     if (!more) break;
     const StereoFrame& frame = item.frame;
     rec.index = frame.index;

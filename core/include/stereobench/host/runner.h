@@ -32,6 +32,8 @@ struct RunOptions {
   // Voxel size of the exported feature map (map_points.csv): one point per voxel keeps the file
   // bounded on long runs.
   double map_voxel_m = 0.05;
+  // Frames read ahead by a decoding thread (0: decode on the processing thread).
+  int prefetch_frames = 2;
 };
 
 // Per-frame record; one row of frames.csv.
@@ -51,9 +53,11 @@ struct FrameRecord {
   bool vision_used = false;
   bool vision_rejected = false;
   double x_m = 0, y_m = 0, yaw_rad = 0;
-  // Milliseconds: source (decode), detect, track, stereo, estimate, fusion, whole frame.
-  double decode_ms = 0, detect_ms = 0, track_ms = 0, stereo_ms = 0, estimate_ms = 0, fusion_ms = 0,
-         total_ms = 0;
+  // Milliseconds: source (decode; on the prefetch thread when there is one), the wait for the
+  // frame on the processing thread, detect, track, stereo, estimate, fusion, and the whole frame
+  // on the processing thread (wait included).
+  double decode_ms = 0, wait_ms = 0, detect_ms = 0, track_ms = 0, stereo_ms = 0, estimate_ms = 0,
+         fusion_ms = 0, total_ms = 0;
 };
 
 struct RunSummary {

@@ -1,0 +1,206 @@
+// `stereobench bench PIPELINE --dataset SPEC [--repeat N] [--json]`: time per frame of every
+// stage (median, p90, max), frames per second, decode time separately, and peak memory.
+#include "commands.h"
+#include "git_revision.h"
+#include "stereobench/error.h"
+#include "stereobench/host/dataset_spec.h"
+#include "stereobench/host/loader.h"
+#include "stereobench/host/metrics.h"
+#include "stereobench/host/pipeline_config.h"
+#include "stereobench/host/run_outputs.h"
+#include "stereobench/host/runner.h"
+
+#include <opencv2/core.hpp>
+
+#include <algorithm>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <functional>
+#include <string>
+#include <unistd.h>
+#include <vector>
+
+namespace stereobench {
+namespace {
+
+int Usage() {
+  std::fprintf(stderr,
+               "usage: stereobench bench PIPELINE --dataset SPEC [--repeat N] [--json]\n"
+               "                         [--max-frames N] [--threads N] [--prefetch N]\n"
+               "                         [--out DIR] [--plugin-path DIR]...\n"
+               "  --threads N   OpenCV threads for the processing (default 1)\n"
+               "  --prefetch N  frames decoded ahead on a second thread (default 2, 0 = none)\n");
+  return 2;
+}
+
+struct Percentiles {
+  double median = 0, p90 = 0, max = 0, mean = 0;
+};
+
+Percentiles Summarise(std::vector<double> v) {
+  Percentiles p;
+  if (v.empty()) return p;
+  std::sort(v.begin(), v.end());
+  auto at = [&v](double q) {
+    const double pos = q * (v.size() - 1);
+    const size_t lo = static_cast<size_t>(pos);
+    const size_t hi = std::min(lo + 1, v.size() - 1);
+    return v[lo] + (pos - lo) * (v[hi] - v[lo]);
+  };
+  p.median = at(0.5);
+  p.p90 = at(0.9);
+  p.max = v.back();
+  double sum = 0;
+  for (double x : v) sum += x;
+  p.mean = sum / v.size();
+  return p;
+}
+
+bool ParseCount(const std::string& flag, const std::string& text, int64_t min, int64_t* out) {
+  char* end = nullptr;
+  const long long v = std::strtoll(text.c_str(), &end, 10);
+  if (text.empty() || *end != '\0' || v < min) {
+    std::fprintf(stderr, "stereobench bench: %s: expected an integer >= %lld, got '%s'\n",
+                 flag.c_str(), static_cast<long long>(min), text.c_str());
+    return false;
+  }
+  *out = v;
+  return true;
+}
+
+}  // namespace
+
+int CmdBench(const Args& args) {
+  std::string pipeline_file, dataset_text, out_root;
+  std::vector<std::string> plugin_dirs;
+  int64_t repeat = 1, threads = 1, prefetch = 2, max_frames = -1;
+  bool json = false;
+  for (size_t i = 0; i < args.size(); ++i) {
+    const std::string& a = args[i];
+    const bool has_value = i + 1 < args.size();
+    if (a == "--dataset" && has_value) {
+      dataset_text = args[++i];
+    } else if (a == "--out" && has_value) {
+      out_root = args[++i];
+    } else if (a == "--plugin-path" && has_value) {
+      plugin_dirs.push_back(args[++i]);
+    } else if (a == "--repeat" && has_value) {
+      if (!ParseCount(a, args[++i], 1, &repeat)) return 2;
+    } else if (a == "--threads" && has_value) {
+      if (!ParseCount(a, args[++i], 1, &threads)) return 2;
+    } else if (a == "--prefetch" && has_value) {
+      if (!ParseCount(a, args[++i], 0, &prefetch)) return 2;
+    } else if (a == "--max-frames" && has_value) {
+      if (!ParseCount(a, args[++i], 1, &max_frames)) return 2;
+    } else if (a == "--json") {
+      json = true;
+    } else if (!a.empty() && a[0] != '-' && pipeline_file.empty()) {
+      pipeline_file = a;
+    } else {
+      std::fprintf(stderr, "stereobench bench: unexpected argument '%s'\n", a.c_str());
+      return Usage();
+    }
+  }
+  if (pipeline_file.empty() || dataset_text.empty()) return Usage();
+  if (out_root.empty()) {
+    out_root = (std::filesystem::temp_directory_path() /
+                ("stereobench-bench-" + std::to_string(::getpid())))
+                   .string();
+  }
+
+  cv::setNumThreads(static_cast<int>(threads));
+  PluginRegistry registry;
+  registry.Scan(PluginRegistry::DefaultSearchPath(plugin_dirs));
+  const PipelineConfig pipeline = LoadPipeline(pipeline_file, registry);
+  const DatasetSpec dataset = ParseDatasetSpec(dataset_text, registry);
+
+  std::vector<FrameRecord> records;
+  double wall_s = 0;
+  int64_t frames = 0;
+  std::optional<AteResult> ate;
+  for (int64_t r = 0; r < repeat; ++r) {
+    RunOptions options;
+    options.out_dir = out_root + "/rep-" + std::to_string(r);
+    options.max_frames = max_frames;
+    options.progress = ProgressMode::kNone;
+    options.prefetch_frames = static_cast<int>(prefetch);
+    options.git_revision = STEREOBENCH_GIT_REVISION;
+    options.command_line = "stereobench bench";
+    for (const std::string& a : args) options.command_line += " " + a;
+    const RunSummary s = RunPipeline(pipeline, dataset, registry, options);
+    records.insert(records.end(), s.records.begin(), s.records.end());
+    wall_s += s.wall_s;
+    frames += s.frames;
+    if (!ate && s.has_groundtruth && !s.groundtruth.empty()) {
+      ate = ComputeAte(s.groundtruth, s.estimate, AteOptions{});
+    }
+  }
+
+  struct Stage {
+    const char* name;
+    std::function<double(const FrameRecord&)> ms;
+  };
+  const std::vector<Stage> stages = {
+      {"decode", [](const FrameRecord& r) { return r.decode_ms; }},
+      {"wait", [](const FrameRecord& r) { return r.wait_ms; }},
+      {"detect", [](const FrameRecord& r) { return r.detect_ms; }},
+      {"track", [](const FrameRecord& r) { return r.track_ms; }},
+      {"stereo", [](const FrameRecord& r) { return r.stereo_ms; }},
+      {"estimate", [](const FrameRecord& r) { return r.estimate_ms; }},
+      {"fusion", [](const FrameRecord& r) { return r.fusion_ms; }},
+      // The processing thread's time without waiting for frames: decode excluded.
+      {"process", [](const FrameRecord& r) { return r.total_ms - r.wait_ms; }},
+      {"frame", [](const FrameRecord& r) { return r.total_ms; }},
+  };
+  std::vector<Percentiles> stats;
+  for (const Stage& st : stages) {
+    std::vector<double> v;
+    v.reserve(records.size());
+    for (const FrameRecord& rec : records) v.push_back(st.ms(rec));
+    stats.push_back(Summarise(std::move(v)));
+  }
+  const double fps = wall_s > 0 ? frames / wall_s : 0;
+  const double process_fps = stats[7].mean > 0 ? 1000.0 / stats[7].mean : 0;
+  const double rss_mb = PeakRssKb() / 1024.0;
+
+  if (json) {
+    std::printf(
+        "{\n  \"pipeline\": \"%s\",\n  \"dataset\": \"%s\",\n  \"repeat\": %lld,\n"
+        "  \"frames\": %lld,\n  \"threads\": %lld,\n  \"prefetch\": %lld,\n"
+        "  \"stages_ms\": {\n",
+        pipeline.name.c_str(), CanonicalDatasetSpec(dataset).c_str(),
+        static_cast<long long>(repeat), static_cast<long long>(frames),
+        static_cast<long long>(threads), static_cast<long long>(prefetch));
+    for (size_t i = 0; i < stages.size(); ++i) {
+      std::printf(
+          "    \"%s\": {\"median\": %.4f, \"p90\": %.4f, \"max\": %.4f, \"mean\": %.4f}%s\n",
+          stages[i].name, stats[i].median, stats[i].p90, stats[i].max, stats[i].mean,
+          i + 1 < stages.size() ? "," : "");
+    }
+    std::printf(
+        "  },\n  \"wall_s\": %.4f,\n  \"fps\": %.3f,\n  \"process_fps\": %.3f,\n"
+        "  \"peak_rss_mb\": %.1f,\n  \"ate_rmse_m\": %s,\n  \"cpu\": \"%s\"\n}\n",
+        wall_s, fps, process_fps, rss_mb,
+        ate ? std::to_string(ate->translation_m.rmse).c_str() : "null", CpuDescription().c_str());
+    return 0;
+  }
+  std::printf(
+      "pipeline %s on %s: %lld frames x %lld run(s), %lld OpenCV thread(s), prefetch %lld\n",
+      pipeline.name.c_str(), CanonicalDatasetSpec(dataset).c_str(),
+      static_cast<long long>(frames / repeat), static_cast<long long>(repeat),
+      static_cast<long long>(threads), static_cast<long long>(prefetch));
+  std::printf("%-10s %10s %10s %10s %10s\n", "stage [ms]", "median", "p90", "max", "mean");
+  for (size_t i = 0; i < stages.size(); ++i) {
+    std::printf("%-10s %10.3f %10.3f %10.3f %10.3f\n", stages[i].name, stats[i].median,
+                stats[i].p90, stats[i].max, stats[i].mean);
+  }
+  std::printf("whole run  %.1f frames/s (wall %.2f s); processing alone %.1f frames/s\n", fps,
+              wall_s, process_fps);
+  std::printf("peak RSS   %.0f MB\n", rss_mb);
+  if (ate) std::printf("ATE        RMSE %.4f m (SE(3) Umeyama)\n", ate->translation_m.rmse);
+  std::printf("runs in    %s\n", out_root.c_str());
+  return 0;
+}
+
+}  // namespace stereobench
