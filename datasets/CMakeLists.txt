@@ -7,12 +7,14 @@ target_include_directories(stereobench_datasets PUBLIC ${CMAKE_CURRENT_SOURCE_DI
 target_link_libraries(stereobench_datasets PUBLIC stereobench::core PRIVATE yaml-cpp opencv_imgcodecs)
 install(TARGETS stereobench_datasets LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
 
-# Rendering speed of the generator (Google Benchmark): build/bin/synthetic_benchmark.
+# Rendering speed of the generator (Google Benchmark): build/benchmarks/synthetic_benchmark.
 if(STEREOBENCH_BUILD_BENCHMARKS)
   find_package(benchmark QUIET)
   if(benchmark_FOUND)
     add_executable(synthetic_benchmark ${CMAKE_CURRENT_SOURCE_DIR}/bench/synthetic_benchmark.cc)
     stereobench_target_defaults(synthetic_benchmark)
     target_link_libraries(synthetic_benchmark PRIVATE stereobench_datasets benchmark::benchmark)
+    set_target_properties(synthetic_benchmark PROPERTIES
+      RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/benchmarks)
   endif()
 endif()

@@ -1,5 +1,5 @@
 # Google Benchmark programs for the first slice's plugins (built, not registered with ctest):
-#   build/bin/bench_plugins_core [--benchmark_filter=BlockMatching]
+#   build/benchmarks/bench_plugins_core [--benchmark_filter=BlockMatching]
 if(NOT STEREOBENCH_BUILD_BENCHMARKS)
   return()
 endif()
@@ -9,6 +9,7 @@ stereobench_target_defaults(bench_plugins_core)
 target_include_directories(bench_plugins_core PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../plugins_core)
 target_link_libraries(bench_plugins_core PRIVATE stereobench::core opencv_imgproc
   benchmark::benchmark)
+set_target_properties(bench_plugins_core PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/benchmarks)
 target_compile_definitions(bench_plugins_core PRIVATE
   STEREOBENCH_DEFAULT_BUILD_DIR="${CMAKE_BINARY_DIR}")
 add_dependencies(bench_plugins_core sb_detector_shi_tomasi sb_stereo_block_matching

@@ -27,6 +27,6 @@ if(STEREOBENCH_BUILD_BENCHMARKS)
     target_compile_definitions(sources_load_rate_benchmark PRIVATE ${sources_test_defs})
     add_dependencies(sources_load_rate_benchmark sb_source_kitti sb_source_euroc)
     set_target_properties(sources_load_rate_benchmark PROPERTIES
-      RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bench)
+      RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/benchmarks)
   endif()
 endif()

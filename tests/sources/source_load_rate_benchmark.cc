@@ -1,7 +1,7 @@
 // Load rate of the source plugins: frames per second of Source::Next() on the real sequences
 // (PNG decoding of both images, plus rectification for EuRoC), and a bare cv::imread baseline.
 //
-//   STEREOBENCH_DATA=/path/to/shared/data build/bench/sources_load_rate_benchmark
+//   STEREOBENCH_DATA=/path/to/shared/data build/benchmarks/sources_load_rate_benchmark
 //
 // items_per_second is frames/s. Sequences are reopened (untimed) when they run out. Arguments:
 // prefetch (0/1) and the milliseconds of work the caller does per frame (a busy wait standing in
