@@ -98,10 +98,13 @@ int CmdRun(const Args& args) {
   } else {
     std::printf("ATE        no ground truth in this dataset\n");
   }
+  bool has_map = false;
+  for (const FrameRecord& r : summary.records) has_map |= r.points > 0;
+  const bool exported = has_map && ExportRunMap(out_dir);
   std::printf(
       "results    %s/ (manifest.yaml, trajectory.tum, trajectory.kitti, frames.csv, "
-      "map_points.csv)\n",
-      out_dir.c_str());
+      "map_points.csv%s)\n",
+      out_dir.c_str(), exported ? ", map.ply, map.pcd" : "");
   return 0;
 }
 

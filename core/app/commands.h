@@ -17,6 +17,8 @@ int CmdBench(const Args& args);     // time per frame and stage (cmd_bench.cc)
 int CmdEval(const Args& args);      // trajectory metrics (cmd_eval.cc)
 // render, view, export: runs stereobench-viewer (cmd_viewer.cc); returns only on error.
 int CmdViewer(const std::string& subcommand, const Args& args);
+// Writes RUN_DIR/map.ply and map.pcd with stereobench-viewer when it is built; false otherwise.
+bool ExportRunMap(const std::string& run_dir);
 
 }  // namespace stereobench
 
