@@ -10,6 +10,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <map>
 #include <string>
 #include <sys/wait.h>
 
@@ -134,6 +135,58 @@ TEST(EndToEnd, EncoderOnlyIsWorseThanVisionOnTheSlippingRun) {
   const double e_encoders =
       ComputeAte(gt, ReadTrajectory(encoders + "/trajectory.tum"), first).translation_m.rmse;
   EXPECT_LT(e_vision, e_encoders);
+}
+
+// Mean of a frames.csv column.
+double ColumnMean(const std::string& frames_csv, const std::string& column) {
+  const std::vector<double> v = ReadCsvColumn(frames_csv, column);
+  double sum = 0;
+  for (double x : v) sum += x;
+  return v.empty() ? 0 : sum / v.size();
+}
+
+// The feature-map paper's claims on its kind of experiment: the robot drives straight 2 m
+// (50 frames) with slipping, mis-scaled encoders; three seeds are three experiments.
+TEST(EndToEnd, FeatureMapPaperRelationsOnStraightRuns) {
+  double enc_sum = 0, fm_sum = 0, prop_sum = 0;
+  for (int seed : {1, 2, 3}) {
+    const std::string spec = "'synthetic:straight?seed=" + std::to_string(seed) + "&frames=50'";
+    std::map<std::string, std::string> dirs;
+    for (const char* p : {"encoder-only", "kim-feature-matching", "kim-proposed"}) {
+      dirs[p] = OutDir(std::string("paper-") + p + "-" + std::to_string(seed));
+      const Result r = Stereobench("run pipelines/" + std::string(p) + ".yaml --dataset " + spec +
+                                   " --out " + dirs[p] + " --quiet");
+      ASSERT_EQ(r.exit_code, 0) << p << "\n" << r.output;
+    }
+    // Recovering unmatched features by block matching keeps far more stereo points. The paper
+    // reports 6-7x; its feature matching kept about 1 feature in 7, ours keeps about 3 in 5 (a
+    // ratio test and cross-check on the same row), so all the recovery can add is about 1.7x.
+    const double fm = ColumnMean(dirs["kim-feature-matching"] + "/frames.csv", "matched");
+    const double prop = ColumnMean(dirs["kim-proposed"] + "/frames.csv", "matched");
+    EXPECT_GT(fm, 300) << "seed " << seed;
+    EXPECT_GT(prop, 1.5 * fm) << "seed " << seed;
+
+    // Position error without alignment beyond the common start (the paper's protocol).
+    AteOptions first;
+    first.alignment = Alignment::kFirstPose;
+    const auto gt = ReadTrajectory(dirs["encoder-only"] + "/groundtruth.tum");
+    auto rmse = [&](const std::string& p) {
+      return ComputeAte(gt, ReadTrajectory(dirs[p] + "/trajectory.tum"), first).translation_m.rmse;
+    };
+    const double e_fm = rmse("kim-feature-matching"), e_prop = rmse("kim-proposed");
+    // More points, better registration: the proposed method beats plain feature matching on
+    // every experiment (measured margins 8-11 %).
+    EXPECT_LT(e_prop, e_fm) << "seed " << seed;
+    enc_sum += rmse("encoder-only");
+    fm_sum += e_fm;
+    prop_sum += e_prop;
+  }
+  // Averaged over the experiments, fusing vision beats the encoders alone (measured: 0.040 m
+  // against 0.048 m). Per experiment it does not always: ICP of the noisy stereo map
+  // underestimates the forward motion, which costs more than the encoders' scale error on
+  // seed 1; vision wins by correcting the heading (the lateral error).
+  EXPECT_LT(prop_sum, enc_sum);
+  EXPECT_LT(fm_sum, 1.2 * enc_sum);
 }
 
 // The real-data folder: STEREOBENCH_DATA, else shared/data beside the repository.
