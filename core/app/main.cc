@@ -20,6 +20,7 @@ void PrintUsage(FILE* out) {
       "  validate FILE... [--plugin-path DIR]   check pipeline files without running\n"
       "  run PIPELINE --dataset SPEC --out DIR  run a pipeline on a dataset\n"
       "  eval --gt FILE --est FILE              trajectory metrics\n"
+      "  compare EXPERIMENT --out DIR           run variants x sequences, write a report\n"
       "  dataset synth --scenario NAME --seed N --out DIR\n"
       "\n"
       "dataset specs: synthetic:NAME?seed=N&key=value, native:DIR, kitti:DIR, euroc:DIR\n");
@@ -39,6 +40,7 @@ int main(int argc, char** argv) {
     if (command == "validate") return stereobench::CmdValidate(args);
     if (command == "run") return stereobench::CmdRun(args);
     if (command == "eval") return stereobench::CmdEval(args);
+    if (command == "compare") return stereobench::CmdCompare(args);
     if (command == "render" || command == "view" || command == "export") {
       return stereobench::CmdViewer(command, args);
     }

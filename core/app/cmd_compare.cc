@@ -1,0 +1,208 @@
+// `stereobench compare EXPERIMENT.yaml --out DIR`: every (variant, sequence, repeat) of an
+// experiment as its own `stereobench run` process, then one report (report.md, report.html,
+// tables.csv, tables.tex, plots, renders).
+#include "commands.h"
+#include "git_revision.h"
+#include "stereobench/error.h"
+#include "stereobench/host/atomic_file.h"
+#include "stereobench/host/compare.h"
+#include "stereobench/host/experiment_config.h"
+#include "stereobench/host/loader.h"
+#include "stereobench/reports/experiment_report.h"
+
+#include <algorithm>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <string>
+#include <thread>
+#include <unistd.h>
+
+namespace stereobench {
+namespace {
+
+namespace fs = std::filesystem;
+
+int Usage() {
+  std::fprintf(stderr,
+               "usage: stereobench compare EXPERIMENT.yaml --out DIR [--jobs N] [--repeat N]\n"
+               "                           [--plugin-path DIR]... [--run-timeout S]\n"
+               "                           [--memory-limit-mb M] [--quiet]\n"
+               "  --jobs N             runs at the same time (default: the number of CPUs)\n"
+               "  --repeat N           runs of every (variant, sequence) (default: the file's)\n"
+               "  --run-timeout S      kill a run after S seconds (default: none)\n"
+               "  --memory-limit-mb M  address-space limit of each run (default: none)\n"
+               "exit status: 0 all runs ok, 1 some runs failed (the report is written),\n"
+               "             2 bad experiment file or option\n");
+  return 2;
+}
+
+bool ParseNumber(const std::string& flag, const std::string& text, double min_value, double* out) {
+  char* end = nullptr;
+  const double v = std::strtod(text.c_str(), &end);
+  if (text.empty() || *end != '\0' || !(v >= min_value)) {
+    std::fprintf(stderr, "stereobench compare: %s: expected a number >= %g, got '%s'\n",
+                 flag.c_str(), min_value, text.c_str());
+    return false;
+  }
+  *out = v;
+  return true;
+}
+
+bool ParseInteger(const std::string& flag, const std::string& text, long min_value, long* out) {
+  char* end = nullptr;
+  const long v = std::strtol(text.c_str(), &end, 10);
+  if (text.empty() || *end != '\0' || v < min_value) {
+    std::fprintf(stderr, "stereobench compare: %s: expected an integer >= %ld, got '%s'\n",
+                 flag.c_str(), min_value, text.c_str());
+    return false;
+  }
+  *out = v;
+  return true;
+}
+
+bool NewerOrSame(const std::string& a, const std::string& b) {
+  std::error_code ec1, ec2;
+  const auto ta = fs::last_write_time(a, ec1);
+  const auto tb = fs::last_write_time(b, ec2);
+  return !ec1 && !ec2 && ta >= tb;
+}
+
+// Renders each variant's run on the first sequence with `stereobench render` (which execs the
+// viewer); returns the PNG paths relative to `out_dir` and adds a note for each one missing.
+std::vector<std::string> RenderFirstSequence(const ExperimentConfig& experiment,
+                                             const CompareResult& result, const std::string& exe,
+                                             const std::string& out_dir, bool quiet,
+                                             std::vector<std::string>* notes) {
+  std::vector<std::string> renders(experiment.variants.size());
+  const std::string viewer = (fs::path(exe).parent_path() / "stereobench-viewer").string();
+  if (::access(viewer.c_str(), X_OK) != 0) {
+    notes->push_back("Renders skipped: " + viewer +
+                     " is not built (it needs STEREOBENCH_BUILD_VIEWER=ON, VTK and PCL)");
+    return renders;
+  }
+  EnsureWritableDir(out_dir + "/renders");
+  for (size_t v = 0; v < experiment.variants.size(); ++v) {
+    const CompareRun* run = nullptr;
+    for (int rep = 0; rep < result.repeats && run == nullptr; ++rep) {
+      const CompareRun* r = result.Find(v, 0, rep);
+      if (r != nullptr && r->has_results()) run = r;
+    }
+    const std::string& label = experiment.variants[v].label;
+    if (run == nullptr) {
+      notes->push_back("No render of " + label + ": its run on the first sequence failed");
+      continue;
+    }
+    const std::string name = "renders/" + experiment.variants[v].dir_name + ".png";
+    const std::string png = out_dir + "/" + name;
+    // A render at least as new as its run's manifest is still the render of that run.
+    if (NewerOrSame(png, run->dir + "/manifest.yaml")) {
+      renders[v] = name;
+      continue;
+    }
+    ChildOptions child;
+    child.argv = {exe, "render", run->dir, "--out", png};
+    child.log_path = out_dir + "/renders/" + experiment.variants[v].dir_name + ".log";
+    child.timeout_s = 300;
+    const ChildResult r = ChildProcess(std::move(child)).Wait();
+    if (r.ok()) {
+      renders[v] = name;
+    } else {
+      notes->push_back("Render of " + label + " failed: " + r.reason);
+    }
+    if (!quiet) {
+      std::printf("render  %-24s %s %6.1f s\n", label.c_str(), r.ok() ? "ok" : "failed", r.seconds);
+      std::fflush(stdout);
+    }
+  }
+  return renders;
+}
+
+}  // namespace
+
+int CmdCompare(const Args& args) {
+  std::string experiment_file;
+  CompareOptions options;
+  bool quiet = false;
+  for (size_t i = 0; i < args.size(); ++i) {
+    const std::string& a = args[i];
+    const bool has_value = i + 1 < args.size();
+    long n = 0;
+    if (a == "--out" && has_value) {
+      options.out_dir = args[++i];
+    } else if (a == "--jobs" && has_value) {
+      if (!ParseInteger(a, args[++i], 1, &n)) return 2;
+      options.jobs = static_cast<int>(n);
+    } else if (a == "--repeat" && has_value) {
+      if (!ParseInteger(a, args[++i], 1, &n)) return 2;
+      options.repeats = static_cast<int>(n);
+    } else if (a == "--plugin-path" && has_value) {
+      options.plugin_dirs.push_back(args[++i]);
+    } else if (a == "--run-timeout" && has_value) {
+      if (!ParseNumber(a, args[++i], 0.001, &options.run_timeout_s)) return 2;
+    } else if (a == "--memory-limit-mb" && has_value) {
+      if (!ParseInteger(a, args[++i], 1, &n)) return 2;
+      options.memory_limit_mb = n;
+    } else if (a == "--quiet" || a == "-q") {
+      quiet = true;
+    } else if (!a.empty() && a[0] != '-' && experiment_file.empty()) {
+      experiment_file = a;
+    } else {
+      std::fprintf(stderr, "stereobench compare: unexpected argument '%s'\n", a.c_str());
+      return Usage();
+    }
+  }
+  if (experiment_file.empty() || options.out_dir.empty()) return Usage();
+
+  PluginRegistry registry;
+  registry.Scan(PluginRegistry::DefaultSearchPath(options.plugin_dirs));
+  for (const std::string& r : registry.refusals()) {
+    std::fprintf(stderr, "warning: plugin refused: %s\n", r.c_str());
+  }
+  const ExperimentConfig experiment = LoadExperiment(experiment_file, registry);
+
+  options.git_revision = STEREOBENCH_GIT_REVISION;
+  options.executable = SelfExecutable();
+  const int repeats = options.repeats > 0 ? options.repeats : experiment.repeats;
+  const size_t jobs = options.jobs > 0 ? static_cast<size_t>(options.jobs)
+                                       : std::max(1u, std::thread::hardware_concurrency());
+  if (!quiet) {
+    std::printf("experiment %s: %zu variants x %zu sequences x %d repeat(s), %zu at a time\n",
+                experiment.name.c_str(), experiment.variants.size(), experiment.sequences.size(),
+                repeats, jobs);
+    std::fflush(stdout);
+  }
+  options.on_finished = [&](const CompareRun& run, size_t done, size_t total) {
+    if (quiet) return;
+    std::string where = experiment.sequences[run.sequence].label;
+    if (repeats > 1) where += " rep " + std::to_string(run.repeat + 1);
+    std::printf("[%zu/%zu] %-24s %-24s %-7s %6.1f s%s%s\n", done, total,
+                experiment.variants[run.variant].label.c_str(), where.c_str(), ToString(run.state),
+                run.seconds, run.reason.empty() ? "" : "  ", run.reason.c_str());
+    std::fflush(stdout);
+  };
+  const CompareResult result = RunCompare(experiment, options);
+
+  std::string command_line = "stereobench compare";
+  for (const std::string& a : args) command_line += " " + a;
+  ExperimentReportOptions report_options;
+  report_options.command_line = command_line;
+  if (experiment.render) {
+    report_options.renders = RenderFirstSequence(experiment, result, options.executable,
+                                                 options.out_dir, quiet, &report_options.notes);
+  }
+  const ExperimentReport report = BuildExperimentReport(experiment, result, report_options);
+  WriteExperimentReport(report, options.out_dir, command_line);
+
+  const size_t failed = result.count(RunState::kFailed);
+  if (!quiet) {
+    std::printf("runs       %zu ok, %zu skipped, %zu failed in %.1f s\n",
+                result.count(RunState::kOk), result.count(RunState::kSkipped), failed,
+                result.wall_s);
+    std::printf("report     %s/report.md, report.html, tables.csv, tables.tex\n",
+                options.out_dir.c_str());
+  }
+  return failed == 0 ? 0 : 1;
+}
+
+}  // namespace stereobench

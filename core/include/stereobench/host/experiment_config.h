@@ -1,0 +1,108 @@
+// Experiment YAML files: variants (pipelines) x sequences (dataset specs) -> one report.
+//
+//   name: kim-table1
+//   description: ...                  # optional
+//   sequences:                        # dataset specs, or {spec: ..., label: ...}
+//     - synthetic:straight?seed=1
+//     - { spec: "synthetic:straight?seed=2", label: "Experiment 2" }
+//     - kitti:../data/kitti-odometry/sequences/06   # relative to the experiment file's folder
+//   variants:                         # pipeline files relative to the experiment file's folder,
+//     - ../encoder-only.yaml          # or {pipeline: ..., label: ...}
+//     - { pipeline: ../kim-proposed.yaml, label: Proposed }
+//   tables: [ paper_axis_errors, feature_counts, ate, rpe, runtime ]   # see ExperimentTable
+//   repeats: 1                        # runs of every (variant, sequence), >= 1
+//   render: true                      # off-screen renders of the first sequence's runs
+//
+// Errors are collected like pipeline errors (host/pipeline_config.h): every diagnostic names
+// file:line:column and the dotted key ("sequences[2].label"); the errors of a variant's pipeline
+// file follow, with their own positions. LoadExperiment throws ConfigError with all of them.
+#ifndef STEREOBENCH_HOST_EXPERIMENT_CONFIG_H_
+#define STEREOBENCH_HOST_EXPERIMENT_CONFIG_H_
+
+#include "stereobench/host/catalog.h"
+#include "stereobench/host/dataset_spec.h"
+#include "stereobench/host/pipeline_config.h"
+
+#include <string>
+#include <vector>
+
+namespace stereobench {
+
+// The tables a report can hold.
+enum class ExperimentTable {
+  kPaperAxisErrors,   // "paper_axis_errors": Kim et al. Table 1 (x/y Average, Max, RMSE in mm)
+  kFeatureCounts,     // "feature_counts": Kim et al. Table 2 (stereo-matched features)
+  kAte,               // "ate": absolute trajectory error, SE(3) Umeyama
+  kRpe,               // "rpe": relative pose error over 1 frame
+  kKittiDrift,        // "kitti_drift": KITTI devkit drift
+  kRuntime,           // "runtime": ms per frame per stage, fps
+  kThesisLocations,   // "thesis_locations": thesis Tables 1/2 (true, odometry, estimate)
+  kThesisStatistics,  // "thesis_statistics": thesis Table 4 (found, matched, tracked, used)
+};
+
+// The YAML name of a table ("paper_axis_errors", ...).
+const char* ToString(ExperimentTable table);
+// Every table name, in the enum's order.
+std::vector<std::string> ExperimentTableNames();
+
+struct ExperimentSequence {
+  std::string spec;           // as written in the file
+  std::string resolved_spec;  // with a relative path resolved against the experiment's folder
+  DatasetSpec dataset;        // resolved_spec, parsed and validated
+  std::string label;          // for tables and plots: given, or derived from the spec
+  std::string dir_name;       // the label made safe as a folder name (unique in the experiment)
+  SourcePosition where;
+};
+
+struct ExperimentVariant {
+  std::string pipeline_file;  // as written in the file
+  std::string path;           // resolved against the experiment's folder
+  PipelineConfig pipeline;    // loaded and validated
+  std::string label;          // given, or the pipeline's name
+  std::string dir_name;       // the label made safe as a folder name (unique in the experiment)
+  SourcePosition where;
+};
+
+struct ExperimentConfig {
+  std::string file;
+  std::string name;
+  std::string description;
+  std::vector<ExperimentSequence> sequences;  // at least one
+  std::vector<ExperimentVariant> variants;    // at least one
+  // Default when the key is absent: ate, rpe, runtime.
+  std::vector<ExperimentTable> tables;
+  int repeats = 1;      // >= 1
+  bool render = false;  // render the first sequence's runs
+};
+
+// Parses and validates `path`: top-level keys name (string, required), description (string),
+// sequences and variants (required, non-empty sequences), tables (a sequence of table names,
+// each once), repeats (integer >= 1), render (bool); unknown keys are errors. Every pipeline is
+// loaded (LoadPipeline) and every dataset spec parsed (ParseDatasetSpec) against `catalog`; their
+// errors are reported at the entry's position. Labels must be unique, also as folder names.
+// Throws ConfigError with every diagnostic, or Error(kConfig) when the file cannot be read.
+ExperimentConfig LoadExperiment(const std::string& path, const PluginCatalog& catalog);
+
+// The same from text; `file` names the file in messages, and relative paths resolve against its
+// folder.
+ExperimentConfig ParseExperiment(const std::string& text, const std::string& file,
+                                 const PluginCatalog& catalog);
+
+// `spec` with its location made absolute against `base_dir` when it is a relative path: the
+// location of a spec `NAME:LOCATION?query` whose NAME is an installed source plugin and whose
+// LOCATION starts with "./" or "../" or contains '/', or a bare spec that is such a path (a
+// native folder). Scenario names (`synthetic:straight`) and absolute paths are kept as they are.
+std::string ResolveDatasetSpecPaths(const std::string& spec, const std::string& base_dir,
+                                    const PluginCatalog& catalog);
+
+// A label made safe as a folder name: runs of characters other than [A-Za-z0-9._=+-] become one
+// '-', leading and trailing '-' and '.' are dropped; "run" when nothing is left.
+std::string SafeFolderName(const std::string& label);
+
+// The label of a spec when none is given: a path's last component ("06"), else the location and
+// the query's values ("straight seed=1 frames=15").
+std::string DefaultSequenceLabel(const DatasetSpec& spec);
+
+}  // namespace stereobench
+
+#endif  // STEREOBENCH_HOST_EXPERIMENT_CONFIG_H_

@@ -1,0 +1,474 @@
+#include "stereobench/host/experiment_config.h"
+
+#include "stereobench/host/atomic_file.h"
+#include "stereobench/host/loader.h"
+
+#include <yaml-cpp/yaml.h>
+
+#include <algorithm>
+#include <array>
+#include <cstdlib>
+#include <filesystem>
+#include <map>
+#include <optional>
+
+namespace stereobench {
+
+namespace {
+
+namespace fs = std::filesystem;
+
+constexpr std::array<const char*, 8> kTableNames = {
+    "paper_axis_errors", "feature_counts",   "ate", "rpe", "kitti_drift", "runtime",
+    "thesis_locations",  "thesis_statistics"};
+
+constexpr std::array<const char*, 7> kTopLevelKeys = {
+    "name", "description", "sequences", "variants", "tables", "repeats", "render"};
+
+std::string Join(const std::vector<std::string>& items) {
+  std::string out;
+  for (const std::string& s : items) out += (out.empty() ? "" : ", ") + s;
+  return out;
+}
+
+std::string DidYouMean(const std::string& name, const std::vector<std::string>& candidates) {
+  const std::string closest = ClosestName(name, candidates);
+  return closest.empty() ? "" : "; did you mean '" + closest + "'?";
+}
+
+// What a node is, for "got ...", worded as in pipeline diagnostics.
+std::string Found(const YAML::Node& node) {
+  switch (node.Type()) {
+    case YAML::NodeType::Scalar: {
+      const std::string& s = node.Scalar();
+      if (s.empty()) return "an empty string";
+      char* end = nullptr;
+      std::strtod(s.c_str(), &end);
+      return *end == '\0' ? s : "'" + s + "'";
+    }
+    case YAML::NodeType::Sequence:
+      return "a sequence";
+    case YAML::NodeType::Map:
+      return "a mapping";
+    default:
+      return "nothing (null)";
+  }
+}
+
+bool IsRelativePath(const std::string& location) {
+  if (location.empty() || location[0] == '/' || location[0] == '~') return false;
+  return location.rfind("./", 0) == 0 || location.rfind("../", 0) == 0 ||
+         location.find('/') != std::string::npos;
+}
+
+std::string Absolute(const std::string& base_dir, const std::string& relative) {
+  return (fs::path(base_dir) / relative).lexically_normal().string();
+}
+
+class ExperimentParser {
+ public:
+  ExperimentParser(std::string file, const PluginCatalog& catalog)
+      : file_(std::move(file)), catalog_(catalog) {
+    base_dir_ = fs::path(file_).parent_path().string();
+    if (base_dir_.empty()) base_dir_ = ".";
+  }
+
+  ExperimentConfig Parse(const std::string& text);
+
+ private:
+  SourcePosition Position(const YAML::Mark& mark) const {
+    return {file_, std::max(mark.line, 0) + 1, std::max(mark.column, 0) + 1};
+  }
+  void Report(const YAML::Mark& mark, std::string key, std::string message) {
+    diagnostics_.push_back({Position(mark), std::move(key), std::move(message)});
+  }
+  // A null value (`key:` with nothing after it) is marked at the next token: point at its key.
+  static YAML::Mark ValueMark(const YAML::Node& key, const YAML::Node& value) {
+    return value.IsNull() ? key.Mark() : value.Mark();
+  }
+  std::vector<std::pair<YAML::Node, YAML::Node>> Entries(const YAML::Node& map,
+                                                         const std::string& prefix);
+  std::optional<std::string> NonEmptyString(const YAML::Mark& mark, const YAML::Node& value,
+                                            const std::string& dotted);
+  // An entry of `sequences` / `variants`: a scalar, or a mapping of `main_key` and `label`.
+  // Returns false when it is malformed (reported).
+  bool ParseEntry(const YAML::Node& item, const std::string& dotted, const char* main_key,
+                  std::string* value, YAML::Mark* value_mark, std::string* label);
+  void ParseSequences(const YAML::Node& key, const YAML::Node& value, ExperimentConfig* config);
+  void ParseVariants(const YAML::Node& key, const YAML::Node& value, ExperimentConfig* config);
+  void ParseTables(const YAML::Node& key, const YAML::Node& value, ExperimentConfig* config);
+  // Reports labels (or their folder names) given twice.
+  template <class T>
+  void CheckUnique(const std::vector<T>& items, const char* list);
+
+  std::string file_;
+  std::string base_dir_;
+  const PluginCatalog& catalog_;
+  std::vector<ConfigDiagnostic> diagnostics_;
+  std::vector<YAML::Mark> sequence_marks_, variant_marks_;
+};
+
+std::vector<std::pair<YAML::Node, YAML::Node>> ExperimentParser::Entries(
+    const YAML::Node& map, const std::string& prefix) {
+  std::vector<std::pair<YAML::Node, YAML::Node>> entries;
+  std::map<std::string, int> first_line;
+  for (const auto& entry : map) {
+    const YAML::Node key = entry.first;
+    if (!key.IsScalar()) {
+      Report(key.Mark(), prefix, "expected a key name, got " + Found(key));
+      continue;
+    }
+    const std::string dotted = prefix.empty() ? key.Scalar() : prefix + "." + key.Scalar();
+    const int line = Position(key.Mark()).line;
+    if (!first_line.emplace(key.Scalar(), line).second) {
+      Report(
+          key.Mark(), dotted,
+          "duplicate key (first given on line " + std::to_string(first_line[key.Scalar()]) + ")");
+      continue;
+    }
+    entries.emplace_back(key, entry.second);
+  }
+  return entries;
+}
+
+std::optional<std::string> ExperimentParser::NonEmptyString(const YAML::Mark& mark,
+                                                            const YAML::Node& value,
+                                                            const std::string& dotted) {
+  if (!value.IsScalar() || value.Scalar().empty()) {
+    Report(mark, dotted, "expected a non-empty string, got " + Found(value));
+    return std::nullopt;
+  }
+  return value.Scalar();
+}
+
+bool ExperimentParser::ParseEntry(const YAML::Node& item, const std::string& dotted,
+                                  const char* main_key, std::string* value, YAML::Mark* value_mark,
+                                  std::string* label) {
+  *value_mark = item.Mark();
+  if (item.IsScalar()) {
+    const auto s = NonEmptyString(item.Mark(), item, dotted);
+    if (s) *value = *s;
+    return s.has_value();
+  }
+  if (!item.IsMap()) {
+    Report(item.Mark(), dotted,
+           "expected a string or a mapping {" + std::string(main_key) + ": ..., label: ...}, got " +
+               Found(item));
+    return false;
+  }
+  bool ok = true, has_main = false;
+  for (const auto& [k, v] : Entries(item, dotted)) {
+    const std::string& name = k.Scalar();
+    const std::string sub = dotted + "." + name;
+    if (name == main_key) {
+      has_main = true;
+      *value_mark = ValueMark(k, v);
+      const auto s = NonEmptyString(*value_mark, v, sub);
+      if (s) *value = *s;
+      ok &= s.has_value();
+    } else if (name == "label") {
+      const auto s = NonEmptyString(ValueMark(k, v), v, sub);
+      if (s) *label = *s;
+      ok &= s.has_value();
+    } else {
+      const std::vector<std::string> known = {main_key, "label"};
+      const std::string hint = DidYouMean(name, known);
+      Report(k.Mark(), sub,
+             "unknown key" + (hint.empty() ? " (expected " + Join(known) + ")" : hint));
+      ok = false;
+    }
+  }
+  if (!has_main) {
+    Report(item.Mark(), dotted, "missing key '" + std::string(main_key) + "'");
+    return false;
+  }
+  return ok;
+}
+
+void ExperimentParser::ParseSequences(const YAML::Node& key, const YAML::Node& value,
+                                      ExperimentConfig* config) {
+  if (!value.IsSequence() || value.size() == 0) {
+    Report(ValueMark(key, value), "sequences",
+           "expected a non-empty list of dataset specs, got " +
+               (value.IsSequence() ? std::string("an empty sequence") : Found(value)));
+    return;
+  }
+  for (size_t i = 0; i < value.size(); ++i) {
+    const std::string dotted = "sequences[" + std::to_string(i) + "]";
+    std::string spec, label;
+    YAML::Mark mark;
+    if (!ParseEntry(value[i], dotted, "spec", &spec, &mark, &label)) continue;
+    ExperimentSequence s;
+    s.spec = spec;
+    s.where = Position(mark);
+    s.resolved_spec = ResolveDatasetSpecPaths(spec, base_dir_, catalog_);
+    try {
+      s.dataset = ParseDatasetSpec(s.resolved_spec, catalog_);
+    } catch (const Error& e) {
+      Report(mark, dotted + (value[i].IsMap() ? ".spec" : ""), e.what());
+      continue;
+    }
+    s.label = label.empty() ? DefaultSequenceLabel(s.dataset) : label;
+    s.dir_name = SafeFolderName(s.label);
+    config->sequences.push_back(std::move(s));
+    sequence_marks_.push_back(mark);
+  }
+}
+
+void ExperimentParser::ParseVariants(const YAML::Node& key, const YAML::Node& value,
+                                     ExperimentConfig* config) {
+  if (!value.IsSequence() || value.size() == 0) {
+    Report(ValueMark(key, value), "variants",
+           "expected a non-empty list of pipeline files, got " +
+               (value.IsSequence() ? std::string("an empty sequence") : Found(value)));
+    return;
+  }
+  for (size_t i = 0; i < value.size(); ++i) {
+    const std::string dotted = "variants[" + std::to_string(i) + "]";
+    std::string file, label;
+    YAML::Mark mark;
+    if (!ParseEntry(value[i], dotted, "pipeline", &file, &mark, &label)) continue;
+    const std::string key_name = dotted + (value[i].IsMap() ? ".pipeline" : "");
+    ExperimentVariant v;
+    v.pipeline_file = file;
+    v.path = file[0] == '/' ? file : Absolute(base_dir_, file);
+    v.where = Position(mark);
+    std::error_code ec;
+    if (!fs::is_regular_file(v.path, ec)) {
+      Report(mark, key_name,
+             "pipeline file '" + v.path +
+                 "' not found (relative paths are read from the experiment file's folder, " +
+                 base_dir_ + ")");
+      continue;
+    }
+    try {
+      v.pipeline = LoadPipeline(v.path, catalog_);
+    } catch (const ConfigError& e) {
+      Report(mark, key_name,
+             "pipeline '" + file + "' has " + std::to_string(e.diagnostics().size()) +
+                 " error(s), listed below");
+      diagnostics_.insert(diagnostics_.end(), e.diagnostics().begin(), e.diagnostics().end());
+      continue;
+    } catch (const Error& e) {
+      Report(mark, key_name, e.what());
+      continue;
+    }
+    v.label = label.empty() ? v.pipeline.name : label;
+    v.dir_name = SafeFolderName(v.label);
+    config->variants.push_back(std::move(v));
+    variant_marks_.push_back(mark);
+  }
+}
+
+void ExperimentParser::ParseTables(const YAML::Node& key, const YAML::Node& value,
+                                   ExperimentConfig* config) {
+  const std::vector<std::string> names = ExperimentTableNames();
+  if (!value.IsSequence()) {
+    Report(ValueMark(key, value), "tables",
+           "expected a list of table names (" + Join(names) + "), got " + Found(value));
+    return;
+  }
+  std::map<std::string, int> first_line;
+  for (size_t i = 0; i < value.size(); ++i) {
+    const std::string dotted = "tables[" + std::to_string(i) + "]";
+    const YAML::Node& item = value[i];
+    if (!item.IsScalar()) {
+      Report(item.Mark(), dotted,
+             "expected a table name (" + Join(names) + "), got " + Found(item));
+      continue;
+    }
+    std::string name = item.Scalar();
+    std::transform(name.begin(), name.end(), name.begin(),
+                   [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+    const auto it = std::find(names.begin(), names.end(), name);
+    if (it == names.end()) {
+      const std::string hint = DidYouMean(name, names);
+      Report(item.Mark(), dotted,
+             "unknown table '" + item.Scalar() + "'" +
+                 (hint.empty() ? " (expected one of " + Join(names) + ")" : hint));
+      continue;
+    }
+    const int line = Position(item.Mark()).line;
+    if (!first_line.emplace(name, line).second) {
+      Report(item.Mark(), dotted,
+             "table '" + name + "' listed twice (first on line " +
+                 std::to_string(first_line[name]) + ")");
+      continue;
+    }
+    config->tables.push_back(static_cast<ExperimentTable>(it - names.begin()));
+  }
+}
+
+template <class T>
+void ExperimentParser::CheckUnique(const std::vector<T>& items, const char* list) {
+  const std::vector<YAML::Mark>& marks =
+      std::string(list) == "sequences" ? sequence_marks_ : variant_marks_;
+  std::map<std::string, size_t> by_folder;
+  for (size_t i = 0; i < items.size(); ++i) {
+    const auto [it, inserted] = by_folder.emplace(items[i].dir_name, i);
+    if (inserted) continue;
+    const T& first = items[it->second];
+    Report(
+        marks[i], std::string(list),
+        "label '" + items[i].label + "' " +
+            (first.label == items[i].label ? "is also the label of the entry on line "
+                                           : "gives the same folder name '" + items[i].dir_name +
+                                                 "' as the label '" + first.label + "' on line ") +
+            std::to_string(first.where.line) + "; give one of them another label");
+  }
+}
+
+ExperimentConfig ExperimentParser::Parse(const std::string& text) {
+  YAML::Node root;
+  try {
+    root = YAML::Load(text);
+  } catch (const YAML::Exception& e) {
+    Report(e.mark, "", "malformed YAML: " + e.msg);
+    throw ConfigError(std::move(diagnostics_));
+  }
+  const std::vector<std::string> known(kTopLevelKeys.begin(), kTopLevelKeys.end());
+  if (!root.IsMap()) {
+    Report(root.Mark(), "",
+           "expected a mapping of experiment keys (" + Join(known) + "), got " + Found(root));
+    throw ConfigError(std::move(diagnostics_));
+  }
+  ExperimentConfig config;
+  config.file = file_;
+  bool has_name = false, has_sequences = false, has_variants = false, has_tables = false;
+  for (const auto& [key, value] : Entries(root, "")) {
+    const std::string& k = key.Scalar();
+    const YAML::Mark mark = ValueMark(key, value);
+    if (k == "name") {
+      has_name = true;
+      config.name = NonEmptyString(mark, value, k).value_or("");
+    } else if (k == "description") {
+      if (!value.IsScalar()) {
+        Report(mark, k, "expected a string, got " + Found(value));
+      } else {
+        config.description = value.Scalar();
+      }
+    } else if (k == "sequences") {
+      has_sequences = true;
+      ParseSequences(key, value, &config);
+    } else if (k == "variants") {
+      has_variants = true;
+      ParseVariants(key, value, &config);
+    } else if (k == "tables") {
+      has_tables = true;
+      ParseTables(key, value, &config);
+    } else if (k == "repeats") {
+      char* end = nullptr;
+      const std::string s = value.IsScalar() ? value.Scalar() : "";
+      const long n = std::strtol(s.c_str(), &end, 10);
+      if (s.empty() || *end != '\0' || n < 1 || n > 1000) {
+        Report(mark, k, "expected an integer in [1, 1000], got " + Found(value));
+      } else {
+        config.repeats = static_cast<int>(n);
+      }
+    } else if (k == "render") {
+      bool b = false;
+      if (!value.IsScalar() || !YAML::convert<bool>::decode(value, b)) {
+        Report(mark, k, "expected true or false, got " + Found(value));
+      } else {
+        config.render = b;
+      }
+    } else {
+      const std::string hint = DidYouMean(k, known);
+      Report(key.Mark(), k,
+             "unknown key" + (hint.empty() ? " (expected one of " + Join(known) + ")" : hint));
+    }
+  }
+  if (!has_name) {
+    Report(root.Mark(), "name", "missing required key: expected the experiment's name");
+  }
+  if (!has_sequences) {
+    Report(root.Mark(), "sequences", "missing required key: expected a list of dataset specs");
+  }
+  if (!has_variants) {
+    Report(root.Mark(), "variants", "missing required key: expected a list of pipeline files");
+  }
+  if (!has_tables) {
+    config.tables = {ExperimentTable::kAte, ExperimentTable::kRpe, ExperimentTable::kRuntime};
+  }
+  CheckUnique(config.sequences, "sequences");
+  CheckUnique(config.variants, "variants");
+  if (!diagnostics_.empty()) throw ConfigError(std::move(diagnostics_));
+  return config;
+}
+
+}  // namespace
+
+const char* ToString(ExperimentTable table) {
+  const size_t i = static_cast<size_t>(table);
+  return i < kTableNames.size() ? kTableNames[i] : "unknown";
+}
+
+std::vector<std::string> ExperimentTableNames() {
+  return std::vector<std::string>(kTableNames.begin(), kTableNames.end());
+}
+
+std::string ResolveDatasetSpecPaths(const std::string& spec, const std::string& base_dir,
+                                    const PluginCatalog& catalog) {
+  const size_t name_end = spec.find_first_of(":?");
+  const bool names_source = name_end != std::string::npos &&
+                            catalog.Find(SB_KIND_SOURCE, spec.substr(0, name_end)) != nullptr;
+  if (!names_source) return IsRelativePath(spec) ? Absolute(base_dir, spec) : spec;
+  if (spec[name_end] != ':') return spec;
+  const size_t query_start = spec.find('?', name_end);
+  const size_t location_end = query_start == std::string::npos ? spec.size() : query_start;
+  const std::string location = spec.substr(name_end + 1, location_end - name_end - 1);
+  if (!IsRelativePath(location)) return spec;
+  return spec.substr(0, name_end + 1) + Absolute(base_dir, location) + spec.substr(location_end);
+}
+
+std::string SafeFolderName(const std::string& label) {
+  std::string out;
+  for (char c : label) {
+    const bool safe = std::isalnum(static_cast<unsigned char>(c)) || c == '.' || c == '_' ||
+                      c == '=' || c == '+' || c == '-';
+    if (safe) {
+      out += c;
+    } else if (out.empty() || out.back() != '-') {
+      out += '-';
+    }
+  }
+  const size_t begin = out.find_first_not_of("-.");
+  if (begin == std::string::npos) return "run";
+  const size_t end = out.find_last_not_of("-.");
+  return out.substr(begin, end - begin + 1);
+}
+
+std::string DefaultSequenceLabel(const DatasetSpec& spec) {
+  const std::string& loc = spec.location;
+  if (loc.find('/') != std::string::npos) {
+    std::string trimmed = loc;
+    while (trimmed.size() > 1 && trimmed.back() == '/') trimmed.pop_back();
+    const std::string last = fs::path(trimmed).filename().string();
+    if (!last.empty()) return last;
+  }
+  std::string label = loc.empty() ? spec.source_plugin : loc;
+  const size_t q = spec.text.find('?');
+  if (q != std::string::npos) {
+    std::string query = spec.text.substr(q + 1);
+    std::replace(query.begin(), query.end(), '&', ' ');
+    label += " " + query;
+  }
+  return label;
+}
+
+ExperimentConfig ParseExperiment(const std::string& text, const std::string& file,
+                                 const PluginCatalog& catalog) {
+  return ExperimentParser(file, catalog).Parse(text);
+}
+
+ExperimentConfig LoadExperiment(const std::string& path, const PluginCatalog& catalog) {
+  std::string text;
+  try {
+    text = ReadFileOrThrow(path);
+  } catch (const Error& e) {
+    throw Error(ErrorCode::kConfig, std::string(e.what()) + " (experiment file)");
+  }
+  return ParseExperiment(text, path, catalog);
+}
+
+}  // namespace stereobench

@@ -1,0 +1,1010 @@
+#include "stereobench/reports/experiment_report.h"
+
+#include "stereobench/error.h"
+#include "stereobench/host/atomic_file.h"
+#include "stereobench/host/metrics.h"
+#include "stereobench/host/trajectory_io.h"
+#include "stereobench/reports/html_page.h"
+#include "stereobench/reports/metric_tables.h"
+#include "stereobench/reports/plot.h"
+
+#include <algorithm>
+#include <cmath>
+#include <ctime>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <map>
+#include <optional>
+#include <sstream>
+
+namespace stereobench {
+
+double Percentile(std::vector<double> values, double p) {
+  values.erase(
+      std::remove_if(values.begin(), values.end(), [](double v) { return !std::isfinite(v); }),
+      values.end());
+  if (values.empty()) return std::numeric_limits<double>::quiet_NaN();
+  std::sort(values.begin(), values.end());
+  const double rank = std::clamp(p, 0.0, 100.0) / 100.0 * (values.size() - 1);
+  const size_t lo = static_cast<size_t>(std::floor(rank));
+  const size_t hi = std::min(lo + 1, values.size() - 1);
+  return values[lo] + (rank - lo) * (values[hi] - values[lo]);
+}
+
+namespace {
+
+namespace fs = std::filesystem;
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+// frames.csv, column by column.
+struct FramesTable {
+  std::vector<std::string> columns;
+  std::vector<std::vector<double>> data;  // data[c][row]
+
+  const std::vector<double>* Column(const std::string& name) const {
+    const auto it = std::find(columns.begin(), columns.end(), name);
+    return it == columns.end() ? nullptr : &data[it - columns.begin()];
+  }
+  size_t rows() const { return data.empty() ? 0 : data[0].size(); }
+  double At(const std::string& name, size_t row) const {
+    const std::vector<double>* c = Column(name);
+    return c != nullptr && row < c->size() ? (*c)[row] : kNaN;
+  }
+};
+
+std::vector<std::string> SplitCsvLine(const std::string& line) {
+  std::vector<std::string> out;
+  size_t begin = 0;
+  for (size_t end; (end = line.find(',', begin)) != std::string::npos; begin = end + 1) {
+    out.push_back(line.substr(begin, end - begin));
+  }
+  out.push_back(line.substr(begin));
+  return out;
+}
+
+FramesTable ReadFramesCsv(const std::string& path) {
+  std::istringstream in(ReadFileOrThrow(path));
+  FramesTable t;
+  std::string line;
+  if (!std::getline(in, line)) throw Error(ErrorCode::kInput, path + ": empty, expected a header");
+  t.columns = SplitCsvLine(line);
+  t.data.resize(t.columns.size());
+  for (int line_no = 2; std::getline(in, line); ++line_no) {
+    if (line.empty()) continue;
+    const std::vector<std::string> cells = SplitCsvLine(line);
+    if (cells.size() != t.columns.size()) {
+      throw Error(ErrorCode::kInput, path + ":" + std::to_string(line_no) + ": expected " +
+                                         std::to_string(t.columns.size()) + " values, got " +
+                                         std::to_string(cells.size()));
+    }
+    for (size_t c = 0; c < cells.size(); ++c) {
+      char* end = nullptr;
+      const double v = std::strtod(cells[c].c_str(), &end);
+      t.data[c].push_back(end == cells[c].c_str() ? kNaN : v);
+    }
+  }
+  return t;
+}
+
+struct RunData {
+  bool ok = false;
+  std::string error;  // why it could not be read
+  std::vector<TimedPose> gt, est;
+  FramesTable frames;
+  std::string odometry_note;
+  std::optional<AteResult> ate;
+  std::optional<RpeResult> rpe;
+  std::optional<PaperAxisErrors> axis;
+};
+
+RunData LoadRun(const std::string& dir) {
+  RunData d;
+  try {
+    d.odometry_note = ReadRunManifest(dir).odometry_note;
+    d.est = ReadTrajectory(dir + "/trajectory.tum", TrajectoryFormat::kTum);
+    std::error_code ec;
+    if (fs::is_regular_file(dir + "/groundtruth.tum", ec)) {
+      d.gt = ReadTrajectory(dir + "/groundtruth.tum", TrajectoryFormat::kTum);
+    }
+    d.frames = ReadFramesCsv(dir + "/frames.csv");
+  } catch (const std::exception& e) {
+    d.error = e.what();
+    return d;
+  }
+  d.ok = true;
+  if (!d.gt.empty()) {
+    // Each metric on its own: a too-short run may allow one and not another.
+    try {
+      d.ate = ComputeAte(d.gt, d.est, AteOptions{});
+    } catch (const Error&) {
+    }
+    try {
+      d.rpe = ComputeRpe(d.gt, d.est, RpeOptions{});
+    } catch (const Error&) {
+    }
+    try {
+      d.axis = ComputePaperAxisErrors(d.gt, d.est);
+    } catch (const Error&) {
+    }
+  }
+  return d;
+}
+
+double Mean(const std::vector<double>& v) {
+  double s = 0;
+  size_t n = 0;
+  for (double x : v) {
+    if (std::isfinite(x)) {
+      s += x;
+      ++n;
+    }
+  }
+  return n ? s / n : kNaN;
+}
+
+double PopulationStd(const std::vector<double>& v) {
+  const double m = Mean(v);
+  double s = 0;
+  size_t n = 0;
+  for (double x : v) {
+    if (std::isfinite(x)) {
+      s += (x - m) * (x - m);
+      ++n;
+    }
+  }
+  return n ? std::sqrt(s / n) : kNaN;
+}
+
+// One cell from the values of the repeats that have results (NaN: not computable).
+Cell AggregateCell(const std::vector<double>& values, int expected, int precision) {
+  if (values.empty()) return Cell::Text("failed");
+  std::vector<double> finite;
+  for (double v : values) {
+    if (std::isfinite(v)) finite.push_back(v);
+  }
+  if (finite.empty()) return Cell::Text("n/a");
+  if (expected <= 1) return Cell::Number(finite[0], precision);
+  std::string text = Cell::Number(Mean(finite), precision).text() + " (" +
+                     Cell::Number(PopulationStd(finite), precision).text() + ")";
+  if (static_cast<int>(finite.size()) < expected) text += " n=" + std::to_string(finite.size());
+  return Cell::Text(text);
+}
+
+std::string RepeatAveraging(int repeats) {
+  return repeats > 1 ? "; with " + std::to_string(repeats) +
+                           " repeats each cell is mean (std) over the repeats"
+                     : "";
+}
+
+// "12.3" for captions.
+std::string Short(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof(buf), "%.3g", v);
+  return buf;
+}
+
+constexpr const char* kStageColumns[] = {"decode_ms",   "detect_ms", "track_ms", "stereo_ms",
+                                         "estimate_ms", "fusion_ms", "total_ms"};
+constexpr const char* kStageNames[] = {"decode",   "detect", "track", "stereo",
+                                       "estimate", "fusion", "total"};
+
+class ReportBuilder {
+ public:
+  ReportBuilder(const ExperimentConfig& e, const CompareResult& r, const ExperimentReportOptions& o)
+      : e_(e), r_(r), o_(o), repeats_(std::max(1, r.repeats)) {
+    data_.reserve(r.runs.size());
+    for (const CompareRun& run : r.runs) {
+      data_.push_back(run.has_results() ? LoadRun(run.dir) : RunData{});
+    }
+  }
+
+  ExperimentReport Build();
+
+ private:
+  const RunData* Data(size_t v, size_t s, int rep) const {
+    for (size_t i = 0; i < r_.runs.size(); ++i) {
+      const CompareRun& run = r_.runs[i];
+      if (run.variant == v && run.sequence == s && run.repeat == rep) {
+        return data_[i].ok ? &data_[i] : nullptr;
+      }
+    }
+    return nullptr;
+  }
+  // The first repeat of (v, s) with results.
+  const RunData* FirstData(size_t v, size_t s) const {
+    for (int rep = 0; rep < repeats_; ++rep) {
+      if (const RunData* d = Data(v, s, rep)) return d;
+    }
+    return nullptr;
+  }
+  // Ground truth of a sequence: the same in every run of it.
+  const RunData* AnyWithGroundTruth(size_t s) const {
+    for (size_t v = 0; v < e_.variants.size(); ++v) {
+      for (int rep = 0; rep < repeats_; ++rep) {
+        const RunData* d = Data(v, s, rep);
+        if (d != nullptr && !d->gt.empty()) return d;
+      }
+    }
+    return nullptr;
+  }
+  template <class F>
+  Cell Aggregate(size_t v, size_t s, int precision, F f) const {
+    std::vector<double> values;
+    for (int rep = 0; rep < repeats_; ++rep) {
+      if (const RunData* d = Data(v, s, rep)) values.push_back(f(*d));
+    }
+    return AggregateCell(values, repeats_, precision);
+  }
+  // Mean over sequences of the per-sequence mean over repeats.
+  template <class F>
+  Cell MeanOverSequences(size_t v, int precision, F f) const {
+    std::vector<double> per_sequence;
+    for (size_t s = 0; s < e_.sequences.size(); ++s) {
+      std::vector<double> values;
+      for (int rep = 0; rep < repeats_; ++rep) {
+        if (const RunData* d = Data(v, s, rep)) values.push_back(f(*d));
+      }
+      const double m = Mean(values);
+      if (std::isfinite(m)) per_sequence.push_back(m);
+    }
+    if (per_sequence.empty()) return Cell::Text("n/a");
+    Cell c = Cell::Number(Mean(per_sequence), precision);
+    if (per_sequence.size() < e_.sequences.size()) {
+      return Cell::Text(c.text() + " (" + std::to_string(per_sequence.size()) + " of " +
+                        std::to_string(e_.sequences.size()) + ")");
+    }
+    return c;
+  }
+  bool HasStereo(size_t v) const { return !e_.variants[v].pipeline.stereo.empty(); }
+  bool HasDetector(size_t v) const { return e_.variants[v].pipeline.detector.has_value(); }
+
+  Table RunsTable() const;
+  Table PaperAxisErrorsTable() const;
+  std::optional<Table> FeatureCountsTable(std::vector<std::string>* notes) const;
+  Table AteTableOf() const;
+  Table RpeTableOf() const;
+  Table KittiDriftTableOf() const;
+  Table RuntimeTable() const;
+  Table ThesisLocationsTable() const;
+  std::optional<Table> ThesisStatisticsTable(std::vector<std::string>* notes) const;
+  std::vector<size_t> Locations(size_t frames, std::string* note) const;
+  void AddPlots(ExperimentReport* report) const;
+
+  const ExperimentConfig& e_;
+  const CompareResult& r_;
+  const ExperimentReportOptions& o_;
+  int repeats_;
+  std::vector<RunData> data_;  // per r_.runs entry
+};
+
+Table ReportBuilder::RunsTable() const {
+  Table t;
+  t.title = "Runs";
+  t.units = "s (wall time of each run's process)";
+  t.averaging = "one row per run";
+  t.run_count = static_cast<int>(r_.runs.size());
+  t.note = "skipped: complete from an earlier invocation with the same run key";
+  t.AddColumn("Variant", ColumnAlign::kLeft);
+  t.AddColumn("Sequence", ColumnAlign::kLeft);
+  if (repeats_ > 1) t.AddColumn("Repeat");
+  t.AddColumn("Status", ColumnAlign::kLeft);
+  t.AddColumn("Time [s]");
+  t.AddColumn("Reason", ColumnAlign::kLeft);
+  for (size_t i = 0; i < r_.runs.size(); ++i) {
+    const CompareRun& run = r_.runs[i];
+    std::vector<Cell> row = {Cell::Text(e_.variants[run.variant].label),
+                             Cell::Text(e_.sequences[run.sequence].label)};
+    if (repeats_ > 1) row.push_back(Cell::Integer(run.repeat + 1));
+    const bool unreadable = run.has_results() && !data_[i].ok;
+    row.push_back(Cell::Text(unreadable ? "failed" : ToString(run.state)));
+    row.push_back(run.state == RunState::kSkipped ? Cell::Text("-") : Cell::Number(run.seconds, 1));
+    row.push_back(Cell::Text(unreadable ? "unreadable results: " + data_[i].error : run.reason));
+    t.AddRow(std::move(row));
+  }
+  return t;
+}
+
+Table ReportBuilder::PaperAxisErrorsTable() const {
+  std::vector<std::string> names;
+  for (const ExperimentVariant& v : e_.variants) names.push_back(v.label);
+  // The layout and caption of reports::PaperAxisTable; the rows are filled here so that failed
+  // runs and repeats show as such.
+  Table t = PaperAxisTable(names, {}, {}, repeats_, 0);
+  t.averaging += RepeatAveraging(repeats_);
+  const char* labels[] = {"Average", "Max", "RMSE", "Std"};
+  for (size_t s = 0; s < e_.sequences.size(); ++s) {
+    t.AddRowGroup(e_.sequences[s].label);
+    for (int row = 0; row < 4; ++row) {
+      std::vector<Cell> cells = {Cell::Text(labels[row])};
+      for (size_t v = 0; v < e_.variants.size(); ++v) {
+        for (int axis = 0; axis < 2; ++axis) {
+          cells.push_back(Aggregate(v, s, 0, [&](const RunData& d) {
+            if (!d.axis) return kNaN;
+            const AxisErrorStats& a = axis == 0 ? d.axis->x : d.axis->y;
+            return row == 0   ? a.average_mm
+                   : row == 1 ? a.max_abs_mm
+                   : row == 2 ? a.rmse_mm
+                              : a.std_mm;
+          }));
+        }
+      }
+      t.AddRow(std::move(cells));
+    }
+  }
+  return t;
+}
+
+std::optional<Table> ReportBuilder::FeatureCountsTable(std::vector<std::string>* notes) const {
+  Table t;
+  t.title = "Stereo-matched features (Kim et al., Table 2 layout)";
+  t.units = "features with a right-image correspondence";
+  t.alignment = "not applicable";
+  t.averaging =
+      "Mean/frame over all frames of a run, Total summed over them; per-matcher columns count "
+      "what each plugin of a chained stereo stage matched (frames.csv matched_<i>_<plugin>)" +
+      RepeatAveraging(repeats_);
+  t.run_count = repeats_;
+  t.AddColumn("Experiment", ColumnAlign::kLeft);
+  std::vector<size_t> variants;
+  for (size_t v = 0; v < e_.variants.size(); ++v) {
+    if (!HasStereo(v)) continue;
+    variants.push_back(v);
+    std::vector<std::string> headers = {"Mean/frame", "Total"};
+    const auto& stereo = e_.variants[v].pipeline.stereo;
+    if (stereo.size() > 1) {
+      for (const StageConfig& st : stereo) headers.push_back(st.plugin + " mean/frame");
+    }
+    t.AddColumnGroup(e_.variants[v].label, headers);
+  }
+  if (variants.empty()) {
+    notes->push_back("feature_counts: no variant has a stereo stage; the table is left out");
+    return std::nullopt;
+  }
+  for (size_t s = 0; s < e_.sequences.size(); ++s) {
+    std::vector<Cell> cells = {Cell::Text(e_.sequences[s].label)};
+    for (size_t v : variants) {
+      auto column_stats = [](const RunData& d, const std::string& column) {
+        const std::vector<double>* c = d.frames.Column(column);
+        return c != nullptr ? ComputeCountStats(*c) : CountStats{kNaN, kNaN, kNaN, kNaN, 0};
+      };
+      cells.push_back(
+          Aggregate(v, s, 1, [&](const RunData& d) { return column_stats(d, "matched").mean; }));
+      cells.push_back(
+          Aggregate(v, s, 0, [&](const RunData& d) { return column_stats(d, "matched").sum; }));
+      const auto& stereo = e_.variants[v].pipeline.stereo;
+      if (stereo.size() > 1) {
+        for (size_t i = 0; i < stereo.size(); ++i) {
+          const std::string column = "matched_" + std::to_string(i) + "_" + stereo[i].plugin;
+          cells.push_back(
+              Aggregate(v, s, 1, [&](const RunData& d) { return column_stats(d, column).mean; }));
+        }
+      }
+    }
+    t.AddRow(std::move(cells));
+  }
+  return t;
+}
+
+Table ReportBuilder::AteTableOf() const {
+  Table t;
+  t.title = "Absolute trajectory error";
+  t.units = "m (translation), deg (rotation)";
+  t.alignment = "SE(3) Umeyama (rotation and translation, no scale), per run";
+  t.averaging =
+      "statistics over all matched poses of a run; Mean over sequences is the mean of the "
+      "per-sequence values" +
+      RepeatAveraging(repeats_);
+  t.run_count = repeats_;
+  t.note =
+      "On a straight path the rotation about the path is not observable by the SE(3) fit, so "
+      "the rotation RMSE can be arbitrary there";
+  t.AddColumn("Variant", ColumnAlign::kLeft);
+  t.AddColumnGroup("Translation", {"RMSE", "Mean", "Median", "Max"});
+  t.AddColumnGroup("Rotation", {"RMSE"});
+  t.AddColumn("Poses");
+  using Getter = double (*)(const AteResult&);
+  const Getter getters[] = {[](const AteResult& a) { return a.translation_m.rmse; },
+                            [](const AteResult& a) { return a.translation_m.mean; },
+                            [](const AteResult& a) { return a.translation_m.median; },
+                            [](const AteResult& a) { return a.translation_m.max; },
+                            [](const AteResult& a) { return a.rotation_deg.rmse; },
+                            [](const AteResult& a) { return static_cast<double>(a.matched); }};
+  const int precisions[] = {4, 4, 4, 4, 3, 0};
+  for (int group = 0; group <= static_cast<int>(e_.sequences.size()); ++group) {
+    const bool mean_row = group == static_cast<int>(e_.sequences.size());
+    if (mean_row && e_.sequences.size() < 2) break;
+    t.AddRowGroup(mean_row ? "Mean over sequences" : e_.sequences[group].label);
+    for (size_t v = 0; v < e_.variants.size(); ++v) {
+      std::vector<Cell> cells = {Cell::Text(e_.variants[v].label)};
+      for (int k = 0; k < 6; ++k) {
+        const auto f = [&](const RunData& d) { return d.ate ? getters[k](*d.ate) : kNaN; };
+        cells.push_back(mean_row ? MeanOverSequences(v, precisions[k], f)
+                                 : Aggregate(v, group, precisions[k], f));
+      }
+      t.AddRow(std::move(cells));
+    }
+  }
+  return t;
+}
+
+Table ReportBuilder::RpeTableOf() const {
+  Table t;
+  t.title = "Relative pose error over 1 frame";
+  t.units = "m (translation), deg (rotation)";
+  t.alignment = "none (relative motions)";
+  t.averaging =
+      "statistics over all pose pairs 1 frame apart; Mean over sequences is the mean of the "
+      "per-sequence values" +
+      RepeatAveraging(repeats_);
+  t.run_count = repeats_;
+  t.AddColumn("Variant", ColumnAlign::kLeft);
+  t.AddColumnGroup("Translation", {"RMSE", "Mean", "Max"});
+  t.AddColumnGroup("Rotation", {"RMSE", "Mean", "Max"});
+  t.AddColumn("Pairs");
+  using Getter = double (*)(const RpeResult&);
+  const Getter getters[] = {[](const RpeResult& a) { return a.translation_m.rmse; },
+                            [](const RpeResult& a) { return a.translation_m.mean; },
+                            [](const RpeResult& a) { return a.translation_m.max; },
+                            [](const RpeResult& a) { return a.rotation_deg.rmse; },
+                            [](const RpeResult& a) { return a.rotation_deg.mean; },
+                            [](const RpeResult& a) { return a.rotation_deg.max; },
+                            [](const RpeResult& a) { return static_cast<double>(a.pairs); }};
+  const int precisions[] = {4, 4, 4, 3, 3, 3, 0};
+  for (int group = 0; group <= static_cast<int>(e_.sequences.size()); ++group) {
+    const bool mean_row = group == static_cast<int>(e_.sequences.size());
+    if (mean_row && e_.sequences.size() < 2) break;
+    t.AddRowGroup(mean_row ? "Mean over sequences" : e_.sequences[group].label);
+    for (size_t v = 0; v < e_.variants.size(); ++v) {
+      std::vector<Cell> cells = {Cell::Text(e_.variants[v].label)};
+      for (int k = 0; k < 7; ++k) {
+        const auto f = [&](const RunData& d) { return d.rpe ? getters[k](*d.rpe) : kNaN; };
+        cells.push_back(mean_row ? MeanOverSequences(v, precisions[k], f)
+                                 : Aggregate(v, group, precisions[k], f));
+      }
+      t.AddRow(std::move(cells));
+    }
+  }
+  return t;
+}
+
+Table ReportBuilder::KittiDriftTableOf() const {
+  Table t;
+  t.title = "KITTI odometry drift";
+  t.units = "t_err in %, r_err in deg/100 m";
+  t.alignment = "none (segment-relative, KITTI devkit protocol)";
+  t.averaging =
+      "mean over all segments of a run (first frames every 10 frames)" + RepeatAveraging(repeats_);
+  t.run_count = repeats_;
+  t.AddColumn("Variant", ColumnAlign::kLeft);
+  t.AddColumn("Segments");
+  t.AddColumn("t_err [%]");
+  t.AddColumn("r_err [deg/100 m]");
+  std::string lengths_note;
+  const std::vector<double> devkit = KittiDriftOptions{}.lengths_m;
+  for (size_t s = 0; s < e_.sequences.size(); ++s) {
+    // Segment lengths suited to the sequence: the devkit's when the longest of them fits in the
+    // path, else 10 %, 20 %, ..., 80 % of the path.
+    KittiDriftOptions options;
+    const RunData* with_gt = AnyWithGroundTruth(s);
+    double path_m = kNaN;
+    if (with_gt != nullptr) {
+      std::vector<Eigen::Isometry3d> poses;
+      for (const TimedPose& p : with_gt->gt) poses.push_back(p.pose);
+      path_m = PathDistances(poses).back();
+      if (path_m < devkit.back()) {
+        options.lengths_m.clear();
+        for (int k = 1; k <= 8; ++k) options.lengths_m.push_back(path_m * k / 10.0);
+      }
+    }
+    lengths_note += std::string(lengths_note.empty() ? "" : "; ") + e_.sequences[s].label + ": ";
+    if (with_gt == nullptr) {
+      lengths_note += "no ground truth";
+    } else if (options.lengths_m == devkit) {
+      lengths_note += "devkit lengths 100, 200, ..., 800 m (path " + Short(path_m) + " m)";
+    } else {
+      lengths_note += "10 %, 20 %, ..., 80 % of the " + Short(path_m) + " m path (" +
+                      Short(options.lengths_m.front()) + " to " + Short(options.lengths_m.back()) +
+                      " m), the path being shorter than 800 m";
+    }
+    t.AddRowGroup(e_.sequences[s].label);
+    for (size_t v = 0; v < e_.variants.size(); ++v) {
+      const auto drift = [&](const RunData& d) -> std::optional<KittiDriftResult> {
+        if (d.gt.empty()) return std::nullopt;
+        try {
+          return ComputeKittiDrift(d.gt, d.est, options);
+        } catch (const Error&) {
+          return std::nullopt;
+        }
+      };
+      // Each run's drift is computed once for its three cells.
+      std::map<const RunData*, std::optional<KittiDriftResult>> cache;
+      const auto get = [&](const RunData& d) -> const std::optional<KittiDriftResult>& {
+        auto it = cache.find(&d);
+        if (it == cache.end()) it = cache.emplace(&d, drift(d)).first;
+        return it->second;
+      };
+      t.AddRow({Cell::Text(e_.variants[v].label),
+                Aggregate(v, s, 0,
+                          [&](const RunData& d) {
+                            const auto& k = get(d);
+                            return k ? double(k->segments) : kNaN;
+                          }),
+                Aggregate(v, s, 3,
+                          [&](const RunData& d) {
+                            const auto& k = get(d);
+                            return k && k->has_segments() ? k->t_err_percent : kNaN;
+                          }),
+                Aggregate(v, s, 3, [&](const RunData& d) {
+                  const auto& k = get(d);
+                  return k && k->has_segments() ? k->r_err_deg_per_100m : kNaN;
+                })});
+    }
+  }
+  t.note = "Segment lengths: " + lengths_note + ". n/a: no segment fits";
+  return t;
+}
+
+Table ReportBuilder::RuntimeTable() const {
+  Table t;
+  t.title = "Runtime per frame";
+  t.units = "ms per frame (stages), frames/s (fps)";
+  t.alignment = "not applicable";
+  t.averaging =
+      "median and p90 (linear interpolation) over the frames of all sequences of a variant, "
+      "pooled; fps = 1000 / mean total ms (frames.csv: decode through fusion, whole frame)" +
+      RepeatAveraging(repeats_);
+  t.run_count = repeats_;
+  t.AddColumn("Variant", ColumnAlign::kLeft);
+  for (const char* stage : kStageNames) t.AddColumnGroup(stage, {"median", "p90"});
+  t.AddColumn("fps");
+  for (size_t v = 0; v < e_.variants.size(); ++v) {
+    std::vector<Cell> cells = {Cell::Text(e_.variants[v].label)};
+    // Per repeat: the frames of every sequence pooled.
+    std::vector<std::vector<std::vector<double>>> pooled;  // [repeat][stage][frame]
+    for (int rep = 0; rep < repeats_; ++rep) {
+      std::vector<std::vector<double>> stages(std::size(kStageColumns));
+      bool any = false;
+      for (size_t s = 0; s < e_.sequences.size(); ++s) {
+        const RunData* d = Data(v, s, rep);
+        if (d == nullptr) continue;
+        any = true;
+        for (size_t k = 0; k < std::size(kStageColumns); ++k) {
+          if (const std::vector<double>* c = d->frames.Column(kStageColumns[k])) {
+            stages[k].insert(stages[k].end(), c->begin(), c->end());
+          }
+        }
+      }
+      if (any) pooled.push_back(std::move(stages));
+    }
+    for (size_t k = 0; k < std::size(kStageColumns); ++k) {
+      for (double p : {50.0, 90.0}) {
+        std::vector<double> values;
+        for (const auto& stages : pooled) values.push_back(Percentile(stages[k], p));
+        cells.push_back(AggregateCell(values, repeats_, 2));
+      }
+    }
+    std::vector<double> fps;
+    for (const auto& stages : pooled) {
+      const double mean_ms = Mean(stages.back());
+      fps.push_back(mean_ms > 0 ? 1000.0 / mean_ms : kNaN);
+    }
+    cells.push_back(AggregateCell(fps, repeats_, 1));
+    t.AddRow(std::move(cells));
+  }
+  return t;
+}
+
+std::vector<size_t> ReportBuilder::Locations(size_t frames, std::string* note) const {
+  std::vector<size_t> out;
+  if (frames <= 20) {
+    for (size_t k = 0; k < frames; ++k) out.push_back(k);
+    return out;
+  }
+  // A long sequence: 11 frames evenly spread, first and last included.
+  for (size_t i = 0; i <= 10; ++i) out.push_back((i * (frames - 1) + 5) / 10);
+  *note = "sequences longer than 20 frames show 11 evenly spaced frames";
+  return out;
+}
+
+// Planar pose of the thesis's tables: x to the right and z forward (cm), heading in degrees.
+struct ThesisPose {
+  double x_cm = kNaN, z_cm = kNaN, theta_deg = kNaN;
+};
+
+ThesisPose ToThesis(const Eigen::Isometry3d& world_from_robot) {
+  ThesisPose p;
+  const Eigen::Vector3d t = world_from_robot.translation();
+  p.z_cm = t.x() * 100.0;
+  p.x_cm = -t.y() * 100.0;
+  const Eigen::Vector3d fwd = world_from_robot.linear() * Eigen::Vector3d::UnitX();
+  double deg = std::atan2(fwd.y(), fwd.x()) * 180.0 / 3.14159265358979323846;
+  // Printed like the thesis's Table 2: 359.47 for a slight turn to the right.
+  if (deg < 0) deg += 360.0;
+  if (deg >= 359.995) deg -= 360.0;
+  p.theta_deg = deg;
+  return p;
+}
+
+// The pose with timestamp t_ns in a trajectory, or null.
+const Eigen::Isometry3d* PoseAt(const std::vector<TimedPose>& trajectory, int64_t t_ns) {
+  const auto it = std::lower_bound(trajectory.begin(), trajectory.end(), t_ns,
+                                   [](const TimedPose& p, int64_t t) { return p.t_ns < t; });
+  return it != trajectory.end() && it->t_ns == t_ns ? &it->pose : nullptr;
+}
+
+Table ReportBuilder::ThesisLocationsTable() const {
+  Table t;
+  t.title = "Robot locations (thesis Tables 1 and 2 layout)";
+  t.units = "cm (x to the right, z forward), deg (heading, counter-clockwise, modulo 360)";
+  t.alignment =
+      "none beyond the common start: every trajectory relative to its first pose (the thesis "
+      "adds its start offset x = 257.5 cm)";
+  t.averaging =
+      "one pose per location (frame); dx, dz: step from the previous location; Error: "
+      "planar distance to the true location" +
+      RepeatAveraging(repeats_);
+  t.run_count = repeats_;
+  t.AddColumn("Location");
+  t.AddColumnGroup("True", {"x", "z", "dx", "dz"});
+  for (const ExperimentVariant& v : e_.variants) {
+    t.AddColumnGroup(v.label, {"theta", "x", "z", "dx", "dz", "Error"});
+  }
+  std::string note;
+  for (size_t s = 0; s < e_.sequences.size(); ++s) {
+    t.AddRowGroup(e_.sequences[s].label);
+    const RunData* truth = AnyWithGroundTruth(s);
+    if (truth == nullptr) {
+      std::vector<Cell> cells = {Cell::Text("-")};
+      while (cells.size() < t.columns.size()) cells.push_back(Cell::Text("n/a"));
+      t.AddRow(std::move(cells));
+      continue;
+    }
+    const std::vector<TimedPose>& gt = truth->gt;
+    const std::vector<size_t> locations = Locations(gt.size(), &note);
+    for (size_t li = 0; li < locations.size(); ++li) {
+      const size_t k = locations[li];
+      const size_t prev = li > 0 ? locations[li - 1] : k;
+      const ThesisPose g = ToThesis(gt[k].pose), gp = ToThesis(gt[prev].pose);
+      std::vector<Cell> cells = {Cell::Integer(static_cast<int64_t>(li))};
+      cells.push_back(Cell::Number(g.x_cm, 1));
+      cells.push_back(Cell::Number(g.z_cm, 1));
+      cells.push_back(li > 0 ? Cell::Number(g.x_cm - gp.x_cm, 1) : Cell::Empty());
+      cells.push_back(li > 0 ? Cell::Number(g.z_cm - gp.z_cm, 1) : Cell::Empty());
+      for (size_t v = 0; v < e_.variants.size(); ++v) {
+        const auto at = [&](const RunData& d, size_t frame) {
+          const Eigen::Isometry3d* p = PoseAt(d.est, gt[frame].t_ns);
+          return p != nullptr ? ToThesis(*p) : ThesisPose{};
+        };
+        cells.push_back(Aggregate(v, s, 2, [&](const RunData& d) { return at(d, k).theta_deg; }));
+        cells.push_back(Aggregate(v, s, 1, [&](const RunData& d) { return at(d, k).x_cm; }));
+        cells.push_back(Aggregate(v, s, 1, [&](const RunData& d) { return at(d, k).z_cm; }));
+        for (int axis = 0; axis < 2; ++axis) {
+          if (li == 0) {
+            cells.push_back(Cell::Empty());
+            continue;
+          }
+          cells.push_back(Aggregate(v, s, 1, [&](const RunData& d) {
+            const ThesisPose a = at(d, k), b = at(d, prev);
+            return axis == 0 ? a.x_cm - b.x_cm : a.z_cm - b.z_cm;
+          }));
+        }
+        cells.push_back(Aggregate(v, s, 1, [&](const RunData& d) {
+          const ThesisPose a = at(d, k);
+          return std::hypot(a.x_cm - g.x_cm, a.z_cm - g.z_cm);
+        }));
+      }
+      t.AddRow(std::move(cells));
+    }
+  }
+  if (!note.empty()) t.note = note;
+  return t;
+}
+
+std::optional<Table> ReportBuilder::ThesisStatisticsTable(std::vector<std::string>* notes) const {
+  Table t;
+  t.title = "Feature statistics per location (thesis Table 4 layout)";
+  t.units = "features";
+  t.alignment = "not applicable";
+  t.averaging =
+      "one frame per location: Found = detections in the left image, Replaced = new features "
+      "added to keep the target count, Matched = stereo-matched, Tracked = carried over by the "
+      "tracker, Used = used by the estimator" +
+      RepeatAveraging(repeats_);
+  t.run_count = repeats_;
+  t.AddColumn("Location");
+  std::vector<size_t> variants;
+  for (size_t v = 0; v < e_.variants.size(); ++v) {
+    if (!HasDetector(v)) continue;
+    variants.push_back(v);
+    t.AddColumnGroup(e_.variants[v].label, {"Found", "Replaced", "Matched", "Tracked", "Used"});
+  }
+  if (variants.empty()) {
+    notes->push_back("thesis_statistics: no variant has a detector; the table is left out");
+    return std::nullopt;
+  }
+  std::string note;
+  for (size_t s = 0; s < e_.sequences.size(); ++s) {
+    t.AddRowGroup(e_.sequences[s].label);
+    size_t frames = 0;
+    for (size_t v : variants) {
+      if (const RunData* d = FirstData(v, s)) frames = std::max(frames, d->frames.rows());
+    }
+    const std::vector<size_t> locations = Locations(frames, &note);
+    for (size_t li = 0; li < locations.size(); ++li) {
+      const size_t k = locations[li];
+      std::vector<Cell> cells = {Cell::Integer(static_cast<int64_t>(li))};
+      for (size_t v : variants) {
+        for (const char* column : {"detected", "replaced", "matched", "tracked", "estimate_used"}) {
+          cells.push_back(
+              Aggregate(v, s, 0, [&](const RunData& d) { return d.frames.At(column, k); }));
+        }
+      }
+      t.AddRow(std::move(cells));
+    }
+  }
+  if (!note.empty()) t.note = note;
+  return t;
+}
+
+void ReportBuilder::AddPlots(ExperimentReport* report) const {
+  for (size_t s = 0; s < e_.sequences.size(); ++s) {
+    const std::string& label = e_.sequences[s].label;
+    const std::string file_label = e_.sequences[s].dir_name;
+    const RunData* truth = AnyWithGroundTruth(s);
+
+    PlotOptions o;
+    o.title = "Trajectories, " + label + " (top-down, common start)";
+    o.x_label = "x [m]";
+    o.y_label = "y [m]";
+    o.equal_axes = true;
+    LinePlot trajectories(o);
+    if (truth != nullptr) {
+      LineSeries gt{"ground truth", {}, {}};
+      gt.color = cv::Scalar(0, 0, 0);
+      for (const TimedPose& p : truth->gt) {
+        gt.x.push_back(p.pose.translation().x());
+        gt.y.push_back(p.pose.translation().y());
+      }
+      trajectories.AddSeries(std::move(gt));
+    }
+    PlotOptions eo;
+    eo.title = "Translation error, " + label + " (no alignment beyond the common start)";
+    eo.x_label = "t [s]";
+    eo.y_label = "error [m]";
+    eo.y_from_zero = true;
+    LinePlot errors(eo);
+    PlotOptions mo;
+    mo.title = "Stereo-matched features per frame, " + label;
+    mo.x_label = "frame";
+    mo.y_label = "features";
+    mo.y_from_zero = true;
+    LinePlot matched(mo);
+    bool any_matched = false;
+    for (size_t v = 0; v < e_.variants.size(); ++v) {
+      const RunData* d = FirstData(v, s);
+      if (d == nullptr) continue;
+      const cv::Scalar color = PlotColor(v);
+      LineSeries est{e_.variants[v].label, {}, {}, color};
+      for (const TimedPose& p : d->est) {
+        est.x.push_back(p.pose.translation().x());
+        est.y.push_back(p.pose.translation().y());
+      }
+      trajectories.AddSeries(std::move(est));
+      if (!d->gt.empty()) {
+        LineSeries err{e_.variants[v].label, {}, {}, color};
+        const Association a = AssociateByTime(d->gt, d->est);
+        const int64_t t0 = d->gt.front().t_ns;
+        for (const auto& [gi, ei] : a.pairs) {
+          err.x.push_back((d->gt[gi].t_ns - t0) * 1e-9);
+          err.y.push_back((d->est[ei].pose.translation() - d->gt[gi].pose.translation()).norm());
+        }
+        errors.AddSeries(std::move(err));
+      }
+      if (HasStereo(v)) {
+        if (const std::vector<double>* c = d->frames.Column("matched")) {
+          LineSeries m{e_.variants[v].label, {}, *c, color};
+          for (size_t i = 0; i < c->size(); ++i) m.x.push_back(static_cast<double>(i));
+          matched.AddSeries(std::move(m));
+          any_matched = true;
+        }
+      }
+    }
+    report->plots.push_back(
+        {o.title, "plots/trajectories-" + file_label + ".png", trajectories.Render()});
+    if (truth != nullptr) {
+      report->plots.push_back({eo.title, "plots/errors-" + file_label + ".png", errors.Render()});
+    }
+    if (any_matched) {
+      report->plots.push_back({mo.title, "plots/matched-" + file_label + ".png", matched.Render()});
+    }
+  }
+
+  // Mean time per stage (the means add up to the mean frame time, unlike medians).
+  std::vector<std::string> categories;
+  for (const ExperimentVariant& v : e_.variants) categories.push_back(v.label);
+  PlotOptions bo;
+  bo.title = "Mean time per stage (all frames of all sequences)";
+  bo.y_label = "ms per frame";
+  BarChart bars(categories, true, bo);
+  for (size_t k = 0; k + 1 < std::size(kStageColumns); ++k) {
+    BarSeries series{kStageNames[k], {}};
+    for (size_t v = 0; v < e_.variants.size(); ++v) {
+      std::vector<double> all;
+      for (size_t s = 0; s < e_.sequences.size(); ++s) {
+        for (int rep = 0; rep < repeats_; ++rep) {
+          const RunData* d = Data(v, s, rep);
+          if (d == nullptr) continue;
+          if (const std::vector<double>* c = d->frames.Column(kStageColumns[k])) {
+            all.insert(all.end(), c->begin(), c->end());
+          }
+        }
+      }
+      const double m = Mean(all);
+      series.values.push_back(std::isfinite(m) ? std::max(0.0, m) : 0.0);
+    }
+    bars.AddSeries(std::move(series));
+  }
+  report->plots.push_back({bo.title, "plots/time-per-stage.png", bars.Render()});
+}
+
+ExperimentReport ReportBuilder::Build() {
+  ExperimentReport report;
+  report.title = "Experiment " + e_.name;
+  std::vector<std::string> notes;
+
+  // Odometry notes, once per distinct note.
+  std::map<std::string, std::vector<std::string>> odometry;
+  for (size_t s = 0; s < e_.sequences.size(); ++s) {
+    for (size_t v = 0; v < e_.variants.size(); ++v) {
+      const RunData* d = FirstData(v, s);
+      if (d == nullptr || d->odometry_note.empty()) continue;
+      auto& labels = odometry[d->odometry_note];
+      if (std::find(labels.begin(), labels.end(), e_.sequences[s].label) == labels.end()) {
+        labels.push_back(e_.sequences[s].label);
+      }
+    }
+  }
+  for (const auto& [note, labels] : odometry) {
+    std::string list;
+    for (const std::string& l : labels) list += (list.empty() ? "" : ", ") + l;
+    notes.push_back("Odometry of " + list + ": " + note);
+  }
+  for (size_t i = 0; i < r_.runs.size(); ++i) {
+    const CompareRun& run = r_.runs[i];
+    std::string where = e_.variants[run.variant].label + " on " + e_.sequences[run.sequence].label;
+    if (repeats_ > 1) where += " (repeat " + std::to_string(run.repeat + 1) + ")";
+    const std::string log = fs::path(run.dir).lexically_relative(r_.out_dir).string() + "/log.txt";
+    if (run.state == RunState::kFailed) {
+      notes.push_back("Failed run: " + where + ": " + run.reason + " (log: " + log + ")");
+    } else if (!data_[i].ok) {
+      notes.push_back("Failed run: " + where + ": unreadable results: " + data_[i].error);
+    }
+  }
+
+  report.tables.push_back(RunsTable());
+  for (ExperimentTable table : e_.tables) {
+    switch (table) {
+      case ExperimentTable::kPaperAxisErrors:
+        report.tables.push_back(PaperAxisErrorsTable());
+        break;
+      case ExperimentTable::kFeatureCounts:
+        if (auto t = FeatureCountsTable(&notes)) report.tables.push_back(std::move(*t));
+        break;
+      case ExperimentTable::kAte:
+        report.tables.push_back(AteTableOf());
+        break;
+      case ExperimentTable::kRpe:
+        report.tables.push_back(RpeTableOf());
+        break;
+      case ExperimentTable::kKittiDrift:
+        report.tables.push_back(KittiDriftTableOf());
+        break;
+      case ExperimentTable::kRuntime:
+        report.tables.push_back(RuntimeTable());
+        break;
+      case ExperimentTable::kThesisLocations:
+        report.tables.push_back(ThesisLocationsTable());
+        break;
+      case ExperimentTable::kThesisStatistics:
+        if (auto t = ThesisStatisticsTable(&notes)) report.tables.push_back(std::move(*t));
+        break;
+    }
+  }
+  if (o_.plots) AddPlots(&report);
+  for (size_t v = 0; v < o_.renders.size() && v < e_.variants.size(); ++v) {
+    if (o_.renders[v].empty()) continue;
+    report.renders.emplace_back(
+        "Render of " + e_.variants[v].label + " on " + e_.sequences.front().label, o_.renders[v]);
+  }
+  notes.insert(notes.end(), o_.notes.begin(), o_.notes.end());
+  report.notes = std::move(notes);
+  return report;
+}
+
+std::string UtcNow() {
+  const std::time_t t = std::time(nullptr);
+  char buf[64];
+  std::strftime(buf, sizeof(buf), "%Y-%m-%d %H:%M:%S UTC", std::gmtime(&t));
+  return buf;
+}
+
+std::vector<uint8_t> ReadBytes(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return std::vector<uint8_t>(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+}
+
+}  // namespace
+
+ExperimentReport BuildExperimentReport(const ExperimentConfig& experiment,
+                                       const CompareResult& result,
+                                       const ExperimentReportOptions& options) {
+  return ReportBuilder(experiment, result, options).Build();
+}
+
+void WriteExperimentReport(const ExperimentReport& report, const std::string& out_dir,
+                           const std::string& command_line) {
+  EnsureWritableDir(out_dir);
+  if (!report.plots.empty()) EnsureWritableDir(out_dir + "/plots");
+  std::vector<std::vector<uint8_t>> pngs;
+  for (const ReportPlot& p : report.plots) {
+    pngs.push_back(EncodePng(p.image));
+    WriteFileAtomic(out_dir + "/" + p.file, std::string(pngs.back().begin(), pngs.back().end()));
+  }
+  const std::string generated = "Generated " + UtcNow() + " by stereobench compare.";
+
+  std::string md = "# " + report.title + "\n\n" + generated + "\n\n";
+  if (!command_line.empty()) md += "```\n" + command_line + "\n```\n\n";
+  HtmlPage html(report.title);
+  html.AddParagraph(generated);
+  if (!command_line.empty()) html.AddPreformatted(command_line);
+  if (!report.notes.empty()) {
+    md += "## Notes\n\n";
+    std::string list = "<ul>";
+    for (const std::string& n : report.notes) {
+      md += "- " + n + "\n";
+      list += "<li>" + EscapeHtml(n) + "</li>";
+    }
+    md += "\n";
+    html.AddSection("Notes");
+    html.AddRawHtml(list + "</ul>");
+  }
+  std::string csv, tex = "% stereobench compare tables; needs \\usepackage{booktabs}\n\n";
+  for (const Table& t : report.tables) {
+    // The section heading carries the title; the table's own bold title would repeat it.
+    Table untitled = t;
+    untitled.title.clear();
+    md += "## " + t.title + "\n\n" + RenderMarkdown(untitled) + "\n";
+    html.AddSection(t.title);
+    html.AddTable(t);
+    csv += RenderCsv(t) + "\n";
+    tex += RenderLatex(t) + "\n";
+  }
+  if (!report.plots.empty()) {
+    md += "## Plots\n\n";
+    html.AddSection("Plots");
+    for (size_t i = 0; i < report.plots.size(); ++i) {
+      md += "![" + report.plots[i].title + "](" + report.plots[i].file + ")\n\n";
+      html.AddPng(pngs[i], report.plots[i].title);
+    }
+  }
+  if (!report.renders.empty()) {
+    md += "## Renders\n\n";
+    html.AddSection("Renders");
+    for (const auto& [caption, file] : report.renders) {
+      md += "[![" + caption + "](" + file + ")](" + file + ")\n\n";
+      const std::vector<uint8_t> png = ReadBytes(out_dir + "/" + file);
+      if (png.empty()) {
+        html.AddParagraph(caption + ": " + file + " could not be read");
+      } else {
+        html.AddPng(png, caption);
+      }
+    }
+  }
+  WriteFileAtomic(out_dir + "/tables.csv", csv);
+  WriteFileAtomic(out_dir + "/tables.tex", tex);
+  WriteFileAtomic(out_dir + "/report.md", md);
+  html.Write(out_dir + "/report.html");
+}
+
+}  // namespace stereobench
