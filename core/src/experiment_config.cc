@@ -81,6 +81,17 @@ class ExperimentParser {
   }
   void Report(const YAML::Mark& mark, std::string key, std::string message) {
     diagnostics_.push_back({Position(mark), std::move(key), std::move(message)});
+    anchors_.emplace_back(diagnostics_.back().where.line, diagnostics_.back().where.column);
+  }
+  // Diagnostics in the order of the experiment file; a pipeline's follow its variant entry.
+  std::vector<ConfigDiagnostic> SortedDiagnostics() {
+    std::vector<size_t> order(diagnostics_.size());
+    for (size_t i = 0; i < order.size(); ++i) order[i] = i;
+    std::stable_sort(order.begin(), order.end(),
+                     [&](size_t a, size_t b) { return anchors_[a] < anchors_[b]; });
+    std::vector<ConfigDiagnostic> out;
+    for (size_t i : order) out.push_back(std::move(diagnostics_[i]));
+    return out;
   }
   // A null value (`key:` with nothing after it) is marked at the next token: point at its key.
   static YAML::Mark ValueMark(const YAML::Node& key, const YAML::Node& value) {
@@ -105,7 +116,10 @@ class ExperimentParser {
   std::string base_dir_;
   const PluginCatalog& catalog_;
   std::vector<ConfigDiagnostic> diagnostics_;
+  std::vector<std::pair<int, int>> anchors_;  // per diagnostic: (line, column) it sorts by
+  // Per accepted entry: where it is and its dotted key, for the label checks.
   std::vector<YAML::Mark> sequence_marks_, variant_marks_;
+  std::vector<std::string> sequence_keys_, variant_keys_;
 };
 
 std::vector<std::pair<YAML::Node, YAML::Node>> ExperimentParser::Entries(
@@ -212,6 +226,7 @@ void ExperimentParser::ParseSequences(const YAML::Node& key, const YAML::Node& v
     s.dir_name = SafeFolderName(s.label);
     config->sequences.push_back(std::move(s));
     sequence_marks_.push_back(mark);
+    sequence_keys_.push_back(dotted);
   }
 }
 
@@ -247,7 +262,10 @@ void ExperimentParser::ParseVariants(const YAML::Node& key, const YAML::Node& va
       Report(mark, key_name,
              "pipeline '" + file + "' has " + std::to_string(e.diagnostics().size()) +
                  " error(s), listed below");
-      diagnostics_.insert(diagnostics_.end(), e.diagnostics().begin(), e.diagnostics().end());
+      for (const ConfigDiagnostic& d : e.diagnostics()) {
+        diagnostics_.push_back(d);
+        anchors_.push_back(anchors_.back());
+      }
       continue;
     } catch (const Error& e) {
       Report(mark, key_name, e.what());
@@ -257,6 +275,7 @@ void ExperimentParser::ParseVariants(const YAML::Node& key, const YAML::Node& va
     v.dir_name = SafeFolderName(v.label);
     config->variants.push_back(std::move(v));
     variant_marks_.push_back(mark);
+    variant_keys_.push_back(dotted);
   }
 }
 
@@ -301,15 +320,16 @@ void ExperimentParser::ParseTables(const YAML::Node& key, const YAML::Node& valu
 
 template <class T>
 void ExperimentParser::CheckUnique(const std::vector<T>& items, const char* list) {
-  const std::vector<YAML::Mark>& marks =
-      std::string(list) == "sequences" ? sequence_marks_ : variant_marks_;
+  const bool sequences = std::string(list) == "sequences";
+  const std::vector<YAML::Mark>& marks = sequences ? sequence_marks_ : variant_marks_;
+  const std::vector<std::string>& keys = sequences ? sequence_keys_ : variant_keys_;
   std::map<std::string, size_t> by_folder;
   for (size_t i = 0; i < items.size(); ++i) {
     const auto [it, inserted] = by_folder.emplace(items[i].dir_name, i);
     if (inserted) continue;
     const T& first = items[it->second];
     Report(
-        marks[i], std::string(list),
+        marks[i], keys[i],
         "label '" + items[i].label + "' " +
             (first.label == items[i].label ? "is also the label of the entry on line "
                                            : "gives the same folder name '" + items[i].dir_name +
@@ -392,7 +412,7 @@ ExperimentConfig ExperimentParser::Parse(const std::string& text) {
   }
   CheckUnique(config.sequences, "sequences");
   CheckUnique(config.variants, "variants");
-  if (!diagnostics_.empty()) throw ConfigError(std::move(diagnostics_));
+  if (!diagnostics_.empty()) throw ConfigError(SortedDiagnostics());
   return config;
 }
 

@@ -1,0 +1,250 @@
+// End to end: `stereobench compare` on tiny synthetic sequences through the real program, the
+// real plugins and a test plugin that crashes or hangs.
+#include "stereobench/host/metrics.h"
+#include "stereobench/host/trajectory_io.h"
+
+#include <gtest/gtest.h>
+
+#include <array>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <sys/wait.h>
+#include <vector>
+
+namespace stereobench {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct Result {
+  int exit_code = -1;
+  std::string output;
+};
+
+std::string BuildDir() {
+  const char* build = std::getenv("STEREOBENCH_BUILD_DIR");
+  return build ? build : SB_BINARY_DIR;
+}
+
+// `stereobench ARGS` with the synthetic cache of the build tree; exit code and combined output.
+Result Stereobench(const std::string& args) {
+  const std::string cmd = "cd " SB_SOURCE_DIR " && STEREOBENCH_CACHE_DIR=" + BuildDir() +
+                          "/cache " STEREOBENCH_BINARY " " + args + " 2>&1";
+  Result r;
+  FILE* pipe = ::popen(cmd.c_str(), "r");
+  if (pipe == nullptr) return r;
+  std::array<char, 4096> buf;
+  size_t n;
+  while ((n = std::fread(buf.data(), 1, buf.size(), pipe)) > 0) r.output.append(buf.data(), n);
+  const int status = ::pclose(pipe);
+  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return r;
+}
+
+std::string Slurp(const std::string& path) {
+  std::ifstream in(path);
+  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+}
+
+std::string FreshDir(const std::string& name) {
+  const std::string dir = BuildDir() + "/tests/compare_out/" + name;
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  return dir;
+}
+
+size_t Count(const std::string& text, const std::string& what) {
+  size_t n = 0;
+  for (size_t p = text.find(what); p != std::string::npos; p = text.find(what, p + 1)) ++n;
+  return n;
+}
+
+std::vector<std::string> SplitCsv(const std::string& line) {
+  std::vector<std::string> out;
+  std::stringstream ss(line);
+  std::string cell;
+  while (std::getline(ss, cell, ',')) out.push_back(cell);
+  if (!line.empty() && line.back() == ',') out.push_back("");
+  return out;
+}
+
+// The CSV rows of the table titled `title` in tables.csv (tables are separated by "# title").
+std::vector<std::vector<std::string>> CsvTable(const std::string& csv, const std::string& title) {
+  std::vector<std::vector<std::string>> rows;
+  std::stringstream ss(csv);
+  std::string line;
+  bool in_table = false;
+  while (std::getline(ss, line)) {
+    if (line.rfind("# ", 0) == 0 && line.find("Units:") == std::string::npos) {
+      in_table = line == "# " + title;
+      continue;
+    }
+    if (in_table && !line.empty() && line[0] != '#') rows.push_back(SplitCsv(line));
+  }
+  return rows;
+}
+
+// 15 frames at 320x240 of the straight run: 0.56 m in 1.4 s.
+constexpr const char* kSeq1 = "synthetic:straight?seed=1&frames=15&width=320&height=240";
+constexpr const char* kSeq2 = "synthetic:straight?seed=2&frames=15&width=320&height=240";
+
+TEST(CompareCommand, ReportHoldsTheSameNumbersEverywhereAndARerunSkipsEveryRun) {
+  const std::string dir = FreshDir("two_variants");
+  const std::string out = dir + "/out";
+  std::ofstream(dir + "/e.yaml") << "name: e2e\n"
+                                 << "sequences:\n"
+                                 << "  - { spec: \"" << kSeq1 << "\", label: s1 }\n"
+                                 << "  - { spec: \"" << kSeq2 << "\", label: s2 }\n"
+                                 << "variants:\n"
+                                 << "  - " SB_SOURCE_DIR "/pipelines/encoder-only.yaml\n"
+                                 << "  - " SB_SOURCE_DIR "/pipelines/first-slice.yaml\n"
+                                 << "tables: [ paper_axis_errors, feature_counts, ate, rpe, "
+                                    "kitti_drift, runtime, thesis_locations, thesis_statistics ]\n";
+  const Result first = Stereobench("compare " + dir + "/e.yaml --out " + out + " --jobs 2");
+  ASSERT_EQ(first.exit_code, 0) << first.output;
+  EXPECT_EQ(Count(first.output, " ok "), 4u) << first.output;
+  EXPECT_NE(first.output.find("runs       4 ok, 0 skipped, 0 failed"), std::string::npos);
+
+  for (const char* f :
+       {"report.md", "report.html", "tables.csv", "tables.tex", "plots/trajectories-s1.png",
+        "plots/errors-s2.png", "plots/matched-s1.png", "plots/time-per-stage.png",
+        "runs/first-slice/s2/manifest.yaml", "runs/first-slice/s2/log.txt"}) {
+    EXPECT_TRUE(fs::is_regular_file(out + "/" + f)) << f;
+  }
+  const std::string md = Slurp(out + "/report.md");
+  const std::string csv = Slurp(out + "/tables.csv");
+  const std::string tex = Slurp(out + "/tables.tex");
+  const std::string html = Slurp(out + "/report.html");
+
+  // The ATE of first-slice on s1, computed here from its run folder, is the table's number.
+  const std::string run = out + "/runs/first-slice/s1";
+  const AteResult ate =
+      ComputeAte(ReadTrajectory(run + "/groundtruth.tum"), ReadTrajectory(run + "/trajectory.tum"));
+  char rmse[32];
+  std::snprintf(rmse, sizeof(rmse), "%.4f", ate.translation_m.rmse);
+  const auto ate_rows = CsvTable(csv, "Absolute trajectory error");
+  bool found = false;
+  for (const auto& row : ate_rows) {
+    if (row.size() > 2 && row[0] == "s1" && row[1] == "first-slice") {
+      EXPECT_EQ(row[2], rmse);
+      found = true;
+    }
+  }
+  EXPECT_TRUE(found) << csv;
+  EXPECT_NE(md.find("| first-slice | " + std::string(rmse) + " |"), std::string::npos) << md;
+
+  // The stereo-matched total of first-slice on s2 is the sum of frames.csv's matched column.
+  const std::vector<double> matched =
+      ReadCsvColumn(out + "/runs/first-slice/s2/frames.csv", "matched");
+  double total = 0;
+  for (double m : matched) total += m;
+  const auto count_rows = CsvTable(csv, "Stereo-matched features (Kim et al., Table 2 layout)");
+  ASSERT_EQ(count_rows.size(), 3u);  // header, s1, s2 (encoder-only has no stereo stage)
+  EXPECT_EQ(count_rows[0][1], "first-slice: Mean/frame");
+  EXPECT_EQ(count_rows[2][0], "s2");
+  EXPECT_EQ(count_rows[2][2], std::to_string(static_cast<int64_t>(total)));
+
+  // Every number of every table reads the same in the four files.
+  size_t numbers = 0;
+  std::stringstream ss(csv);
+  std::string line;
+  while (std::getline(ss, line)) {
+    if (line.empty() || line[0] == '#') continue;
+    for (const std::string& cell : SplitCsv(line)) {
+      char* end = nullptr;
+      std::strtod(cell.c_str(), &end);
+      if (cell.empty() || *end != '\0' || cell.find('.') == std::string::npos) continue;
+      ++numbers;
+      EXPECT_NE(md.find(" " + cell + " |"), std::string::npos) << cell;
+      EXPECT_NE(tex.find(cell), std::string::npos) << cell;
+      EXPECT_NE(html.find(">" + cell + "<"), std::string::npos) << cell;
+    }
+  }
+  EXPECT_GT(numbers, 100u);
+  // Captions state units, alignment, averaging and the run count.
+  EXPECT_NE(md.find("Alignment: SE(3) Umeyama"), std::string::npos);
+  EXPECT_NE(md.find("Runs: 1."), std::string::npos);
+  EXPECT_NE(md.find("10 %, 20 %, ..., 80 % of the"), std::string::npos);  // short path
+  EXPECT_NE(md.find("Odometry of s1"), std::string::npos);                // simulated encoders
+  EXPECT_NE(html.find("data:image/png;base64,"), std::string::npos);      // plots embedded
+
+  // A second invocation finds every run complete with the same key and runs nothing.
+  const auto manifest_time = fs::last_write_time(run + "/manifest.yaml");
+  const Result second = Stereobench("compare " + dir + "/e.yaml --out " + out + " --jobs 2");
+  ASSERT_EQ(second.exit_code, 0) << second.output;
+  EXPECT_EQ(Count(second.output, " skipped "), 4u) << second.output;
+  EXPECT_NE(second.output.find("runs       0 ok, 4 skipped, 0 failed"), std::string::npos);
+  EXPECT_EQ(fs::last_write_time(run + "/manifest.yaml"), manifest_time);
+  EXPECT_EQ(CsvTable(Slurp(out + "/tables.csv"), "Absolute trajectory error"), ate_rows);
+}
+
+TEST(CompareCommand, CrashedAndHungRunsFailWithTheirReasonAndTheSweepGoesOn) {
+  const std::string dir = FreshDir("crash");
+  const std::string out = dir + "/out";
+  std::ofstream(dir + "/e.yaml") << "name: crash\n"
+                                 << "sequences: [ { spec: \"" << kSeq1 << "\", label: s1 } ]\n"
+                                 << "variants:\n"
+                                 << "  - " SB_SOURCE_DIR "/pipelines/encoder-only.yaml\n"
+                                 << "  - " COMPARE_FIXTURE_DIR "/crash.yaml\n"
+                                 << "  - " COMPARE_FIXTURE_DIR "/hang.yaml\n"
+                                 << "tables: [ ate, runtime ]\n";
+  const std::string args = "compare " + dir + "/e.yaml --out " + out +
+                           " --jobs 3 --plugin-path " COMPARE_TEST_PLUGIN_DIR " --run-timeout ";
+  const Result r = Stereobench(args + "2");
+  EXPECT_EQ(r.exit_code, 1) << r.output;  // some runs failed; the report is written
+  EXPECT_NE(r.output.find("runs       1 ok, 0 skipped, 2 failed"), std::string::npos) << r.output;
+
+  const std::string md = Slurp(out + "/report.md");
+  EXPECT_NE(md.find("| crash | s1 | failed |"), std::string::npos) << md;
+  EXPECT_NE(md.find("killed by SIGSEGV"), std::string::npos) << md;
+  EXPECT_NE(md.find("| hang | s1 | failed |"), std::string::npos) << md;
+  EXPECT_NE(md.find("timeout (killed with SIGKILL after 2 s)"), std::string::npos) << md;
+  EXPECT_NE(md.find("Failed run: crash on s1: killed by SIGSEGV (log: runs/crash/s1/log.txt)"),
+            std::string::npos)
+      << md;
+  // The crash happened in the run, at frame 3: its folder has a log but no manifest.
+  EXPECT_TRUE(fs::is_regular_file(out + "/runs/crash/s1/log.txt"));
+  EXPECT_FALSE(fs::exists(out + "/runs/crash/s1/manifest.yaml"));
+
+  // encoder-only's numbers are in the tables; the failed variants read "failed".
+  const auto ate = CsvTable(Slurp(out + "/tables.csv"), "Absolute trajectory error");
+  ASSERT_EQ(ate.size(), 4u);  // header + 3 variants
+  EXPECT_EQ(ate[1][1], "encoder-only");
+  char* end = nullptr;
+  std::strtod(ate[1][2].c_str(), &end);
+  EXPECT_TRUE(!ate[1][2].empty() && *end == '\0') << ate[1][2];
+  EXPECT_EQ(ate[2][1], "crash");
+  EXPECT_EQ(ate[2][2], "failed");
+  EXPECT_EQ(ate[3][2], "failed");
+
+  // A re-run keeps the complete run and retries the failed ones.
+  const Result again = Stereobench(args + "1");
+  EXPECT_EQ(again.exit_code, 1) << again.output;
+  EXPECT_NE(again.output.find("runs       0 ok, 1 skipped, 2 failed"), std::string::npos)
+      << again.output;
+  EXPECT_NE(Slurp(out + "/report.md").find("timeout (killed with SIGKILL after 1 s)"),
+            std::string::npos);
+}
+
+TEST(CompareCommand, ExperimentErrorsExitWith2AndTheirPositions) {
+  const Result r = Stereobench("compare tests/compare/fixtures/errors.yaml --out " +
+                               FreshDir("errors") + "/out");
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("tests/compare/fixtures/errors.yaml:14:1: tabels: unknown key; did you "
+                          "mean 'tables'?"),
+            std::string::npos)
+      << r.output;
+  EXPECT_NE(r.output.find("tests/compare/fixtures/bad-pipeline.yaml:5:3: fusion.sourse"),
+            std::string::npos)
+      << r.output;
+  const Result usage = Stereobench("compare --jobs 0");
+  EXPECT_EQ(usage.exit_code, 2);
+  EXPECT_NE(usage.output.find("--jobs: expected an integer >= 1, got '0'"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace stereobench

@@ -1,0 +1,229 @@
+// Experiment YAML: parsing, defaults, relative paths, and every error at its exact position.
+#include "stereobench/host/experiment_config.h"
+
+#include "stereobench/host/atomic_file.h"
+#include "stereobench/host/loader.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cstdlib>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+namespace stereobench {
+namespace {
+
+const PluginRegistry& Registry() {
+  static const PluginRegistry* registry = [] {
+    auto* r = new PluginRegistry;
+    const char* build = std::getenv("STEREOBENCH_BUILD_DIR");
+    r->Scan({std::string(build ? build : SB_BINARY_DIR) + "/lib/stereobench/plugins"});
+    return r;
+  }();
+  return *registry;
+}
+
+const std::string kFixtures = COMPARE_FIXTURE_DIR;
+
+TEST(ExperimentConfig, ParsesEntriesLabelsAndDefaults) {
+  const std::string text =
+      "name: small\n"
+      "sequences:\n"
+      "  - synthetic:straight?seed=1&frames=15\n"
+      "  - { spec: \"synthetic:lab-wall\", label: Lab wall }\n"
+      "variants:\n"
+      "  - ../../../pipelines/encoder-only.yaml\n"
+      "  - { pipeline: ../../../pipelines/thesis-klt.yaml, label: KLT }\n";
+  const ExperimentConfig e = ParseExperiment(text, kFixtures + "/small.yaml", Registry());
+  EXPECT_EQ(e.name, "small");
+  ASSERT_EQ(e.sequences.size(), 2u);
+  EXPECT_EQ(e.sequences[0].label, "straight seed=1 frames=15");
+  EXPECT_EQ(e.sequences[0].dir_name, "straight-seed=1-frames=15");
+  EXPECT_EQ(e.sequences[0].dataset.source_plugin, "synthetic");
+  EXPECT_EQ(e.sequences[0].dataset.params.GetInt("frames"), 15);
+  EXPECT_EQ(e.sequences[1].label, "Lab wall");
+  EXPECT_EQ(e.sequences[1].dir_name, "Lab-wall");
+  EXPECT_EQ(e.sequences[1].where.line, 4);
+  ASSERT_EQ(e.variants.size(), 2u);
+  EXPECT_EQ(e.variants[0].label, "encoder-only");  // the pipeline's name
+  EXPECT_EQ(e.variants[0].pipeline.fusion.plugin, "dead_reckoning");
+  EXPECT_EQ(e.variants[1].label, "KLT");
+  EXPECT_EQ(e.variants[1].pipeline.detector->plugin, "shi_tomasi");
+  EXPECT_EQ(e.variants[1].path, std::string(SB_SOURCE_DIR) + "/pipelines/thesis-klt.yaml");
+  // Defaults of the optional keys.
+  EXPECT_EQ(e.repeats, 1);
+  EXPECT_FALSE(e.render);
+  ASSERT_EQ(e.tables.size(), 3u);
+  EXPECT_EQ(e.tables[0], ExperimentTable::kAte);
+  EXPECT_EQ(e.tables[1], ExperimentTable::kRpe);
+  EXPECT_EQ(e.tables[2], ExperimentTable::kRuntime);
+}
+
+TEST(ExperimentConfig, TablesRepeatsAndRender) {
+  const std::string text =
+      "name: t\n"
+      "sequences: [ synthetic:straight ]\n"
+      "variants: [ ../../../pipelines/encoder-only.yaml ]\n"
+      "tables: [ Paper_Axis_Errors, thesis_statistics, kitti_drift ]\n"
+      "repeats: 3\n"
+      "render: yes\n";
+  const ExperimentConfig e = ParseExperiment(text, kFixtures + "/t.yaml", Registry());
+  ASSERT_EQ(e.tables.size(), 3u);
+  EXPECT_EQ(e.tables[0], ExperimentTable::kPaperAxisErrors);  // names are case-insensitive
+  EXPECT_EQ(e.tables[1], ExperimentTable::kThesisStatistics);
+  EXPECT_EQ(e.tables[2], ExperimentTable::kKittiDrift);
+  EXPECT_EQ(e.repeats, 3);
+  EXPECT_TRUE(e.render);
+  EXPECT_EQ(ExperimentTableNames().size(), 8u);
+  EXPECT_STREQ(ToString(ExperimentTable::kThesisLocations), "thesis_locations");
+}
+
+// fixtures/errors.yaml holds one error per line from line 4 on; all of them are reported, in the
+// file's order, with the bad pipeline's own error right after its variant entry.
+TEST(ExperimentConfig, ReportsEveryErrorAtItsPosition) {
+  const std::string file = kFixtures + "/errors.yaml";
+  std::vector<std::string> got;
+  try {
+    LoadExperiment(file, Registry());
+    FAIL() << "expected a ConfigError";
+  } catch (const ConfigError& e) {
+    for (const ConfigDiagnostic& d : e.diagnostics()) got.push_back(d.ToString());
+    EXPECT_EQ(e.exit_code(), 2);
+  }
+  const std::string f = file + ":";
+  const std::vector<std::string> expected = {
+      f + "4:13: sequences[1].spec: dataset 'synthetic:straight?sede=2': sede: unknown parameter "
+          "of source plugin 'synthetic'; did you mean 'seed'?",
+      f + "5:42: sequences[2].lable: unknown key; did you mean 'label'?",
+      f + "8:5: variants[1]: pipeline file '" + kFixtures +
+          "/missing.yaml' not found (relative paths are read from the experiment file's folder, " +
+          kFixtures + ")",
+      f + "9:17: variants[2].pipeline: pipeline 'bad-pipeline.yaml' has 1 error(s), listed below",
+      kFixtures +
+          "/bad-pipeline.yaml:5:3: fusion.sourse: unknown parameter of fusion plugin "
+          "'dead_reckoning'; did you mean 'source'?",
+      f + "10:17: variants[3]: label 'encoder-only' is also the label of the entry on line 7; "
+          "give one of them another label",
+      f + "11:16: tables[1]: unknown table 'rpee'; did you mean 'rpe'?",
+      f + "11:22: tables[2]: table 'ate' listed twice (first on line 11)",
+      f + "12:10: repeats: expected an integer in [1, 1000], got 0",
+      f + "13:9: render: expected true or false, got 'maybe'",
+      f + "14:1: tabels: unknown key; did you mean 'tables'?",
+  };
+  EXPECT_EQ(got, expected);
+}
+
+TEST(ExperimentConfig, MissingKeysAndWrongShapes) {
+  const std::string file = kFixtures + "/shapes.yaml";
+  std::vector<std::string> got;
+  try {
+    ParseExperiment(
+        "description: [a]\n"
+        "sequences: []\n"
+        "variants:\n"
+        "  - { label: x }\n"
+        "  - [ a ]\n",
+        file, Registry());
+    FAIL() << "expected a ConfigError";
+  } catch (const ConfigError& e) {
+    for (const ConfigDiagnostic& d : e.diagnostics()) got.push_back(d.ToString());
+  }
+  const std::string f = file + ":";
+  const std::vector<std::string> expected = {
+      f + "1:1: name: missing required key: expected the experiment's name",
+      f + "1:14: description: expected a string, got a sequence",
+      f + "2:12: sequences: expected a non-empty list of dataset specs, got an empty sequence",
+      f + "4:5: variants[0]: missing key 'pipeline'",
+      f + "5:5: variants[1]: expected a string or a mapping {pipeline: ..., label: ...}, got a "
+          "sequence",
+  };
+  EXPECT_EQ(got, expected);
+}
+
+TEST(ExperimentConfig, LabelsThatCollideAsFolderNamesAreErrors) {
+  const std::string file = kFixtures + "/labels.yaml";
+  try {
+    ParseExperiment(
+        "name: l\n"
+        "sequences:\n"
+        "  - { spec: synthetic:straight, label: \"a b\" }\n"
+        "  - { spec: synthetic:loop, label: \"a/b\" }\n"
+        "variants: [ ../../../pipelines/encoder-only.yaml ]\n",
+        file, Registry());
+    FAIL() << "expected a ConfigError";
+  } catch (const ConfigError& e) {
+    ASSERT_EQ(e.diagnostics().size(), 1u);
+    EXPECT_EQ(e.diagnostics()[0].ToString(),
+              file +
+                  ":4:13: sequences[1]: label 'a/b' gives the same folder name 'a-b' as the label "
+                  "'a b' on line 3; give one of them another label");
+  }
+}
+
+TEST(ExperimentConfig, UnreadableFileIsAConfigError) {
+  try {
+    LoadExperiment(kFixtures + "/no-such-experiment.yaml", Registry());
+    FAIL() << "expected an Error";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.code(), ErrorCode::kConfig);
+    EXPECT_NE(std::string(e.what()).find("no-such-experiment.yaml"), std::string::npos);
+  }
+}
+
+TEST(ExperimentConfig, RelativeDatasetPathsResolveAgainstTheExperimentFolder) {
+  const PluginRegistry& r = Registry();
+  EXPECT_EQ(ResolveDatasetSpecPaths("kitti:../data/seq/06", "/x/exp", r), "kitti:/x/data/seq/06");
+  EXPECT_EQ(ResolveDatasetSpecPaths("kitti:./06?on_error=skip", "/x/exp", r),
+            "kitti:/x/exp/06?on_error=skip");
+  EXPECT_EQ(ResolveDatasetSpecPaths("native:recorded/run1", "/x/exp", r),
+            "native:/x/exp/recorded/run1");
+  // A bare folder is a native dataset.
+  EXPECT_EQ(ResolveDatasetSpecPaths("../recorded/run1", "/x/exp", r), "/x/recorded/run1");
+  // Scenario names and absolute paths stay.
+  EXPECT_EQ(ResolveDatasetSpecPaths("synthetic:straight?seed=2", "/x/exp", r),
+            "synthetic:straight?seed=2");
+  EXPECT_EQ(ResolveDatasetSpecPaths("kitti:/data/06", "/x/exp", r), "kitti:/data/06");
+
+  // Through the parser: the spec that is run is the resolved one; the label is the folder name.
+  const ExperimentConfig e = ParseExperiment(
+      "name: k\n"
+      "sequences: [ \"kitti:../../../../shared/data/kitti-odometry/sequences/06\" ]\n"
+      "variants: [ ../../../pipelines/encoder-only.yaml ]\n",
+      kFixtures + "/k.yaml", Registry());
+  const std::string shared =
+      std::filesystem::path(std::string(SB_SOURCE_DIR) + "/../shared").lexically_normal().string();
+  EXPECT_EQ(e.sequences[0].resolved_spec, "kitti:" + shared + "/data/kitti-odometry/sequences/06");
+  EXPECT_EQ(e.sequences[0].label, "06");
+}
+
+TEST(ExperimentConfig, SafeFolderNames) {
+  EXPECT_EQ(SafeFolderName("Experiment 1"), "Experiment-1");
+  EXPECT_EQ(SafeFolderName("straight seed=1 frames=15"), "straight-seed=1-frames=15");
+  EXPECT_EQ(SafeFolderName("../a//b c"), "a-b-c");
+  EXPECT_EQ(SafeFolderName("///"), "run");
+  EXPECT_EQ(SafeFolderName("KLT (25 features)"), "KLT-25-features");
+}
+
+TEST(ExperimentConfig, ShippedExperimentsValidate) {
+  for (const char* name : {"kim-table1", "thesis-lab-wall", "kitti-06"}) {
+    const std::string path =
+        std::string(SB_SOURCE_DIR) + "/pipelines/experiments/" + name + ".yaml";
+    ExperimentConfig e;
+    ASSERT_NO_THROW(e = LoadExperiment(path, Registry())) << path;
+    EXPECT_EQ(e.name, name);
+    EXPECT_TRUE(e.render);
+  }
+  const ExperimentConfig kim = LoadExperiment(
+      std::string(SB_SOURCE_DIR) + "/pipelines/experiments/kim-table1.yaml", Registry());
+  ASSERT_EQ(kim.sequences.size(), 5u);
+  for (int i = 0; i < 5; ++i) {
+    EXPECT_EQ(kim.sequences[i].dataset.params.GetInt("seed"), i + 1);
+  }
+  ASSERT_EQ(kim.variants.size(), 3u);
+  EXPECT_EQ(kim.variants[2].pipeline.stereo.size(), 2u);  // row_descriptor + block_matching
+}
+
+}  // namespace
+}  // namespace stereobench
