@@ -52,12 +52,17 @@ std::string LastLine(const std::string& text) {
 }
 
 // What a process that ran out of address space leaves in its log: C++ (std::bad_alloc, also
-// through std::terminate), OpenCV's allocator, glibc and errno texts.
+// through std::terminate), OpenCV's and GDAL's allocators, glibc, the dynamic loader (a library
+// that cannot be mapped: plugins are then refused) and errno texts. Matched case-insensitively.
 bool LooksLikeOutOfMemory(const std::string& log_tail, std::string* what) {
-  static const char* kPatterns[] = {"bad_alloc", "Insufficient memory", "Failed to allocate",
-                                    "Cannot allocate memory", "out of memory"};
+  static const char* kPatterns[] = {
+      "bad_alloc",     "insufficient memory", "failed to allocate",   "cannot allocate memory",
+      "out of memory", "memory exhausted",    "failed to map segment"};
+  std::string lower = log_tail;
+  std::transform(lower.begin(), lower.end(), lower.begin(),
+                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
   for (const char* p : kPatterns) {
-    if (log_tail.find(p) != std::string::npos) {
+    if (lower.find(p) != std::string::npos) {
       *what = p;
       return true;
     }

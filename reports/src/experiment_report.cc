@@ -256,6 +256,10 @@ class ReportBuilder {
     }
     return c;
   }
+  std::string MeanOverSequencesText() const {
+    return e_.sequences.size() > 1 ? "; Mean over sequences is the mean of the per-sequence values"
+                                   : "";
+  }
   bool HasStereo(size_t v) const { return !e_.variants[v].pipeline.stereo.empty(); }
   bool HasDetector(size_t v) const { return e_.variants[v].pipeline.detector.has_value(); }
 
@@ -391,10 +395,8 @@ Table ReportBuilder::AteTableOf() const {
   t.title = "Absolute trajectory error";
   t.units = "m (translation), deg (rotation)";
   t.alignment = "SE(3) Umeyama (rotation and translation, no scale), per run";
-  t.averaging =
-      "statistics over all matched poses of a run; Mean over sequences is the mean of the "
-      "per-sequence values" +
-      RepeatAveraging(repeats_);
+  t.averaging = "statistics over all matched poses of a run" + MeanOverSequencesText() +
+                RepeatAveraging(repeats_);
   t.run_count = repeats_;
   t.note =
       "On a straight path the rotation about the path is not observable by the SE(3) fit, so "
@@ -433,10 +435,8 @@ Table ReportBuilder::RpeTableOf() const {
   t.title = "Relative pose error over 1 frame";
   t.units = "m (translation), deg (rotation)";
   t.alignment = "none (relative motions)";
-  t.averaging =
-      "statistics over all pose pairs 1 frame apart; Mean over sequences is the mean of the "
-      "per-sequence values" +
-      RepeatAveraging(repeats_);
+  t.averaging = "statistics over all pose pairs 1 frame apart" + MeanOverSequencesText() +
+                RepeatAveraging(repeats_);
   t.run_count = repeats_;
   t.AddColumn("Variant", ColumnAlign::kLeft);
   t.AddColumnGroup("Translation", {"RMSE", "Mean", "Max"});
