@@ -230,6 +230,42 @@ TEST(CompareCommand, CrashedAndHungRunsFailWithTheirReasonAndTheSweepGoesOn) {
             std::string::npos);
 }
 
+TEST(CompareCommand, RepeatsGiveMeanAndStdAndRendersAreEmbedded) {
+  const std::string dir = FreshDir("repeats");
+  const std::string out = dir + "/out";
+  std::ofstream(dir + "/e.yaml") << "name: repeats\n"
+                                 << "sequences: [ { spec: \"" << kSeq1 << "\", label: s1 } ]\n"
+                                 << "variants: [ " SB_SOURCE_DIR "/pipelines/encoder-only.yaml ]\n"
+                                 << "tables: [ ate ]\n"
+                                 << "render: true\n";
+  const Result r = Stereobench("compare " + dir + "/e.yaml --out " + out + " --repeat 2");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const std::string rep1 = out + "/runs/encoder-only/s1/rep-1";
+  ASSERT_TRUE(fs::is_regular_file(rep1 + "/manifest.yaml"));
+  ASSERT_TRUE(fs::is_regular_file(out + "/runs/encoder-only/s1/rep-2/manifest.yaml"));
+
+  // Both repeats are the same deterministic run: the cell is its RMSE with a spread of zero.
+  const AteResult ate = ComputeAte(ReadTrajectory(rep1 + "/groundtruth.tum"),
+                                   ReadTrajectory(rep1 + "/trajectory.tum"));
+  char cell[64];
+  std::snprintf(cell, sizeof(cell), "%.4f (0.0000)", ate.translation_m.rmse);
+  const auto rows = CsvTable(Slurp(out + "/tables.csv"), "Absolute trajectory error");
+  ASSERT_EQ(rows.size(), 2u);
+  EXPECT_EQ(rows[1][2], cell);
+  const std::string md = Slurp(out + "/report.md");
+  EXPECT_NE(md.find("with 2 repeats each cell is mean (std) over the repeats"), std::string::npos);
+  EXPECT_NE(md.find("Runs: 2."), std::string::npos);
+
+  // The render of the first sequence's run, when the viewer is built.
+  if (fs::exists(BuildDir() + "/bin/stereobench-viewer")) {
+    EXPECT_TRUE(fs::is_regular_file(out + "/renders/encoder-only.png")) << r.output;
+    EXPECT_NE(md.find("(renders/encoder-only.png)"), std::string::npos);
+    EXPECT_NE(Slurp(out + "/report.html").find("Render of encoder-only on s1"), std::string::npos);
+  } else {
+    EXPECT_NE(md.find("Renders skipped"), std::string::npos);
+  }
+}
+
 TEST(CompareCommand, ExperimentErrorsExitWith2AndTheirPositions) {
   const Result r = Stereobench("compare tests/compare/fixtures/errors.yaml --out " +
                                FreshDir("errors") + "/out");
