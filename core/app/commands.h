@@ -15,6 +15,7 @@ int CmdValidate(const Args& args);  // check pipeline files
 int CmdRun(const Args& args);       // run a pipeline on a dataset
 int CmdBench(const Args& args);     // time per frame and stage (cmd_bench.cc)
 int CmdEval(const Args& args);      // trajectory metrics (cmd_eval.cc)
+int CmdCompare(const Args& args);   // variants x sequences -> report (cmd_compare.cc)
 // render, view, export: runs stereobench-viewer (cmd_viewer.cc); returns only on error.
 int CmdViewer(const std::string& subcommand, const Args& args);
 // Writes RUN_DIR/map.ply and map.pcd with stereobench-viewer when it is built; false otherwise.
