@@ -2,6 +2,7 @@
 
 #include "stereobench/error.h"
 
+#include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
 
 #include <algorithm>
@@ -204,6 +205,59 @@ Eigen::Isometry3d AlignmentTransform::Apply(const Eigen::Isometry3d& est_world_f
   return out;
 }
 
+namespace {
+
+// Ratio of the second to the first eigenvalue of a point set's scatter: 0 for points on a line.
+double LineDegeneracy(const std::vector<Eigen::Isometry3d>& poses) {
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  for (const auto& p : poses) mean += p.translation();
+  mean /= static_cast<double>(poses.size());
+  Eigen::Matrix3d scatter = Eigen::Matrix3d::Zero();
+  for (const auto& p : poses) {
+    const Eigen::Vector3d d = p.translation() - mean;
+    scatter += d * d.transpose();
+  }
+  const Eigen::Vector3d ev = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(scatter).eigenvalues();
+  return ev(2) > 0 ? ev(1) / ev(2) : 1.0;
+}
+
+// When either trajectory is (nearly) a straight line, the positions leave the rotation about that
+// line undetermined, and Umeyama picks it from noise (a 180-degree roll is as good as none). The
+// orientations then decide it: the angle phi about the line's direction a (in the gt frame) that
+// maximises sum_i trace(R_gt_i^T Rot(a, phi) R R_est_i) is atan2(tr([a]x M), tr M - a^T M a) with
+// M = sum_i R R_est_i R_gt_i^T. Rotating about the line through the gt centroid leaves every
+// aligned position where it was.
+void ResolveRotationAboutLine(const std::vector<Eigen::Isometry3d>& gt,
+                              const std::vector<Eigen::Isometry3d>& est, AlignmentTransform* t) {
+  constexpr double kLineRatio = 1e-3;  // lateral spread under ~3 % of the length
+  if (gt.size() < 2 || (LineDegeneracy(gt) > kLineRatio && LineDegeneracy(est) > kLineRatio)) {
+    return;
+  }
+  Eigen::Vector3d gt_mean = Eigen::Vector3d::Zero(), est_mean = Eigen::Vector3d::Zero();
+  for (size_t i = 0; i < gt.size(); ++i) {
+    gt_mean += gt[i].translation();
+    est_mean += est[i].translation();
+  }
+  gt_mean /= static_cast<double>(gt.size());
+  est_mean /= static_cast<double>(gt.size());
+  Eigen::Vector3d a = gt.back().translation() - gt.front().translation();
+  if (a.norm() < 1e-9) return;
+  a.normalize();
+  const Eigen::Matrix3d r = t->gt_from_est.linear();
+  Eigen::Matrix3d m = Eigen::Matrix3d::Zero();
+  for (size_t i = 0; i < gt.size(); ++i) {
+    m += r * est[i].linear() * gt[i].linear().transpose();
+  }
+  Eigen::Matrix3d skew;
+  skew << 0, -a.z(), a.y(), a.z(), 0, -a.x(), -a.y(), a.x(), 0;
+  const double phi = std::atan2((skew * m).trace(), m.trace() - a.dot(m * a));
+  const Eigen::Matrix3d rot = Eigen::AngleAxisd(phi, a).toRotationMatrix();
+  t->gt_from_est.linear() = rot * r;
+  t->gt_from_est.translation() = gt_mean - t->scale * (t->gt_from_est.linear() * est_mean);
+}
+
+}  // namespace
+
 AlignmentTransform ComputeAlignment(const std::vector<Eigen::Isometry3d>& gt,
                                     const std::vector<Eigen::Isometry3d>& est,
                                     Alignment alignment) {
@@ -271,6 +325,7 @@ AlignmentTransform ComputeAlignment(const std::vector<Eigen::Isometry3d>& gt,
       t.scale = with_scale ? sr.col(0).norm() : 1.0;
       t.gt_from_est.linear() = sr / t.scale;
       t.gt_from_est.translation() = m.topRightCorner<3, 1>();
+      ResolveRotationAboutLine(gt, est, &t);
       return t;
     }
   }

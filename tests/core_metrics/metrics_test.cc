@@ -180,6 +180,23 @@ TEST(Ate, Se3KnownRadialResiduals) {
   EXPECT_NEAR(sim3.transform.scale, 1.0 / (1.0 + 0.1 / std::sqrt(3.0)), 1e-12);
 }
 
+TEST(Ate, Se3OnAStraightLineTakesTheRollFromTheOrientations) {
+  // A straight drive: the positions cannot tell a roll about the line from none (Umeyama's
+  // cross-covariance has rank 1, and the roll it returns is arbitrary: 180 deg on real runs).
+  // The estimate has the true positions and a constant 20 deg roll, which a rigid alignment
+  // removes entirely once the orientations decide the roll.
+  std::vector<Eigen::Isometry3d> gt, est;
+  for (int i = 0; i < 50; ++i) {
+    gt.push_back(Pose(0.04 * i, 0, 0));
+    Eigen::Isometry3d e = gt.back();
+    e.linear() = Eigen::AngleAxisd(20 * M_PI / 180, Eigen::Vector3d::UnitX()).toRotationMatrix();
+    est.push_back(e);
+  }
+  const AteResult r = ComputeAte(FromPoses(gt), FromPoses(est), AteOptions{});
+  EXPECT_LT(r.translation_m.rmse, 1e-9);
+  EXPECT_LT(r.rotation_deg.max, 1e-6);
+}
+
 TEST(Ate, Sim3RecoversScale) {
   // est = s * R * gt + t exactly (positions), R applied to orientations: Sim(3) alignment maps
   // est back with scale 1 / s and leaves no error.
