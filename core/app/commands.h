@@ -14,6 +14,7 @@ int CmdPlugins(const Args& args);   // list plugins (--json)
 int CmdValidate(const Args& args);  // check pipeline files
 int CmdRun(const Args& args);       // run a pipeline on a dataset
 int CmdEval(const Args& args);      // trajectory metrics (cmd_eval.cc)
+int CmdLive(const Args& args);      // run a pipeline on a live camera (cmd_live.cc)
 // render, view, export: runs stereobench-viewer (cmd_viewer.cc); returns only on error.
 int CmdViewer(const std::string& subcommand, const Args& args);
 

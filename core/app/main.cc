@@ -19,6 +19,7 @@ void PrintUsage(FILE* out) {
       "  plugins [--json] [--plugin-path DIR]   list plugins and their parameters\n"
       "  validate FILE... [--plugin-path DIR]   check pipeline files without running\n"
       "  run PIPELINE --dataset SPEC --out DIR  run a pipeline on a dataset\n"
+      "  live PIPELINE --camera SPEC [--odometry SPEC] [--record DIR]  run on a live camera\n"
       "  eval --gt FILE --est FILE              trajectory metrics\n"
       "  dataset synth --scenario NAME --seed N --out DIR\n"
       "\n"
@@ -39,6 +40,7 @@ int main(int argc, char** argv) {
     if (command == "validate") return stereobench::CmdValidate(args);
     if (command == "run") return stereobench::CmdRun(args);
     if (command == "eval") return stereobench::CmdEval(args);
+    if (command == "live") return stereobench::CmdLive(args);
     if (command == "render" || command == "view" || command == "export") {
       return stereobench::CmdViewer(command, args);
     }

@@ -1,0 +1,219 @@
+// `stereobench live PIPELINE --camera SPEC ...`: a pipeline on a live stereo camera and wheel
+// encoders, through the `live` source plugin and the ordinary runner. Ctrl-C ends the sequence
+// cleanly: the handler writes to a pipe whose read end the source polls (stop_fd), so the runner
+// sees the end of the sequence and writes the run folder; a second Ctrl-C kills at once.
+#include "commands.h"
+#include "git_revision.h"
+#include "stereobench/error.h"
+#include "stereobench/host/dataset_spec.h"
+#include "stereobench/host/loader.h"
+#include "stereobench/host/pipeline_config.h"
+#include "stereobench/host/runner.h"
+
+#include <csignal>
+#include <cstdio>
+#include <cstdlib>
+#include <ctime>
+#include <fcntl.h>
+#include <string>
+#include <unistd.h>
+#include <utility>
+#include <vector>
+
+namespace stereobench {
+namespace {
+
+int Usage() {
+  std::fprintf(
+      stderr,
+      "usage: stereobench live PIPELINE --camera SPEC [--odometry SPEC] [--calib FILE]\n"
+      "                        [--robot FILE] [--record DIR] [--duration S] [--out DIR]\n"
+      "                        [--fps HZ] [--realtime on|off] [--set KEY=VALUE]...\n"
+      "                        [--max-frames N] [--plugin-path DIR]... [--quiet]\n"
+      "  --camera    left=/dev/video0,right=/dev/video1 | sbs=/dev/video0 (or files, image\n"
+      "              patterns like frames/left_%%06d.png, stream URLs)\n"
+      "  --odometry  serial:/dev/ttyUSB0?baud=115200&protocol=line | "
+      "udp:0.0.0.0:5600?protocol=binary\n"
+      "  --set       any parameter of the live source (stereobench plugins): width, height,\n"
+      "              exposure, max_skew_ms, frame_timeout_s, ...\n"
+      "  Ctrl-C ends the run cleanly (outputs and recording are written); twice kills it.\n");
+  return 2;
+}
+
+int g_stop_write_fd = -1;
+
+extern "C" void OnStopSignal(int) {
+  if (g_stop_write_fd >= 0) {
+    const char byte = 1;
+    // Async-signal-safe; the pipe is non-blocking, so a full pipe just means "already stopping".
+    [[maybe_unused]] const ssize_t n = ::write(g_stop_write_fd, &byte, 1);
+  }
+}
+
+// Installs the stop handler for SIGINT and SIGTERM; restores the previous ones on destruction.
+class StopSignal {
+ public:
+  StopSignal() {
+    if (::pipe2(fds_, O_CLOEXEC | O_NONBLOCK) != 0) {
+      throw Error(ErrorCode::kIo, "stereobench live: cannot create the stop pipe");
+    }
+    g_stop_write_fd = fds_[1];
+    struct sigaction sa = {};
+    sa.sa_handler = &OnStopSignal;
+    sigemptyset(&sa.sa_mask);
+    sa.sa_flags = SA_RESETHAND;  // the second signal takes the default action: terminate
+    ::sigaction(SIGINT, &sa, &old_int_);
+    ::sigaction(SIGTERM, &sa, &old_term_);
+  }
+  ~StopSignal() {
+    ::sigaction(SIGINT, &old_int_, nullptr);
+    ::sigaction(SIGTERM, &old_term_, nullptr);
+    g_stop_write_fd = -1;
+    ::close(fds_[0]);
+    ::close(fds_[1]);
+  }
+  int read_fd() const { return fds_[0]; }
+
+ private:
+  int fds_[2] = {-1, -1};
+  struct sigaction old_int_ = {};
+  struct sigaction old_term_ = {};
+};
+
+std::string DefaultOutDir() {
+  const std::time_t now = std::time(nullptr);
+  std::tm tm = {};
+  ::localtime_r(&now, &tm);
+  char buf[64];
+  std::strftime(buf, sizeof(buf), "runs/live-%Y%m%d-%H%M%S", &tm);
+  return buf;
+}
+
+}  // namespace
+
+int CmdLive(const Args& args) {
+  std::string pipeline_file, camera, out_dir;
+  std::vector<std::pair<std::string, std::string>> settings;  // live source parameters, as text
+  std::vector<std::string> plugin_dirs;
+  RunOptions options;
+  bool quiet = false;
+  for (size_t i = 0; i < args.size(); ++i) {
+    const std::string& a = args[i];
+    const bool has_value = i + 1 < args.size();
+    if (a == "--camera" && has_value) {
+      camera = args[++i];
+    } else if (a == "--odometry" && has_value) {
+      settings.emplace_back("odometry", args[++i]);
+    } else if (a == "--calib" && has_value) {
+      settings.emplace_back("calib", args[++i]);
+    } else if (a == "--robot" && has_value) {
+      settings.emplace_back("robot", args[++i]);
+    } else if (a == "--record" && has_value) {
+      settings.emplace_back("record", args[++i]);
+    } else if (a == "--duration" && has_value) {
+      settings.emplace_back("duration_s", args[++i]);
+    } else if (a == "--fps" && has_value) {
+      settings.emplace_back("fps", args[++i]);
+    } else if (a == "--realtime" && has_value) {
+      const std::string v = args[++i];
+      if (v != "on" && v != "off") return Usage();
+      settings.emplace_back("realtime", v == "on" ? "true" : "false");
+    } else if (a == "--set" && has_value) {
+      const std::string kv = args[++i];
+      const size_t eq = kv.find('=');
+      if (eq == std::string::npos || eq == 0) {
+        std::fprintf(stderr, "stereobench live: --set: expected KEY=VALUE, got '%s'\n", kv.c_str());
+        return 2;
+      }
+      settings.emplace_back(kv.substr(0, eq), kv.substr(eq + 1));
+    } else if (a == "--out" && has_value) {
+      out_dir = args[++i];
+    } else if (a == "--plugin-path" && has_value) {
+      plugin_dirs.push_back(args[++i]);
+    } else if (a == "--max-frames" && has_value) {
+      char* end = nullptr;
+      options.max_frames = std::strtoll(args[++i].c_str(), &end, 10);
+      if (*end != '\0' || options.max_frames <= 0) {
+        std::fprintf(stderr, "stereobench live: --max-frames: expected an integer > 0, got '%s'\n",
+                     args[i].c_str());
+        return 2;
+      }
+    } else if (a == "--quiet" || a == "-q") {
+      quiet = true;
+    } else if (!a.empty() && a[0] != '-' && pipeline_file.empty()) {
+      pipeline_file = a;
+    } else {
+      std::fprintf(stderr, "stereobench live: unexpected argument '%s'\n", a.c_str());
+      return Usage();
+    }
+  }
+  if (pipeline_file.empty() || camera.empty()) return Usage();
+  if (out_dir.empty()) out_dir = DefaultOutDir();
+
+  options.out_dir = out_dir;
+  options.git_revision = STEREOBENCH_GIT_REVISION;
+  options.command_line = "stereobench live";
+  for (const std::string& a : args) options.command_line += " " + a;
+  // The source draws its own status line (fps in and out, dropped frames, encoder pose).
+  options.progress = ProgressMode::kNone;
+
+  PluginRegistry registry;
+  registry.Scan(PluginRegistry::DefaultSearchPath(plugin_dirs));
+  for (const std::string& r : registry.refusals()) {
+    std::fprintf(stderr, "warning: plugin refused: %s\n", r.c_str());
+  }
+  const StereobenchPluginInfo* live = registry.Find(SB_KIND_SOURCE, "live");
+  if (live == nullptr) {
+    throw Error(ErrorCode::kConfig, "the 'live' source plugin is not installed (sources found: " +
+                                        ListNames(registry, SB_KIND_SOURCE) +
+                                        "); build target sb_source_live");
+  }
+  const PipelineConfig pipeline = LoadPipeline(pipeline_file, registry);
+
+  // The dataset spec is built directly rather than parsed: odometry specs carry '?' and '&' of
+  // their own. Every value is still checked against the plugin's declared parameters.
+  StopSignal stop;
+  settings.emplace_back("stop_fd", std::to_string(stop.read_fd()));
+  settings.emplace_back("status_fd", quiet ? "-1" : "2");
+  DatasetSpec dataset;
+  dataset.source_plugin = "live";
+  dataset.location = camera;
+  std::string problems;
+  for (const auto& [key, text] : settings) {
+    const StereobenchParamSpec* spec = nullptr;
+    for (uint32_t k = 0; k < live->num_params; ++k) {
+      if (key == live->params[k].name) spec = &live->params[k];
+    }
+    if (spec == nullptr) {
+      problems += "\n  " + key + ": unknown parameter of the live source (see stereobench plugins)";
+      continue;
+    }
+    ParamValue value;
+    std::string expected;
+    if (!ParseParamValue(*spec, text, &value, &expected)) {
+      problems += "\n  " + key + ": expected " + expected + ", got '" + text + "'";
+      continue;
+    }
+    dataset.params.Set(key, std::move(value));
+  }
+  if (!problems.empty()) throw Error(ErrorCode::kConfig, "stereobench live:" + problems);
+  dataset.text = "live:" + camera;
+  char separator = '?';
+  for (const auto& [key, text] : settings) {
+    if (key == "stop_fd" || key == "status_fd") continue;  // per-process, not the data's identity
+    dataset.text += separator + key + "=" + text;
+    separator = '&';
+  }
+
+  const RunSummary summary = RunPipeline(pipeline, dataset, registry, options);
+  std::printf("pipeline   %s (%s)\n", pipeline.name.c_str(), pipeline_file.c_str());
+  std::printf("camera     %s\n", camera.c_str());
+  std::printf("frames     %lld processed in %.2f s: %.1f frames/s, peak RSS %.0f MB\n",
+              static_cast<long long>(summary.frames), summary.wall_s, summary.fps,
+              summary.peak_rss_kb / 1024.0);
+  std::printf("results    %s/ (manifest.yaml: dropped frames and packets under skipped_frames)\n",
+              out_dir.c_str());
+  return 0;
+}
+
+}  // namespace stereobench
