@@ -1,0 +1,23 @@
+# Tests of the `live` source without hardware: the packet parsers, a pseudo-terminal and UDP on
+# loopback for the encoders, image sequences and an MJPG video for the camera, and end-to-end
+# recordings (clean end, SIGINT, SIGKILL) replayed through `stereobench run`.
+find_package(Threads REQUIRED)
+set(live_test_defs
+  STEREOBENCH_TEST_BUILD_DIR="${CMAKE_BINARY_DIR}"
+  STEREOBENCH_TEST_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+stereobench_add_test(live_protocol_test SOURCES odometry_protocol_test.cc
+  LIBS stereobench::core stereobench::datasets)
+
+# The plugin's helpers (capture thread, encoder reader) compiled into the test: they are internal
+# to the plugin, which exports only its entry point.
+set(live_plugin_dir ${PROJECT_SOURCE_DIR}/plugins/sources/live)
+stereobench_add_test(live_io_test
+  SOURCES live_io_test.cc ${live_plugin_dir}/camera_capture.cc ${live_plugin_dir}/odometry_reader.cc
+  LIBS stereobench::core stereobench::datasets opencv_videoio opencv_imgcodecs opencv_imgproc
+       Threads::Threads util)
+target_include_directories(live_io_test PRIVATE ${live_plugin_dir})
+
+foreach(t live_io_test)
+  target_compile_definitions(${t} PRIVATE ${live_test_defs})
+endforeach()
