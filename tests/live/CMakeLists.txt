@@ -18,6 +18,20 @@ stereobench_add_test(live_io_test
        Threads::Threads util)
 target_include_directories(live_io_test PRIVATE ${live_plugin_dir})
 
-foreach(t live_io_test)
+# The plugin through the real loader.
+stereobench_add_test(live_source_test SOURCES live_source_test.cc
+  LIBS stereobench::core stereobench::datasets opencv_imgcodecs Threads::Threads util)
+add_dependencies(live_source_test sb_source_live)
+
+# `stereobench live` and `stereobench run` as processes (clean end, SIGINT, SIGKILL).
+stereobench_add_test(live_e2e_test SOURCES live_e2e_test.cc
+  LIBS stereobench::core stereobench::datasets Threads::Threads util)
+add_dependencies(live_e2e_test stereobench sb_source_live)
+get_property(all_plugins GLOBAL PROPERTY STEREOBENCH_PLUGINS)
+if(all_plugins)
+  add_dependencies(live_e2e_test ${all_plugins})
+endif()
+
+foreach(t live_io_test live_source_test live_e2e_test)
   target_compile_definitions(${t} PRIVATE ${live_test_defs})
 endforeach()
