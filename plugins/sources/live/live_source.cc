@@ -237,11 +237,13 @@ class LiveSource : public stereobench::Source {
     std::vector<std::string> out;
     if (capture_) {
       const live::CaptureStats c = capture_->stats();
+      const bool newest_wins = capture_->live() || capture_options_.realtime;
       out.push_back("live camera: " + std::to_string(c.dropped) + " of " +
-                    std::to_string(c.captured) +
-                    " captured pairs dropped (newest wins: the pipeline was slower than the "
-                    "camera); " +
-                    std::to_string(c.unpaired) + " images without a partner within max_skew_ms");
+                    std::to_string(c.captured) + " captured pairs dropped (" +
+                    (newest_wins ? "newest wins: dropped while the pipeline was busy"
+                                 : "replay: every pair delivered") +
+                    "); " + std::to_string(c.unpaired) +
+                    " images without a partner within max_skew_ms");
     }
     if (odometry_) {
       const live::OdometryStats o = odometry_->stats();
