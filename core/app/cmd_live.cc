@@ -100,7 +100,10 @@ int CmdLive(const Args& args) {
   for (size_t i = 0; i < args.size(); ++i) {
     const std::string& a = args[i];
     const bool has_value = i + 1 < args.size();
-    if (a == "--camera" && has_value) {
+    if (a == "--help" || a == "-h") {
+      Usage();
+      return 0;
+    } else if (a == "--camera" && has_value) {
       camera = args[++i];
     } else if (a == "--odometry" && has_value) {
       settings.emplace_back("odometry", args[++i]);

@@ -72,6 +72,11 @@ int RecordedFrames(const std::string& rec) {
   return std::max(0, lines - 1);
 }
 
+// The live source creates the recording after opening the encoder port and the camera.
+bool WaitForOpen(const std::string& rec) {
+  return WaitFor([&] { return fs::exists(rec + "/frames.csv"); }, 30);
+}
+
 int Lines(const std::string& path) {
   const std::string text = ReadFile(path);
   int n = 0;
@@ -98,13 +103,15 @@ int Replay(const std::string& rec, const std::string& out, const std::string& lo
 
 TEST(LiveEndToEnd, ARecordedRunReplaysToTheIdenticalTrajectory) {
   const std::string dir = live_test::ScratchDir("e2e_record");
-  const std::string seq = live_test::SynthSequence(dir + "/seq", 20, 320, 240);
+  const std::string seq = live_test::SynthSequence(dir + "/seq", 20, 320, 240, 20.0);
   PtyPair pty;
-  // The camera runs at the sequence's own 10 fps: 2 s; the encoders at their 50 Hz.
-  OdometryFeeder feeder(pty, seq, datasets::OdometryProtocol::kLine, 0.3);
-  const int rc = RunProgram(LiveArgs(seq, pty.slave_path(), dir + "/rec", dir + "/live", 10),
-                            dir + "/live.log");
-  ASSERT_EQ(rc, 0) << ReadFile(dir + "/live.log");
+  // The camera runs at the sequence's own 20 fps (1 s), the encoders at their 50 Hz from the
+  // moment the recording exists (the port is open by then).
+  const pid_t pid =
+      Spawn(LiveArgs(seq, pty.slave_path(), dir + "/rec", dir + "/live", 20), dir + "/live.log");
+  ASSERT_TRUE(WaitForOpen(dir + "/rec")) << ReadFile(dir + "/live.log");
+  OdometryFeeder feeder(pty, seq, datasets::OdometryProtocol::kLine, 0.0);
+  ASSERT_EQ(Wait(pid), 0) << ReadFile(dir + "/live.log");
   feeder.Stop();
   const std::string log = ReadFile(dir + "/live.log");
   // The status line: rates in and out, dropped pairs, encoder packets and pose.
@@ -130,11 +137,12 @@ TEST(LiveEndToEnd, ARecordedRunReplaysToTheIdenticalTrajectory) {
 
 TEST(LiveEndToEnd, SigintStopsCleanlyAndTheRecordingReplays) {
   const std::string dir = live_test::ScratchDir("e2e_sigint");
-  const std::string seq = live_test::SynthSequence(dir + "/seq", 60, 160, 120);
+  const std::string seq = live_test::SynthSequence(dir + "/seq", 60, 160, 120, 20.0);
   PtyPair pty;
-  OdometryFeeder feeder(pty, seq, datasets::OdometryProtocol::kLine, 0.0);
   const pid_t pid =
       Spawn(LiveArgs(seq, pty.slave_path(), dir + "/rec", dir + "/live", 20), dir + "/live.log");
+  ASSERT_TRUE(WaitForOpen(dir + "/rec")) << ReadFile(dir + "/live.log");
+  OdometryFeeder feeder(pty, seq, datasets::OdometryProtocol::kLine, 0.0);
   ASSERT_TRUE(WaitFor([&] { return RecordedFrames(dir + "/rec") >= 6; }, 30))
       << ReadFile(dir + "/live.log");
   ::kill(pid, SIGINT);
@@ -145,6 +153,7 @@ TEST(LiveEndToEnd, SigintStopsCleanlyAndTheRecordingReplays) {
   EXPECT_LT(frames, 60);  // it did stop early
   EXPECT_EQ(RecordedFrames(dir + "/rec"), frames);
   EXPECT_TRUE(fs::exists(dir + "/live/manifest.yaml"));
+  EXPECT_GT(datasets::NativeReader(dir + "/rec").odometry().size(), 0u);  // closed with samples
   ASSERT_EQ(Replay(dir + "/rec", dir + "/replay", dir + "/replay.log"), 0)
       << ReadFile(dir + "/replay.log");
   EXPECT_EQ(ReadFile(dir + "/replay/trajectory.tum"), ReadFile(dir + "/live/trajectory.tum"));
@@ -152,11 +161,12 @@ TEST(LiveEndToEnd, SigintStopsCleanlyAndTheRecordingReplays) {
 
 TEST(LiveEndToEnd, SigkillLeavesARecordingThatReplaysAllButAtMostTheLastFrame) {
   const std::string dir = live_test::ScratchDir("e2e_sigkill");
-  const std::string seq = live_test::SynthSequence(dir + "/seq", 60, 160, 120);
+  const std::string seq = live_test::SynthSequence(dir + "/seq", 60, 160, 120, 20.0);
   PtyPair pty;
-  OdometryFeeder feeder(pty, seq, datasets::OdometryProtocol::kLine, 0.0);
   const pid_t pid =
       Spawn(LiveArgs(seq, pty.slave_path(), dir + "/rec", dir + "/live", 20), dir + "/live.log");
+  ASSERT_TRUE(WaitForOpen(dir + "/rec")) << ReadFile(dir + "/live.log");
+  OdometryFeeder feeder(pty, seq, datasets::OdometryProtocol::kLine, 0.0);
   ASSERT_TRUE(WaitFor([&] { return RecordedFrames(dir + "/rec") >= 8; }, 30))
       << ReadFile(dir + "/live.log");
   ::kill(pid, SIGKILL);

@@ -41,13 +41,14 @@ inline std::string ScratchDir(const std::string& name) {
   return dir;
 }
 
-// A small `straight` sequence from the synthetic generator.
+// A small `straight` sequence from the synthetic generator (camera at `fps`, encoders at 50 Hz).
 inline std::string SynthSequence(const std::string& dir, int frames, int width = 160,
-                                 int height = 120) {
+                                 int height = 120, double fps = 10.0) {
   datasets::SyntheticOptions options = datasets::ScenarioDefaults("straight", 1);
   datasets::SetSyntheticOption("frames", std::to_string(frames), &options);
   datasets::SetSyntheticOption("width", std::to_string(width), &options);
   datasets::SetSyntheticOption("height", std::to_string(height), &options);
+  datasets::SetSyntheticOption("fps", std::to_string(fps), &options);
   std::filesystem::remove_all(dir);
   datasets::GenerateSequence(options, dir);
   return dir;
