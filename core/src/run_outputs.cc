@@ -57,8 +57,10 @@ std::string FormatFramesCsv(const RunSummary& summary) {
   for (size_t s = 0; s < summary.stage_names.size(); ++s) {
     os << ",matched_" << s << "_" << summary.stage_names[s];
   }
-  os << ",points,estimate_valid,estimate_used,estimate_inliers,estimate_fitness,vision_used,"
-        "vision_rejected,x_m,y_m,yaw_rad,decode_ms,wait_ms,detect_ms,track_ms,stereo_ms,estimate_"
+  os << ",points,estimate_valid,estimate_rejected,estimate_used,estimate_inliers,estimate_fitness,"
+        "vision_used,"
+        "vision_rejected,fusion_fallback,x_m,y_m,yaw_rad,decode_ms,wait_ms,detect_ms,track_ms,"
+        "stereo_ms,estimate_"
         "ms,"
         "fusion_ms,total_ms\n";
   for (const FrameRecord& r : summary.records) {
@@ -67,14 +69,15 @@ std::string FormatFramesCsv(const RunSummary& summary) {
     for (size_t s = 0; s < summary.stage_names.size(); ++s) {
       os << ',' << (s < r.matched_by_stage.size() ? r.matched_by_stage[s] : 0);
     }
-    os << ',' << r.points << ',' << (r.estimate_valid ? 1 : 0) << ',' << r.estimate_used << ','
-       << r.estimate_inliers << ','
-       << (std::isfinite(r.estimate_fitness) ? Fixed(r.estimate_fitness, 6) : "nan") << ','
-       << (r.vision_used ? 1 : 0) << ',' << (r.vision_rejected ? 1 : 0) << ',' << Fixed(r.x_m, 6)
-       << ',' << Fixed(r.y_m, 6) << ',' << Fixed(r.yaw_rad, 6) << ',' << Fixed(r.decode_ms, 3)
-       << ',' << Fixed(r.wait_ms, 3) << ',' << Fixed(r.detect_ms, 3) << ',' << Fixed(r.track_ms, 3)
-       << ',' << Fixed(r.stereo_ms, 3) << ',' << Fixed(r.estimate_ms, 3) << ','
-       << Fixed(r.fusion_ms, 3) << ',' << Fixed(r.total_ms, 3) << '\n';
+    os << ',' << r.points << ',' << (r.estimate_valid ? 1 : 0) << ','
+       << (r.estimate_rejected ? 1 : 0) << ',' << r.estimate_used << ',' << r.estimate_inliers
+       << ',' << (std::isfinite(r.estimate_fitness) ? Fixed(r.estimate_fitness, 6) : "nan") << ','
+       << (r.vision_used ? 1 : 0) << ',' << (r.vision_rejected ? 1 : 0) << ','
+       << (r.fusion_fallback ? 1 : 0) << ',' << Fixed(r.x_m, 6) << ',' << Fixed(r.y_m, 6) << ','
+       << Fixed(r.yaw_rad, 6) << ',' << Fixed(r.decode_ms, 3) << ',' << Fixed(r.wait_ms, 3) << ','
+       << Fixed(r.detect_ms, 3) << ',' << Fixed(r.track_ms, 3) << ',' << Fixed(r.stereo_ms, 3)
+       << ',' << Fixed(r.estimate_ms, 3) << ',' << Fixed(r.fusion_ms, 3) << ','
+       << Fixed(r.total_ms, 3) << '\n';
   }
   return os.str();
 }

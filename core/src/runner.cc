@@ -5,6 +5,8 @@
 #include "stereobench/host/run_outputs.h"
 #include "stereobench/kinematics.h"
 
+#include <Eigen/Cholesky>
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -339,6 +341,7 @@ RunSummary RunPipeline(const PipelineConfig& pipeline, const DatasetSpec& datase
   cv::Mat prev_left;
   std::optional<WheelOdometrySample> last_odometry;
   std::optional<Eigen::Isometry3d> gt_origin_inv;
+  Eigen::Isometry3d last_pose = Eigen::Isometry3d::Identity();
   int64_t next_id = 0;
   const int64_t run_start_ns = SteadyNowNs();
 
@@ -459,11 +462,17 @@ RunSummary RunPipeline(const PipelineConfig& pipeline, const DatasetSpec& datase
       rec.estimate_used = est.used;
       rec.estimate_inliers = est.inliers;
       rec.estimate_fitness = est.fitness;
-      const bool finite = est.cam_prev_from_cam_cur.matrix().allFinite() &&
-                          (!est.has_covariance || est.covariance.allFinite());
+      // A numerically broken estimate (non-finite pose, non-finite or singular covariance) is
+      // refused here and counted, so no fusion plugin ever sees it.
+      const bool finite = est.cam_prev_from_cam_cur.matrix().allFinite();
+      const bool covariance_ok =
+          !est.has_covariance ||
+          (est.covariance.allFinite() && est.covariance.llt().info() == Eigen::Success);
+      rec.estimate_rejected = est.valid && !first && !(finite && covariance_ok);
+      if (rec.estimate_rejected) rec.estimate_valid = false;
       if (!first) {
         have_vision = true;
-        vision.valid = est.valid && finite;
+        vision.valid = est.valid && finite && covariance_ok;
         vision.used = est.used;
         vision.robot_prev_from_robot_cur =
             RobotMotionFromCamMotion(calib.robot_from_cam, est.cam_prev_from_cam_cur);
@@ -494,13 +503,20 @@ RunSummary RunPipeline(const PipelineConfig& pipeline, const DatasetSpec& datase
     rec.fusion_ms = MsSince(t0);
     rec.vision_used = out.vision_used;
     rec.vision_rejected = out.vision_rejected;
-    if (!out.world_from_robot.matrix().allFinite()) {
-      throw Error(ErrorCode::kPlugin, "fusion plugin '" + pipeline.fusion.plugin +
-                                          "' returned a non-finite pose at frame " +
-                                          std::to_string(n));
+    Eigen::Isometry3d world_from_robot = out.world_from_robot;
+    if (!world_from_robot.matrix().allFinite()) {
+      // Never a non-finite pose in the trajectory: fall back to the odometry prediction from
+      // the last good pose (or hold it without odometry), and count the frame.
+      rec.fusion_fallback = true;
+      Eigen::Isometry3d increment = Eigen::Isometry3d::Identity();
+      if (info.robot && last_odometry && !item.odometry.empty()) {
+        increment = IntegrateOdometry(*info.robot, *last_odometry, item.odometry);
+      }
+      world_from_robot = last_pose * increment;
     }
-    PlanarFromPose(out.world_from_robot, &rec.x_m, &rec.y_m, &rec.yaw_rad);
-    summary.estimate.push_back(TimedPose{frame.t_ns, out.world_from_robot});
+    last_pose = world_from_robot;
+    PlanarFromPose(world_from_robot, &rec.x_m, &rec.y_m, &rec.yaw_rad);
+    summary.estimate.push_back(TimedPose{frame.t_ns, world_from_robot});
     if (item.world_from_robot_gt) {
       if (!gt_origin_inv) gt_origin_inv = item.world_from_robot_gt->inverse();
       summary.groundtruth.push_back(
@@ -508,7 +524,7 @@ RunSummary RunPipeline(const PipelineConfig& pipeline, const DatasetSpec& datase
     }
 
     // Feature map in the world frame of the estimate.
-    const Eigen::Isometry3d world_from_cam = out.world_from_robot * calib.robot_from_cam;
+    const Eigen::Isometry3d world_from_cam = world_from_robot * calib.robot_from_cam;
     for (const Feature& f : features.features) {
       if (!f.has_point) continue;
       const char* origin = f.tracked ? "tracked" : ToString(f.origin);

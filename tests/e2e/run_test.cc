@@ -82,10 +82,10 @@ TEST(EndToEnd, FirstSliceTracksTheStraightRun) {
   EXPECT_LT(end_error.norm(), 0.05 * path_m);
 
   // The vision estimate was used on (nearly) every frame: this is not the encoders in disguise.
-  const auto rows = ReadTextTable(out + "/frames.csv", TextTableOptions{',', true, true});
-  ASSERT_EQ(rows.size(), 60u);
+  const std::vector<double> used = ReadCsvColumn(out + "/frames.csv", "vision_used");
+  ASSERT_EQ(used.size(), 60u);
   int vision_used = 0;
-  for (const TextRow& row : rows) vision_used += row.fields[12] == "1" ? 1 : 0;
+  for (double u : used) vision_used += u == 1 ? 1 : 0;
   EXPECT_GE(vision_used, 55);
 }
 
@@ -187,6 +187,71 @@ TEST(EndToEnd, FeatureMapPaperRelationsOnStraightRuns) {
   // seed 1; vision wins by correcting the heading (the lateral error).
   EXPECT_LT(prop_sum, enc_sum);
   EXPECT_LT(fm_sum, 1.2 * enc_sum);
+}
+
+std::string WriteFile(const std::string& path, const std::string& text) {
+  fs::create_directories(fs::path(path).parent_path());
+  FILE* f = std::fopen(path.c_str(), "w");
+  std::fputs(text.c_str(), f);
+  std::fclose(f);
+  return path;
+}
+
+TEST(EndToEnd, NumericallyBrokenEstimatesAreRefusedAndCounted) {
+  // Every estimate claims to be valid, but each is broken: a NaN pose, a singular covariance or
+  // an infinite one. The host refuses them all, dead reckoning falls back to the encoders, and
+  // the trajectory equals the encoder-only one.
+  const std::string dir = OutDir("nan-estimator");
+  const std::string pipeline =
+      WriteFile(dir + "/nan.yaml",
+                "name: nan-estimator\n"
+                "detector: { plugin: shi_tomasi, max_features: 50 }\n"
+                "stereo: { plugin: block_matching }\n"
+                "estimator: { plugin: test_nan_estimator }\n"
+                "fusion: { plugin: dead_reckoning, source: auto }\n");
+  const std::string spec = "'synthetic:straight?seed=1&frames=12&width=320&height=240'";
+  const std::string plugins = " --plugin-path " SB_BINARY_DIR "/tests/plugins/faulty";
+  ASSERT_EQ(Stereobench("run " + pipeline + " --dataset " + spec + " --out " + dir + "/run" +
+                        plugins + " --quiet")
+                .exit_code,
+            0);
+  ASSERT_EQ(Stereobench("run pipelines/encoder-only.yaml --dataset " + spec + " --out " + dir +
+                        "/enc --quiet")
+                .exit_code,
+            0);
+  const std::vector<double> rejected = ReadCsvColumn(dir + "/run/frames.csv", "estimate_rejected");
+  const std::vector<double> used = ReadCsvColumn(dir + "/run/frames.csv", "vision_used");
+  ASSERT_EQ(rejected.size(), 12u);
+  EXPECT_EQ(rejected[0], 0);  // the first frame has no motion to estimate
+  for (size_t i = 1; i < rejected.size(); ++i) {
+    EXPECT_EQ(rejected[i], 1) << "frame " << i;
+    EXPECT_EQ(used[i], 0) << "frame " << i;
+  }
+  const auto est = ReadTrajectory(dir + "/run/trajectory.tum");
+  const auto enc = ReadTrajectory(dir + "/enc/trajectory.tum");
+  ASSERT_EQ(est.size(), enc.size());
+  for (size_t i = 0; i < est.size(); ++i) {
+    EXPECT_TRUE(est[i].pose.matrix().allFinite());
+    EXPECT_LT((est[i].pose.translation() - enc[i].pose.translation()).norm(), 1e-9) << i;
+  }
+}
+
+TEST(EndToEnd, NonFinitePoseFromFusionFallsBackToOdometry) {
+  const std::string dir = OutDir("nan-fusion");
+  const std::string pipeline =
+      WriteFile(dir + "/nan.yaml", "name: nan-fusion\nfusion: { plugin: test_nan_fusion }\n");
+  const Result r = Stereobench(
+      "run " + pipeline + " --dataset 'synthetic:straight?seed=1&frames=8&width=320&height=240'" +
+      " --out " + dir + "/run --plugin-path " SB_BINARY_DIR "/tests/plugins/faulty --quiet");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const std::vector<double> fallback = ReadCsvColumn(dir + "/run/frames.csv", "fusion_fallback");
+  ASSERT_EQ(fallback.size(), 8u);
+  for (size_t i = 0; i < fallback.size(); ++i) EXPECT_EQ(fallback[i], i == 3 ? 1 : 0) << i;
+  const auto est = ReadTrajectory(dir + "/run/trajectory.tum");
+  ASSERT_EQ(est.size(), 8u);
+  for (const TimedPose& p : est) EXPECT_TRUE(p.pose.matrix().allFinite());
+  // Frame 3 is frame 2's pose (the identity) moved by the encoders' increment: forward.
+  EXPECT_GT(est[3].pose.translation().x(), 0.01);
 }
 
 // The real-data folder: STEREOBENCH_DATA, else shared/data beside the repository.

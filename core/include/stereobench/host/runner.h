@@ -47,6 +47,8 @@ struct FrameRecord {
   int matched = 0;                    // total with a right correspondence
   int points = 0;                     // triangulated 3D points
   bool estimate_valid = false;
+  bool estimate_rejected = false;  // valid but non-finite or with a singular covariance: refused
+  bool fusion_fallback = false;    // fusion gave a non-finite pose: odometry prediction used
   int estimate_used = 0;
   int estimate_inliers = 0;
   double estimate_fitness = 0.0;
