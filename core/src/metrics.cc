@@ -221,18 +221,18 @@ double LineDegeneracy(const std::vector<Eigen::Isometry3d>& poses) {
   return ev(2) > 0 ? ev(1) / ev(2) : 1.0;
 }
 
-// When either trajectory is (nearly) a straight line, the positions leave the rotation about that
-// line undetermined, and Umeyama picks it from noise (a 180-degree roll is as good as none). The
-// orientations then decide it: the angle phi about the line's direction a (in the gt frame) that
-// maximises sum_i trace(R_gt_i^T Rot(a, phi) R R_est_i) is atan2(tr([a]x M), tr M - a^T M a) with
-// M = sum_i R R_est_i R_gt_i^T. Rotating about the line through the gt centroid leaves every
-// aligned position where it was.
+// When the ground truth is a straight line, the positions leave the rotation about that line
+// undetermined (Umeyama's cross-covariance has rank 1), and Umeyama returns an arbitrary roll: a
+// 180-degree one is as good as none. Any rotation about the gt line leaves every distance from an
+// aligned estimate to its gt point (on the line) unchanged, so the translation errors are exactly
+// Umeyama's; the orientations then decide the roll: the angle phi about the line's direction a
+// that maximises sum_i trace(R_gt_i^T Rot(a, phi) R R_est_i) is atan2(tr([a]x M), tr M - a^T M a)
+// with M = sum_i R R_est_i R_gt_i^T. Ground truth that is only nearly straight keeps Umeyama's
+// rotation untouched, as the reference tools compute it.
 void ResolveRotationAboutLine(const std::vector<Eigen::Isometry3d>& gt,
                               const std::vector<Eigen::Isometry3d>& est, AlignmentTransform* t) {
-  constexpr double kLineRatio = 1e-3;  // lateral spread under ~3 % of the length
-  if (gt.size() < 2 || (LineDegeneracy(gt) > kLineRatio && LineDegeneracy(est) > kLineRatio)) {
-    return;
-  }
+  constexpr double kLineRatio = 1e-12;  // numerically collinear
+  if (gt.size() < 2 || LineDegeneracy(gt) > kLineRatio) return;
   Eigen::Vector3d gt_mean = Eigen::Vector3d::Zero(), est_mean = Eigen::Vector3d::Zero();
   for (size_t i = 0; i < gt.size(); ++i) {
     gt_mean += gt[i].translation();
