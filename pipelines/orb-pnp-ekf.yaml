@@ -8,6 +8,10 @@ detector:
   n_features: 1000
   grid_cols: 4
   grid_rows: 3
+  # Candidates per kept feature for the grid: 3 instead of the plugin's 10 made detection 1.55x
+  # faster on KITTI 06 (34.0 -> 21.9 ms per stereo pair, one run each on a loaded machine) and
+  # ATE 0.187 -> 0.157 m.
+  candidate_factor: 3
 stereo:
   - plugin: row_descriptor
   - plugin: block_matching
