@@ -2,6 +2,7 @@
 
 #include "stereobench/host/atomic_file.h"
 #include "stereobench/host/loader.h"
+#include "yaml_diagnostics.h"
 
 #include <yaml-cpp/yaml.h>
 
@@ -25,35 +26,9 @@ constexpr std::array<const char*, 8> kTableNames = {
 constexpr std::array<const char*, 7> kTopLevelKeys = {
     "name", "description", "sequences", "variants", "tables", "repeats", "render"};
 
-std::string Join(const std::vector<std::string>& items) {
-  std::string out;
-  for (const std::string& s : items) out += (out.empty() ? "" : ", ") + s;
-  return out;
-}
-
-std::string DidYouMean(const std::string& name, const std::vector<std::string>& candidates) {
-  const std::string closest = ClosestName(name, candidates);
-  return closest.empty() ? "" : "; did you mean '" + closest + "'?";
-}
-
-// What a node is, for "got ...", worded as in pipeline diagnostics.
-std::string Found(const YAML::Node& node) {
-  switch (node.Type()) {
-    case YAML::NodeType::Scalar: {
-      const std::string& s = node.Scalar();
-      if (s.empty()) return "an empty string";
-      char* end = nullptr;
-      std::strtod(s.c_str(), &end);
-      return *end == '\0' ? s : "'" + s + "'";
-    }
-    case YAML::NodeType::Sequence:
-      return "a sequence";
-    case YAML::NodeType::Map:
-      return "a mapping";
-    default:
-      return "nothing (null)";
-  }
-}
+using internal::DidYouMean;
+using internal::Found;
+using internal::Join;
 
 bool IsRelativePath(const std::string& location) {
   if (location.empty() || location[0] == '/' || location[0] == '~') return false;
@@ -65,10 +40,10 @@ std::string Absolute(const std::string& base_dir, const std::string& relative) {
   return (fs::path(base_dir) / relative).lexically_normal().string();
 }
 
-class ExperimentParser {
+class ExperimentParser : public internal::YamlDiagnosticParser {
  public:
   ExperimentParser(std::string file, const PluginCatalog& catalog)
-      : file_(std::move(file)), catalog_(catalog) {
+      : YamlDiagnosticParser(std::move(file)), catalog_(catalog) {
     base_dir_ = fs::path(file_).parent_path().string();
     if (base_dir_.empty()) base_dir_ = ".";
   }
@@ -76,11 +51,8 @@ class ExperimentParser {
   ExperimentConfig Parse(const std::string& text);
 
  private:
-  SourcePosition Position(const YAML::Mark& mark) const {
-    return {file_, std::max(mark.line, 0) + 1, std::max(mark.column, 0) + 1};
-  }
-  void Report(const YAML::Mark& mark, std::string key, std::string message) {
-    diagnostics_.push_back({Position(mark), std::move(key), std::move(message)});
+  void Report(const YAML::Mark& mark, std::string key, std::string message) override {
+    YamlDiagnosticParser::Report(mark, std::move(key), std::move(message));
     anchors_.emplace_back(diagnostics_.back().where.line, diagnostics_.back().where.column);
   }
   // Diagnostics in the order of the experiment file; a pipeline's follow its variant entry.
@@ -93,12 +65,6 @@ class ExperimentParser {
     for (size_t i : order) out.push_back(std::move(diagnostics_[i]));
     return out;
   }
-  // A null value (`key:` with nothing after it) is marked at the next token: point at its key.
-  static YAML::Mark ValueMark(const YAML::Node& key, const YAML::Node& value) {
-    return value.IsNull() ? key.Mark() : value.Mark();
-  }
-  std::vector<std::pair<YAML::Node, YAML::Node>> Entries(const YAML::Node& map,
-                                                         const std::string& prefix);
   std::optional<std::string> NonEmptyString(const YAML::Mark& mark, const YAML::Node& value,
                                             const std::string& dotted);
   // An entry of `sequences` / `variants`: a scalar, or a mapping of `main_key` and `label`.
@@ -112,38 +78,13 @@ class ExperimentParser {
   template <class T>
   void CheckUnique(const std::vector<T>& items, const char* list);
 
-  std::string file_;
   std::string base_dir_;
   const PluginCatalog& catalog_;
-  std::vector<ConfigDiagnostic> diagnostics_;
   std::vector<std::pair<int, int>> anchors_;  // per diagnostic: (line, column) it sorts by
   // Per accepted entry: where it is and its dotted key, for the label checks.
   std::vector<YAML::Mark> sequence_marks_, variant_marks_;
   std::vector<std::string> sequence_keys_, variant_keys_;
 };
-
-std::vector<std::pair<YAML::Node, YAML::Node>> ExperimentParser::Entries(
-    const YAML::Node& map, const std::string& prefix) {
-  std::vector<std::pair<YAML::Node, YAML::Node>> entries;
-  std::map<std::string, int> first_line;
-  for (const auto& entry : map) {
-    const YAML::Node key = entry.first;
-    if (!key.IsScalar()) {
-      Report(key.Mark(), prefix, "expected a key name, got " + Found(key));
-      continue;
-    }
-    const std::string dotted = prefix.empty() ? key.Scalar() : prefix + "." + key.Scalar();
-    const int line = Position(key.Mark()).line;
-    if (!first_line.emplace(key.Scalar(), line).second) {
-      Report(
-          key.Mark(), dotted,
-          "duplicate key (first given on line " + std::to_string(first_line[key.Scalar()]) + ")");
-      continue;
-    }
-    entries.emplace_back(key, entry.second);
-  }
-  return entries;
-}
 
 std::optional<std::string> ExperimentParser::NonEmptyString(const YAML::Mark& mark,
                                                             const YAML::Node& value,

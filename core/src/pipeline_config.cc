@@ -2,6 +2,7 @@
 
 #include "stereobench/host/atomic_file.h"
 #include "stereobench/host/loader.h"
+#include "yaml_diagnostics.h"
 
 #include <yaml-cpp/yaml.h>
 
@@ -81,40 +82,13 @@ std::string ClosestName(const std::string& name, const std::vector<std::string>&
 
 namespace {
 
+using internal::DidYouMean;
+using internal::Found;
+using internal::Join;
 using Diagnostics = std::vector<ConfigDiagnostic>;
 
 constexpr std::array<const char*, 7> kTopLevelKeys = {
     "name", "description", "detector", "stereo", "tracker", "estimator", "fusion"};
-
-std::string Join(const std::vector<std::string>& items) {
-  std::string out;
-  for (const std::string& s : items) out += (out.empty() ? "" : ", ") + s;
-  return out;
-}
-
-std::string DidYouMean(const std::string& name, const std::vector<std::string>& candidates) {
-  const std::string closest = ClosestName(name, candidates);
-  return closest.empty() ? "" : "; did you mean '" + closest + "'?";
-}
-
-// What a node is, for "got ...": numbers bare (as in "got -3"), other text quoted.
-std::string Found(const YAML::Node& node) {
-  switch (node.Type()) {
-    case YAML::NodeType::Scalar: {
-      const std::string& s = node.Scalar();
-      if (s.empty()) return "an empty string";
-      char* end = nullptr;
-      std::strtod(s.c_str(), &end);
-      return *end == '\0' ? s : "'" + s + "'";
-    }
-    case YAML::NodeType::Sequence:
-      return "a sequence";
-    case YAML::NodeType::Map:
-      return "a mapping";
-    default:
-      return "nothing (null)";
-  }
-}
 
 // A stage as parsed; `info` is null when its plugin could not be resolved.
 struct ParsedStage {
@@ -124,29 +98,14 @@ struct ParsedStage {
   std::string key;  // "stereo[1]"
 };
 
-class PipelineParser {
+class PipelineParser : public internal::YamlDiagnosticParser {
  public:
   PipelineParser(std::string file, const PluginCatalog& catalog)
-      : file_(std::move(file)), catalog_(catalog) {}
+      : YamlDiagnosticParser(std::move(file)), catalog_(catalog) {}
 
   PipelineConfig Parse(const std::string& text);
 
  private:
-  SourcePosition Position(const YAML::Mark& mark) const {
-    // yaml-cpp marks are 0-based, and -1 for nodes with no place in the text.
-    return {file_, std::max(mark.line, 0) + 1, std::max(mark.column, 0) + 1};
-  }
-  void Report(const YAML::Mark& mark, std::string key, std::string message) {
-    diagnostics_.push_back({Position(mark), std::move(key), std::move(message)});
-  }
-  // A null value (`key:` with nothing after it) is marked at the next token: point at its key.
-  static YAML::Mark ValueMark(const YAML::Node& key, const YAML::Node& value) {
-    return value.IsNull() ? key.Mark() : value.Mark();
-  }
-
-  // Checks that the keys of `map` are scalars, each once; returns the (key, value) pairs.
-  std::vector<std::pair<YAML::Node, YAML::Node>> Entries(const YAML::Node& map,
-                                                         const std::string& prefix);
   std::optional<std::string> ParseString(const YAML::Node& key, const YAML::Node& value,
                                          const std::string& dotted);
   ParsedStage ParseStage(const YAML::Node& key, const YAML::Node& value, uint32_t kind,
@@ -159,33 +118,8 @@ class PipelineParser {
                          const std::optional<ParsedStage>& tracker,
                          const std::optional<ParsedStage>& estimator);
 
-  std::string file_;
   const PluginCatalog& catalog_;
-  Diagnostics diagnostics_;
 };
-
-std::vector<std::pair<YAML::Node, YAML::Node>> PipelineParser::Entries(const YAML::Node& map,
-                                                                       const std::string& prefix) {
-  std::vector<std::pair<YAML::Node, YAML::Node>> entries;
-  std::map<std::string, int> first_line;
-  for (const auto& entry : map) {
-    const YAML::Node key = entry.first;
-    if (!key.IsScalar()) {
-      Report(key.Mark(), prefix, "expected a key name, got " + Found(key));
-      continue;
-    }
-    const std::string dotted = prefix.empty() ? key.Scalar() : prefix + "." + key.Scalar();
-    const int line = Position(key.Mark()).line;
-    if (!first_line.emplace(key.Scalar(), line).second) {
-      Report(
-          key.Mark(), dotted,
-          "duplicate key (first given on line " + std::to_string(first_line[key.Scalar()]) + ")");
-      continue;
-    }
-    entries.emplace_back(key, entry.second);
-  }
-  return entries;
-}
 
 std::optional<std::string> PipelineParser::ParseString(const YAML::Node& key,
                                                        const YAML::Node& value,

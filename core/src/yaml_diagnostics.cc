@@ -1,0 +1,76 @@
+#include "yaml_diagnostics.h"
+
+#include <algorithm>
+#include <cstdlib>
+#include <map>
+
+namespace stereobench {
+namespace internal {
+
+std::string Join(const std::vector<std::string>& items) {
+  std::string out;
+  for (const std::string& s : items) out += (out.empty() ? "" : ", ") + s;
+  return out;
+}
+
+std::string DidYouMean(const std::string& name, const std::vector<std::string>& candidates) {
+  const std::string closest = ClosestName(name, candidates);
+  return closest.empty() ? "" : "; did you mean '" + closest + "'?";
+}
+
+std::string Found(const YAML::Node& node) {
+  switch (node.Type()) {
+    case YAML::NodeType::Scalar: {
+      const std::string& s = node.Scalar();
+      if (s.empty()) return "an empty string";
+      char* end = nullptr;
+      std::strtod(s.c_str(), &end);
+      return *end == '\0' ? s : "'" + s + "'";
+    }
+    case YAML::NodeType::Sequence:
+      return "a sequence";
+    case YAML::NodeType::Map:
+      return "a mapping";
+    default:
+      return "nothing (null)";
+  }
+}
+
+SourcePosition YamlDiagnosticParser::Position(const YAML::Mark& mark) const {
+  // yaml-cpp marks are 0-based, and -1 for nodes with no place in the text.
+  return {file_, std::max(mark.line, 0) + 1, std::max(mark.column, 0) + 1};
+}
+
+void YamlDiagnosticParser::Report(const YAML::Mark& mark, std::string key, std::string message) {
+  diagnostics_.push_back({Position(mark), std::move(key), std::move(message)});
+}
+
+YAML::Mark YamlDiagnosticParser::ValueMark(const YAML::Node& key, const YAML::Node& value) {
+  return value.IsNull() ? key.Mark() : value.Mark();
+}
+
+std::vector<std::pair<YAML::Node, YAML::Node>> YamlDiagnosticParser::Entries(
+    const YAML::Node& map, const std::string& prefix) {
+  std::vector<std::pair<YAML::Node, YAML::Node>> entries;
+  std::map<std::string, int> first_line;
+  for (const auto& entry : map) {
+    const YAML::Node key = entry.first;
+    if (!key.IsScalar()) {
+      Report(key.Mark(), prefix, "expected a key name, got " + Found(key));
+      continue;
+    }
+    const std::string dotted = prefix.empty() ? key.Scalar() : prefix + "." + key.Scalar();
+    const int line = Position(key.Mark()).line;
+    if (!first_line.emplace(key.Scalar(), line).second) {
+      Report(
+          key.Mark(), dotted,
+          "duplicate key (first given on line " + std::to_string(first_line[key.Scalar()]) + ")");
+      continue;
+    }
+    entries.emplace_back(key, entry.second);
+  }
+  return entries;
+}
+
+}  // namespace internal
+}  // namespace stereobench

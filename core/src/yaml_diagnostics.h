@@ -1,0 +1,47 @@
+// Internal to the core library: what the pipeline and experiment parsers share to report YAML
+// problems as `file:line:column: key: message`.
+#ifndef STEREOBENCH_CORE_SRC_YAML_DIAGNOSTICS_H_
+#define STEREOBENCH_CORE_SRC_YAML_DIAGNOSTICS_H_
+
+#include "stereobench/host/pipeline_config.h"
+
+#include <yaml-cpp/yaml.h>
+
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace stereobench {
+namespace internal {
+
+// "a, b, c".
+std::string Join(const std::vector<std::string>& items);
+// "; did you mean 'x'?" when a candidate is near `name`, else "".
+std::string DidYouMean(const std::string& name, const std::vector<std::string>& candidates);
+// What a node is, for "got ...": numbers bare (as in "got -3"), other text quoted.
+std::string Found(const YAML::Node& node);
+
+// Collects diagnostics with 1-based positions in one file.
+class YamlDiagnosticParser {
+ public:
+  virtual ~YamlDiagnosticParser() = default;
+
+ protected:
+  explicit YamlDiagnosticParser(std::string file) : file_(std::move(file)) {}
+
+  SourcePosition Position(const YAML::Mark& mark) const;
+  virtual void Report(const YAML::Mark& mark, std::string key, std::string message);
+  // A null value (`key:` with nothing after it) is marked at the next token: point at its key.
+  static YAML::Mark ValueMark(const YAML::Node& key, const YAML::Node& value);
+  // Checks that the keys of `map` are scalars, each once; returns the (key, value) pairs.
+  std::vector<std::pair<YAML::Node, YAML::Node>> Entries(const YAML::Node& map,
+                                                         const std::string& prefix);
+
+  std::string file_;
+  std::vector<ConfigDiagnostic> diagnostics_;
+};
+
+}  // namespace internal
+}  // namespace stereobench
+
+#endif  // STEREOBENCH_CORE_SRC_YAML_DIAGNOSTICS_H_
