@@ -159,6 +159,9 @@ int CmdLive(const Args& args) {
   for (const std::string& a : args) options.command_line += " " + a;
   // The source draws its own status line (fps in and out, dropped frames, encoder pose).
   options.progress = ProgressMode::kNone;
+  // No read-ahead: a prefetched frame would be stale by the time it is processed, and the
+  // source's own newest-wins policy decides which frames the pipeline sees.
+  options.prefetch_frames = 0;
 
   PluginRegistry registry;
   registry.Scan(PluginRegistry::DefaultSearchPath(plugin_dirs));
