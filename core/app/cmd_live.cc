@@ -10,6 +10,7 @@
 #include "stereobench/host/pipeline_config.h"
 #include "stereobench/host/runner.h"
 
+#include <cmath>
 #include <csignal>
 #include <cstdio>
 #include <cstdlib>
@@ -91,6 +92,73 @@ std::string DefaultOutDir() {
 
 }  // namespace
 
+// The live status line: the source's text (fps in and out, dropped frames, encoder pose; read
+// from a pipe) followed by the pipeline's features and fused pose. On a terminal it is redrawn
+// in place; otherwise a line is printed whenever the source prints one (its own period).
+class LiveStatus {
+ public:
+  ~LiveStatus() {
+    if (Drain()) Print();  // the source's final line, written when it closed
+    if (tty_ && printed_) std::fputc('\n', stderr);
+    for (int fd : fds_) {
+      if (fd >= 0) ::close(fd);
+    }
+  }
+  void Open() {
+    if (::pipe2(fds_, O_NONBLOCK | O_CLOEXEC) != 0) fds_[0] = fds_[1] = -1;
+    tty_ = ::isatty(2) == 1;
+  }
+  int write_fd() const { return fds_[1]; }
+  void Frame(const FrameRecord& r) {
+    last_ = r;
+    const bool new_line = Drain();
+    const int64_t now = SteadyNowNs();
+    if (tty_ ? now - last_ns_ >= 100'000'000 : new_line) {
+      last_ns_ = now;
+      Print();
+    }
+  }
+
+ private:
+  // Reads what the source wrote; true when a complete new line arrived.
+  bool Drain() {
+    bool complete = false;
+    char buf[4096];
+    ssize_t n;
+    while (fds_[0] >= 0 && (n = ::read(fds_[0], buf, sizeof(buf))) > 0) {
+      for (ssize_t i = 0; i < n; ++i) {
+        const char c = buf[i];
+        if (c == '\r' || c == '\n') {
+          if (!pending_.empty()) {
+            source_line_ = pending_;
+            complete = true;
+          }
+          pending_.clear();
+        } else if (c == '\033') {
+          escape_ = true;
+        } else if (escape_) {
+          escape_ = (c == '[' || (c >= '0' && c <= '9'));  // drop "\033[K"
+        } else {
+          pending_ += c;
+        }
+      }
+    }
+    return complete;
+  }
+  void Print() {
+    std::fprintf(stderr, "%s%s  features %d (matched %d)  pose x %.2f m y %.2f m yaw %.1f deg%s",
+                 tty_ ? "\r" : "", source_line_.c_str(), last_.points, last_.matched, last_.x_m,
+                 last_.y_m, last_.yaw_rad * 180.0 / M_PI, tty_ ? "\033[K" : "\n");
+    printed_ = true;
+  }
+
+  int fds_[2] = {-1, -1};
+  bool tty_ = false, printed_ = false, escape_ = false;
+  std::string pending_, source_line_;
+  FrameRecord last_;
+  int64_t last_ns_ = 0;
+};
+
 int CmdLive(const Args& args) {
   std::string pipeline_file, camera, out_dir;
   std::vector<std::pair<std::string, std::string>> settings;  // live source parameters, as text
@@ -157,8 +225,7 @@ int CmdLive(const Args& args) {
   options.git_revision = STEREOBENCH_GIT_REVISION;
   options.command_line = "stereobench live";
   for (const std::string& a : args) options.command_line += " " + a;
-  // The source draws its own status line (fps in and out, dropped frames, encoder pose).
-  options.progress = ProgressMode::kNone;
+  options.progress = ProgressMode::kNone;  // the live status line replaces the progress bar
   // No read-ahead: a prefetched frame would be stale by the time it is processed, and the
   // source's own newest-wins policy decides which frames the pipeline sees.
   options.prefetch_frames = 0;
@@ -180,7 +247,15 @@ int CmdLive(const Args& args) {
   // their own. Every value is still checked against the plugin's declared parameters.
   StopSignal stop;
   settings.emplace_back("stop_fd", std::to_string(stop.read_fd()));
-  settings.emplace_back("status_fd", quiet ? "-1" : "2");
+  // The source writes its part of the status line (fps in and out, dropped frames, encoder
+  // pose) into a pipe; after each frame the status line adds the pipeline's features and fused
+  // pose to the source's latest text.
+  LiveStatus status;
+  if (!quiet) {
+    status.Open();
+    options.on_frame = [&status](const FrameRecord& r) { status.Frame(r); };
+  }
+  settings.emplace_back("status_fd", quiet ? "-1" : std::to_string(status.write_fd()));
   DatasetSpec dataset;
   dataset.source_plugin = "live";
   dataset.location = camera;

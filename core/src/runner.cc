@@ -535,6 +535,7 @@ RunSummary RunPipeline(const PipelineConfig& pipeline, const DatasetSpec& datase
     prev_features = std::move(features);
     prev_left = frame.left;
     rec.total_ms = MsSince(frame_start_ns);
+    if (options.on_frame) options.on_frame(rec);
     summary.records.push_back(std::move(rec));
     ++summary.frames;
     progress.Update(summary.frames);

@@ -34,6 +34,8 @@ struct RunOptions {
   double map_voxel_m = 0.05;
   // Frames read ahead by a decoding thread (0: decode on the processing thread).
   int prefetch_frames = 2;
+  // Called on the processing thread after each frame (live status lines); may be empty.
+  std::function<void(const struct FrameRecord&)> on_frame;
 };
 
 // Per-frame record; one row of frames.csv.
