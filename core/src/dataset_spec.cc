@@ -1,6 +1,7 @@
 #include "stereobench/host/dataset_spec.h"
 
 #include "stereobench/error.h"
+#include "stereobench/host/fault_injection.h"
 #include "stereobench/host/loader.h"
 #include "stereobench/host/pipeline_config.h"
 
@@ -86,6 +87,30 @@ DatasetSpec ParseDatasetSpec(const std::string& text, const PluginCatalog& catal
     }
     const std::string key = item.substr(0, eq);
     const std::string value = item.substr(eq + 1);
+    if (key.rfind("fault.", 0) == 0) {
+      // Host-level fault injection, applied to any source.
+      const std::string fault = key.substr(6);
+      const std::vector<StereobenchParamSpec>& specs = FaultParamSpecs();
+      std::vector<std::string> fault_names;
+      const StereobenchParamSpec* fault_spec = nullptr;
+      for (const StereobenchParamSpec& f : specs) {
+        fault_names.push_back(f.name);
+        if (fault == f.name) fault_spec = &f;
+      }
+      ParamValue parsed;
+      std::string expected;
+      if (fault_spec == nullptr) {
+        problems.push_back(key + ": unknown fault (faults: " + Join(fault_names) + ")" +
+                           OrClosest(fault, fault_names));
+      } else if (spec.faults.Has(fault_spec->name)) {
+        problems.push_back(key + ": given twice");
+      } else if (!ParseParamValue(*fault_spec, value, &parsed, &expected)) {
+        problems.push_back(key + ": expected " + expected + ", got '" + value + "'");
+      } else {
+        spec.faults.Set(fault, std::move(parsed));
+      }
+      continue;
+    }
     const auto it = std::find(declared.begin(), declared.end(), key);
     if (it == declared.end()) {
       std::string hint = OrClosest(key, declared);
@@ -121,6 +146,10 @@ std::string CanonicalDatasetSpec(const DatasetSpec& spec) {
   char separator = '?';
   for (const auto& [key, value] : spec.params.values()) {  // std::map: sorted by key
     out += separator + key + "=" + FormatParamValueExact(value);
+    separator = '&';
+  }
+  for (const auto& [key, value] : spec.faults.values()) {
+    out += std::string(1, separator) + "fault." + key + "=" + FormatParamValueExact(value);
     separator = '&';
   }
   return out;

@@ -145,6 +145,7 @@ void WriteRunFolder(const RunSummary& summary, const std::vector<MapPoint>& map,
   y << YAML::Key << "metadata" << YAML::Value << YAML::BeginMap;
   for (const auto& [k, v] : inputs.info->metadata) y << YAML::Key << k << YAML::Value << v;
   y << YAML::EndMap;
+  y << YAML::Key << "injected_faults" << YAML::Value << inputs.faults;
   y << YAML::Key << "skipped_frames" << YAML::Value << YAML::BeginSeq;
   for (const std::string& s : inputs.skipped) y << s;
   y << YAML::EndSeq;

@@ -2,6 +2,7 @@
 
 #include "stereobench/error.h"
 #include "stereobench/host/atomic_file.h"
+#include "stereobench/host/fault_injection.h"
 #include "stereobench/host/run_outputs.h"
 #include "stereobench/kinematics.h"
 
@@ -289,7 +290,9 @@ RunSummary RunPipeline(const PipelineConfig& pipeline, const DatasetSpec& datase
       registry.Create<Source>(dataset.source_plugin, dataset.params, host);
   Guarded("source", dataset.source_plugin, -1, [&] { source->Open(dataset.location); });
   const SequenceInfo info = source->Info();
-  const StereoCalibration& calib = info.calibration;
+  FaultInjector faults(dataset.faults, info);
+  // What the pipeline sees: the source's calibration, perturbed when faults are injected.
+  const StereoCalibration& calib = faults.calibration();
 
   PluginInstance<Detector> detector;
   if (pipeline.detector) {
@@ -350,7 +353,8 @@ RunSummary RunPipeline(const PipelineConfig& pipeline, const DatasetSpec& datase
   for (int64_t n = 0; options.max_frames < 0 || n < options.max_frames; ++n) {
     FrameRecord rec;
     const int64_t frame_start_ns = SteadyNowNs();
-    const bool more = prefetcher.Next(n, &item, &rec.decode_ms);
+    bool more = prefetcher.Next(n, &item, &rec.decode_ms);
+    while (more && !faults.Apply(&item)) more = prefetcher.Next(n, &item, &rec.decode_ms);
     rec.wait_ms = MsSince(frame_start_ns);
     if (!more) break;
     const StereoFrame& frame = item.frame;
@@ -555,6 +559,12 @@ RunSummary RunPipeline(const PipelineConfig& pipeline, const DatasetSpec& datase
   manifest.command_line = options.command_line;
   manifest.git_revision = options.git_revision;
   manifest.skipped = source->Skipped();
+  manifest.faults = faults.Describe();
+  if (faults.active()) {
+    manifest.faults += "; dropped frames " + std::to_string(faults.dropped_frames()) +
+                       ", slip events " + std::to_string(faults.slip_events()) +
+                       ", lost encoder increments " + std::to_string(faults.dropped_increments());
+  }
   auto add_plugin = [&](const char* stage, const PluginLibrary& lib) {
     manifest.plugins.push_back(
         {stage, lib.info().name, lib.info().version, lib.path(), lib.info().build_fingerprint});

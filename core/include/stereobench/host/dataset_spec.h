@@ -22,6 +22,8 @@ struct DatasetSpec {
   std::string source_plugin;  // "synthetic", "native", ...
   std::string location;       // "straight", a directory; may be empty
   ParamValues params;         // the query's values only, validated (defaults are not filled in)
+  // `fault.NAME=value` query keys (host/fault_injection.h), by NAME, validated.
+  ParamValues faults;
 };
 
 // Parses `NAME:LOCATION?key=value&key2=value2` (or a bare existing directory, read as

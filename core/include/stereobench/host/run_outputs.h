@@ -34,6 +34,7 @@ struct RunManifestInputs {
   std::string git_revision;
   std::vector<PluginRecord> plugins;
   std::vector<std::string> skipped;  // frames dropped by the source, with reasons
+  std::string faults = "none";       // injected faults and their counts
 };
 
 // Writes trajectory.tum, trajectory.kitti, groundtruth.tum (when known), frames.csv,
