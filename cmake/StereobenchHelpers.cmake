@@ -1,11 +1,16 @@
 # Helpers shared by every folder: warnings, plugins and tests. Flags are target-scoped only.
 
-# Warnings (and sanitizers when asked) for one target.
+# Warnings (and sanitizers when asked) for one target. STEREOBENCH_FUZZ (clang only, see
+# tests/fuzz/CMakeLists.txt) implies the sanitizers and adds libFuzzer's coverage
+# instrumentation, so that the libraries the fuzz targets link report their edges too.
 function(stereobench_target_defaults target)
   target_compile_options(${target} PRIVATE -Wall -Wextra)
-  if(STEREOBENCH_SANITIZE)
+  if(STEREOBENCH_SANITIZE OR STEREOBENCH_FUZZ)
     target_compile_options(${target} PRIVATE -fsanitize=address,undefined -fno-omit-frame-pointer)
     target_link_options(${target} PRIVATE -fsanitize=address,undefined)
+  endif()
+  if(STEREOBENCH_FUZZ)
+    target_compile_options(${target} PRIVATE -fsanitize=fuzzer-no-link)
   endif()
 endfunction()
 
@@ -31,7 +36,13 @@ function(stereobench_add_plugin name)
     VISIBILITY_INLINES_HIDDEN ON
     LIBRARY_OUTPUT_DIRECTORY ${ARG_OUTPUT_DIR}
     INSTALL_RPATH "$ORIGIN/../..")
-  if(NOT ARG_ALLOW_UNDEFINED)
+  # Under clang's sanitizers the ASan/UBSan runtime is linked into executables only, so a
+  # plugin leaves those symbols to the host (gcc links libasan.so into the plugin instead).
+  set(sanitized_clang OFF)
+  if((STEREOBENCH_SANITIZE OR STEREOBENCH_FUZZ) AND CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    set(sanitized_clang ON)
+  endif()
+  if(NOT ARG_ALLOW_UNDEFINED AND NOT sanitized_clang)
     target_link_options(${name} PRIVATE -Wl,--no-undefined)
   endif()
   if(NOT ARG_NO_INSTALL)

@@ -1,0 +1,3 @@
+name: m
+sequences: [synthetic:straight]
+variants: [b.yaml]

@@ -1,0 +1,3 @@
+name: &n a
+fusion: {plugin: *n}
+extra: [1, {a: b}]

@@ -1,0 +1,2 @@
+name: x
+fusion: dead_reckoning
