@@ -75,7 +75,7 @@ run_one() {
   for f in $(extra_seeds "$t"); do cp "$f" "$dir/corpus/seed-$(basename "$f")"; done
   local rc=0
   # shellcheck disable=SC2046
-  (cd "$dir" && STEREOBENCH_FUZZ_SCRATCH="$dir" timeout $((seconds + 120)) "$root/$build_dir/tests/fuzz/$t" corpus \
+  (cd "$dir" && STEREOBENCH_FUZZ_SCRATCH="$dir" timeout -k 30 $((seconds + 120)) "$root/$build_dir/tests/fuzz/$t" corpus \
      -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 -print_final_stats=1 \
      -artifact_prefix="$dir/artifacts/" $(dict_for "$t") > "$dir/log" 2>&1) || rc=$?
   if [ "$rc" -eq 0 ] && grep -q "runtime error:" "$dir/log"; then rc=99; fi
@@ -103,9 +103,15 @@ for t in "${targets[@]}"; do
   if [ "$rc" = 0 ]; then result=ok; else result="FAILED (rc $rc)"; failed=1; fi
   printf '%-24s %12s %10s %8s %s\n' "$t" "${execs:-?}" "${rate:-?}" "$units" "$result"
 done
+# Failing inputs are kept beside the build (not in the sources) for reproduction:
+#   BUILD_DIR/tests/fuzz/<target> BUILD_DIR/fuzz-artifacts/<target>/<file>
+artifacts="$build_dir/fuzz-artifacts"
+rm -rf "$artifacts"
 for t in "${targets[@]}"; do
   dir="$work/$t"
   [ "$(cat "$dir/rc" 2>/dev/null)" = 0 ] && continue
+  mkdir -p "$artifacts/$t"
+  cp "$dir"/artifacts/* "$dir/log" "$artifacts/$t/" 2>/dev/null || true
   echo "==== $t: last lines of the log"
   tail -n 60 "$dir/log"
   for a in "$dir"/artifacts/*; do

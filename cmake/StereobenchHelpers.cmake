@@ -8,6 +8,10 @@ function(stereobench_target_defaults target)
   if(STEREOBENCH_SANITIZE OR STEREOBENCH_FUZZ)
     target_compile_options(${target} PRIVATE -fsanitize=address,undefined -fno-omit-frame-pointer)
     target_link_options(${target} PRIVATE -fsanitize=address,undefined)
+    # Under ASan, Eigen stops trusting malloc's 16-byte alignment and stores an offset before
+    # each block (handmade_aligned_malloc), while the prebuilt PCL, Ceres and OpenCV use plain
+    # malloc: a vector grown in our code but allocated in PCL's would be freed the wrong way.
+    target_compile_definitions(${target} PRIVATE EIGEN_MALLOC_ALREADY_ALIGNED=1)
   endif()
   if(STEREOBENCH_FUZZ)
     target_compile_options(${target} PRIVATE -fsanitize=fuzzer-no-link)

@@ -38,6 +38,10 @@ DatasetSpec ParseDatasetSpec(const std::string& text, const PluginCatalog& catal
   const std::string where = "dataset '" + text + "'";
   DatasetSpec spec;
   spec.text = text;
+  // The file system stops a path at a NUL byte: "/\0x" would open "/" as a native folder.
+  if (text.find('\0') != std::string::npos) {
+    throw Error(ErrorCode::kConfig, where + ": contains a NUL byte");
+  }
 
   // NAME ends at the first ':' (or at '?' for a spec with no location: `synthetic?seed=2`).
   const size_t name_end = text.find_first_of(":?");

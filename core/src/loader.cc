@@ -138,11 +138,27 @@ std::string ExecutableDir() {
 
 }  // namespace
 
+// Under AddressSanitizer a plugin stays mapped after its last handle is closed: LeakSanitizer
+// would otherwise report what an unloaded library's globals held as leaked, with frames in
+// unmapped code it cannot name.
+#if defined(__SANITIZE_ADDRESS__)
+#define SB_INTERNAL_ASAN 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define SB_INTERNAL_ASAN 1
+#endif
+#endif
+#ifdef SB_INTERNAL_ASAN
+constexpr int kExtraDlopenFlags = RTLD_NODELETE;
+#else
+constexpr int kExtraDlopenFlags = 0;
+#endif
+
 std::shared_ptr<PluginLibrary> OpenPluginLibrary(const std::string& path) {
   if (!fs::exists(path)) Refuse(path, "no such file");
   if (!LooksLikeElf(path)) Refuse(path, "not a shared library (no ELF header)");
   ::dlerror();
-  void* handle = ::dlopen(path.c_str(), RTLD_NOW | RTLD_LOCAL);
+  void* handle = ::dlopen(path.c_str(), RTLD_NOW | RTLD_LOCAL | kExtraDlopenFlags);
   if (handle == nullptr) {
     const char* reason = ::dlerror();
     Refuse(path, std::string("cannot be loaded: ") + (reason ? reason : "unknown dlopen error"));

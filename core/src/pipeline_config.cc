@@ -3,6 +3,7 @@
 #include "stereobench/host/atomic_file.h"
 #include "stereobench/host/loader.h"
 
+#include <yaml-cpp/eventhandler.h>
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
@@ -10,6 +11,7 @@
 #include <charconv>
 #include <cstdlib>
 #include <map>
+#include <sstream>
 
 namespace stereobench {
 
@@ -46,6 +48,45 @@ std::string FormatParamValueExact(const ParamValue& value) {
 }
 
 namespace {
+
+// Counts the documents of a YAML text, up to `limit`, and the mark of the second one. Not
+// YAML::LoadAll: in yaml-cpp 0.7 it never returns on a stray ',' at the start of a document
+// (each parse yields one more empty document) and eats all memory.
+class DocumentCounter : public YAML::EventHandler {
+ public:
+  void OnDocumentStart(const YAML::Mark& mark) override {
+    if (++count_ == 2) second_ = mark;
+  }
+  void OnDocumentEnd() override {}
+  void OnNull(const YAML::Mark&, YAML::anchor_t) override {}
+  void OnAlias(const YAML::Mark&, YAML::anchor_t) override {}
+  void OnScalar(const YAML::Mark&, const std::string&, YAML::anchor_t,
+                const std::string&) override {}
+  void OnSequenceStart(const YAML::Mark&, const std::string&, YAML::anchor_t,
+                       YAML::EmitterStyle::value) override {}
+  void OnSequenceEnd() override {}
+  void OnMapStart(const YAML::Mark&, const std::string&, YAML::anchor_t,
+                  YAML::EmitterStyle::value) override {}
+  void OnMapEnd() override {}
+
+  size_t count() const { return count_; }
+  const YAML::Mark& second() const { return second_; }
+
+ private:
+  size_t count_ = 0;
+  YAML::Mark second_ = YAML::Mark::null_mark();
+};
+
+// Throws YAML::Exception like YAML::Load.
+size_t CountDocuments(const std::string& text, size_t limit, YAML::Mark* second) {
+  std::istringstream in(text);
+  YAML::Parser parser(in);
+  DocumentCounter counter;
+  while (counter.count() < limit && parser.HandleNextDocument(counter)) {
+  }
+  *second = counter.second();
+  return counter.count();
+}
 
 size_t EditDistance(const std::string& a, const std::string& b) {
   // Optimal string alignment: a swapped pair of letters ("fusoin") counts as one edit.
@@ -342,19 +383,21 @@ void PipelineParser::CheckRequirements(const std::map<std::string, YAML::Node>& 
 }
 
 PipelineConfig PipelineParser::Parse(const std::string& text) {
-  std::vector<YAML::Node> documents;
+  YAML::Node root;
+  size_t documents = 0;
+  YAML::Mark second_document = YAML::Mark::null_mark();
   try {
-    documents = YAML::LoadAll(text);
+    documents = CountDocuments(text, 2, &second_document);
+    if (documents > 0) root = YAML::Load(text);  // the first document
   } catch (const YAML::Exception& e) {
     Report(e.mark, "", "malformed YAML: " + e.msg);
     throw ConfigError(std::move(diagnostics_));
   }
-  if (documents.empty() || documents[0].IsNull()) {
+  if (documents == 0 || root.IsNull()) {
     Report(YAML::Mark::null_mark(), "",
            "empty pipeline: expected a mapping with at least 'name' and 'fusion'");
     throw ConfigError(std::move(diagnostics_));
   }
-  const YAML::Node& root = documents[0];
   if (!root.IsMap()) {
     Report(root.Mark(), "",
            "expected a mapping of pipeline keys (" +
@@ -362,9 +405,8 @@ PipelineConfig PipelineParser::Parse(const std::string& text) {
                "), got " + Found(root));
     throw ConfigError(std::move(diagnostics_));
   }
-  if (documents.size() > 1) {
-    Report(documents[1].Mark(), "",
-           "expected one YAML document, got " + std::to_string(documents.size()));
+  if (documents > 1) {
+    Report(second_document, "", "expected one YAML document, got more");
   }
 
   PipelineConfig pipeline;

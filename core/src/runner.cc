@@ -56,14 +56,17 @@ int Replenish(const FeatureSet& detections, int target, float min_distance_px, i
   auto key = [cell](const cv::Point2f& p) {
     const int64_t cx = static_cast<int64_t>(std::floor(p.x / cell));
     const int64_t cy = static_cast<int64_t>(std::floor(p.y / cell));
-    return (cx << 32) ^ (cy & 0xffffffff);
+    // Shifted as unsigned: a negative cell index shifted left is undefined in C++17.
+    return static_cast<int64_t>((static_cast<uint64_t>(cx) << 32) ^
+                                (static_cast<uint64_t>(cy) & 0xffffffffu));
   };
   auto near = [&](const cv::Point2f& p) {
     const int64_t cx = static_cast<int64_t>(std::floor(p.x / cell));
     const int64_t cy = static_cast<int64_t>(std::floor(p.y / cell));
     for (int64_t dx = -1; dx <= 1; ++dx) {
       for (int64_t dy = -1; dy <= 1; ++dy) {
-        auto it = grid.find(((cx + dx) << 32) ^ ((cy + dy) & 0xffffffff));
+        auto it = grid.find(static_cast<int64_t>((static_cast<uint64_t>(cx + dx) << 32) ^
+                                                 (static_cast<uint64_t>(cy + dy) & 0xffffffffu)));
         if (it == grid.end()) continue;
         for (const cv::Point2f& q : it->second) {
           const cv::Point2f d = p - q;

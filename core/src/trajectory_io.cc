@@ -43,8 +43,10 @@ int64_t ParseSecondsField(const std::string& file, const TextRow& row, size_t co
   bool plain = true;
   for (; i < s.size() && std::isdigit(static_cast<unsigned char>(s[i])); ++i, ++int_digits) {
     if (int_digits >= 11) plain = false;  // beyond ~3000 years: let strtod report it
-    whole = whole * 10 + (s[i] - '0');
+    if (plain) whole = whole * 10 + (s[i] - '0');
   }
+  // int64 nanoseconds end at 9223372036.854775807 s: larger whole seconds would overflow below.
+  if (whole > 9'223'372'035) plain = false;
   if (i < s.size() && s[i] == '.') {
     ++i;
     for (; i < s.size() && std::isdigit(static_cast<unsigned char>(s[i])); ++i, ++frac_digits) {

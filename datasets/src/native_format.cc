@@ -406,21 +406,36 @@ RobotModel ParseRobotYaml(const std::string& text, const std::string& file) {
   return robot;
 }
 
+namespace {
+
+// A mapping key as text. A complex key (`? [a, b]`, `? {a: b}`) has none: yaml-cpp's
+// as<std::string>() would throw its own exception, without the file.
+std::string KeyText(const YAML::Node& key, const std::string& file) {
+  if (!key.IsScalar() && !key.IsNull()) {
+    throw Error(ErrorCode::kInput, At(file, key) + ": expected a plain key, got a " +
+                                       (key.IsMap() ? "mapping" : "sequence"));
+  }
+  return key.as<std::string>();
+}
+
+}  // namespace
+
 std::map<std::string, std::string> ParseMetadataYaml(const std::string& text,
                                                      const std::string& file) {
   const YAML::Node root = LoadYaml(text, file);
   std::map<std::string, std::string> out;
   for (const auto& kv : root) {
-    const std::string key = kv.first.as<std::string>();
+    const std::string key = KeyText(kv.first, file);
     if (kv.second.IsScalar()) {
       out[key] = kv.second.Scalar();
     } else if (kv.second.IsMap()) {
       for (const auto& sub : kv.second) {
+        const std::string sub_key = KeyText(sub.first, file);
         if (!sub.second.IsScalar()) {
-          throw Error(ErrorCode::kInput, At(file, sub.second) + ": " + key + "." +
-                                             sub.first.as<std::string>() + ": expected a scalar");
+          throw Error(ErrorCode::kInput,
+                      At(file, sub.second) + ": " + key + "." + sub_key + ": expected a scalar");
         }
-        out[key + "." + sub.first.as<std::string>()] = sub.second.Scalar();
+        out[key + "." + sub_key] = sub.second.Scalar();
       }
     } else if (!kv.second.IsNull()) {
       throw Error(ErrorCode::kInput,

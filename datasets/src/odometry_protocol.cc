@@ -49,6 +49,7 @@ bool ParseField(const char* data, size_t begin, size_t end, bool allow_sign, int
     *out = v;
   } else {
     if (magnitude > static_cast<uint64_t>(max_value)) return false;
+    if (static_cast<int64_t>(magnitude) < min_value) return false;  // "0" for a port in [1, ...]
     *out = static_cast<int64_t>(magnitude);
   }
   return true;

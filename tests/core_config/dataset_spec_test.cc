@@ -104,5 +104,14 @@ TEST(DatasetSpecTest, MalformedItemsAndRepeatsAllReported) {
   EXPECT_CONTAINS(e, "noise_px: expected a number in [0, 10], got 'x'");
 }
 
+// Found by tests/fuzz/dataset_spec_fuzz: the file system ends a path at a NUL byte, so "/\0..."
+// was taken for the existing directory "/" (and its canonical form did not parse back).
+TEST(DatasetSpecTest, NulByteIsAnError) {
+  const std::string text("/\0\0synthetic:?seed", 19);
+  const std::string e = SpecError(text);
+  EXPECT_CONTAINS(e, "contains a NUL byte");
+  EXPECT_CONTAINS(SpecError(std::string("synthetic:straight\0?seed=1", 26)), "contains a NUL byte");
+}
+
 }  // namespace
 }  // namespace stereobench

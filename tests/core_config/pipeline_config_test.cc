@@ -374,5 +374,17 @@ TEST(ClosestNameTest, SuggestsOnlyNearNames) {
   EXPECT_EQ(ClosestName("subpixel", keys), "");
 }
 
+// Found by tests/fuzz/pipeline_fuzz: yaml-cpp 0.7's LoadAll never returns on a stray ',' at the
+// start of a document (it makes empty documents until memory runs out); the parser counts at
+// most two documents instead.
+TEST(PipelineErrorTest, StrayCommaBeforeTheDocumentIsAnErrorNotAHang) {
+  const auto d = DiagnoseText(",\nname: x\nfusion: ekf\n");
+  ASSERT_FALSE(d.empty());
+  ExpectAt(d[0], "", 1, 1, "", "empty pipeline");
+  const auto e = DiagnoseText("name: x\nfusion: ekf\n---\nname: y\n");
+  ASSERT_EQ(e.size(), 1u);
+  ExpectAt(e[0], "", 3, 1, "", "expected one YAML document, got more");
+}
+
 }  // namespace
 }  // namespace stereobench

@@ -179,5 +179,24 @@ TEST(TrajectoryIoData, EurocGroundTruth) {
   EXPECT_NEAR(t[998].t_ns - t[0].t_ns, 998 * 5e6, 1e6);
 }
 
+// Found by tests/fuzz/trajectory_fuzz: whole seconds beyond int64 nanoseconds (and long digit
+// runs) overflowed int64 in the exact decimal path (undefined behaviour, a garbage timestamp)
+// instead of being reported.
+TEST(TrajectoryIo, TumSecondsBeyondInt64NanosecondsAreAnError) {
+  ExpectInputError(
+      [] { ParseTrajectory("13005031102.2 0 0 0 0 0 0 1\n", "h.tum", TrajectoryFormat::kTum); },
+      "h.tum:1: column 1 (t_s): time 13005031102.2 s is out of range");
+  ExpectInputError(
+      [] {
+        ParseTrajectory("930503110224224121101.5 0 0 0 0 0 0 1\n", "i.tum", TrajectoryFormat::kTum);
+      },
+      "i.tum:1: column 1 (t_s): time 930503110224224121101.5 s is out of range");
+  // The largest whole second that fits stays exact to the nanosecond.
+  const auto t =
+      ParseTrajectory("9223372035.999999999 0 0 0 0 0 0 1\n", "j.tum", TrajectoryFormat::kTum);
+  ASSERT_EQ(t.size(), 1u);
+  EXPECT_EQ(t[0].t_ns, 9223372035999999999);
+}
+
 }  // namespace
 }  // namespace stereobench

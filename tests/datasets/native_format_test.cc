@@ -395,5 +395,27 @@ TEST(NativeFormat, ParseOnError) {
   EXPECT_THROW(datasets::ParseOnError("ignore"), Error);
 }
 
+// Found by tests/fuzz/native_yaml_fuzz: a complex key (`? [a, b]`) in metadata.yaml escaped as
+// yaml-cpp's own bad-conversion exception, without the file; it is an Error naming file:line.
+TEST(NativeFormat, MetadataComplexKeyIsAnErrorNamingTheLine) {
+  const std::map<std::string, std::string> ok =
+      datasets::ParseMetadataYaml("name: a\nparameters:\n  width: \"640\"\n", "metadata.yaml");
+  EXPECT_EQ(ok.at("name"), "a");
+  EXPECT_EQ(ok.at("parameters.width"), "640");
+  for (const auto& [text, message] :
+       {std::pair<std::string, std::string>{
+            "name: a\n? [x, y]\n: b\n", "metadata.yaml:2: expected a plain key, got a sequence"},
+        {"name: a\nparameters:\n  ? {k: 1}\n  : v\n",
+         "metadata.yaml:3: expected a plain key, got a mapping"}}) {
+    try {
+      datasets::ParseMetadataYaml(text, "metadata.yaml");
+      ADD_FAILURE() << "parsed: " << text;
+    } catch (const Error& e) {
+      EXPECT_EQ(e.code(), ErrorCode::kInput);
+      EXPECT_NE(std::string(e.what()).find(message), std::string::npos) << e.what();
+    }
+  }
+}
+
 }  // namespace
 }  // namespace stereobench

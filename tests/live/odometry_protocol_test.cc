@@ -248,6 +248,24 @@ TEST(OdometrySpec, NamesEveryProblem) {
   EXPECT_NE(message("serial:/dev/x?bits=24").find("bits: expected"), std::string::npos);
 }
 
+// Found by tests/fuzz/odometry_protocol_fuzz: the range check of a non-negative number ignored
+// the lower bound, so udp:HOST:0 was accepted with port 0 (outside [1, 65535]).
+TEST(OdometrySpec, PortZeroIsRejected) {
+  for (const char* spec : {"udp:127.0.0.1:0", "udp:127.0.0.1:00?protocol=binary"}) {
+    try {
+      const OdometrySpec s = ParseOdometrySpec(spec);
+      ADD_FAILURE() << spec << " parsed with port " << s.port;
+    } catch (const Error& e) {
+      EXPECT_EQ(e.code(), ErrorCode::kConfig);
+      EXPECT_NE(std::string(e.what()).find("PORT in [1, 65535]"), std::string::npos) << e.what();
+    }
+  }
+  EXPECT_EQ(ParseOdometrySpec("udp:127.0.0.1:1").port, 1);
+  // The line protocol's ticks still accept 0 (their range includes negative values).
+  OdometryPacket p;
+  EXPECT_TRUE(ParseOdometryLine("0,0,0", 5, -32768, 65535, &p));
+}
+
 }  // namespace
 }  // namespace datasets
 }  // namespace stereobench

@@ -554,6 +554,21 @@ TEST_F(EurocConstructed, SensorYamlErrors) {
   EXPECT_NE(message.find("cam1/sensor.yaml: cannot open"), std::string::npos) << message;
 }
 
+// Found by tests/fuzz/euroc_source_fuzz: a T_BS that is a scalar or a list made yaml-cpp throw
+// its own exception (BadSubscript, without the file) out of Open.
+TEST_F(EurocConstructed, SensorYamlTbsNotAMappingNamesFileAndLine) {
+  for (const char* tbs : {"T_BS: 5\n", "T_BS: [1, 2]\n"}) {
+    std::string yaml = SensorYaml(40, 0.1);
+    const size_t begin = yaml.find("T_BS:");
+    yaml.replace(begin, yaml.find("rate_hz") - begin, tbs);
+    WriteText(mav0_ + "/cam1/sensor.yaml", yaml);
+    const std::string message = InputErrorOf([&] { Open(); });
+    EXPECT_NE(message.find("cam1/sensor.yaml:3: expected a mapping holding 'data'"),
+              std::string::npos)
+        << message;
+  }
+}
+
 TEST_F(EurocConstructed, GroundTruthErrors) {
   const std::string path = mav0_ + "/state_groundtruth_estimate0/data.csv";
   const std::string header = "#timestamp,px,py,pz,qw,qx,qy,qz\n";

@@ -91,6 +91,11 @@ class SensorYaml {
   const std::string& path() const { return path_; }
 
   YAML::Node Need(const YAML::Node& map, const std::string& key, const std::string& what) const {
+    // yaml-cpp throws its own exception (without the file) for a key looked up in a scalar.
+    if (!map.IsMap()) {
+      throw Error(ErrorCode::kInput,
+                  Line(map) + ": expected a mapping holding '" + key + "' (" + what + ")");
+    }
     YAML::Node node = map[key];
     if (!node) {
       throw Error(ErrorCode::kInput, path_ + ": missing key '" + key + "' (expected " + what + ")");
