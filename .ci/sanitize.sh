@@ -5,27 +5,45 @@
 # so -Wl,--no-undefined still holds.
 # Usage: bash .ci/sanitize.sh [BUILD_DIR]            (default build-sanitize)
 #
-# To fit CI's budget: -O1 (assertions stay on: no NDEBUG), no benchmarks, and no viewer: the
-# viewer's tests spend their time in uninstrumented VTK/Mesa rendering under Xvfb, and run in the
-# normal build (.ci/test.sh). Everything else runs, end-to-end tests included.
+# To fit CI's budget: -O1 (assertions stay on: no NDEBUG) and no benchmarks.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 build_dir="${1:-build-sanitize}"
 jobs="$(nproc 2>/dev/null || echo 2)"
 
 bash .ci/setup.sh "$build_dir" -DSTEREOBENCH_SANITIZE=ON -DSTEREOBENCH_BUILD_BENCHMARKS=OFF \
-  -DSTEREOBENCH_BUILD_VIEWER=OFF -DCMAKE_CXX_FLAGS_RELEASE="-O1 -g1" -DCMAKE_C_FLAGS_RELEASE="-O1 -g1"
+  -DCMAKE_CXX_FLAGS_RELEASE="-O1 -g1" -DCMAKE_C_FLAGS_RELEASE="-O1 -g1"
 
 # Leaks in third-party code we do not control (reported through the libraries' own frames).
 cat > "$build_dir/lsan.supp" <<'SUPP'
-# OpenCV's videoio probes USB cameras through libusb and keeps the device list.
+# OpenCV's videoio probes USB cameras through libusb and libgphoto2 and keeps what they found.
 leak:libusb_get_device_list
+leak:libgphoto2
 SUPP
 
 # Leaks are errors; the first ASan or UBSan report aborts the test that caused it.
-export ASAN_OPTIONS="detect_leaks=1:abort_on_error=1"
+asan="detect_leaks=1:abort_on_error=1"
+export ASAN_OPTIONS="$asan"
 export LSAN_OPTIONS="suppressions=$(pwd)/$build_dir/lsan.supp:print_suppressions=0"
 export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
 # Its own synthetic-sequence cache, so that the sanitized generator is exercised too.
 export STEREOBENCH_CACHE_DIR="$(pwd)/$build_dir/cache"
-ctest --test-dir "$build_dir" --output-on-failure -j "$jobs"
+
+# Some cases run in later passes, still under ASan + UBSan but with other options:
+# - a compare run that the test crashes with SIGSEGV must be seen dying by SIGSEGV, which ASan's
+#   own SEGV handler would turn into SIGABRT (handle_segv=0);
+# - a capture that does not open makes OpenCV probe every backend, libgphoto2 among them, whose
+#   leaks come from port modules it unloads again: only the slow unwinder reaches the frames the
+#   suppression names (fast_unwind_on_malloc=0);
+# - off-screen renders (VTK through Mesa's software GL under Xvfb) leak inside Mesa's driver,
+#   which is unloaded before the report and cannot be named: leak checking off (detect_leaks=0),
+#   memory errors and UB still checked. Their leaks are Mesa's, not ours.
+other='^(compare_test\.CompareCommand\.CrashedAndHungRuns|live_io_test\.StereoCapture\.AStreamThatDoesNotOpen)'
+render='^(viewer_test\.Render\.|viewer_test\.Cli\.Render|compare_test\.CompareCommand\.RepeatsGiveMeanAndStdAndRenders)'
+status=0
+ctest --test-dir "$build_dir" --output-on-failure -j "$jobs" -E "$other|$render" || status=1
+ASAN_OPTIONS="$asan:handle_segv=0:fast_unwind_on_malloc=0" \
+  ctest --test-dir "$build_dir" --output-on-failure -j "$jobs" -R "$other" || status=1
+ASAN_OPTIONS="detect_leaks=0:abort_on_error=1" \
+  ctest --test-dir "$build_dir" --output-on-failure -j "$jobs" -R "$render" || status=1
+exit "$status"

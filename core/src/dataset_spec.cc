@@ -38,9 +38,12 @@ DatasetSpec ParseDatasetSpec(const std::string& text, const PluginCatalog& catal
   const std::string where = "dataset '" + text + "'";
   DatasetSpec spec;
   spec.text = text;
-  // The file system stops a path at a NUL byte: "/\0x" would open "/" as a native folder.
+  // The file system stops a path at a NUL byte: "/\0x" would open "/" as a native folder. The
+  // message shows it as \0, as what() is cut at the first NUL.
   if (text.find('\0') != std::string::npos) {
-    throw Error(ErrorCode::kConfig, where + ": contains a NUL byte");
+    std::string shown;
+    for (char c : text) shown += c == '\0' ? std::string("\\0") : std::string(1, c);
+    throw Error(ErrorCode::kConfig, "dataset '" + shown + "': contains a NUL byte");
   }
 
   // NAME ends at the first ':' (or at '?' for a spec with no location: `synthetic?seed=2`).

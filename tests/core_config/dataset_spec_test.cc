@@ -107,10 +107,19 @@ TEST(DatasetSpecTest, MalformedItemsAndRepeatsAllReported) {
 // Found by tests/fuzz/dataset_spec_fuzz: the file system ends a path at a NUL byte, so "/\0..."
 // was taken for the existing directory "/" (and its canonical form did not parse back).
 TEST(DatasetSpecTest, NulByteIsAnError) {
-  const std::string text("/\0\0synthetic:?seed", 19);
-  const std::string e = SpecError(text);
-  EXPECT_CONTAINS(e, "contains a NUL byte");
-  EXPECT_CONTAINS(SpecError(std::string("synthetic:straight\0?seed=1", 26)), "contains a NUL byte");
+  const std::pair<std::string, std::string> cases[] = {
+      {std::string("/\0\0synthetic:?seed", 18), "dataset '/\\0\\0synthetic:?seed'"},
+      {std::string("synthetic:straight\0?seed=1", 26), "dataset 'synthetic:straight\\0?seed=1'"},
+  };
+  for (const auto& [text, shown] : cases) {
+    try {
+      ParseDatasetSpec(text, FakeCatalog::Get());
+      ADD_FAILURE() << "parsed: " << shown;
+    } catch (const Error& e) {
+      EXPECT_EQ(e.code(), ErrorCode::kConfig);
+      EXPECT_EQ(std::string(e.what()), shown + ": contains a NUL byte");
+    }
+  }
 }
 
 }  // namespace
