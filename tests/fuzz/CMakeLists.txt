@@ -24,7 +24,8 @@ function(stereobench_add_fuzzer name)
   target_compile_options(${name} PRIVATE -fsanitize=fuzzer)
   target_link_options(${name} PRIVATE -fsanitize=fuzzer)
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}
-                                             ${CMAKE_CURRENT_SOURCE_DIR}/../core_config)
+                                             ${CMAKE_CURRENT_SOURCE_DIR}/../core_config
+                                             ${PROJECT_SOURCE_DIR})
   target_link_libraries(${name} PRIVATE stereobench::core ${ARG_LIBS})
   set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
   add_dependencies(stereobench_fuzz ${name})

@@ -11,6 +11,7 @@
 // is interpolated to the frame times and expressed for a robot frame attached to the rectified
 // left camera (robot_from_cam = ForwardLookingRobotFromCam(0)), the world chosen so that the first
 // frame inside the ground truth's time span is the identity.
+#include "plugins/common/source_files.h"
 #include "stereobench/datasets/simulated_encoders.h"
 #include "stereobench/error.h"
 #include "stereobench/plugin.h"
@@ -47,20 +48,6 @@ const StereobenchParamSpec kParams[] = {
               "on this one"),
     STEREOBENCH_SIMULATED_ENCODER_PARAMS(0.05, 0.3),
 };
-
-std::string Where(const std::string& file, int line) { return file + ":" + std::to_string(line); }
-
-std::string HashFile(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  uint64_t h = 1469598103934665603ull;
-  for (std::istreambuf_iterator<char> it(in), end; it != end; ++it) {
-    h ^= static_cast<unsigned char>(*it);
-    h *= 1099511628211ull;
-  }
-  char text[32];
-  std::snprintf(text, sizeof(text), "%016llx", static_cast<unsigned long long>(h));
-  return text;
-}
 
 // ---------------------------------------------------------------------------------------------
 // sensor.yaml

@@ -11,6 +11,7 @@
 // (x forward, y left, z up) of a camera mounted forward-looking at camera_height_m, with the world
 // chosen so that frame 0 is the identity. KITTI has no wheel encoders: they are simulated from the
 // ground truth when simulate_encoders is set (see simulated_encoders.h).
+#include "plugins/common/source_files.h"
 #include "stereobench/datasets/simulated_encoders.h"
 #include "stereobench/error.h"
 #include "stereobench/plugin.h"
@@ -46,21 +47,6 @@ const StereobenchParamSpec kParams[] = {
                 "ground-truth poses file; empty: LOCATION/../../poses/NN.txt when present"),
     STEREOBENCH_SIMULATED_ENCODER_PARAMS(0.3, 1.6),
 };
-
-std::string Where(const std::string& file, int line) { return file + ":" + std::to_string(line); }
-
-// FNV-1a of a file's bytes, for the manifest's dataset identity.
-std::string HashFile(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  uint64_t h = 1469598103934665603ull;
-  for (std::istreambuf_iterator<char> it(in), end; it != end; ++it) {
-    h ^= static_cast<unsigned char>(*it);
-    h *= 1099511628211ull;
-  }
-  char text[32];
-  std::snprintf(text, sizeof(text), "%016llx", static_cast<unsigned long long>(h));
-  return text;
-}
 
 class KittiSource : public Source {
  public:
