@@ -542,6 +542,9 @@ TEST_F(EurocConstructed, SensorYamlErrors) {
       {bad_number, "cam1/sensor.yaml:7: T_BS.data: expected a number, got 'abc'"},
       // cam1 to the left of cam0: a negative baseline.
       {SensorYaml(40, -0.1), "cam1/sensor.yaml: T_BS: the rectified pair has"},
+      // Found by tests/fuzz/euroc_source_fuzz: both cameras at one place made cv::stereoRectify
+      // assert (nt > 0) and its cv::Exception escape Open.
+      {SensorYaml(40, 0.0), "cam1/sensor.yaml: T_BS: cam1 is 0.000000 m from cam0"},
       {"%YAML:1.0\nT_BS: [1, 2\n", "cam1/sensor.yaml:3: not valid YAML"},
   };
   for (const Case& c : cases) {

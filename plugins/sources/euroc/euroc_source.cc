@@ -164,10 +164,10 @@ CameraSensor ReadCameraSensor(const std::string& path) {
   }
   const YAML::Node res_node = yaml.Need("resolution", "[width, height] in pixels");
   const std::vector<double> res = yaml.Numbers(res_node, "resolution", 2, "[width, height]");
-  if (!(res[0] >= 1) || !(res[1] >= 1) || res[0] != std::floor(res[0]) ||
-      res[1] != std::floor(res[1])) {
+  if (!(res[0] >= 1) || !(res[1] >= 1) || !(res[0] <= 16384) || !(res[1] <= 16384) ||
+      res[0] != std::floor(res[0]) || res[1] != std::floor(res[1])) {
     throw Error(ErrorCode::kInput,
-                yaml.Line(res_node) + ": resolution: expected two positive integers");
+                yaml.Line(res_node) + ": resolution: expected two integers from 1 to 16384");
   }
   out.camera.width = static_cast<int>(res[0]);
   out.camera.height = static_cast<int>(res[1]);
@@ -463,11 +463,24 @@ void EurocSource::Open(const std::string& location) {
     for (int c = 0; c < 3; ++c) raw.R(r, c) = cam1_from_cam0.linear()(r, c);
     raw.T[r] = cam1_from_cam0.translation()[r];
   }
+  const double baseline = cam1_from_cam0.translation().norm();
+  if (!std::isfinite(baseline) || baseline < 1e-6 || !cam1_from_cam0.linear().allFinite()) {
+    throw Error(ErrorCode::kInput,
+                yaml1 + ": T_BS: cam1 is " + std::to_string(baseline) +
+                    " m from cam0 (cam0/sensor.yaml's T_BS); expected two cameras a baseline "
+                    "apart");
+  }
   const cv::Size size(cam0.camera.width, cam0.camera.height);
   cv::Mat r1, r2, p1, p2, q;
-  cv::stereoRectify(cv::Mat(raw.left.K), raw.left.D, cv::Mat(raw.right.K), raw.right.D, size,
-                    cv::Mat(raw.R), cv::Mat(raw.T), r1, r2, p1, p2, q, cv::CALIB_ZERO_DISPARITY,
-                    0.0, size);
+  try {
+    cv::stereoRectify(cv::Mat(raw.left.K), raw.left.D, cv::Mat(raw.right.K), raw.right.D, size,
+                      cv::Mat(raw.R), cv::Mat(raw.T), r1, r2, p1, p2, q, cv::CALIB_ZERO_DISPARITY,
+                      0.0, size);
+  } catch (const cv::Exception& e) {
+    // OpenCV asserts on what the checks above do not cover (a rotation that is not one, ...).
+    throw Error(ErrorCode::kInput,
+                yaml0 + ", " + yaml1 + ": these calibrations cannot be rectified: " + e.what());
+  }
   PinholeStereo& rect = info_.calibration.rectified;
   rect.fx = p1.at<double>(0, 0);
   rect.fy = p1.at<double>(1, 1);
@@ -485,10 +498,15 @@ void EurocSource::Open(const std::string& location) {
   }
   info_.calibration.raw = raw;
   info_.calibration.robot_from_cam = StereoCalibration::ForwardLookingRobotFromCam(0.0);
-  cv::initUndistortRectifyMap(cv::Mat(raw.left.K), raw.left.D, r1, p1, size, CV_16SC2, map1_[0],
-                              map2_[0]);
-  cv::initUndistortRectifyMap(cv::Mat(raw.right.K), raw.right.D, r2, p2, size, CV_16SC2, map1_[1],
-                              map2_[1]);
+  try {
+    cv::initUndistortRectifyMap(cv::Mat(raw.left.K), raw.left.D, r1, p1, size, CV_16SC2, map1_[0],
+                                map2_[0]);
+    cv::initUndistortRectifyMap(cv::Mat(raw.right.K), raw.right.D, r2, p2, size, CV_16SC2, map1_[1],
+                                map2_[1]);
+  } catch (const cv::Exception& e) {
+    throw Error(ErrorCode::kInput,
+                yaml0 + ", " + yaml1 + ": cannot build the rectification maps: " + e.what());
+  }
   // body_from_rect: R1 maps unrectified cam0 coordinates into the rectified left camera's.
   Eigen::Matrix3d rect_from_cam0;
   for (int r = 0; r < 3; ++r) {
