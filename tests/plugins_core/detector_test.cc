@@ -171,6 +171,107 @@ TEST(ShiTomasi, AbsoluteThresholdRejectsFlatAndWeakImages) {
   EXPECT_EQ(flat.size(), 0u);
 }
 
+// The reference of KLT's trackability the plugin computes in one fused pass: the gradients with
+// KLT's kernels (sigma 1, smoothing folded in, as in the plugin's header comment), their products
+// box-summed with OpenCV and the minimum eigenvalue in double. Every reported response must be
+// the reference's value at that pixel and a 3x3 local maximum of it, and no candidate the
+// reference ranks above the weakest reported one may be missing unless a stronger selected
+// feature lies within min_distance_px.
+cv::Mat ReferenceMinEigen(const cv::Mat& image, int window) {
+  auto kernels = [](double sigma, cv::Mat* gauss, cv::Mat* deriv) {
+    int hg = 35, hd = 35;
+    while (hg > 0 && std::exp(-hg * hg / (2 * sigma * sigma)) < 0.01) --hg;
+    while (hd > 1 &&
+           hd * std::exp(-hd * hd / (2 * sigma * sigma)) / (sigma * std::exp(-0.5)) < 0.01) {
+      --hd;
+    }
+    *gauss = cv::Mat(2 * hg + 1, 1, CV_64F);
+    *deriv = cv::Mat(2 * hd + 1, 1, CV_64F);
+    double sum = 0, den = 0;
+    for (int i = -hg; i <= hg; ++i) sum += std::exp(-i * i / (2 * sigma * sigma));
+    for (int i = -hg; i <= hg; ++i) {
+      gauss->at<double>(i + hg) = std::exp(-i * i / (2 * sigma * sigma)) / sum;
+    }
+    for (int i = -hd; i <= hd; ++i) den += i * i * std::exp(-i * i / (2 * sigma * sigma));
+    for (int i = -hd; i <= hd; ++i) {
+      deriv->at<double>(i + hd) = i * std::exp(-i * i / (2 * sigma * sigma)) / den;
+    }
+  };
+  cv::Mat g, d, sg, unused;
+  kernels(1.0, &g, &d);
+  kernels(0.1 * window, &sg, &unused);
+  cv::Mat smoothed;
+  cv::sepFilter2D(image, smoothed, CV_64F, sg, sg);
+  cv::Mat gx, gy;
+  cv::sepFilter2D(smoothed, gx, CV_64F, d, g);
+  cv::sepFilter2D(smoothed, gy, CV_64F, g, d);
+  cv::Mat xx = gx.mul(gx), xy = gx.mul(gy), yy = gy.mul(gy);
+  for (cv::Mat* m : {&xx, &xy, &yy}) {
+    cv::boxFilter(*m, *m, CV_64F, cv::Size(window, window), cv::Point(-1, -1), false);
+  }
+  cv::Mat e(image.size(), CV_64F);
+  for (int y = 0; y < image.rows; ++y) {
+    for (int x = 0; x < image.cols; ++x) {
+      const double a = xx.at<double>(y, x), b = xy.at<double>(y, x), c = yy.at<double>(y, x);
+      e.at<double>(y, x) = 0.5 * (a + c - std::sqrt((a - c) * (a - c) + 4 * b * b));
+    }
+  }
+  return e;
+}
+
+TEST(ShiTomasi, ResponsesMatchAReferenceMinEigenvalue) {
+  cv::Mat img(200, 300, CV_8U);
+  cv::RNG rng(7);
+  rng.fill(img, cv::RNG::UNIFORM, 0, 256);
+  cv::GaussianBlur(img, img, cv::Size(0, 0), 2.0);
+  ParamValues p;
+  p.Set("max_features", int64_t{150});
+  p.Set("min_distance_px", 8.0);
+  auto det = Make<Detector>("shi_tomasi", p);
+  FeatureSet fs;
+  det->Detect(img, cv::Mat(), 150, &fs);
+  ASSERT_EQ(fs.size(), 150u);
+  const cv::Mat ref = ReferenceMinEigen(img, 7);
+  const int border = 3 + 5;  // window half + the folded gradient kernel's half
+  for (const Feature& f : fs.features) {
+    const int x = static_cast<int>(f.left.x), y = static_cast<int>(f.left.y);
+    ASSERT_TRUE(x >= border && y >= border && x < img.cols - border && y < img.rows - border);
+    const double r = ref.at<double>(y, x);
+    EXPECT_NEAR(f.response, r, 1e-3 * r + 1e-3) << "at " << f.left;
+    for (int dy = -1; dy <= 1; ++dy) {
+      for (int dx = -1; dx <= 1; ++dx) {
+        EXPECT_LE(ref.at<double>(y + dy, x + dx), r * (1 + 1e-3)) << "not a maximum at " << f.left;
+      }
+    }
+  }
+  // Strongest first, and the selection is greedy: a local maximum of the reference stronger than
+  // the weakest selected feature is either selected or within min_distance of a stronger one.
+  for (size_t i = 1; i < fs.size(); ++i)
+    EXPECT_GE(fs.features[i - 1].response, fs.features[i].response);
+  const double weakest = fs.features.back().response;
+  int checked = 0;
+  for (int y = border; y < img.rows - border; ++y) {
+    for (int x = border; x < img.cols - border; ++x) {
+      const double v = ref.at<double>(y, x);
+      if (v <= weakest * (1 + 1e-3)) continue;
+      bool local_max = true;
+      for (int dy = -1; dy <= 1 && local_max; ++dy) {
+        for (int dx = -1; dx <= 1; ++dx)
+          local_max = local_max && ref.at<double>(y + dy, x + dx) <= v;
+      }
+      if (!local_max) continue;
+      bool explained = false;
+      for (const Feature& f : fs.features) {
+        const double dist = std::hypot(f.left.x - x, f.left.y - y);
+        if (dist < 0.5 || (dist < 8.0 && f.response >= v * (1 - 1e-3))) explained = true;
+      }
+      EXPECT_TRUE(explained) << "strong maximum at (" << x << ", " << y << ") left out";
+      ++checked;
+    }
+  }
+  EXPECT_GT(checked, 100);
+}
+
 TEST(ShiTomasi, RejectsEvenWindow) {
   ParamValues p;
   p.Set("window_px", int64_t{8});

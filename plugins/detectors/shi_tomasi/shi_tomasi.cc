@@ -17,9 +17,11 @@
 // fixed value (it depends on the strongest corner); that is why an absolute threshold is
 // implemented here instead of cv::goodFeaturesToTrack.
 // Departures from KLT, each for speed or for the host's needs: a 3x3 non-maximum suppression
-// before sorting (KLT sorts every pixel; the result differs only where a suppression disk boundary
-// falls between a pixel and its stronger neighbour), Euclidean rather than KLT's square minimum
-// distance, optional grid bucketing and sub-pixel refinement (both off by default).
+// before ranking (KLT sorts every pixel; the result differs only where a suppression disk boundary
+// falls between a pixel and its stronger neighbour), candidates ranked lazily from a heap (only as
+// many as the selection looks at), pixels whose window reaches past the image never selected,
+// Euclidean rather than KLT's square minimum distance, optional grid bucketing and sub-pixel
+// refinement (both off by default).
 #include "stereobench/error.h"
 #include "stereobench/plugin.h"
 
@@ -148,36 +150,87 @@ class ShiTomasi : public Detector {
   }
 
  private:
-  // min_eig_ = KLT trackability of every pixel (0 inside the border).
+  // min_eig_ = KLT trackability of every pixel whose window lies inside the image, 0 elsewhere.
+  // One pass over the gradient rows: the products' column sums over the window's rows are kept
+  // as running sums (recomputed from scratch every kReanchorRows rows, so that float rounding of
+  // the additions and subtractions cannot accumulate), each row's window sums are formed from
+  // power-of-two partial sums, and the minimum eigenvalue is taken right away. This replaces
+  // three product images, three box filters and a fourth pass, and every loop vectorises.
   void ComputeMinEigen(const cv::Mat& image) {
     cv::sepFilter2D(image, gx_, CV_32F, grad_deriv_, grad_gauss_);
     cv::sepFilter2D(image, gy_, CV_32F, grad_gauss_, grad_deriv_);
-    cv::multiply(gx_, gx_, gxx_);
-    cv::multiply(gx_, gy_, gxy_);
-    cv::multiply(gy_, gy_, gyy_);
-    const cv::Size window(window_px_, window_px_);
-    cv::boxFilter(gxx_, gxx_, CV_32F, window, cv::Point(-1, -1), false);
-    cv::boxFilter(gxy_, gxy_, CV_32F, window, cv::Point(-1, -1), false);
-    cv::boxFilter(gyy_, gyy_, CV_32F, window, cv::Point(-1, -1), false);
+    const int rows = image.rows, cols = image.cols, w = window_px_, h = w / 2;
     min_eig_.create(image.size(), CV_32F);
-    for (int y = 0; y < image.rows; ++y) {
-      const float* a = gxx_.ptr<float>(y);
-      const float* b = gxy_.ptr<float>(y);
-      const float* c = gyy_.ptr<float>(y);
-      float* e = min_eig_.ptr<float>(y);
-      for (int x = 0; x < image.cols; ++x) {
-        const float d = a[x] - c[x];
-        e[x] = 0.5f * (a[x] + c[x] - std::sqrt(d * d + 4.f * b[x] * b[x]));
+    min_eig_.setTo(0);
+    border_ = border_px_ >= 0 ? border_px_ : h + std::max(grad_deriv_.rows, grad_gauss_.rows) / 2;
+    if (rows < w || cols < w) return;
+    for (int ch = 0; ch < 3; ++ch) col_[ch].assign(cols, 0.f);
+    auto add_row = [&](int y, float sign) {
+      const float* __restrict gx = gx_.ptr<float>(y);
+      const float* __restrict gy = gy_.ptr<float>(y);
+      float* __restrict sxx = col_[0].data();
+      float* __restrict sxy = col_[1].data();
+      float* __restrict syy = col_[2].data();
+      for (int x = 0; x < cols; ++x) {
+        sxx[x] += sign * (gx[x] * gx[x]);
+        sxy[x] += sign * (gx[x] * gy[x]);
+        syy[x] += sign * (gy[x] * gy[x]);
       }
+    };
+    const int n = cols - 2 * h;  // output pixels per row: x = h .. cols - h - 1
+    for (int ch = 0; ch < 3; ++ch) {
+      pow_[ch].resize(cols);
+      win_[ch].resize(cols);
     }
-    // Pixels whose window or gradient kernel reaches past the image see replicated borders.
-    border_ = border_px_ >= 0 ? border_px_
-                              : window_px_ / 2 + std::max(grad_deriv_.rows, grad_gauss_.rows) / 2;
+    disc_.create(1, n, CV_32F);
+    for (int y = h; y < rows - h; ++y) {
+      if ((y - h) % kReanchorRows == 0) {
+        for (int ch = 0; ch < 3; ++ch) std::fill(col_[ch].begin(), col_[ch].end(), 0.f);
+        for (int k = y - h; k <= y + h; ++k) add_row(k, 1.f);
+      } else {
+        add_row(y + h, 1.f);
+        add_row(y - h - 1, -1.f);
+      }
+      // win[i] = sum of col[i .. i + w - 1]: w's binary digits pick power-of-two partial sums.
+      for (int ch = 0; ch < 3; ++ch) {
+        const float* __restrict col = col_[ch].data();
+        float* __restrict pw = pow_[ch].data();
+        float* __restrict win = win_[ch].data();
+        std::copy(col, col + cols, pw);
+        std::fill(win, win + n, 0.f);
+        int offset = 0;  // columns already summed into win
+        for (int span = 1; span <= w; span *= 2) {
+          if (w & span) {
+            for (int i = 0; i < n; ++i) win[i] += pw[i + offset];
+            offset += span;
+          }
+          if (span * 2 <= w) {
+            for (int i = 0; i + span < cols; ++i) pw[i] += pw[i + span];  // now sums of 2 span
+          }
+        }
+      }
+      // Minimum eigenvalue (a + c - sqrt((a - c)^2 + 4 b^2)) / 2, with OpenCV's SIMD sqrt.
+      const float* __restrict ra = win_[0].data();
+      const float* __restrict rb = win_[1].data();
+      const float* __restrict rc = win_[2].data();
+      float* __restrict t = disc_.ptr<float>(0);
+      for (int i = 0; i < n; ++i) {
+        const float d = ra[i] - rc[i];
+        t[i] = d * d + 4.f * rb[i] * rb[i];
+      }
+      cv::sqrt(disc_, disc_);
+      float* __restrict e = min_eig_.ptr<float>(y) + h;
+      for (int i = 0; i < n; ++i) e[i] = std::max(0.f, 0.5f * (ra[i] + rc[i] - t[i]));
+    }
   }
 
+  // Local maxima (3x3, ties kept) above the threshold, outside the border and inside the mask,
+  // arranged as a max-heap: the selection pops them strongest first and stops as soon as it has
+  // its features, instead of sorting every candidate of the image.
   void CollectCandidates(const cv::Mat& mask) {
     cv::dilate(min_eig_, dilated_, cv::Mat());
     candidates_.clear();
+    sorted_.clear();
     const float threshold = static_cast<float>(std::max(min_eigenvalue_, 1e-12));
     for (int y = border_; y < min_eig_.rows - border_; ++y) {
       const float* e = min_eig_.ptr<float>(y);
@@ -189,12 +242,25 @@ class ShiTomasi : public Detector {
         }
       }
     }
-    // Strongest first; ties broken by position so the result does not depend on the sort.
-    std::sort(candidates_.begin(), candidates_.end(), [](const Candidate& a, const Candidate& b) {
-      if (a.value != b.value) return a.value > b.value;
-      if (a.y != b.y) return a.y < b.y;
-      return a.x < b.x;
-    });
+    std::make_heap(candidates_.begin(), candidates_.end(), Weaker);
+  }
+
+  // Heap order: "a is weaker than b". Ties broken by position so that the order, and therefore
+  // the selection, does not depend on the heap's internals.
+  static bool Weaker(const Candidate& a, const Candidate& b) {
+    if (a.value != b.value) return a.value < b.value;
+    if (a.y != b.y) return a.y > b.y;
+    return a.x > b.x;
+  }
+
+  // The k-th strongest candidate (0-based), or null past the last; pops the heap as needed.
+  const Candidate* Ranked(size_t k) {
+    while (sorted_.size() <= k && !candidates_.empty()) {
+      std::pop_heap(candidates_.begin(), candidates_.end(), Weaker);
+      sorted_.push_back(candidates_.back());
+      candidates_.pop_back();
+    }
+    return k < sorted_.size() ? &sorted_[k] : nullptr;
   }
 
   // Greedy selection with the minimum distance enforced through a grid of cells of side
@@ -208,7 +274,7 @@ class ShiTomasi : public Detector {
     const int cells_x = static_cast<int>(std::ceil(width / cell)) + 1;
     const int cells_y = static_cast<int>(std::ceil(height / cell)) + 1;
     cells_.assign(static_cast<size_t>(cells_x) * cells_y, std::vector<cv::Point2f>());
-    taken_.assign(candidates_.size(), 0);
+    taken_.clear();
     const bool grid = grid_cols_ > 0;
     const int buckets = grid ? grid_cols_ * grid_rows_ : 1;
     const int quota = grid ? (max_features + buckets - 1) / buckets : max_features;
@@ -228,7 +294,7 @@ class ShiTomasi : public Detector {
       return true;
     };
     auto take = [&](size_t k) {
-      const Candidate& c = candidates_[k];
+      const Candidate& c = sorted_[k];
       cells_[static_cast<int>(c.y / cell) * cells_x + static_cast<int>(c.x / cell)].emplace_back(
           static_cast<float>(c.x), static_cast<float>(c.y));
       taken_[k] = 1;
@@ -241,26 +307,32 @@ class ShiTomasi : public Detector {
     };
 
     int count = 0;
-    for (size_t k = 0; k < candidates_.size() && count < max_features; ++k) {
-      const int b = bucket_of(candidates_[k]);
-      if (bucket_count_[b] >= quota || !far_enough(candidates_[k])) continue;
+    for (size_t k = 0; count < max_features; ++k) {
+      const Candidate* c = Ranked(k);
+      if (c == nullptr) break;
+      taken_.push_back(0);
+      const int b = bucket_of(*c);
+      if (bucket_count_[b] >= quota || !far_enough(*c)) continue;
       take(k);
       ++bucket_count_[b];
       ++count;
     }
     if (grid) {
-      for (size_t k = 0; k < candidates_.size() && count < max_features; ++k) {
-        if (taken_[k] || !far_enough(candidates_[k])) continue;
+      // The strongest leftovers: those the first pass passed over, then the ones it never saw.
+      for (size_t k = 0; count < max_features; ++k) {
+        const Candidate* c = Ranked(k);
+        if (c == nullptr) break;
+        if (k >= taken_.size()) taken_.push_back(0);
+        if (taken_[k] || !far_enough(*c)) continue;
         take(k);
         ++count;
       }
     }
-    // Output strongest first: candidates_ is sorted, so walk it in order.
-    for (size_t k = 0; k < candidates_.size(); ++k) {
+    // Output strongest first: sorted_ is in rank order.
+    for (size_t k = 0; k < taken_.size(); ++k) {
       if (!taken_[k]) continue;
-      selected_.emplace_back(static_cast<float>(candidates_[k].x),
-                             static_cast<float>(candidates_[k].y));
-      selected_value_.push_back(candidates_[k].value);
+      selected_.emplace_back(static_cast<float>(sorted_[k].x), static_cast<float>(sorted_[k].y));
+      selected_value_.push_back(sorted_[k].value);
     }
   }
 
@@ -279,8 +351,13 @@ class ShiTomasi : public Detector {
   int border_ = 0;
   cv::Mat grad_gauss_, grad_deriv_;  // with the smoothing folded in when it is on
   // Per-frame buffers, kept between frames to avoid reallocation.
-  cv::Mat gx_, gy_, gxx_, gxy_, gyy_, min_eig_, dilated_;
-  std::vector<Candidate> candidates_;
+  static constexpr int kReanchorRows = 16;
+  cv::Mat gx_, gy_, min_eig_, dilated_, disc_;
+  // Per channel (xx, xy, yy): column sums of the gradient products over the window's rows,
+  // power-of-two partial sums along the row, and the window sums of the row.
+  std::vector<float> col_[3], pow_[3], win_[3];
+  std::vector<Candidate> candidates_;  // max-heap (Weaker) of the unranked ones
+  std::vector<Candidate> sorted_;      // the ranked ones, strongest first
   std::vector<uint8_t> taken_;
   std::vector<std::vector<cv::Point2f>> cells_;
   std::vector<int> bucket_count_;

@@ -20,6 +20,7 @@
 #include <opencv2/video/tracking.hpp>
 
 #include <cmath>
+#include <cstring>
 #include <string>
 #include <vector>
 
@@ -80,16 +81,27 @@ class LkPyramid : public Tracker {
     const cv::Size window(window_px_, window_px_);
     const cv::TermCriteria criteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS,
                                     max_iterations_, epsilon_px_);
+    // Each image's pyramid (with its Scharr derivatives) is built once: the previous frame's is
+    // kept from the last call when the previous image is the one tracked into then (checked by
+    // content, not by address), and both flows use the same two pyramids.
+    if (!(last_image_.size() == prev_image.size() && last_image_.type() == prev_image.type() &&
+          SameContent(last_image_, prev_image))) {
+      cv::buildOpticalFlowPyramid(prev_image, last_pyramid_, window, max_level_, true);
+    }
+    cv::buildOpticalFlowPyramid(image, pyramid_, window, max_level_, true);
     const int flags = any_prior ? cv::OPTFLOW_USE_INITIAL_FLOW : 0;
-    cv::calcOpticalFlowPyrLK(prev_image, image, prev_pts_, cur_pts_, status_, error_, window,
+    cv::calcOpticalFlowPyrLK(last_pyramid_, pyramid_, prev_pts_, cur_pts_, status_, error_, window,
                              max_level_, criteria, flags, min_eigenvalue_);
     const bool fb = fb_max_px_ > 0;
     if (fb) {
       // Backward flow from the forward end points, started at the original positions.
       back_pts_ = prev_pts_;
-      cv::calcOpticalFlowPyrLK(image, prev_image, cur_pts_, back_pts_, back_status_, error_, window,
-                               max_level_, criteria, cv::OPTFLOW_USE_INITIAL_FLOW, min_eigenvalue_);
+      cv::calcOpticalFlowPyrLK(pyramid_, last_pyramid_, cur_pts_, back_pts_, back_status_, error_,
+                               window, max_level_, criteria, cv::OPTFLOW_USE_INITIAL_FLOW,
+                               min_eigenvalue_);
     }
+    image.copyTo(last_image_);
+    std::swap(last_pyramid_, pyramid_);
 
     const float x_max = static_cast<float>(image.cols - 1 - border_px_);
     const float y_max = static_cast<float>(image.rows - 1 - border_px_);
@@ -118,6 +130,13 @@ class LkPyramid : public Tracker {
   }
 
  private:
+  static bool SameContent(const cv::Mat& a, const cv::Mat& b) {
+    for (int y = 0; y < a.rows; ++y) {
+      if (std::memcmp(a.ptr(y), b.ptr(y), a.cols * a.elemSize()) != 0) return false;
+    }
+    return true;
+  }
+
   int window_px_;
   int max_level_;
   int max_iterations_;
@@ -129,6 +148,8 @@ class LkPyramid : public Tracker {
   std::vector<cv::Point2f> prev_pts_, cur_pts_, back_pts_;
   std::vector<uint8_t> status_, back_status_;
   std::vector<float> error_;
+  cv::Mat last_image_;  // the image of the last call's current frame
+  std::vector<cv::Mat> last_pyramid_, pyramid_;
 };
 
 const StereobenchParamSpec kParams[] = {
