@@ -11,6 +11,7 @@ variants:
   - ../kim-feature-matching.yaml
   - ../kim-proposed.yaml
   - ../orb-pnp-ekf.yaml
+  - ../orb-bm-rigid-ekf.yaml
 tables: [ ate, rpe, kitti_drift, runtime ]
 repeats: 1
 render: true
