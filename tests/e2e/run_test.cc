@@ -202,13 +202,12 @@ TEST(EndToEnd, NumericallyBrokenEstimatesAreRefusedAndCounted) {
   // an infinite one. The host refuses them all, dead reckoning falls back to the encoders, and
   // the trajectory equals the encoder-only one.
   const std::string dir = OutDir("nan-estimator");
-  const std::string pipeline =
-      WriteFile(dir + "/nan.yaml",
-                "name: nan-estimator\n"
-                "detector: { plugin: shi_tomasi, max_features: 50 }\n"
-                "stereo: { plugin: block_matching }\n"
-                "estimator: { plugin: test_nan_estimator }\n"
-                "fusion: { plugin: dead_reckoning, source: auto }\n");
+  const std::string pipeline = WriteFile(dir + "/nan.yaml",
+                                         "name: nan-estimator\n"
+                                         "detector: { plugin: shi_tomasi, max_features: 50 }\n"
+                                         "stereo: { plugin: block_matching }\n"
+                                         "estimator: { plugin: test_nan_estimator }\n"
+                                         "fusion: { plugin: dead_reckoning, source: auto }\n");
   const std::string spec = "'synthetic:straight?seed=1&frames=12&width=320&height=240'";
   const std::string plugins = " --plugin-path " SB_BINARY_DIR "/tests/plugins/faulty";
   ASSERT_EQ(Stereobench("run " + pipeline + " --dataset " + spec + " --out " + dir + "/run" +
@@ -260,13 +259,23 @@ std::string DataDir() {
   return env != nullptr ? env : std::string(SB_SOURCE_DIR) + "/../shared/data";
 }
 
-TEST(EndToEnd, FirstSliceOnKitti06) {
+// KITTI 06 from the shared data, or an empty string when it is absent (the caller skips, or
+// fails when STEREOBENCH_REQUIRE_DATA=1).
+std::string Kitti06() {
   const std::string seq = DataDir() + "/kitti-odometry/sequences/06";
-  if (!fs::exists(seq + "/calib.txt")) {
-    const char* require = std::getenv("STEREOBENCH_REQUIRE_DATA");
-    if (require != nullptr && std::string(require) == "1") FAIL() << "missing " << seq;
-    GTEST_SKIP() << "KITTI 06 not found at " << seq << " (set STEREOBENCH_DATA)";
+  return fs::exists(seq + "/calib.txt") ? seq : std::string();
+}
+
+#define SB_REQUIRE_KITTI06(seq)                                                            \
+  const std::string seq = Kitti06();                                                       \
+  if (seq.empty()) {                                                                       \
+    const char* require = std::getenv("STEREOBENCH_REQUIRE_DATA");                         \
+    if (require != nullptr && std::string(require) == "1") FAIL() << "missing KITTI 06";   \
+    GTEST_SKIP() << "KITTI 06 not found under " << DataDir() << " (set STEREOBENCH_DATA)"; \
   }
+
+TEST(EndToEnd, FirstSliceOnKitti06) {
+  SB_REQUIRE_KITTI06(seq);
   const std::string out = OutDir("kitti06");
   const Result r = Stereobench("run pipelines/first-slice.yaml --dataset kitti:" + seq + " --out " +
                                out + " --quiet");
@@ -281,6 +290,27 @@ TEST(EndToEnd, FirstSliceOnKitti06) {
   // error about 0.35 m. The first slice reaches about 0.15 m on these frames.
   const AteResult ate = ComputeAte(gt, est, AteOptions{});
   EXPECT_LT(ate.translation_m.rmse, 0.40) << r.output;
+}
+
+// The fast pipeline (issue: ATE <= 0.12 m on these 51 frames) must also beat the encoders it
+// fuses: encoder-only reaches 0.11 m (ticks simulated from the ground truth with noise), the fast
+// pipeline 0.04 m. A fusion that ignored vision would equal encoder-only; a broken vision
+// estimate fused with a wrong covariance drifts well above it (orb-pnp-ekf: 0.16 m).
+TEST(EndToEnd, FastPipelineBeatsTheEncodersOnKitti06) {
+  SB_REQUIRE_KITTI06(seq);
+  std::map<std::string, double> rmse;
+  for (const char* pipeline : {"encoder-only", "orb-bm-rigid-ekf"}) {
+    const std::string out = OutDir(std::string("kitti06-") + pipeline);
+    const Result r = Stereobench(std::string("run pipelines/") + pipeline +
+                                 ".yaml --dataset kitti:" + seq + " --out " + out + " --quiet");
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+    const auto gt = ReadTrajectory(out + "/groundtruth.tum");
+    const auto est = ReadTrajectory(out + "/trajectory.tum");
+    ASSERT_EQ(est.size(), 51u);
+    rmse[pipeline] = ComputeAte(gt, est, AteOptions{}).translation_m.rmse;
+  }
+  EXPECT_LT(rmse["orb-bm-rigid-ekf"], 0.12);
+  EXPECT_LT(rmse["orb-bm-rigid-ekf"], 0.8 * rmse["encoder-only"]);
 }
 
 TEST(EndToEnd, BadPipelineExitsWithCode2AndNamesThePlace) {
