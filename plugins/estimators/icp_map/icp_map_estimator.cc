@@ -12,7 +12,9 @@
 #include "stereobench/plugin.h"
 
 #include <Eigen/Geometry>
+#include <pcl/common/transforms.h>
 #include <pcl/filters/voxel_grid.h>
+#include <pcl/kdtree/kdtree_flann.h>
 #include <pcl/point_cloud.h>
 #include <pcl/point_types.h>
 #include <pcl/registration/icp.h>
@@ -26,6 +28,78 @@ namespace stereobench {
 namespace {
 
 using Cloud = pcl::PointCloud<pcl::PointXYZ>;
+
+// PCL's point-to-point ICP (pcl::IterativeClosestPoint: nearest-neighbour correspondences within
+// the maximum distance, optionally reciprocal, the SVD rigid update, PCL's convergence criteria)
+// with its correspondence search built once per alignment instead of once per iteration. PCL's
+// reciprocal mode rebuilds a k-d tree of the moved source points in every iteration, and its
+// correspondence estimation rebuilds the target tree that align() has just built. Here the target
+// tree is align()'s, and the reciprocal query for a map point runs against one tree of the source
+// points where they were given, with the map point moved back by the inverse of the current
+// estimate: a rigid motion preserves distances, so the nearest source point is the same one.
+// The loop below is IterativeClosestPoint::computeTransformation (PCL 1.13) with that change.
+class IcpOneTreePerAlignment : public pcl::IterativeClosestPoint<pcl::PointXYZ, pcl::PointXYZ> {
+ public:
+  int iterations() const { return nr_iterations_; }
+
+ protected:
+  void computeTransformation(Cloud& output, const Matrix4& guess) override {
+    nr_iterations_ = 0;
+    converged_ = false;
+    final_transformation_ = guess;
+    Cloud moved;
+    pcl::transformPointCloud(*input_, moved, guess);
+    transformation_ = Matrix4::Identity();
+    if (use_reciprocal_correspondence_) source_tree_.setInputCloud(input_);
+
+    convergence_criteria_->setMaximumIterations(max_iterations_);
+    convergence_criteria_->setRelativeMSE(euclidean_fitness_epsilon_);
+    convergence_criteria_->setTranslationThreshold(transformation_epsilon_);
+    convergence_criteria_->setRotationThreshold(transformation_rotation_epsilon_ > 0
+                                                    ? transformation_rotation_epsilon_
+                                                    : 1.0 - transformation_epsilon_);
+    const double max_sq = corr_dist_threshold_ * corr_dist_threshold_;
+    pcl::Indices index(1), back_index(1);
+    std::vector<float> sq(1), back_sq(1);
+    do {
+      previous_transformation_ = transformation_;
+      correspondences_->clear();
+      const Matrix4 source_from_moved = final_transformation_.inverse();
+      for (int i = 0; i < static_cast<int>(moved.size()); ++i) {
+        if (tree_->nearestKSearch(moved[i], 1, index, sq) < 1 || sq[0] > max_sq) continue;
+        if (use_reciprocal_correspondence_) {
+          pcl::PointXYZ back;
+          back.getVector3fMap() =
+              source_from_moved.topLeftCorner<3, 3>() * (*target_)[index[0]].getVector3fMap() +
+              source_from_moved.topRightCorner<3, 1>();
+          if (source_tree_.nearestKSearch(back, 1, back_index, back_sq) < 1 ||
+              back_sq[0] > max_sq || back_index[0] != i) {
+            continue;
+          }
+        }
+        correspondences_->emplace_back(i, index[0], sq[0]);
+      }
+      if (correspondences_->size() < min_number_correspondences_) {
+        convergence_criteria_->setConvergenceState(pcl::registration::DefaultConvergenceCriteria<
+                                                   float>::CONVERGENCE_CRITERIA_NO_CORRESPONDENCES);
+        converged_ = false;
+        break;
+      }
+      transformation_estimation_->estimateRigidTransformation(moved, *target_, *correspondences_,
+                                                              transformation_);
+      pcl::transformPointCloud(moved, moved, transformation_);
+      final_transformation_ = transformation_ * final_transformation_;
+      ++nr_iterations_;
+      converged_ = static_cast<bool>(*convergence_criteria_);
+    } while (
+        convergence_criteria_->getConvergenceState() ==
+        pcl::registration::DefaultConvergenceCriteria<float>::CONVERGENCE_CRITERIA_NOT_CONVERGED);
+    pcl::transformPointCloud(*input_, output, final_transformation_);
+  }
+
+ private:
+  pcl::KdTreeFLANN<pcl::PointXYZ> source_tree_;
+};
 
 class IcpMapEstimator : public Estimator {
  public:
@@ -106,7 +180,7 @@ class IcpMapEstimator : public Estimator {
       pt.y -= static_cast<float>(origin.y());
       pt.z -= static_cast<float>(origin.z());
     }
-    pcl::IterativeClosestPoint<pcl::PointXYZ, pcl::PointXYZ> icp;
+    IcpOneTreePerAlignment icp;
     icp.setMaxCorrespondenceDistance(max_correspondence_m_);
     icp.setMaximumIterations(max_iterations_);
     icp.setTransformationEpsilon(transformation_epsilon_);
