@@ -27,10 +27,12 @@ int Usage() {
   std::fprintf(stderr,
                "usage: stereobench compare EXPERIMENT.yaml --out DIR [--jobs N] [--repeat N]\n"
                "                           [--plugin-path DIR]... [--run-timeout S]\n"
-               "                           [--memory-limit-mb M] [--quiet]\n"
+               "                           [--frame-timeout S] [--memory-limit-mb M] [--quiet]\n"
                "  --jobs N             runs at the same time (default: the number of CPUs)\n"
                "  --repeat N           runs of every (variant, sequence) (default: the file's)\n"
                "  --run-timeout S      kill a run after S seconds (default: none)\n"
+               "  --frame-timeout S    stop a run when one frame takes longer than S seconds\n"
+               "                       (default: none); the report names the frame and plugin\n"
                "  --memory-limit-mb M  address-space limit of each run (default: none)\n"
                "exit status: 0 all runs ok, 1 some runs failed (the report is written),\n"
                "             2 bad experiment file or option\n");
@@ -140,6 +142,8 @@ int CmdCompare(const Args& args) {
       options.plugin_dirs.push_back(args[++i]);
     } else if (a == "--run-timeout" && has_value) {
       if (!ParseNumber(a, args[++i], 0.001, &options.run_timeout_s)) return 2;
+    } else if (a == "--frame-timeout" && has_value) {
+      if (!ParseNumber(a, args[++i], 0.001, &options.frame_timeout_s)) return 2;
     } else if (a == "--memory-limit-mb" && has_value) {
       if (!ParseInteger(a, args[++i], 1, &n)) return 2;
       options.memory_limit_mb = n;

@@ -7,10 +7,17 @@
 #include "stereobench/host/metrics.h"
 #include "stereobench/host/pipeline_config.h"
 #include "stereobench/host/runner.h"
+#include "stereobench/host_services.h"
 
+#include <algorithm>
+#include <chrono>
+#include <condition_variable>
 #include <cstdio>
 #include <cstdlib>
+#include <memory>
+#include <mutex>
 #include <string>
+#include <thread>
 
 namespace stereobench {
 namespace {
@@ -19,9 +26,58 @@ int Usage() {
   std::fprintf(stderr,
                "usage: stereobench run PIPELINE --dataset SPEC --out DIR [--max-frames N]\n"
                "                       [--plugin-path DIR]... [--quiet] [--progress bar|lines]\n"
-               "  SPEC: synthetic:NAME?seed=N&key=value, native:DIR, kitti:DIR, euroc:DIR\n");
+               "                       [--frame-timeout S]\n"
+               "  SPEC: synthetic:NAME?seed=N&key=value, native:DIR, kitti:DIR, euroc:DIR\n"
+               "  --frame-timeout S  stop with exit code 7 when one frame takes longer than S s\n"
+               "                     (a hung plugin); the message names the frame and plugin\n");
   return 2;
 }
+
+// Watches a run's heartbeat on its own thread: when one frame has been in progress for longer
+// than the limit, it says which frame and plugin call, and ends the process with exit code 7
+// (ErrorCode::kTimeout). A hung plugin call cannot be interrupted from outside, so ending the
+// process is the only way out; the run folder then has no manifest (it is written last), and
+// every file already written is complete (each is written under a temporary name and renamed).
+class FrameWatchdog {
+ public:
+  FrameWatchdog(const RunHeartbeat& heartbeat, double limit_s)
+      : heartbeat_(heartbeat), limit_ns_(static_cast<int64_t>(limit_s * 1e9)), limit_s_(limit_s) {
+    thread_ = std::thread([this] { Watch(); });
+  }
+  ~FrameWatchdog() {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      stop_ = true;
+    }
+    cv_.notify_all();
+    thread_.join();
+  }
+
+ private:
+  void Watch() {
+    std::unique_lock<std::mutex> lock(mutex_);
+    const auto period =
+        std::chrono::milliseconds(std::clamp<int64_t>(limit_ns_ / 20000000, 5, 100));
+    while (!cv_.wait_for(lock, period, [this] { return stop_; })) {
+      const RunHeartbeat::State s = heartbeat_.Read();
+      if (s.frame_start_ns == 0 || SteadyNowNs() - s.frame_start_ns <= limit_ns_) continue;
+      std::fprintf(stderr,
+                   "stereobench run: frame %lld ran past the %g s frame limit (--frame-timeout) "
+                   "in %s plugin '%s'; stopping\n",
+                   static_cast<long long>(s.frame), limit_s_, s.stage.c_str(), s.plugin.c_str());
+      std::fflush(stderr);
+      std::_Exit(static_cast<int>(ErrorCode::kTimeout));
+    }
+  }
+
+  const RunHeartbeat& heartbeat_;
+  const int64_t limit_ns_;
+  const double limit_s_;
+  std::mutex mutex_;
+  std::condition_variable cv_;
+  bool stop_ = false;
+  std::thread thread_;
+};
 
 }  // namespace
 
@@ -29,6 +85,7 @@ int CmdRun(const Args& args) {
   std::string pipeline_file, dataset_text, out_dir;
   std::vector<std::string> plugin_dirs;
   RunOptions options;
+  double frame_timeout_s = 0;
   for (size_t i = 0; i < args.size(); ++i) {
     const std::string& a = args[i];
     const bool has_value = i + 1 < args.size();
@@ -43,6 +100,14 @@ int CmdRun(const Args& args) {
       options.max_frames = std::strtoll(args[++i].c_str(), &end, 10);
       if (*end != '\0' || options.max_frames <= 0) {
         std::fprintf(stderr, "stereobench run: --max-frames: expected an integer > 0, got '%s'\n",
+                     args[i].c_str());
+        return 2;
+      }
+    } else if (a == "--frame-timeout" && has_value) {
+      char* end = nullptr;
+      frame_timeout_s = std::strtod(args[++i].c_str(), &end);
+      if (*end != '\0' || !(frame_timeout_s > 0) || !(frame_timeout_s < 1e6)) {
+        std::fprintf(stderr, "stereobench run: --frame-timeout: expected seconds > 0, got '%s'\n",
                      args[i].c_str());
         return 2;
       }
@@ -78,7 +143,16 @@ int CmdRun(const Args& args) {
   }
   const PipelineConfig pipeline = LoadPipeline(pipeline_file, registry);
   const DatasetSpec dataset = ParseDatasetSpec(dataset_text, registry);
-  const RunSummary summary = RunPipeline(pipeline, dataset, registry, options);
+  RunHeartbeat heartbeat;
+  RunSummary summary;
+  {
+    std::unique_ptr<FrameWatchdog> watchdog;
+    if (frame_timeout_s > 0) {
+      options.heartbeat = &heartbeat;
+      watchdog = std::make_unique<FrameWatchdog>(heartbeat, frame_timeout_s);
+    }
+    summary = RunPipeline(pipeline, dataset, registry, options);
+  }
 
   std::printf("pipeline   %s (%s)\n", pipeline.name.c_str(), pipeline_file.c_str());
   std::printf("dataset    %s (%s)\n", summary.sequence_name.c_str(), dataset_text.c_str());

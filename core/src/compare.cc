@@ -233,6 +233,17 @@ ChildResult ChildProcess::Finish(int wait_status, int64_t max_rss_kb) {
   if (WIFEXITED(wait_status)) {
     r.exit_code = WEXITSTATUS(wait_status);
     if (r.exit_code == 0) return r;
+    if (options_.frame_timeout && r.exit_code == static_cast<int>(ErrorCode::kTimeout)) {
+      // "stereobench run: frame 3 ran past the 2 s frame limit (--frame-timeout) in ...".
+      std::string last = LastLine(tail);
+      const size_t at = last.find("frame ");
+      if (at != std::string::npos) last = last.substr(at);
+      const size_t stop = last.rfind("; stopping");
+      if (stop != std::string::npos) last.resize(stop);
+      r.status = ChildResult::Status::kTimeout;
+      r.reason = "timeout (" + (last.empty() ? std::string("frame limit") : last) + ")";
+      return r;
+    }
   } else if (WIFSIGNALED(wait_status)) {
     r.status = ChildResult::Status::kSignaled;
     r.signal = WTERMSIG(wait_status);
@@ -411,6 +422,11 @@ CompareResult RunCompare(const ExperimentConfig& experiment, const CompareOption
         child.argv.push_back(d);
       }
       child.log_path = run.dir + "/log.txt";
+      if (options.frame_timeout_s > 0) {
+        child.argv.push_back("--frame-timeout");
+        child.argv.push_back(FormatSeconds(options.frame_timeout_s));
+        child.frame_timeout = true;
+      }
       child.timeout_s = options.run_timeout_s;
       child.memory_limit_mb = options.memory_limit_mb;
       running.push_back({i, std::make_unique<ChildProcess>(std::move(child))});

@@ -47,6 +47,34 @@ auto Guarded(const char* stage, const std::string& plugin, int64_t frame, F&& ca
   }
 }
 
+}  // namespace
+
+void RunHeartbeat::StartFrame(int64_t frame, int64_t now_ns) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  state_.frame = frame;
+  state_.frame_start_ns = now_ns;
+  state_.stage = "source";
+  state_.plugin.clear();
+}
+
+void RunHeartbeat::Enter(const char* stage, const std::string& plugin) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  state_.stage = stage;
+  state_.plugin = plugin;
+}
+
+void RunHeartbeat::Idle() {
+  std::lock_guard<std::mutex> lock(mutex_);
+  state_ = State();
+}
+
+RunHeartbeat::State RunHeartbeat::Read() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return state_;
+}
+
+namespace {
+
 // Adds detections farther than `min_distance_px` from every kept feature until `target` features
 // are kept, strongest first (detections arrive strongest first). Uses a grid of cell size
 // min_distance_px so the cost is linear in the number of features.
@@ -356,6 +384,11 @@ RunSummary RunPipeline(const PipelineConfig& pipeline, const DatasetSpec& datase
   for (int64_t n = 0; options.max_frames < 0 || n < options.max_frames; ++n) {
     FrameRecord rec;
     const int64_t frame_start_ns = SteadyNowNs();
+    if (options.heartbeat) options.heartbeat->StartFrame(n, frame_start_ns);
+    auto beat = [&options](const char* stage, const std::string& plugin) {
+      if (options.heartbeat) options.heartbeat->Enter(stage, plugin);
+    };
+    beat("source", dataset.source_plugin);
     bool more = prefetcher.Next(n, &item, &rec.decode_ms);
     while (more && !faults.Apply(&item)) more = prefetcher.Next(n, &item, &rec.decode_ms);
     rec.wait_ms = MsSince(frame_start_ns);
@@ -378,6 +411,7 @@ RunSummary RunPipeline(const PipelineConfig& pipeline, const DatasetSpec& datase
     if (detector) {
       FeatureSet detections;
       int64_t t0 = SteadyNowNs();
+      beat("detector", detector.name());
       Guarded("detector", detector.name(), n, [&] {
         detector->Detect(frame.left, cv::Mat(), detector->TargetCount(), &detections);
       });
@@ -399,6 +433,7 @@ RunSummary RunPipeline(const PipelineConfig& pipeline, const DatasetSpec& datase
         in.detections = &detections;
         in.calibration = &calib;
         in.cam_prev_from_cam_cur_prior = cam_prior;
+        beat("tracker", tracker.name());
         Guarded("tracker", tracker.name(), n, [&] { tracker->Track(in, &features); });
         // Predict each tracked feature's disparity from its previous 3D point and the odometry
         // prior; the stereo stage re-matches every feature.
@@ -431,6 +466,7 @@ RunSummary RunPipeline(const PipelineConfig& pipeline, const DatasetSpec& datase
       stereo_in.right_features = needs_right_features ? &right_features : nullptr;
       rec.matched_by_stage.assign(stereo.size(), 0);
       for (size_t s = 0; s < stereo.size(); ++s) {
+        beat("stereo", stereo[s].name());
         Guarded("stereo", stereo[s].name(), n, [&] { stereo[s]->Match(stereo_in, &features); });
         for (Feature& f : features.features) {
           if (f.has_right && f.matched_by < 0) {
@@ -462,6 +498,7 @@ RunSummary RunPipeline(const PipelineConfig& pipeline, const DatasetSpec& datase
       in.prev = &prev_features;
       in.cur = &features;
       in.cam_prev_from_cam_cur_prior = cam_prior;
+      beat("estimator", estimator.name());
       const MotionEstimate est =
           Guarded("estimator", estimator.name(), n, [&] { return estimator->Estimate(in); });
       rec.estimate_ms = MsSince(t0);
@@ -505,6 +542,7 @@ RunSummary RunPipeline(const PipelineConfig& pipeline, const DatasetSpec& datase
       with_last.insert(with_last.end(), item.odometry.begin(), item.odometry.end());
       fin.odometry = &with_last;
     }
+    beat("fusion", fusion.name());
     const FusionOutput out =
         Guarded("fusion", fusion.name(), n, [&] { return fusion->Update(fin); });
     rec.fusion_ms = MsSince(t0);
@@ -547,6 +585,7 @@ RunSummary RunPipeline(const PipelineConfig& pipeline, const DatasetSpec& datase
     ++summary.frames;
     progress.Update(summary.frames);
   }
+  if (options.heartbeat) options.heartbeat->Idle();
   progress.Finish();
   summary.wall_s = (SteadyNowNs() - run_start_ns) * 1e-9;
   summary.fps = summary.wall_s > 0 ? summary.frames / summary.wall_s : 0.0;

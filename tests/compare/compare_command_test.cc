@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <array>
+#include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -228,6 +229,38 @@ TEST(CompareCommand, CrashedAndHungRunsFailWithTheirReasonAndTheSweepGoesOn) {
       << again.output;
   EXPECT_NE(Slurp(out + "/report.md").find("timeout (killed with SIGKILL after 1 s)"),
             std::string::npos);
+}
+
+// The per-frame limit stops a run whose plugin hangs within one frame, long before any run
+// timeout would, and the report names the frame and the plugin; a run whose frames are all
+// quicker than the limit is not touched.
+TEST(CompareCommand, FrameTimeoutStopsAHungPluginAndNamesIt) {
+  const std::string dir = FreshDir("frame-timeout");
+  const std::string out = dir + "/out";
+  std::ofstream(dir + "/e.yaml") << "name: frame-timeout\n"
+                                 << "sequences: [ { spec: \"" << kSeq1 << "\", label: s1 } ]\n"
+                                 << "variants:\n"
+                                 << "  - " SB_SOURCE_DIR "/pipelines/encoder-only.yaml\n"
+                                 << "  - " COMPARE_FIXTURE_DIR "/hang.yaml\n"
+                                 << "tables: [ ate ]\n";
+  const auto start = std::chrono::steady_clock::now();
+  const Result r = Stereobench("compare " + dir + "/e.yaml --out " + out +
+                               " --jobs 2 --plugin-path " COMPARE_TEST_PLUGIN_DIR
+                               " --frame-timeout 1 --run-timeout 120");
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_NE(r.output.find("runs       1 ok, 0 skipped, 1 failed"), std::string::npos) << r.output;
+  const std::string md = Slurp(out + "/report.md");
+  EXPECT_NE(md.find("| hang | s1 | failed |"), std::string::npos) << md;
+  EXPECT_NE(md.find("timeout (frame 3 ran past the 1 s frame limit (--frame-timeout) in fusion "
+                    "plugin 'compare_test_fusion')"),
+            std::string::npos)
+      << md;
+  EXPECT_FALSE(fs::exists(out + "/runs/hang/s1/manifest.yaml"));
+  EXPECT_TRUE(fs::is_regular_file(out + "/runs/encoder-only/s1/manifest.yaml"));
+  // The hung plugin sleeps 600 s and the run limit is 120 s: the frame limit ended it.
+  EXPECT_LT(seconds, 60.0);
 }
 
 TEST(CompareCommand, RepeatsGiveMeanAndStdAndRendersAreEmbedded) {

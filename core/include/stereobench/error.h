@@ -14,6 +14,7 @@ enum class ErrorCode : int {
   kPlugin = 4,    // a plugin could not be loaded, created, or failed while running
   kIo = 5,        // a file could not be written
   kInternal = 6,  // a broken invariant (a bug)
+  kTimeout = 7,   // a frame ran past `stereobench run --frame-timeout` (the command stops)
 };
 
 class Error : public std::runtime_error {

@@ -12,8 +12,9 @@
 // fingerprint and the git revision.
 //
 // A child that exits non-zero, is killed by a signal, runs past the timeout (it is then killed
-// with SIGKILL) or runs out of the memory limit (RLIMIT_AS) fails that run only; the sweep goes
-// on, and the outcome names the reason.
+// with SIGKILL), spends longer than the frame limit on one frame (the child stops itself, naming
+// the frame and plugin) or runs out of the memory limit (RLIMIT_AS) fails that run only; the
+// sweep goes on, and the outcome names the reason.
 #ifndef STEREOBENCH_HOST_COMPARE_H_
 #define STEREOBENCH_HOST_COMPARE_H_
 
@@ -37,13 +38,16 @@ struct ChildOptions {
   std::string log_path;           // stdout and stderr go here (truncated); "" = inherited
   double timeout_s = 0.0;         // wall-clock limit, s; 0 = none
   int64_t memory_limit_mb = 0;    // RLIMIT_AS of the child, MB; 0 = none
+  // The child was given a per-frame limit (stereobench run --frame-timeout): its exit code 7
+  // then reads as a timeout, with the frame and plugin from its log.
+  bool frame_timeout = false;
 };
 
 struct ChildResult {
   enum class Status {
     kExited,    // exited by itself; see exit_code
     kSignaled,  // killed by a signal it did not ask for; see signal
-    kTimeout,   // killed by us with SIGKILL after timeout_s
+    kTimeout,   // killed by us with SIGKILL after timeout_s, or stopped by its frame limit
     kMemory,    // failed and its log shows an allocation failure under memory_limit_mb
   };
   Status status = Status::kExited;
@@ -122,6 +126,7 @@ struct CompareOptions {
   int repeats = 0;                       // overrides the experiment's repeats when > 0
   std::vector<std::string> plugin_dirs;  // passed on to every run as --plugin-path
   double run_timeout_s = 0.0;            // per run, s; 0 = none
+  double frame_timeout_s = 0.0;          // per frame of a run (run --frame-timeout), s; 0 = none
   int64_t memory_limit_mb = 0;           // per run (RLIMIT_AS), MB; 0 = none
   std::string executable;                // the stereobench program; "" = SelfExecutable()
   std::string git_revision = "unknown";  // of this build: part of the run key

@@ -11,6 +11,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <mutex>
 #include <string>
 #include <vector>
 
@@ -21,6 +22,27 @@ enum class ProgressMode {
   kBar,    // a one-line bar redrawn in place
   kLines,  // a plain line every few seconds
   kNone,   // --quiet
+};
+
+// Where a run is, for a watchdog on another thread (`stereobench run --frame-timeout`): the frame
+// being processed, when it started, and the plugin call in progress. The runner updates it before
+// every plugin call; Read() may be called from any thread.
+class RunHeartbeat {
+ public:
+  struct State {
+    int64_t frame = -1;          // -1 before the first frame and after the last
+    int64_t frame_start_ns = 0;  // steady clock (SteadyNowNs); 0 when no frame is in progress
+    std::string stage;           // "source", "detector", "tracker", "stereo", ...
+    std::string plugin;          // the plugin's name
+  };
+  void StartFrame(int64_t frame, int64_t now_ns);
+  void Enter(const char* stage, const std::string& plugin);
+  void Idle();
+  State Read() const;
+
+ private:
+  mutable std::mutex mutex_;
+  State state_;
 };
 
 struct RunOptions {
@@ -36,6 +58,8 @@ struct RunOptions {
   int prefetch_frames = 2;
   // Called on the processing thread after each frame (live status lines); may be empty.
   std::function<void(const struct FrameRecord&)> on_frame;
+  // Updated as the run goes, when non-null (see RunHeartbeat).
+  RunHeartbeat* heartbeat = nullptr;
 };
 
 // Per-frame record; one row of frames.csv.
