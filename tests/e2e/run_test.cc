@@ -10,6 +10,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
 #include <map>
 #include <string>
 #include <sys/wait.h>
@@ -24,12 +25,12 @@ struct Result {
   std::string output;
 };
 
-// Runs `stereobench ARGS` with the synthetic cache inside the build tree; returns its exit code
-// and its combined output.
-Result Stereobench(const std::string& args) {
-  const std::string cmd = "cd " SB_SOURCE_DIR " && STEREOBENCH_CACHE_DIR=" SB_BINARY_DIR
-                          "/cache " SB_BINARY_DIR "/bin/stereobench " +
-                          args + " 2>&1";
+// Runs the shell command `script` (bash) in the source tree with the synthetic cache inside the
+// build tree; returns its exit code and its combined output.
+Result Shell(const std::string& script) {
+  const std::string cmd = "cd " SB_SOURCE_DIR " && export STEREOBENCH_CACHE_DIR=" SB_BINARY_DIR
+                          "/cache && " +
+                          script + " 2>&1";
   Result r;
   FILE* pipe = ::popen(cmd.c_str(), "r");
   if (pipe == nullptr) return r;
@@ -39,6 +40,11 @@ Result Stereobench(const std::string& args) {
   const int status = ::pclose(pipe);
   r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   return r;
+}
+
+// Runs `stereobench ARGS` (see Shell).
+Result Stereobench(const std::string& args) {
+  return Shell(SB_BINARY_DIR "/bin/stereobench " + args);
 }
 
 std::string OutDir(const std::string& name) {
@@ -311,6 +317,47 @@ TEST(EndToEnd, FastPipelineBeatsTheEncodersOnKitti06) {
   }
   EXPECT_LT(rmse["orb-bm-rigid-ekf"], 0.12);
   EXPECT_LT(rmse["orb-bm-rigid-ekf"], 0.8 * rmse["encoder-only"]);
+}
+
+// A full disk, simulated with the file-size limit (ulimit -f, SIGXFSZ ignored so that a write
+// past it fails with EFBIG like one on a full disk fails with ENOSPC): one clear error naming the
+// file, exit code 5, and no file left half-written under its final name: what was written before
+// is complete, the temporary file is gone, and there is no manifest (it is written last, so the
+// folder never reads as a complete run).
+TEST(EndToEnd, FullDiskGivesOneClearErrorAndLeavesNoHalfWrittenFile) {
+  // The synthetic sequence is generated (into the cache) by an unlimited run first.
+  const Result warm =
+      Stereobench("run pipelines/first-slice.yaml --dataset " + std::string(kDataset) + " --out " +
+                  OutDir("full-disk-warm") + " --quiet");
+  ASSERT_EQ(warm.exit_code, 0) << warm.output;
+  const std::string out = OutDir("full-disk");
+  const Result r = Shell("trap '' XFSZ; ulimit -f 16; " SB_BINARY_DIR
+                         "/bin/stereobench run pipelines/first-slice.yaml --dataset " +
+                         std::string(kDataset) + " --out " + out + " --quiet");
+  EXPECT_EQ(r.exit_code, 5) << r.output;
+  // "stereobench run: DIR/FILE: cannot write: File too large", once.
+  const std::string marker = ": cannot write: File too large";
+  const size_t at = r.output.find(marker);
+  ASSERT_NE(at, std::string::npos) << r.output;
+  EXPECT_EQ(r.output.find(marker, at + 1), std::string::npos) << r.output;
+  const size_t begin = r.output.rfind(out + "/", at);
+  ASSERT_NE(begin, std::string::npos) << r.output;
+  const std::string failed = r.output.substr(begin, at - begin);
+  EXPECT_FALSE(fs::exists(failed)) << failed;
+  EXPECT_FALSE(fs::exists(out + "/manifest.yaml"));
+  for (const auto& entry : fs::directory_iterator(out)) {
+    EXPECT_EQ(entry.path().filename().string().find(".tmp."), std::string::npos) << entry.path();
+  }
+  // Whatever was written before the failure is whole.
+  if (fs::exists(out + "/trajectory.tum")) {
+    EXPECT_EQ(ReadTrajectory(out + "/trajectory.tum").size(), 60u);
+  }
+  if (fs::exists(out + "/frames.csv")) {
+    std::ifstream frames(out + "/frames.csv");
+    int lines = 0;
+    for (std::string line; std::getline(frames, line);) ++lines;
+    EXPECT_EQ(lines, 61);
+  }
 }
 
 TEST(EndToEnd, BadPipelineExitsWithCode2AndNamesThePlace) {
