@@ -39,14 +39,28 @@ export STEREOBENCH_CACHE_DIR="$(pwd)/$build_dir/cache"
 #   which is unloaded before the report and cannot be named: leak checking off (detect_leaks=0),
 #   memory errors and UB still checked. Their leaks are Mesa's, not ours.
 other='^(compare_test\.CompareCommand\.CrashedAndHungRuns|live_io_test\.StereoCapture\.AStreamThatDoesNotOpen)'
-# - open finding: at the exit of the `stereobench live` run of the replay test, LeakSanitizer's
-#   own tracer crashes (SIGSEGV in the tracer, every time); until that is understood the test runs
-#   in the pass without leak checks (memory errors and UB still checked).
-render='^(viewer_test\.Render\.|viewer_test\.Cli\.Render|compare_test\.CompareCommand\.RepeatsGiveMeanAndStdAndRenders|live_e2e_test\.LiveEndToEnd\.ARecordedRunReplaysToTheIdenticalTrajectory)'
+render='^(viewer_test\.Render\.|viewer_test\.Cli\.Render|compare_test\.CompareCommand\.RepeatsGiveMeanAndStdAndRenders)'
+# - the `stereobench live` runs: at the exit of the one that plays its camera to the end,
+#   LeakSanitizer's tracer crashed (SIGSEGV) on a bogus dynamic-TLS range of the main thread
+#   (LSAN_OPTIONS=verbosity=1:log_threads=1 shows "DTLS 29 at 0x2594-0x400003696": an entry of
+#   libsanitizer's own __tls_get_addr bookkeeping; GCC 12's libsanitizer with glibc 2.36, not our
+#   code). They run with use_tls=0: thread-local storage is not scanned for pointers, and what
+#   third-party libraries keep only there (GDAL and GLib, which OpenCV's image codecs load, and
+#   ld.so's DTV) is suppressed by name. Leaks of ours are still found (a leak planted in the live
+#   source's Open() was reported).
+live='^live_e2e_test\.'
+cat "$build_dir/lsan.supp" - > "$build_dir/lsan-tls.supp" <<'SUPP'
+leak:libgdal
+leak:g_malloc0
+leak:_dl_resize_dtv
+leak:add_to_global_resize
+SUPP
 status=0
-ctest --test-dir "$build_dir" --output-on-failure -j "$jobs" -E "$other|$render" || status=1
+ctest --test-dir "$build_dir" --output-on-failure -j "$jobs" -E "$other|$render|$live" || status=1
 ASAN_OPTIONS="$asan:handle_segv=0:fast_unwind_on_malloc=0" \
   ctest --test-dir "$build_dir" --output-on-failure -j "$jobs" -R "$other" || status=1
 ASAN_OPTIONS="detect_leaks=0:abort_on_error=1" \
   ctest --test-dir "$build_dir" --output-on-failure -j "$jobs" -R "$render" || status=1
+LSAN_OPTIONS="suppressions=$(pwd)/$build_dir/lsan-tls.supp:print_suppressions=0:use_tls=0" \
+  ctest --test-dir "$build_dir" --output-on-failure -j "$jobs" -R "$live" || status=1
 exit "$status"
