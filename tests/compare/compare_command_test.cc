@@ -192,18 +192,29 @@ TEST(CompareCommand, CrashedAndHungRunsFailWithTheirReasonAndTheSweepGoesOn) {
                                  << "  - " SB_SOURCE_DIR "/pipelines/encoder-only.yaml\n"
                                  << "  - " COMPARE_FIXTURE_DIR "/crash.yaml\n"
                                  << "  - " COMPARE_FIXTURE_DIR "/hang.yaml\n"
+                                 << "  - " COMPARE_FIXTURE_DIR "/abort.yaml\n"
+                                 << "  - " COMPARE_FIXTURE_DIR "/throw.yaml\n"
                                  << "tables: [ ate, runtime ]\n";
   const std::string args = "compare " + dir + "/e.yaml --out " + out +
                            " --jobs 3 --plugin-path " COMPARE_TEST_PLUGIN_DIR " --run-timeout ";
   const Result r = Stereobench(args + "2");
   EXPECT_EQ(r.exit_code, 1) << r.output;  // some runs failed; the report is written
-  EXPECT_NE(r.output.find("runs       1 ok, 0 skipped, 2 failed"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("runs       1 ok, 0 skipped, 4 failed"), std::string::npos) << r.output;
 
   const std::string md = Slurp(out + "/report.md");
   EXPECT_NE(md.find("| crash | s1 | failed |"), std::string::npos) << md;
   EXPECT_NE(md.find("killed by SIGSEGV"), std::string::npos) << md;
   EXPECT_NE(md.find("| hang | s1 | failed |"), std::string::npos) << md;
   EXPECT_NE(md.find("timeout (killed with SIGKILL after 2 s)"), std::string::npos) << md;
+  EXPECT_NE(md.find("| abort | s1 | failed |"), std::string::npos) << md;
+  EXPECT_NE(md.find("killed by SIGABRT"), std::string::npos) << md;
+  // An exception out of a plugin is caught at the call: the run stops with exit code 4 and says
+  // which plugin failed at which frame.
+  EXPECT_NE(md.find("| throw | s1 | failed |"), std::string::npos) << md;
+  EXPECT_NE(md.find("exit code 4: stereobench run: fusion plugin 'compare_test_fusion' failed at "
+                    "frame 3: thrown on purpose"),
+            std::string::npos)
+      << md;
   EXPECT_NE(md.find("Failed run: crash on s1: killed by SIGSEGV (log: runs/crash/s1/log.txt)"),
             std::string::npos)
       << md;
@@ -213,7 +224,7 @@ TEST(CompareCommand, CrashedAndHungRunsFailWithTheirReasonAndTheSweepGoesOn) {
 
   // encoder-only's numbers are in the tables; the failed variants read "failed".
   const auto ate = CsvTable(Slurp(out + "/tables.csv"), "Absolute trajectory error");
-  ASSERT_EQ(ate.size(), 4u);  // header + 3 variants
+  ASSERT_EQ(ate.size(), 6u);  // header + 5 variants
   EXPECT_EQ(ate[1][1], "encoder-only");
   char* end = nullptr;
   std::strtod(ate[1][2].c_str(), &end);
@@ -225,7 +236,7 @@ TEST(CompareCommand, CrashedAndHungRunsFailWithTheirReasonAndTheSweepGoesOn) {
   // A re-run keeps the complete run and retries the failed ones.
   const Result again = Stereobench(args + "1");
   EXPECT_EQ(again.exit_code, 1) << again.output;
-  EXPECT_NE(again.output.find("runs       0 ok, 1 skipped, 2 failed"), std::string::npos)
+  EXPECT_NE(again.output.find("runs       0 ok, 1 skipped, 4 failed"), std::string::npos)
       << again.output;
   EXPECT_NE(Slurp(out + "/report.md").find("timeout (killed with SIGKILL after 1 s)"),
             std::string::npos);

@@ -1,9 +1,10 @@
 // A fusion plugin built only for the compare tests: it keeps the robot at the start and, at a
-// chosen frame, crashes (SIGSEGV, abort) or hangs, so that the sweep's crash isolation and
+// chosen frame, crashes (SIGSEGV, abort), throws or hangs, so that the sweep's crash isolation and
 // timeouts can be tested on a real `stereobench run` child.
 #include "stereobench/plugin.h"
 
 #include <csignal>
+#include <stdexcept>
 #include <string>
 #include <unistd.h>
 
@@ -18,6 +19,7 @@ class CompareTestFusion : public stereobench::Fusion {
     if (frame_++ == at_frame_) {
       if (fail_ == "segv") std::raise(SIGSEGV);
       if (fail_ == "abort") std::raise(SIGABRT);
+      if (fail_ == "throw") throw std::runtime_error("thrown on purpose");
       if (fail_ == "sleep") {
         for (int i = 0; i < 600; ++i) ::sleep(1);  // far past any test's --run-timeout
       }
@@ -32,7 +34,8 @@ class CompareTestFusion : public stereobench::Fusion {
 };
 
 const StereobenchParamSpec kParams[] = {
-    stereobench::EnumParam("fail", "none", "none,segv,abort,sleep", "what happens at at_frame"),
+    stereobench::EnumParam("fail", "none", "none,segv,abort,throw,sleep",
+                           "what happens at at_frame"),
     stereobench::IntParam("at_frame", 3, 0, 1000000, "", "0-based frame at which it fails"),
 };
 
