@@ -7,6 +7,11 @@
 // t = t0 + dt, R = Exp(dw) R0, so the covariance of [dt; dw] at the optimum is the covariance of
 // [translation (m); rotation vector (rad)] in the previous camera frame that MotionEstimate
 // documents.
+//
+// Each residual is whitened by its point's pixel covariance: the pixel noise, plus the stereo
+// depth uncertainty of the previous-frame point projected into the current image (see
+// PointWhitening), so that far points, whose depth is the least certain, cannot turn their depth
+// error into a scale error of the translation.
 #include "stereobench/plugin.h"
 
 #include <Eigen/Geometry>
@@ -27,18 +32,13 @@ struct PinholeK {
   double fx, fy, cx, cy;
 };
 
-// Reprojection of a previous-frame point into the current image, in units of pixel_sigma_px.
+// Reprojection of a previous-frame point into the current image, whitened by the point's own
+// 2x2 pixel covariance (`whiten` = its inverse square root; see PointWhitening).
 struct ReprojectionResidual {
   ReprojectionResidual(const Eigen::Vector3d& p_prev, const cv::Point2f& observed,
                        const PinholeK& k, const Eigen::Matrix3d* r0, const Eigen::Vector3d* t0,
-                       double inv_sigma)
-      : p_prev_(p_prev),
-        u_(observed.x),
-        v_(observed.y),
-        k_(k),
-        r0_(r0),
-        t0_(t0),
-        inv_sigma_(inv_sigma) {}
+                       const Eigen::Matrix2d& whiten)
+      : p_prev_(p_prev), u_(observed.x), v_(observed.y), k_(k), r0_(r0), t0_(t0), whiten_(whiten) {}
 
   template <typename T>
   bool operator()(const T* delta, T* residual) const {
@@ -53,8 +53,10 @@ struct ReprojectionResidual {
     const T y = m(0, 1) * r[0] + m(1, 1) * r[1] + m(2, 1) * r[2];
     const T z = m(0, 2) * r[0] + m(1, 2) * r[1] + m(2, 2) * r[2];
     if (z <= T(1e-6)) return false;  // behind the camera: reject the step
-    residual[0] = (k_.fx * x / z + k_.cx - u_) * inv_sigma_;
-    residual[1] = (k_.fy * y / z + k_.cy - v_) * inv_sigma_;
+    const T du = k_.fx * x / z + k_.cx - u_;
+    const T dv = k_.fy * y / z + k_.cy - v_;
+    residual[0] = whiten_(0, 0) * du + whiten_(0, 1) * dv;
+    residual[1] = whiten_(1, 0) * du + whiten_(1, 1) * dv;
     return true;
   }
 
@@ -63,7 +65,7 @@ struct ReprojectionResidual {
   PinholeK k_;
   const Eigen::Matrix3d* r0_;
   const Eigen::Vector3d* t0_;
-  double inv_sigma_;
+  Eigen::Matrix2d whiten_;
 };
 
 double ReprojectionError(const Eigen::Isometry3d& cam_cur_from_cam_prev, const Eigen::Vector3d& p,
@@ -71,6 +73,32 @@ double ReprojectionError(const Eigen::Isometry3d& cam_cur_from_cam_prev, const E
   const Eigen::Vector3d q = cam_cur_from_cam_prev * p;
   if (q.z() <= 1e-6) return std::numeric_limits<double>::infinity();
   return std::hypot(k.fx * q.x() / q.z() + k.cx - uv.x, k.fy * q.y() / q.z() + k.cy - uv.y);
+}
+
+// The inverse square root of a point's pixel covariance in the current image: the pixel noise
+// sigma_px in every direction, plus the stereo depth uncertainty of the previous-frame point
+// (sigma_z = z^2 sigma_d / (f b)), which moves its projection along one direction only: the image
+// of its viewing ray. With v = d(projection)/d(depth) * sigma_z, the covariance is
+// sigma_px^2 I + v v^T. Far points, whose triangulated depth is uncertain (and, from the inverse
+// of a noisy disparity, biased long), so weigh less along that direction; without it their depth
+// error becomes a scale error of the translation.
+Eigen::Matrix2d PointWhitening(const Eigen::Isometry3d& cur_from_prev, const Eigen::Vector3d& p,
+                               const PinholeK& k, double sigma_px, double sigma_z) {
+  Eigen::Matrix2d w = Eigen::Matrix2d::Identity() / sigma_px;
+  if (!(sigma_z > 0) || !(p.z() > 0)) return w;
+  auto project = [&](const Eigen::Vector3d& q_prev) {
+    const Eigen::Vector3d q = cur_from_prev * q_prev;
+    return Eigen::Vector2d(k.fx * q.x() / q.z() + k.cx, k.fy * q.y() / q.z() + k.cy);
+  };
+  const double eps = 1e-3;  // relative depth step of the central difference
+  const Eigen::Vector3d a = p * (1 + eps), b = p * (1 - eps);
+  if ((cur_from_prev * a).z() <= 1e-6 || (cur_from_prev * b).z() <= 1e-6) return w;
+  const Eigen::Vector2d v = (project(a) - project(b)) / (2 * eps * p.z()) * sigma_z;
+  const double len2 = v.squaredNorm();
+  if (!(len2 > 1e-24) || !std::isfinite(len2)) return w;
+  const Eigen::Vector2d u = v / std::sqrt(len2);
+  const Eigen::Matrix2d uu = u * u.transpose();
+  return (Eigen::Matrix2d::Identity() - uu) / sigma_px + uu / std::sqrt(sigma_px * sigma_px + len2);
 }
 
 int PnpFlag(const std::string& name) {
@@ -93,6 +121,7 @@ class PnpRansacEstimator : public Estimator {
         cauchy_(p.GetString("loss") == "cauchy"),
         loss_scale_px_(p.GetDouble("loss_scale_px")),
         pixel_sigma_px_(p.GetDouble("pixel_sigma_px")),
+        disparity_sigma_px_(p.GetDouble("disparity_sigma_px")),
         max_solver_iterations_(static_cast<int>(p.GetInt("max_solver_iterations"))),
         covariance_(p.GetBool("covariance")) {}
 
@@ -173,6 +202,9 @@ class PnpRansacEstimator : public Estimator {
         Eigen::Vector3d(tvec.at<double>(0), tvec.at<double>(1), tvec.at<double>(2));
     Eigen::Isometry3d prev_from_cur = cur_from_prev.inverse();
 
+    // Depth noise of a previous-frame point, for the refinement's weights: sigma_z = z^2 sd / fb.
+    const double fb = rect.fx * rect.baseline_m;
+    depth_sigma_per_z2_ = fb > 0 ? disparity_sigma_px_ / fb : 0.0;
     if (refine_) Refine(k, &prev_from_cur, &out);
 
     // Inliers under the final pose, over every correspondence.
@@ -206,13 +238,16 @@ class PnpRansacEstimator : public Estimator {
   void Refine(const PinholeK& k, Eigen::Isometry3d* prev_from_cur, MotionEstimate* out) {
     r0_ = prev_from_cur->linear();
     t0_ = prev_from_cur->translation();
+    const Eigen::Isometry3d cur_from_prev = prev_from_cur->inverse();
     double delta[6] = {0, 0, 0, 0, 0, 0};
     ceres::Problem problem;
     const double scale = loss_scale_px_ / pixel_sigma_px_;
     for (int idx : inliers_) {
       const Eigen::Vector3d p(object_points_[idx].x, object_points_[idx].y, object_points_[idx].z);
+      const Eigen::Matrix2d whiten =
+          PointWhitening(cur_from_prev, p, k, pixel_sigma_px_, depth_sigma_per_z2_ * p.z() * p.z());
       auto* cost = new ceres::AutoDiffCostFunction<ReprojectionResidual, 2, 6>(
-          new ReprojectionResidual(p, image_points_[idx], k, &r0_, &t0_, 1.0 / pixel_sigma_px_));
+          new ReprojectionResidual(p, image_points_[idx], k, &r0_, &t0_, whiten));
       ceres::LossFunction* loss =
           cauchy_ ? static_cast<ceres::LossFunction*>(new ceres::CauchyLoss(scale))
                   : new ceres::HuberLoss(scale);
@@ -262,6 +297,8 @@ class PnpRansacEstimator : public Estimator {
   bool cauchy_;
   double loss_scale_px_;
   double pixel_sigma_px_;
+  double disparity_sigma_px_;
+  double depth_sigma_per_z2_ = 0.0;  // sigma_z / z^2 of this frame's calibration
   int max_solver_iterations_;
   bool covariance_;
   // Per-frame scratch; r0_, t0_ are read by the residuals through pointers.
@@ -288,6 +325,10 @@ const StereobenchParamSpec kParams[] = {
     DoubleParam("loss_scale_px", 1.0, 0.01, 100.0, "px", "robust loss scale"),
     DoubleParam("pixel_sigma_px", 1.0, 0.01, 100.0, "px",
                 "pixel noise the covariance assumes (residuals are divided by it)"),
+    DoubleParam(
+        "disparity_sigma_px", 0.5, 0.0, 100.0, "px",
+        "disparity noise of the stereo points: the refinement down-weights each point "
+        "along its depth direction by its depth sigma z^2 sd / (f b); 0 = pixel noise only"),
     IntParam("max_solver_iterations", 20, 1, 1000, "", "Ceres iteration cap"),
     BoolParam("covariance", true, "compute the covariance with ceres::Covariance"),
 };
