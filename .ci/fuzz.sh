@@ -7,12 +7,18 @@
 # Environment: FUZZ_SECONDS  seconds per target (default 45)
 #              FUZZ_JOBS     targets run at once (default: the number of cores)
 #              FUZZ_TARGETS  space-separated subset (default: every tests/fuzz/corpus/<target>)
+#              FUZZ_SEED     libFuzzer's -seed (default 1; 0 = a new random seed every run)
+# A fixed seed makes the CI gate close to repeatable: with the same corpus, a run follows the
+# mutations of an earlier run with that seed as far as its time allows (a finding reproduces, a
+# green gate does not turn red by chance); longer campaigns with other seeds (FUZZ_SEED=0) are
+# where new inputs are found, and each finding becomes a corpus file and a regression test.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 root="$(pwd)"
 build_dir="${1:-build-fuzz}"
 seconds="${FUZZ_SECONDS:-45}"
 jobs="${FUZZ_JOBS:-$(nproc 2>/dev/null || echo 2)}"
+seed="${FUZZ_SEED:-1}"
 
 # The compiler and libFuzzer runtime (Debian 12: clang-14, libclang-rt-14-dev).
 missing=()
@@ -76,7 +82,7 @@ run_one() {
   local rc=0
   # shellcheck disable=SC2046
   (cd "$dir" && STEREOBENCH_FUZZ_SCRATCH="$dir" timeout -k 30 $((seconds + 120)) "$root/$build_dir/tests/fuzz/$t" corpus \
-     -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 -print_final_stats=1 \
+     -max_total_time="$seconds" -seed="$seed" -timeout=10 -rss_limit_mb=2048 -print_final_stats=1 \
      -artifact_prefix="$dir/artifacts/" $(dict_for "$t") > "$dir/log" 2>&1) || rc=$?
   if [ "$rc" -eq 0 ] && grep -q "runtime error:" "$dir/log"; then rc=99; fi
   echo "$rc" > "$dir/rc"
@@ -93,6 +99,7 @@ done
 wait || true
 
 failed=0
+echo "fuzz: seed $seed"
 printf '%-24s %12s %10s %8s %s\n' target executions exec/s corpus result
 for t in "${targets[@]}"; do
   dir="$work/$t"
