@@ -57,18 +57,6 @@ Percentiles Summarise(std::vector<double> v) {
   return p;
 }
 
-bool ParseCount(const std::string& flag, const std::string& text, int64_t min, int64_t* out) {
-  char* end = nullptr;
-  const long long v = std::strtoll(text.c_str(), &end, 10);
-  if (text.empty() || *end != '\0' || v < min) {
-    std::fprintf(stderr, "stereobench bench: %s: expected an integer >= %lld, got '%s'\n",
-                 flag.c_str(), static_cast<long long>(min), text.c_str());
-    return false;
-  }
-  *out = v;
-  return true;
-}
-
 }  // namespace
 
 int CmdBench(const Args& args) {
@@ -86,13 +74,13 @@ int CmdBench(const Args& args) {
     } else if (a == "--plugin-path" && has_value) {
       plugin_dirs.push_back(args[++i]);
     } else if (a == "--repeat" && has_value) {
-      if (!ParseCount(a, args[++i], 1, &repeat)) return 2;
+      if (!ParseIntegerFlag("bench", a, args[++i], 1, &repeat)) return 2;
     } else if (a == "--threads" && has_value) {
-      if (!ParseCount(a, args[++i], 1, &threads)) return 2;
+      if (!ParseIntegerFlag("bench", a, args[++i], 1, &threads)) return 2;
     } else if (a == "--prefetch" && has_value) {
-      if (!ParseCount(a, args[++i], 0, &prefetch)) return 2;
+      if (!ParseIntegerFlag("bench", a, args[++i], 0, &prefetch)) return 2;
     } else if (a == "--max-frames" && has_value) {
-      if (!ParseCount(a, args[++i], 1, &max_frames)) return 2;
+      if (!ParseIntegerFlag("bench", a, args[++i], 1, &max_frames)) return 2;
     } else if (a == "--json") {
       json = true;
     } else if (!a.empty() && a[0] != '-' && pipeline_file.empty()) {

@@ -39,30 +39,6 @@ int Usage() {
   return 2;
 }
 
-bool ParseNumber(const std::string& flag, const std::string& text, double min_value, double* out) {
-  char* end = nullptr;
-  const double v = std::strtod(text.c_str(), &end);
-  if (text.empty() || *end != '\0' || !(v >= min_value)) {
-    std::fprintf(stderr, "stereobench compare: %s: expected a number >= %g, got '%s'\n",
-                 flag.c_str(), min_value, text.c_str());
-    return false;
-  }
-  *out = v;
-  return true;
-}
-
-bool ParseInteger(const std::string& flag, const std::string& text, long min_value, long* out) {
-  char* end = nullptr;
-  const long v = std::strtol(text.c_str(), &end, 10);
-  if (text.empty() || *end != '\0' || v < min_value) {
-    std::fprintf(stderr, "stereobench compare: %s: expected an integer >= %ld, got '%s'\n",
-                 flag.c_str(), min_value, text.c_str());
-    return false;
-  }
-  *out = v;
-  return true;
-}
-
 bool NewerOrSame(const std::string& a, const std::string& b) {
   std::error_code ec1, ec2;
   const auto ta = fs::last_write_time(a, ec1);
@@ -129,23 +105,23 @@ int CmdCompare(const Args& args) {
   for (size_t i = 0; i < args.size(); ++i) {
     const std::string& a = args[i];
     const bool has_value = i + 1 < args.size();
-    long n = 0;
+    int64_t n = 0;
     if (a == "--out" && has_value) {
       options.out_dir = args[++i];
     } else if (a == "--jobs" && has_value) {
-      if (!ParseInteger(a, args[++i], 1, &n)) return 2;
+      if (!ParseIntegerFlag("compare", a, args[++i], 1, &n)) return 2;
       options.jobs = static_cast<int>(n);
     } else if (a == "--repeat" && has_value) {
-      if (!ParseInteger(a, args[++i], 1, &n)) return 2;
+      if (!ParseIntegerFlag("compare", a, args[++i], 1, &n)) return 2;
       options.repeats = static_cast<int>(n);
     } else if (a == "--plugin-path" && has_value) {
       options.plugin_dirs.push_back(args[++i]);
     } else if (a == "--run-timeout" && has_value) {
-      if (!ParseNumber(a, args[++i], 0.001, &options.run_timeout_s)) return 2;
+      if (!ParseNumberFlag("compare", a, args[++i], 0.001, &options.run_timeout_s)) return 2;
     } else if (a == "--frame-timeout" && has_value) {
-      if (!ParseNumber(a, args[++i], 0.001, &options.frame_timeout_s)) return 2;
+      if (!ParseNumberFlag("compare", a, args[++i], 0.001, &options.frame_timeout_s)) return 2;
     } else if (a == "--memory-limit-mb" && has_value) {
-      if (!ParseInteger(a, args[++i], 1, &n)) return 2;
+      if (!ParseIntegerFlag("compare", a, args[++i], 1, &n)) return 2;
       options.memory_limit_mb = n;
     } else if (a == "--quiet" || a == "-q") {
       quiet = true;

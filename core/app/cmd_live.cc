@@ -202,13 +202,7 @@ int CmdLive(const Args& args) {
     } else if (a == "--plugin-path" && has_value) {
       plugin_dirs.push_back(args[++i]);
     } else if (a == "--max-frames" && has_value) {
-      char* end = nullptr;
-      options.max_frames = std::strtoll(args[++i].c_str(), &end, 10);
-      if (*end != '\0' || options.max_frames <= 0) {
-        std::fprintf(stderr, "stereobench live: --max-frames: expected an integer > 0, got '%s'\n",
-                     args[i].c_str());
-        return 2;
-      }
+      if (!ParseIntegerFlag("live", a, args[++i], 1, &options.max_frames)) return 2;
     } else if (a == "--quiet" || a == "-q") {
       quiet = true;
     } else if (!a.empty() && a[0] != '-' && pipeline_file.empty()) {

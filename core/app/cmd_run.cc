@@ -96,21 +96,9 @@ int CmdRun(const Args& args) {
     } else if (a == "--plugin-path" && has_value) {
       plugin_dirs.push_back(args[++i]);
     } else if (a == "--max-frames" && has_value) {
-      char* end = nullptr;
-      options.max_frames = std::strtoll(args[++i].c_str(), &end, 10);
-      if (*end != '\0' || options.max_frames <= 0) {
-        std::fprintf(stderr, "stereobench run: --max-frames: expected an integer > 0, got '%s'\n",
-                     args[i].c_str());
-        return 2;
-      }
+      if (!ParseIntegerFlag("run", a, args[++i], 1, &options.max_frames)) return 2;
     } else if (a == "--frame-timeout" && has_value) {
-      char* end = nullptr;
-      frame_timeout_s = std::strtod(args[++i].c_str(), &end);
-      if (*end != '\0' || !(frame_timeout_s > 0) || !(frame_timeout_s < 1e6)) {
-        std::fprintf(stderr, "stereobench run: --frame-timeout: expected seconds > 0, got '%s'\n",
-                     args[i].c_str());
-        return 2;
-      }
+      if (!ParseNumberFlag("run", a, args[++i], 0.001, &frame_timeout_s)) return 2;
     } else if (a == "--quiet" || a == "-q") {
       options.progress = ProgressMode::kNone;
     } else if (a == "--progress" && has_value) {

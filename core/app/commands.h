@@ -3,6 +3,7 @@
 #ifndef STEREOBENCH_APP_COMMANDS_H_
 #define STEREOBENCH_APP_COMMANDS_H_
 
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -19,6 +20,13 @@ int CmdCompare(const Args& args);   // variants x sequences -> report (cmd_compa
 int CmdLive(const Args& args);      // run a pipeline on a live camera (cmd_live.cc)
 // render, view, export: runs stereobench-viewer (cmd_viewer.cc); returns only on error.
 int CmdViewer(const std::string& subcommand, const Args& args);
+// A flag's value: an integer >= min_value / a number >= min_value. On anything else they print
+// "stereobench COMMAND: FLAG: expected an integer >= MIN, got 'TEXT'" to stderr and return false
+// (the command then exits 2). cmd_flags.cc.
+bool ParseIntegerFlag(const char* command, const std::string& flag, const std::string& text,
+                      int64_t min_value, int64_t* out);
+bool ParseNumberFlag(const char* command, const std::string& flag, const std::string& text,
+                     double min_value, double* out);
 // Writes RUN_DIR/map.ply and map.pcd with stereobench-viewer when it is built; false otherwise.
 bool ExportRunMap(const std::string& run_dir);
 

@@ -1,0 +1,35 @@
+// Values of command-line flags, shared by the subcommands (see commands.h).
+#include "commands.h"
+
+#include <cstdio>
+#include <cstdlib>
+
+namespace stereobench {
+
+bool ParseIntegerFlag(const char* command, const std::string& flag, const std::string& text,
+                      int64_t min_value, int64_t* out) {
+  char* end = nullptr;
+  const long long v = std::strtoll(text.c_str(), &end, 10);
+  if (text.empty() || *end != '\0' || v < min_value) {
+    std::fprintf(stderr, "stereobench %s: %s: expected an integer >= %lld, got '%s'\n", command,
+                 flag.c_str(), static_cast<long long>(min_value), text.c_str());
+    return false;
+  }
+  *out = v;
+  return true;
+}
+
+bool ParseNumberFlag(const char* command, const std::string& flag, const std::string& text,
+                     double min_value, double* out) {
+  char* end = nullptr;
+  const double v = std::strtod(text.c_str(), &end);
+  if (text.empty() || *end != '\0' || !(v >= min_value) || !(v < 1e300)) {
+    std::fprintf(stderr, "stereobench %s: %s: expected a number >= %g, got '%s'\n", command,
+                 flag.c_str(), min_value, text.c_str());
+    return false;
+  }
+  *out = v;
+  return true;
+}
+
+}  // namespace stereobench
