@@ -256,6 +256,32 @@ class ReportBuilder {
     }
     return c;
   }
+  // A column of a per-run metric table: its precision and how to read it from the run's result.
+  template <class R>
+  struct MetricColumn {
+    int precision;
+    double (*get)(const R&);
+  };
+  // One row group per sequence (and "Mean over sequences" with two or more), one row per variant,
+  // one cell per column read from the run's `result` (NaN where the run has none).
+  template <class R>
+  void AddMetricRows(Table* t, std::optional<R> RunData::*result,
+                     const std::vector<MetricColumn<R>>& columns) const {
+    for (size_t group = 0; group <= e_.sequences.size(); ++group) {
+      const bool mean_row = group == e_.sequences.size();
+      if (mean_row && e_.sequences.size() < 2) break;
+      t->AddRowGroup(mean_row ? "Mean over sequences" : e_.sequences[group].label);
+      for (size_t v = 0; v < e_.variants.size(); ++v) {
+        std::vector<Cell> cells = {Cell::Text(e_.variants[v].label)};
+        for (const MetricColumn<R>& c : columns) {
+          const auto f = [&](const RunData& d) { return d.*result ? c.get(*(d.*result)) : kNaN; };
+          cells.push_back(mean_row ? MeanOverSequences(v, c.precision, f)
+                                   : Aggregate(v, group, c.precision, f));
+        }
+        t->AddRow(std::move(cells));
+      }
+    }
+  }
   std::string MeanOverSequencesText() const {
     return e_.sequences.size() > 1 ? "; Mean over sequences is the mean of the per-sequence values"
                                    : "";
@@ -405,28 +431,14 @@ Table ReportBuilder::AteTableOf() const {
   t.AddColumnGroup("Translation", {"RMSE", "Mean", "Median", "Max"});
   t.AddColumnGroup("Rotation", {"RMSE"});
   t.AddColumn("Poses");
-  using Getter = double (*)(const AteResult&);
-  const Getter getters[] = {[](const AteResult& a) { return a.translation_m.rmse; },
-                            [](const AteResult& a) { return a.translation_m.mean; },
-                            [](const AteResult& a) { return a.translation_m.median; },
-                            [](const AteResult& a) { return a.translation_m.max; },
-                            [](const AteResult& a) { return a.rotation_deg.rmse; },
-                            [](const AteResult& a) { return static_cast<double>(a.matched); }};
-  const int precisions[] = {4, 4, 4, 4, 3, 0};
-  for (int group = 0; group <= static_cast<int>(e_.sequences.size()); ++group) {
-    const bool mean_row = group == static_cast<int>(e_.sequences.size());
-    if (mean_row && e_.sequences.size() < 2) break;
-    t.AddRowGroup(mean_row ? "Mean over sequences" : e_.sequences[group].label);
-    for (size_t v = 0; v < e_.variants.size(); ++v) {
-      std::vector<Cell> cells = {Cell::Text(e_.variants[v].label)};
-      for (int k = 0; k < 6; ++k) {
-        const auto f = [&](const RunData& d) { return d.ate ? getters[k](*d.ate) : kNaN; };
-        cells.push_back(mean_row ? MeanOverSequences(v, precisions[k], f)
-                                 : Aggregate(v, group, precisions[k], f));
-      }
-      t.AddRow(std::move(cells));
-    }
-  }
+  AddMetricRows<AteResult>(
+      &t, &RunData::ate,
+      {{4, [](const AteResult& a) { return a.translation_m.rmse; }},
+       {4, [](const AteResult& a) { return a.translation_m.mean; }},
+       {4, [](const AteResult& a) { return a.translation_m.median; }},
+       {4, [](const AteResult& a) { return a.translation_m.max; }},
+       {3, [](const AteResult& a) { return a.rotation_deg.rmse; }},
+       {0, [](const AteResult& a) { return static_cast<double>(a.matched); }}});
   return t;
 }
 
@@ -442,29 +454,14 @@ Table ReportBuilder::RpeTableOf() const {
   t.AddColumnGroup("Translation", {"RMSE", "Mean", "Max"});
   t.AddColumnGroup("Rotation", {"RMSE", "Mean", "Max"});
   t.AddColumn("Pairs");
-  using Getter = double (*)(const RpeResult&);
-  const Getter getters[] = {[](const RpeResult& a) { return a.translation_m.rmse; },
-                            [](const RpeResult& a) { return a.translation_m.mean; },
-                            [](const RpeResult& a) { return a.translation_m.max; },
-                            [](const RpeResult& a) { return a.rotation_deg.rmse; },
-                            [](const RpeResult& a) { return a.rotation_deg.mean; },
-                            [](const RpeResult& a) { return a.rotation_deg.max; },
-                            [](const RpeResult& a) { return static_cast<double>(a.pairs); }};
-  const int precisions[] = {4, 4, 4, 3, 3, 3, 0};
-  for (int group = 0; group <= static_cast<int>(e_.sequences.size()); ++group) {
-    const bool mean_row = group == static_cast<int>(e_.sequences.size());
-    if (mean_row && e_.sequences.size() < 2) break;
-    t.AddRowGroup(mean_row ? "Mean over sequences" : e_.sequences[group].label);
-    for (size_t v = 0; v < e_.variants.size(); ++v) {
-      std::vector<Cell> cells = {Cell::Text(e_.variants[v].label)};
-      for (int k = 0; k < 7; ++k) {
-        const auto f = [&](const RunData& d) { return d.rpe ? getters[k](*d.rpe) : kNaN; };
-        cells.push_back(mean_row ? MeanOverSequences(v, precisions[k], f)
-                                 : Aggregate(v, group, precisions[k], f));
-      }
-      t.AddRow(std::move(cells));
-    }
-  }
+  AddMetricRows<RpeResult>(&t, &RunData::rpe,
+                           {{4, [](const RpeResult& a) { return a.translation_m.rmse; }},
+                            {4, [](const RpeResult& a) { return a.translation_m.mean; }},
+                            {4, [](const RpeResult& a) { return a.translation_m.max; }},
+                            {3, [](const RpeResult& a) { return a.rotation_deg.rmse; }},
+                            {3, [](const RpeResult& a) { return a.rotation_deg.mean; }},
+                            {3, [](const RpeResult& a) { return a.rotation_deg.max; }},
+                            {0, [](const RpeResult& a) { return static_cast<double>(a.pairs); }}});
   return t;
 }
 
