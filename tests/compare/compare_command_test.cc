@@ -2,6 +2,7 @@
 // real plugins and a test plugin that crashes or hangs.
 #include "stereobench/host/metrics.h"
 #include "stereobench/host/trajectory_io.h"
+#include "tests/common/run_command.h"
 
 #include <gtest/gtest.h>
 
@@ -21,10 +22,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-struct Result {
-  int exit_code = -1;
-  std::string output;
-};
+using Result = ::stereobench::test::CommandResult;
 
 std::string BuildDir() {
   const char* build = std::getenv("STEREOBENCH_BUILD_DIR");
@@ -33,17 +31,8 @@ std::string BuildDir() {
 
 // `stereobench ARGS` with the synthetic cache of the build tree; exit code and combined output.
 Result Stereobench(const std::string& args) {
-  const std::string cmd = "cd " SB_SOURCE_DIR " && STEREOBENCH_CACHE_DIR=" + BuildDir() +
-                          "/cache " STEREOBENCH_BINARY " " + args + " 2>&1";
-  Result r;
-  FILE* pipe = ::popen(cmd.c_str(), "r");
-  if (pipe == nullptr) return r;
-  std::array<char, 4096> buf;
-  size_t n;
-  while ((n = std::fread(buf.data(), 1, buf.size(), pipe)) > 0) r.output.append(buf.data(), n);
-  const int status = ::pclose(pipe);
-  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
+  return ::stereobench::test::RunCommand("cd " SB_SOURCE_DIR " && STEREOBENCH_CACHE_DIR=" +
+                                         BuildDir() + "/cache " STEREOBENCH_BINARY " " + args);
 }
 
 std::string Slurp(const std::string& path) {

@@ -1,5 +1,7 @@
 // `stereobench validate` end to end: the real binary, the real loader, and a test-only fusion
 // plugin in its own folder.
+#include "tests/common/run_command.h"
+
 #include <gtest/gtest.h>
 
 #include <cstdio>
@@ -8,21 +10,10 @@
 
 namespace {
 
-struct Result {
-  int exit_code = -1;
-  std::string output;  // stdout and stderr
-};
+using Result = ::stereobench::test::CommandResult;
 
 Result Validate(const std::string& args) {
-  const std::string command = std::string(STEREOBENCH_BINARY) + " validate " + args + " 2>&1";
-  Result r;
-  FILE* pipe = popen(command.c_str(), "r");
-  if (pipe == nullptr) return r;
-  char buf[4096];
-  for (size_t n; (n = fread(buf, 1, sizeof(buf), pipe)) > 0;) r.output.append(buf, n);
-  const int status = pclose(pipe);
-  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
+  return ::stereobench::test::RunCommand(std::string(STEREOBENCH_BINARY) + " validate " + args);
 }
 
 const std::string kPlugins = std::string(" --plugin-path ") + CONFIG_TEST_PLUGIN_DIR + " ";

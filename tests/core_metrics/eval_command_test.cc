@@ -1,6 +1,7 @@
 // `stereobench eval` run as a process on trajectories written to a temporary folder.
 #include "stereobench/host/atomic_file.h"
 #include "stereobench/host/trajectory_io.h"
+#include "tests/common/run_command.h"
 
 #include <gtest/gtest.h>
 
@@ -13,24 +14,12 @@
 namespace stereobench {
 namespace {
 
-struct EvalRun {
-  int exit_code = -1;
-  std::string output;  // stdout and stderr
-};
+using EvalRun = ::stereobench::test::CommandResult;
 
 EvalRun RunEval(const std::string& args) {
   const char* env = std::getenv("STEREOBENCH_BUILD_DIR");
   const std::string build = env && *env ? env : STEREOBENCH_DEFAULT_BUILD_DIR;
-  const std::string cmd = build + "/bin/stereobench eval " + args + " 2>&1";
-  EvalRun r;
-  FILE* pipe = popen(cmd.c_str(), "r");
-  if (!pipe) return r;
-  char buf[4096];
-  size_t n;
-  while ((n = fread(buf, 1, sizeof(buf), pipe)) > 0) r.output.append(buf, n);
-  const int status = pclose(pipe);
-  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
+  return ::stereobench::test::RunCommand(build + "/bin/stereobench eval " + args);
 }
 
 // The number after `"key": ` following the first occurrence of `section`.

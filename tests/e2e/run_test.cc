@@ -2,6 +2,7 @@
 #include "stereobench/host/metrics.h"
 #include "stereobench/host/trajectory_io.h"
 #include "stereobench/text_table.h"
+#include "tests/common/run_command.h"
 
 #include <gtest/gtest.h>
 #include <yaml-cpp/yaml.h>
@@ -20,26 +21,13 @@ namespace {
 
 namespace fs = std::filesystem;
 
-struct Result {
-  int exit_code = -1;
-  std::string output;
-};
+using Result = ::stereobench::test::CommandResult;
 
 // Runs the shell command `script` (bash) in the source tree with the synthetic cache inside the
 // build tree; returns its exit code and its combined output.
 Result Shell(const std::string& script) {
-  const std::string cmd = "cd " SB_SOURCE_DIR " && export STEREOBENCH_CACHE_DIR=" SB_BINARY_DIR
-                          "/cache && " +
-                          script + " 2>&1";
-  Result r;
-  FILE* pipe = ::popen(cmd.c_str(), "r");
-  if (pipe == nullptr) return r;
-  std::array<char, 4096> buf;
-  size_t n;
-  while ((n = std::fread(buf.data(), 1, buf.size(), pipe)) > 0) r.output.append(buf.data(), n);
-  const int status = ::pclose(pipe);
-  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
+  return ::stereobench::test::RunCommand(
+      "cd " SB_SOURCE_DIR " && export STEREOBENCH_CACHE_DIR=" SB_BINARY_DIR "/cache && " + script);
 }
 
 // Runs `stereobench ARGS` (see Shell).

@@ -3,6 +3,7 @@
 #define STEREOBENCH_TESTS_VIEWER_VIEWER_FIXTURE_H_
 
 #include "stereobench/viewer/run_data.h"
+#include "tests/common/run_command.h"
 
 #include <opencv2/imgcodecs.hpp>
 
@@ -131,21 +132,8 @@ inline bool ProcessExists(int pid) {
 }
 
 // Runs `command` through the shell, capturing stdout and stderr together.
-struct CommandResult {
-  int exit_code = -1;
-  std::string output;
-};
-inline CommandResult RunCommand(const std::string& command) {
-  CommandResult result;
-  FILE* pipe = ::popen((command + " 2>&1").c_str(), "r");
-  if (pipe == nullptr) return result;
-  char buffer[512];
-  size_t n;
-  while ((n = std::fread(buffer, 1, sizeof(buffer), pipe)) > 0) result.output.append(buffer, n);
-  const int status = ::pclose(pipe);
-  result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return result;
-}
+using ::stereobench::test::CommandResult;
+using ::stereobench::test::RunCommand;
 
 // Unsets DISPLAY for the scope of the object, restoring it afterwards.
 class ScopedNoDisplay {
