@@ -21,17 +21,7 @@ jobs="${FUZZ_JOBS:-$(nproc 2>/dev/null || echo 2)}"
 seed="${FUZZ_SEED:-1}"
 
 # The compiler and libFuzzer runtime (Debian 12: clang-14, libclang-rt-14-dev).
-missing=()
-for p in clang-14 libclang-rt-14-dev; do
-  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
-done
-if [ ${#missing[@]} -gt 0 ]; then
-  echo "fuzz: installing ${missing[*]}"
-  sudo=""
-  [ "$(id -u)" -eq 0 ] || sudo="sudo"
-  $sudo apt-get update -q
-  DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -q --no-install-recommends "${missing[@]}"
-fi
+bash .ci/install-packages.sh fuzz clang-14 libclang-rt-14-dev
 
 # The compiler is chosen when the build dir is first configured (changing it later would make
 # CMake throw the cache away).

@@ -6,20 +6,9 @@ cd "$(dirname "$0")/.."
 build_dir="${1:-build}"
 shift || true
 
-packages=(cmake g++ make pkg-config
-  libopencv-dev libeigen3-dev libceres-dev libpcl-dev libvtk9-dev libopenmpi-dev
-  libyaml-cpp-dev libgtest-dev libbenchmark-dev xvfb xauth)
-missing=()
-for p in "${packages[@]}"; do
-  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
-done
-if [ ${#missing[@]} -gt 0 ]; then
-  echo "setup: installing ${missing[*]}"
-  sudo=""
-  [ "$(id -u)" -eq 0 ] || sudo="sudo"
-  $sudo apt-get update -q
-  DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -q --no-install-recommends "${missing[@]}"
-fi
+bash .ci/install-packages.sh setup cmake g++ make pkg-config \
+  libopencv-dev libeigen3-dev libceres-dev libpcl-dev libvtk9-dev libopenmpi-dev \
+  libyaml-cpp-dev libgtest-dev libbenchmark-dev xvfb xauth
 
 jobs="$(nproc 2>/dev/null || echo 2)"
 cmake -S . -B "$build_dir" -DCMAKE_BUILD_TYPE=Release "$@"
