@@ -14,14 +14,15 @@
 #include <Eigen/Geometry>
 #include <pcl/common/transforms.h>
 #include <pcl/filters/voxel_grid.h>
-#include <pcl/kdtree/kdtree_flann.h>
 #include <pcl/point_cloud.h>
 #include <pcl/point_types.h>
 #include <pcl/registration/icp.h>
 
 #include <algorithm>
 #include <cmath>
+#include <flann/flann.hpp>
 #include <limits>
+#include <memory>
 #include <vector>
 
 namespace stereobench {
@@ -29,18 +30,66 @@ namespace {
 
 using Cloud = pcl::PointCloud<pcl::PointXYZ>;
 
+// Exact nearest neighbours in a FLANN single k-d tree (the index pcl::KdTreeFLANN wraps, with its
+// leaf size of 15, so the answers are the same), queried in batches: pcl::KdTreeFLANN's
+// one-point nearestKSearch allocates result vectors on every call, which cost about 60 % of each
+// query in the ICP loop below (0.63 against 0.25 us a query, 17,000 points, 900 queries).
+class NearestNeighbours {
+ public:
+  void Build(const Cloud& cloud) {
+    points_.resize(3 * cloud.size());
+    for (size_t i = 0; i < cloud.size(); ++i) {
+      points_[3 * i] = cloud[i].x;
+      points_[3 * i + 1] = cloud[i].y;
+      points_[3 * i + 2] = cloud[i].z;
+    }
+    index_.reset();
+    if (cloud.empty()) return;
+    index_ = std::make_unique<flann::Index<flann::L2_Simple<float>>>(
+        flann::Matrix<float>(points_.data(), cloud.size(), 3), flann::KDTreeSingleIndexParams(15));
+    index_->buildIndex();
+  }
+
+  // queries: packed x, y, z. For each, the index of its nearest point and the squared distance
+  // (-1 and infinity when the tree is empty).
+  void Query(std::vector<float>& queries, std::vector<int>* index, std::vector<float>* sq) const {
+    const size_t n = queries.size() / 3;
+    index->assign(n, -1);
+    sq->assign(n, std::numeric_limits<float>::infinity());
+    if (index_ == nullptr || n == 0) return;
+    flann::Matrix<int> indices(index->data(), n, 1);
+    flann::Matrix<float> dists(sq->data(), n, 1);
+    index_->knnSearch(flann::Matrix<float>(queries.data(), n, 3), indices, dists, 1,
+                      flann::SearchParams(-1, 0.0f, false));
+  }
+
+ private:
+  std::vector<float> points_;
+  std::unique_ptr<flann::Index<flann::L2_Simple<float>>> index_;
+};
+
+void AppendPoint(const Eigen::Vector3f& p, std::vector<float>* packed) {
+  packed->push_back(p.x());
+  packed->push_back(p.y());
+  packed->push_back(p.z());
+}
+
 // PCL's point-to-point ICP (pcl::IterativeClosestPoint: nearest-neighbour correspondences within
 // the maximum distance, optionally reciprocal, the SVD rigid update, PCL's convergence criteria)
 // with its correspondence search built once per alignment instead of once per iteration. PCL's
 // reciprocal mode rebuilds a k-d tree of the moved source points in every iteration, and its
-// correspondence estimation rebuilds the target tree that align() has just built. Here the target
-// tree is align()'s, and the reciprocal query for a map point runs against one tree of the source
-// points where they were given, with the map point moved back by the inverse of the current
-// estimate: a rigid motion preserves distances, so the nearest source point is the same one.
-// The loop below is IterativeClosestPoint::computeTransformation (PCL 1.13) with that change.
+// correspondence estimation rebuilds the target tree that align() has just built. Here one tree
+// of the target is built per alignment (align()'s own is switched off: the caller passes
+// force_no_recompute), and the reciprocal query for a map point runs against one tree of the
+// source points where they were given, with the map point moved back by the inverse of the
+// current estimate: a rigid motion preserves distances, so the nearest source point is the same
+// one. The queries of an iteration go to FLANN in two batches (NearestNeighbours). The loop below
+// is IterativeClosestPoint::computeTransformation (PCL 1.13) with those changes.
 class IcpOneTreePerAlignment : public pcl::IterativeClosestPoint<pcl::PointXYZ, pcl::PointXYZ> {
  public:
   int iterations() const { return nr_iterations_; }
+  // The target's tree, valid after align(): for the caller's inlier count.
+  const NearestNeighbours& target_tree() const { return target_tree_; }
 
  protected:
   void computeTransformation(Cloud& output, const Matrix4& guess) override {
@@ -50,7 +99,8 @@ class IcpOneTreePerAlignment : public pcl::IterativeClosestPoint<pcl::PointXYZ, 
     Cloud moved;
     pcl::transformPointCloud(*input_, moved, guess);
     transformation_ = Matrix4::Identity();
-    if (use_reciprocal_correspondence_) source_tree_.setInputCloud(input_);
+    target_tree_.Build(*target_);
+    if (use_reciprocal_correspondence_) source_tree_.Build(*input_);
 
     convergence_criteria_->setMaximumIterations(max_iterations_);
     convergence_criteria_->setRelativeMSE(euclidean_fitness_epsilon_);
@@ -58,26 +108,34 @@ class IcpOneTreePerAlignment : public pcl::IterativeClosestPoint<pcl::PointXYZ, 
     convergence_criteria_->setRotationThreshold(transformation_rotation_epsilon_ > 0
                                                     ? transformation_rotation_epsilon_
                                                     : 1.0 - transformation_epsilon_);
-    const double max_sq = corr_dist_threshold_ * corr_dist_threshold_;
-    pcl::Indices index(1), back_index(1);
-    std::vector<float> sq(1), back_sq(1);
+    const float max_sq = static_cast<float>(corr_dist_threshold_ * corr_dist_threshold_);
     do {
       previous_transformation_ = transformation_;
       correspondences_->clear();
+      queries_.clear();
+      for (const auto& pt : moved.points) AppendPoint(pt.getVector3fMap(), &queries_);
+      target_tree_.Query(queries_, &index_, &sq_);
+      candidates_.clear();
+      back_queries_.clear();
       const Matrix4 source_from_moved = final_transformation_.inverse();
       for (int i = 0; i < static_cast<int>(moved.size()); ++i) {
-        if (tree_->nearestKSearch(moved[i], 1, index, sq) < 1 || sq[0] > max_sq) continue;
+        if (index_[i] < 0 || sq_[i] > max_sq) continue;
+        candidates_.push_back(i);
         if (use_reciprocal_correspondence_) {
-          pcl::PointXYZ back;
-          back.getVector3fMap() =
-              source_from_moved.topLeftCorner<3, 3>() * (*target_)[index[0]].getVector3fMap() +
-              source_from_moved.topRightCorner<3, 1>();
-          if (source_tree_.nearestKSearch(back, 1, back_index, back_sq) < 1 ||
-              back_sq[0] > max_sq || back_index[0] != i) {
-            continue;
-          }
+          AppendPoint(
+              source_from_moved.topLeftCorner<3, 3>() * (*target_)[index_[i]].getVector3fMap() +
+                  source_from_moved.topRightCorner<3, 1>(),
+              &back_queries_);
         }
-        correspondences_->emplace_back(i, index[0], sq[0]);
+      }
+      if (use_reciprocal_correspondence_)
+        source_tree_.Query(back_queries_, &back_index_, &back_sq_);
+      for (size_t c = 0; c < candidates_.size(); ++c) {
+        const int i = candidates_[c];
+        if (use_reciprocal_correspondence_ && (back_index_[c] != i || back_sq_[c] > max_sq)) {
+          continue;
+        }
+        correspondences_->emplace_back(i, index_[i], sq_[i]);
       }
       if (correspondences_->size() < min_number_correspondences_) {
         convergence_criteria_->setConvergenceState(pcl::registration::DefaultConvergenceCriteria<
@@ -98,7 +156,10 @@ class IcpOneTreePerAlignment : public pcl::IterativeClosestPoint<pcl::PointXYZ, 
   }
 
  private:
-  pcl::KdTreeFLANN<pcl::PointXYZ> source_tree_;
+  NearestNeighbours target_tree_, source_tree_;
+  // Per-iteration scratch.
+  std::vector<float> queries_, back_queries_, sq_, back_sq_;
+  std::vector<int> index_, back_index_, candidates_;
 };
 
 class IcpMapEstimator : public Estimator {
@@ -188,6 +249,8 @@ class IcpMapEstimator : public Estimator {
     icp.setUseReciprocalCorrespondences(reciprocal_);
     icp.setInputSource(source_);
     icp.setInputTarget(target_);
+    // The target tree is built by computeTransformation, not by align().
+    icp.setSearchMethodTarget(icp.getSearchMethodTarget(), /*force_no_recompute=*/true);
     Cloud aligned;
     icp.align(aligned);
 
@@ -206,14 +269,17 @@ class IcpMapEstimator : public Estimator {
     // Inliers: aligned points with a map neighbour within max_correspondence_m.
     int inliers = 0;
     double sum_sq = 0;
-    auto tree = icp.getSearchMethodTarget();
-    std::vector<int> index(1);
-    std::vector<float> sq_dist(1);
+    std::vector<float> queries;
+    queries.reserve(3 * aligned.size());
+    for (const auto& pt : aligned.points) AppendPoint(pt.getVector3fMap(), &queries);
+    std::vector<int> index;
+    std::vector<float> sq_dist;
+    icp.target_tree().Query(queries, &index, &sq_dist);
     const double max_sq = max_correspondence_m_ * max_correspondence_m_;
-    for (const auto& pt : aligned.points) {
-      if (tree->nearestKSearch(pt, 1, index, sq_dist) > 0 && sq_dist[0] <= max_sq) {
+    for (size_t i = 0; i < index.size(); ++i) {
+      if (index[i] >= 0 && sq_dist[i] <= max_sq) {
         ++inliers;
-        sum_sq += sq_dist[0];
+        sum_sq += sq_dist[i];
       }
     }
     out.inliers = inliers;
