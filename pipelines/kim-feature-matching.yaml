@@ -9,6 +9,7 @@ detector:
   n_features: 1500
 stereo:
   - plugin: row_descriptor
+    search: global  # the paper: match by descriptor, then keep the pairs on the same row
     max_row_diff_px: 1.0
     ratio: 0.8
 estimator:

@@ -14,6 +14,7 @@ detector:
   candidate_factor: 3
 stereo:
   - plugin: row_descriptor
+    search: row  # band-restricted: more pairs than the paper's match-then-filter
   - plugin: block_matching
 tracker:
   plugin: descriptor

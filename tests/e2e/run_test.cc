@@ -153,8 +153,11 @@ TEST(EndToEnd, FeatureMapPaperRelationsOnStraightRuns) {
       ASSERT_EQ(r.exit_code, 0) << p << "\n" << r.output;
     }
     // Recovering unmatched features by block matching keeps far more stereo points. The paper
-    // reports 6-7x; its feature matching kept about 1 feature in 7, ours keeps about 3 in 5 (a
-    // ratio test and cross-check on the same row), so all the recovery can add is about 1.7x.
+    // reports 6-7x on its indoor scenes. Its feature matching (descriptor matching over the whole
+    // image, then the same-row condition: row_descriptor's `search: global`) keeps about 55 % of
+    // the features here, whose random textures make descriptors distinctive, so the recovery adds
+    // 1.7-2.0x (measured over five seeds); on KITTI 06 it keeps a quarter and the ratio passes 3x
+    // (FeatureMapPaperPointRatioOnKitti06).
     const double fm = ColumnMean(dirs["kim-feature-matching"] + "/frames.csv", "matched");
     const double prop = ColumnMean(dirs["kim-proposed"] + "/frames.csv", "matched");
     EXPECT_GT(fm, 300) << "seed " << seed;
@@ -305,6 +308,26 @@ TEST(EndToEnd, FastPipelineBeatsTheEncodersOnKitti06) {
   }
   EXPECT_LT(rmse["orb-bm-rigid-ekf"], 0.12);
   EXPECT_LT(rmse["orb-bm-rigid-ekf"], 0.8 * rmse["encoder-only"]);
+}
+
+// The feature-map paper's Table 2 relation on real images: block matching recovers the features
+// that descriptor matching loses. On KITTI 06 the paper's feature matching (global descriptor
+// match, then the same-row condition) keeps 345 of 1500 features a frame, the proposed chain
+// 1203 (3.5x; the issue asks for at least 3x). A recovery that added nothing, or a feature
+// matching that searched only along the row (464 a frame, 2.6x), fails.
+TEST(EndToEnd, FeatureMapPaperPointRatioOnKitti06) {
+  SB_REQUIRE_KITTI06(seq);
+  std::map<std::string, double> matched;
+  for (const char* pipeline : {"kim-feature-matching", "kim-proposed"}) {
+    const std::string out = OutDir(std::string("kitti06-") + pipeline);
+    const Result r = Stereobench(std::string("run pipelines/") + pipeline +
+                                 ".yaml --dataset kitti:" + seq + " --out " + out + " --quiet");
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+    matched[pipeline] = ColumnMean(out + "/frames.csv", "matched");
+  }
+  EXPECT_GT(matched["kim-feature-matching"], 100);
+  EXPECT_GE(matched["kim-proposed"], 3.0 * matched["kim-feature-matching"])
+      << matched["kim-proposed"] << " against " << matched["kim-feature-matching"];
 }
 
 // A full disk, simulated with the file-size limit (ulimit -f, SIGXFSZ ignored so that a write

@@ -1,6 +1,7 @@
 // The stereo matchers row_descriptor (Kim & Kim) and epipolar_predicted (thesis), on rendered
 // image pairs with a known disparity and on constructed features with known answers.
 #include "methods_test_util.h"
+#include "plugins/common/descriptor_distance.h"
 
 #include <Eigen/Geometry>
 #include <gtest/gtest.h>
@@ -68,6 +69,32 @@ int RunRowDescriptor(const ParamValues& params, const cv::Mat& left, const cv::M
   for (const Feature& x : f.left.features) n += x.has_right;
   *matched = std::move(f.left);
   return n;
+}
+
+TEST(DescriptorDistance, HammingRowEqualsOpenCvsHammingNorm) {
+  // 32 bytes (ORB) and 64 bytes (BRISK) take the popcnt path where the CPU has it, 61 bytes
+  // (AKAZE's M-LDB) and a non-continuous block of rows the per-pair fallback.
+  cv::RNG rng(3);
+  for (int bytes : {32, 64, 61}) {
+    cv::Mat a(5, bytes, CV_8U), b(300, bytes, CV_8U);
+    rng.fill(a, cv::RNG::UNIFORM, 0, 256);
+    rng.fill(b, cv::RNG::UNIFORM, 0, 256);
+    b.row(7).copyTo(a.row(2));  // distance 0
+    cv::Mat wide(300, bytes + 8, CV_8U, cv::Scalar(0));
+    b.copyTo(wide.colRange(0, bytes));
+    for (const cv::Mat& rows : {b, wide.colRange(0, bytes)}) {
+      std::vector<int> out(rows.rows, -1);
+      for (int i = 0; i < a.rows; ++i) {
+        DescriptorDistance::HammingRow(a, i, rows, out.data());
+        for (int j = 0; j < rows.rows; ++j) {
+          ASSERT_EQ(out[j], static_cast<int>(cv::norm(a.row(i), b.row(j), cv::NORM_HAMMING)))
+              << bytes << " bytes, row " << i << " vs " << j;
+        }
+      }
+      DescriptorDistance::HammingRow(a, 2, rows, out.data());
+      EXPECT_EQ(out[7], 0);
+    }
+  }
 }
 
 TEST(RowDescriptor, MatchesShiftedTextureWithTheKnownDisparity) {
@@ -190,16 +217,68 @@ TEST(RowDescriptor, PicksTheSameRowPositiveDisparityCandidate) {
   left.features[1].right = cv::Point2f(1, 2);
   left.features[1].origin = FeatureOrigin::kBlockMatched;
 
-  auto matcher = Create<StereoMatcher>("row_descriptor");
+  // search: row compares left[0] only with the candidates on its row at a positive disparity.
+  ParamValues row_search;
+  row_search.Set("search", std::string("row"));
+  auto matcher = Create<StereoMatcher>("row_descriptor", row_search);
   StereoInput in;
   in.right_features = &right;
-  matcher->Match(in, &left);
-  ASSERT_TRUE(left.features[0].has_right);
-  EXPECT_FLOAT_EQ(left.features[0].right.x, 90.0f);
-  EXPECT_FLOAT_EQ(left.features[0].right.y, 50.5f);
-  EXPECT_FLOAT_EQ(left.features[0].disparity_px, 10.0f);
-  EXPECT_EQ(left.features[1].origin, FeatureOrigin::kBlockMatched);
-  EXPECT_FLOAT_EQ(left.features[1].right.x, 1.0f);
+  FeatureSet by_row = left;
+  matcher->Match(in, &by_row);
+  ASSERT_TRUE(by_row.features[0].has_right);
+  EXPECT_FLOAT_EQ(by_row.features[0].right.x, 90.0f);
+  EXPECT_FLOAT_EQ(by_row.features[0].right.y, 50.5f);
+  EXPECT_FLOAT_EQ(by_row.features[0].disparity_px, 10.0f);
+  EXPECT_EQ(by_row.features[1].origin, FeatureOrigin::kBlockMatched);
+  EXPECT_FLOAT_EQ(by_row.features[1].right.x, 1.0f);
+
+  // search: global (the paper, the default) matches first and filters after: left[0]'s best
+  // descriptor match over the whole image is one of the two exact copies (off the row or at a
+  // negative disparity), which the row condition then refuses, so left[0] stays unmatched.
+  FeatureSet global = left;
+  Create<StereoMatcher>("row_descriptor")->Match(in, &global);
+  EXPECT_FALSE(global.features[0].has_right);
+  EXPECT_EQ(global.features[1].origin, FeatureOrigin::kBlockMatched);
+}
+
+TEST(RowDescriptor, GlobalSearchLosesPairsMadeAmbiguousElsewhereInTheImage) {
+  // Left A on row 100; right: A's true partner on the row (1 bit off), and a feature 200 rows
+  // away whose descriptor is also 1 bit off. Left B on row 300 has a unique partner.
+  cv::RNG rng(9);
+  cv::Mat d(2, 32, CV_8U);
+  rng.fill(d, cv::RNG::UNIFORM, 0, 256);
+  FeatureSet left, right;
+  left.features = {At(200, 100, 0), At(300, 300, 1)};
+  left.descriptors = d.clone();
+  cv::Mat rd(3, 32, CV_8U);
+  d.row(0).copyTo(rd.row(0));
+  rd.at<uchar>(0, 0) ^= 0x1;
+  d.row(0).copyTo(rd.row(1));
+  rd.at<uchar>(1, 1) ^= 0x1;
+  d.row(1).copyTo(rd.row(2));
+  right.features = {At(180, 100, 0), At(150, 300.5f, 1), At(290, 300, 2)};
+  right.descriptors = rd;
+  auto run = [&](const std::string& search) {
+    ParamValues p;
+    p.Set("search", search);
+    FeatureSet out = left;
+    StereoInput in;
+    in.right_features = &right;
+    Create<StereoMatcher>("row_descriptor", p)->Match(in, &out);
+    return out;
+  };
+  // Global: A's best and second (1 bit each) fail the ratio test 0.8: ambiguous, unmatched.
+  // B matches its partner at d = 10 in both searches.
+  const FeatureSet global = run("global");
+  EXPECT_FALSE(global.features[0].has_right);
+  ASSERT_TRUE(global.features[1].has_right);
+  EXPECT_FLOAT_EQ(global.features[1].disparity_px, 10.0f);
+  // Row: the look-alike is on another row, not a candidate: A matches at d = 20.
+  const FeatureSet by_row = run("row");
+  ASSERT_TRUE(by_row.features[0].has_right);
+  EXPECT_FLOAT_EQ(by_row.features[0].disparity_px, 20.0f);
+  ASSERT_TRUE(by_row.features[1].has_right);
+  EXPECT_FLOAT_EQ(by_row.features[1].disparity_px, 10.0f);
 }
 
 TEST(RowDescriptor, RatioTestAndCrossCheckWithFloatDescriptors) {

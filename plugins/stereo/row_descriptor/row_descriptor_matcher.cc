@@ -4,12 +4,25 @@
 // features "are located on the same y-coordinate", and its disparity is d = x_left - x_right
 // (depth b·f/d, triangulated by the host).
 //
-// Right features are sorted by row once per frame, so each left feature is compared only with
-// the right features of its row band [y - max_row_diff_px, y + max_row_diff_px] whose disparity
-// lies in [min_disparity_px, max_disparity_px], not with every right feature.
+// Two searches:
+// - `global` (the paper, the default): "the feature points, which are extracted by feature
+//   extraction and matched by feature matching method, are a pair and located on the same
+//   y-coordinate": each left feature is matched by descriptor against every right feature (ratio
+//   test and cross-check over all of them), and a match is then kept only when its two points lie
+//   on the same row (within max_row_diff_px) with a disparity in [min_disparity_px,
+//   max_disparity_px]. A feature whose best descriptor match is elsewhere in the image, or whose
+//   match is ambiguous with a feature elsewhere, is left unmatched: the loss that the paper's
+//   block-matching recovery makes up for.
+// - `row`: the row constraint guides the search instead of filtering its result: each left
+//   feature is compared only with the right features of its row band [y - max_row_diff_px,
+//   y + max_row_diff_px] whose disparity is in range (right features sorted by row once per
+//   frame), and the ratio test and cross-check run among those candidates. More pairs survive
+//   (a repeated pattern elsewhere in the image does not make a match ambiguous) at less cost.
 #include "plugins/common/descriptor_distance.h"
 #include "plugins/common/subpixel_disparity.h"
 #include "stereobench/plugin.h"
+
+#include <opencv2/core.hpp>
 
 #include <algorithm>
 #include <limits>
@@ -20,6 +33,7 @@ namespace stereobench {
 namespace {
 
 struct RowDescriptorOptions {
+  bool global = true;                  // search: global (paper) or row (band-restricted)
   double max_row_diff_px = 1.0;        // |y_left - y_right| bound, px, >= 0
   double min_disparity_px = 1.0;       // smallest accepted x_left - x_right, px
   double max_disparity_px = 128.0;     // largest accepted x_left - x_right, px
@@ -33,6 +47,7 @@ struct RowDescriptorOptions {
 class RowDescriptorMatcher : public StereoMatcher {
  public:
   RowDescriptorMatcher(const ParamValues& p, const HostServices& /*host*/) {
+    o_.global = p.GetString("search") == "global";
     o_.max_row_diff_px = p.GetDouble("max_row_diff_px");
     o_.min_disparity_px = p.GetDouble("min_disparity_px");
     o_.max_disparity_px = p.GetDouble("max_disparity_px");
@@ -59,56 +74,21 @@ class RowDescriptorMatcher : public StereoMatcher {
     const DescriptorDistance distance(left->descriptors, right.descriptors, "row_descriptor");
     const float gate = distance.Gate(o_.max_hamming_fraction, o_.max_l2_distance);
 
-    // Right features with a descriptor, sorted by row.
-    by_row_.clear();
-    for (size_t j = 0; j < right.features.size(); ++j) {
-      if (right.features[j].descriptor_row >= 0) {
-        by_row_.emplace_back(right.features[j].left.y, static_cast<int>(j));
-      }
-    }
-    std::sort(by_row_.begin(), by_row_.end());
-
     constexpr float kInf = std::numeric_limits<float>::infinity();
     const size_t n_left = left->features.size();
     best_right_.assign(n_left, -1);
     best_right_dist_.assign(n_left, kInf);
     // For the cross-check and duplicate removal: the best left feature of each right feature over
-    // every pair compared (the candidate relation is symmetric, so this is the right feature's
-    // best match among the left features whose band contains it).
+    // every pair compared (all pairs in the global search; in the row search the candidate
+    // relation is symmetric, so this is the right feature's best match among the left features
+    // whose band contains it).
     best_left_.assign(right.features.size(), -1);
     best_left_dist_.assign(right.features.size(), kInf);
 
-    const float dy = static_cast<float>(o_.max_row_diff_px);
-    for (size_t i = 0; i < n_left; ++i) {
-      const Feature& f = left->features[i];
-      if (f.has_right || f.descriptor_row < 0) continue;
-      float best = kInf, second = kInf;
-      int best_j = -1;
-      auto it = std::lower_bound(by_row_.begin(), by_row_.end(),
-                                 std::make_pair(f.left.y - dy, std::numeric_limits<int>::min()));
-      for (; it != by_row_.end() && it->first <= f.left.y + dy; ++it) {
-        const Feature& r = right.features[it->second];
-        const double d = f.left.x - r.left.x;
-        if (d < o_.min_disparity_px || d > o_.max_disparity_px) continue;
-        const float dist = distance(f.descriptor_row, r.descriptor_row);
-        if (dist < best) {
-          second = best;
-          best = dist;
-          best_j = it->second;
-        } else if (dist < second) {
-          second = dist;
-        }
-        if (dist < best_left_dist_[it->second]) {
-          best_left_dist_[it->second] = dist;
-          best_left_[it->second] = static_cast<int>(i);
-        }
-      }
-      if (best_j < 0) continue;
-      if (o_.ratio < 1.0 && second < kInf && best >= o_.ratio * second)
-        continue;  // ambiguous along the row
-      if (best > gate) continue;
-      best_right_[i] = best_j;
-      best_right_dist_[i] = best;
+    if (o_.global) {
+      MatchGlobally(*left, right, distance, gate);
+    } else {
+      MatchInRowBands(*left, right, distance, gate);
     }
 
     if (!o_.cross_check) {
@@ -142,14 +122,174 @@ class RowDescriptorMatcher : public StereoMatcher {
   }
 
  private:
+  // search: row. Fills best_right_/best_right_dist_ (after the ratio test and the gate) and
+  // best_left_/best_left_dist_ over the candidates of each band.
+  void MatchInRowBands(const FeatureSet& left_set, const FeatureSet& right,
+                       const DescriptorDistance& distance, float gate) {
+    // Right features with a descriptor, sorted by row.
+    by_row_.clear();
+    for (size_t j = 0; j < right.features.size(); ++j) {
+      if (right.features[j].descriptor_row >= 0) {
+        by_row_.emplace_back(right.features[j].left.y, static_cast<int>(j));
+      }
+    }
+    std::sort(by_row_.begin(), by_row_.end());
+    constexpr float kInf = std::numeric_limits<float>::infinity();
+    const size_t n_left = left_set.features.size();
+    const float dy = static_cast<float>(o_.max_row_diff_px);
+    for (size_t i = 0; i < n_left; ++i) {
+      const Feature& f = left_set.features[i];
+      if (f.has_right || f.descriptor_row < 0) continue;
+      float best = kInf, second = kInf;
+      int best_j = -1;
+      auto it = std::lower_bound(by_row_.begin(), by_row_.end(),
+                                 std::make_pair(f.left.y - dy, std::numeric_limits<int>::min()));
+      for (; it != by_row_.end() && it->first <= f.left.y + dy; ++it) {
+        const Feature& r = right.features[it->second];
+        const double d = f.left.x - r.left.x;
+        if (d < o_.min_disparity_px || d > o_.max_disparity_px) continue;
+        const float dist = distance(f.descriptor_row, r.descriptor_row);
+        if (dist < best) {
+          second = best;
+          best = dist;
+          best_j = it->second;
+        } else if (dist < second) {
+          second = dist;
+        }
+        if (dist < best_left_dist_[it->second]) {
+          best_left_dist_[it->second] = dist;
+          best_left_[it->second] = static_cast<int>(i);
+        }
+      }
+      if (best_j < 0) continue;
+      if (o_.ratio < 1.0 && second < kInf && best >= o_.ratio * second)
+        continue;  // ambiguous along the row
+      if (best > gate) continue;
+      best_right_[i] = best_j;
+      best_right_dist_[i] = best;
+    }
+  }
+
+  // search: global. The distances of every eligible left feature to every right feature; the
+  // ratio test and the cross-check over all of them; then the row and disparity filter on the
+  // surviving matches.
+  void MatchGlobally(const FeatureSet& left_set, const FeatureSet& right,
+                     const DescriptorDistance& distance, float gate) {
+    constexpr float kInf = std::numeric_limits<float>::infinity();
+    const size_t n_left = left_set.features.size();
+    left_rows_.clear();
+    right_rows_.clear();
+    for (size_t i = 0; i < n_left; ++i) {
+      const Feature& f = left_set.features[i];
+      if (!f.has_right && f.descriptor_row >= 0) left_rows_.push_back(static_cast<int>(i));
+    }
+    for (size_t j = 0; j < right.features.size(); ++j) {
+      if (right.features[j].descriptor_row >= 0) right_rows_.push_back(static_cast<int>(j));
+    }
+    if (left_rows_.empty() || right_rows_.empty()) return;
+    const cv::Mat& ld = left_set.descriptors;
+    const cv::Mat& rd = right.descriptors;
+    left_desc_.create(static_cast<int>(left_rows_.size()), ld.cols, ld.type());
+    right_desc_.create(static_cast<int>(right_rows_.size()), rd.cols, rd.type());
+    for (size_t a = 0; a < left_rows_.size(); ++a) {
+      ld.row(left_set.features[left_rows_[a]].descriptor_row).copyTo(left_desc_.row(int(a)));
+    }
+    for (size_t b = 0; b < right_rows_.size(); ++b) {
+      rd.row(right.features[right_rows_[b]].descriptor_row).copyTo(right_desc_.row(int(b)));
+    }
+    // Binary: one row of Hamming distances at a time (DescriptorDistance::HammingRow), scanned
+    // in integers; float: OpenCV's batchDistance (L2) for the whole matrix.
+    const bool binary = distance.binary();
+    const size_t n_right = right_rows_.size();
+    if (binary) {
+      hamming_row_.resize(n_right);
+      col_best_int_.assign(n_right, std::numeric_limits<int>::max());
+    } else {
+      cv::batchDistance(left_desc_, right_desc_, distances_, CV_32F, cv::noArray(), cv::NORM_L2);
+      col_best_float_.assign(n_right, kInf);
+    }
+    col_arg_.assign(n_right, -1);
+
+    for (size_t a = 0; a < left_rows_.size(); ++a) {
+      const int i = left_rows_[a];
+      float best = kInf, second = kInf;
+      int best_b = -1;
+      if (binary) {
+        DescriptorDistance::HammingRow(left_desc_, static_cast<int>(a), right_desc_,
+                                       hamming_row_.data());
+        int ibest = 0, isecond = 0;
+        ScanRow(hamming_row_.data(), n_right, i, std::numeric_limits<int>::max(),
+                col_best_int_.data(), &ibest, &isecond, &best_b);
+        best = static_cast<float>(ibest);
+        second = isecond == std::numeric_limits<int>::max() ? kInf : static_cast<float>(isecond);
+      } else {
+        ScanRow(distances_.ptr<float>(static_cast<int>(a)), n_right, i, kInf,
+                col_best_float_.data(), &best, &second, &best_b);
+      }
+      if (best_b < 0) continue;
+      if (o_.ratio < 1.0 && second < kInf && best >= o_.ratio * second) continue;  // ambiguous
+      if (best > gate) continue;
+      // The paper's geometric condition, on the match found: same row, disparity in range.
+      const Feature& f = left_set.features[i];
+      const Feature& r = right.features[right_rows_[best_b]];
+      const double d = f.left.x - r.left.x;
+      if (std::abs(f.left.y - r.left.y) > o_.max_row_diff_px || d < o_.min_disparity_px ||
+          d > o_.max_disparity_px) {
+        continue;
+      }
+      best_right_[i] = right_rows_[best_b];
+      best_right_dist_[i] = best;
+    }
+    // The cross-check's view: each right feature's best left feature over all of them.
+    for (size_t b = 0; b < n_right; ++b) {
+      if (col_arg_[b] < 0) continue;
+      best_left_[right_rows_[b]] = col_arg_[b];
+      best_left_dist_[right_rows_[b]] =
+          binary ? static_cast<float>(col_best_int_[b]) : col_best_float_[b];
+    }
+  }
+
+  // One row of the global search: the best and second-best distance of left feature `i` and the
+  // index of the best, and each column's best distance so far (col_best_, col_arg_).
+  template <typename T>
+  void ScanRow(const T* row, size_t n, int i, T none, T* col_best, T* best, T* second,
+               int* best_b) {
+    T b1 = none, b2 = none;
+    int arg = -1;
+    for (size_t b = 0; b < n; ++b) {
+      const T dist = row[b];
+      if (dist < b1) {
+        b2 = b1;
+        b1 = dist;
+        arg = static_cast<int>(b);
+      } else if (dist < b2) {
+        b2 = dist;
+      }
+      if (dist < col_best[b]) {
+        col_best[b] = dist;
+        col_arg_[b] = i;
+      }
+    }
+    *best = b1;
+    *second = b2;
+    *best_b = arg;
+  }
+
   RowDescriptorOptions o_;
   // Per-frame scratch, kept to avoid reallocating.
   std::vector<std::pair<float, int>> by_row_;
   std::vector<int> best_right_, best_left_;
   std::vector<float> best_right_dist_, best_left_dist_;
+  std::vector<int> left_rows_, right_rows_;  // global: features with a descriptor
+  cv::Mat left_desc_, right_desc_, distances_;
+  std::vector<int> hamming_row_, col_best_int_, col_arg_;
+  std::vector<float> col_best_float_;
 };
 
 const StereobenchParamSpec kParams[] = {
+    EnumParam("search", "global", "global,row",
+              "global (paper): descriptor matching over all right features, then keep the pairs "
+              "on the same row; row: compare only with the right features of the row band"),
     DoubleParam("max_row_diff_px", 1.0, 0.0, 100.0, "px",
                 "largest |y_left - y_right| of a pair (paper: same y-coordinate, rectified)"),
     DoubleParam("min_disparity_px", 1.0, 0.0, 10000.0, "px",
