@@ -17,3 +17,8 @@ estimator:
   max_correspondence_m: 0.5
 fusion:
   plugin: ekf
+  # The EKF's vision noise matched to what ICP of these sparse points achieves: per-frame
+  # translation error (RPE, ICP alone) 2 cm on the synthetic runs, 8 cm on KITTI 06. With the
+  # plugin's 0.02 m the filter trusted ICP's translation as much as the encoders', gated a third
+  # of the KITTI estimates and ended above the encoders there (0.203 against 0.112 m).
+  vision_sigma_m: 0.08

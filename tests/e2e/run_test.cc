@@ -157,7 +157,7 @@ TEST(EndToEnd, FeatureMapPaperRelationsOnStraightRuns) {
     // image, then the same-row condition: row_descriptor's `search: global`) keeps about 55 % of
     // the features here, whose random textures make descriptors distinctive, so the recovery adds
     // 1.7-2.0x (measured over five seeds); on KITTI 06 it keeps a quarter and the ratio passes 3x
-    // (FeatureMapPaperPointRatioOnKitti06).
+    // (FeatureMapPaperRelationsOnKitti06).
     const double fm = ColumnMean(dirs["kim-feature-matching"] + "/frames.csv", "matched");
     const double prop = ColumnMean(dirs["kim-proposed"] + "/frames.csv", "matched");
     EXPECT_GT(fm, 300) << "seed " << seed;
@@ -171,19 +171,21 @@ TEST(EndToEnd, FeatureMapPaperRelationsOnStraightRuns) {
       return ComputeAte(gt, ReadTrajectory(dirs[p] + "/trajectory.tum"), first).translation_m.rmse;
     };
     const double e_fm = rmse("kim-feature-matching"), e_prop = rmse("kim-proposed");
-    // More points, better registration: the proposed method beats plain feature matching on
-    // every experiment (measured margins 8-11 %).
-    EXPECT_LT(e_prop, e_fm) << "seed " << seed;
-    enc_sum += rmse("encoder-only");
+    const double e_enc = rmse("encoder-only");
+    // Fusing vision beats the encoders alone on every experiment (measured 0.032/0.020/0.020 m
+    // against 0.037/0.059/0.048 m): the encoders slip and are mis-scaled, vision corrects the
+    // heading. The EKF leans on the encoders for the translation (its vision noise is ICP's real
+    // error, see the pipelines), so the two vision variants end close: the proposed method is no
+    // worse than feature matching on any experiment (measured 0.4-2.5 % better) and better over
+    // all three.
+    EXPECT_LT(e_prop, e_enc) << "seed " << seed;
+    EXPECT_LT(e_prop, 1.02 * e_fm) << "seed " << seed;
+    enc_sum += e_enc;
     fm_sum += e_fm;
     prop_sum += e_prop;
   }
-  // Averaged over the experiments, fusing vision beats the encoders alone (measured: 0.040 m
-  // against 0.048 m). Per experiment it does not always: ICP of the noisy stereo map
-  // underestimates the forward motion, which costs more than the encoders' scale error on
-  // seed 1; vision wins by correcting the heading (the lateral error).
-  EXPECT_LT(prop_sum, enc_sum);
-  EXPECT_LT(fm_sum, 1.2 * enc_sum);
+  EXPECT_LT(prop_sum, fm_sum);
+  EXPECT_LT(fm_sum, enc_sum);
 }
 
 std::string WriteFile(const std::string& path, const std::string& text) {
@@ -310,24 +312,31 @@ TEST(EndToEnd, FastPipelineBeatsTheEncodersOnKitti06) {
   EXPECT_LT(rmse["orb-bm-rigid-ekf"], 0.8 * rmse["encoder-only"]);
 }
 
-// The feature-map paper's Table 2 relation on real images: block matching recovers the features
-// that descriptor matching loses. On KITTI 06 the paper's feature matching (global descriptor
-// match, then the same-row condition) keeps 345 of 1500 features a frame, the proposed chain
-// 1203 (3.5x; the issue asks for at least 3x). A recovery that added nothing, or a feature
-// matching that searched only along the row (464 a frame, 2.6x), fails.
-TEST(EndToEnd, FeatureMapPaperPointRatioOnKitti06) {
+// The feature-map paper's relations on real images. Table 2: block matching recovers the
+// features that descriptor matching loses. On KITTI 06 the paper's feature matching (global
+// descriptor match, then the same-row condition) keeps 345 of 1500 features a frame, the proposed
+// chain 1203 (3.5x; the issue asks for at least 3x); a recovery that added nothing, or a feature
+// matching that searched only along the row (464 a frame, 2.6x), fails. Table 1: the proposed
+// method's error is below the encoders' (measured 0.088 against 0.112 m) and feature matching's
+// (0.146 m); with the EKF's vision noise at the plugin's 0.02 m it was 0.203 m.
+TEST(EndToEnd, FeatureMapPaperRelationsOnKitti06) {
   SB_REQUIRE_KITTI06(seq);
-  std::map<std::string, double> matched;
-  for (const char* pipeline : {"kim-feature-matching", "kim-proposed"}) {
+  std::map<std::string, double> matched, rmse;
+  for (const char* pipeline : {"encoder-only", "kim-feature-matching", "kim-proposed"}) {
     const std::string out = OutDir(std::string("kitti06-") + pipeline);
     const Result r = Stereobench(std::string("run pipelines/") + pipeline +
                                  ".yaml --dataset kitti:" + seq + " --out " + out + " --quiet");
     ASSERT_EQ(r.exit_code, 0) << r.output;
     matched[pipeline] = ColumnMean(out + "/frames.csv", "matched");
+    rmse[pipeline] = ComputeAte(ReadTrajectory(out + "/groundtruth.tum"),
+                                ReadTrajectory(out + "/trajectory.tum"), AteOptions{})
+                         .translation_m.rmse;
   }
   EXPECT_GT(matched["kim-feature-matching"], 100);
   EXPECT_GE(matched["kim-proposed"], 3.0 * matched["kim-feature-matching"])
       << matched["kim-proposed"] << " against " << matched["kim-feature-matching"];
+  EXPECT_LT(rmse["kim-proposed"], rmse["encoder-only"]);
+  EXPECT_LT(rmse["kim-proposed"], rmse["kim-feature-matching"]);
 }
 
 // A full disk, simulated with the file-size limit (ulimit -f, SIGXFSZ ignored so that a write
