@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <random>
 #include <vector>
 
@@ -196,10 +197,16 @@ Feature At(float x, float y, int row) {
   return f;
 }
 
-TEST(RowDescriptor, PicksTheSameRowPositiveDisparityCandidate) {
-  cv::RNG rng(5);
-  cv::Mat d(4, 32, CV_8U);
+// `rows` random 32-byte (ORB-sized) binary descriptors.
+cv::Mat RandomBinaryDescriptors(int rows, uint64_t seed) {
+  cv::RNG rng(seed);
+  cv::Mat d(rows, 32, CV_8U);
   rng.fill(d, cv::RNG::UNIFORM, 0, 256);
+  return d;
+}
+
+TEST(RowDescriptor, PicksTheSameRowPositiveDisparityCandidate) {
+  const cv::Mat d = RandomBinaryDescriptors(4, 5);
   FeatureSet left, right;
   left.features = {At(100, 50, 0), At(400, 300, 1)};
   left.descriptors = d.rowRange(0, 2).clone();
@@ -244,9 +251,7 @@ TEST(RowDescriptor, PicksTheSameRowPositiveDisparityCandidate) {
 TEST(RowDescriptor, GlobalSearchLosesPairsMadeAmbiguousElsewhereInTheImage) {
   // Left A on row 100; right: A's true partner on the row (1 bit off), and a feature 200 rows
   // away whose descriptor is also 1 bit off. Left B on row 300 has a unique partner.
-  cv::RNG rng(9);
-  cv::Mat d(2, 32, CV_8U);
-  rng.fill(d, cv::RNG::UNIFORM, 0, 256);
+  const cv::Mat d = RandomBinaryDescriptors(2, 9);
   FeatureSet left, right;
   left.features = {At(200, 100, 0), At(300, 300, 1)};
   left.descriptors = d.clone();
