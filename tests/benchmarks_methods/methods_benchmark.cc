@@ -72,7 +72,8 @@ int CountMatched(const FeatureSet& f) {
   return n;
 }
 
-void BM_RowDescriptor(benchmark::State& state, Size s) {
+// search: global (the paper: every left descriptor against every right one) or row.
+void BM_RowDescriptor(benchmark::State& state, Size s, const char* search) {
   cv::Mat left, right;
   Pair(s, 20, 0, &left, &right);
   const FeatureSet l = Detect("orb", left), r = Detect("orb", right);
@@ -82,7 +83,9 @@ void BM_RowDescriptor(benchmark::State& state, Size s) {
   StereoInput in;
   in.frame = &frame;
   in.right_features = &r;
-  auto matcher = Create<StereoMatcher>("row_descriptor");
+  ParamValues p;
+  p.Set("search", std::string(search));
+  auto matcher = Create<StereoMatcher>("row_descriptor", p);
   FeatureSet work = l;
   for (auto _ : state) {
     ResetStereo(l, &work);
@@ -255,9 +258,11 @@ void RegisterAll() {
                                    BM_Detect, std::string(name), s)
           ->Unit(benchmark::kMillisecond);
     }
-    benchmark::RegisterBenchmark((std::string("RowDescriptor/") + s.label).c_str(),
-                                 BM_RowDescriptor, s)
-        ->Unit(benchmark::kMillisecond);
+    for (const char* search : {"global", "row"}) {
+      benchmark::RegisterBenchmark((std::string("RowDescriptor/") + search + "/" + s.label).c_str(),
+                                   BM_RowDescriptor, s, search)
+          ->Unit(benchmark::kMillisecond);
+    }
     benchmark::RegisterBenchmark((std::string("EpipolarPredicted/") + s.label).c_str(),
                                  BM_EpipolarPredicted, s)
         ->Unit(benchmark::kMillisecond);
