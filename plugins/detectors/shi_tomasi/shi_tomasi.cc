@@ -77,6 +77,61 @@ cv::Mat Convolve1D(const cv::Mat& a, const cv::Mat& b) {
   return c;
 }
 
+// The per-row loops of ShiTomasi::ComputeMinEigen, compiled twice (target_clones: AVX2 and the
+// x86-64 baseline, picked at load time by the CPU; no -march): elementwise float arithmetic only,
+// no fused multiply-add (AVX2 does not enable FMA), so both versions give the same bits.
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
+#define SB_SHI_TOMASI_CLONES __attribute__((target_clones("avx2", "default")))
+#else
+#define SB_SHI_TOMASI_CLONES
+#endif
+
+// Adds (sign = 1) or removes (sign = -1) one gradient row's products from the column sums.
+SB_SHI_TOMASI_CLONES void AccumulateProducts(const float* __restrict gx, const float* __restrict gy,
+                                             int cols, float sign, float* __restrict sxx,
+                                             float* __restrict sxy, float* __restrict syy) {
+  for (int x = 0; x < cols; ++x) {
+    sxx[x] += sign * (gx[x] * gx[x]);
+    sxy[x] += sign * (gx[x] * gy[x]);
+    syy[x] += sign * (gy[x] * gy[x]);
+  }
+}
+
+// win[i] = sum of col[i .. i + w - 1] for i < n = cols - w + 1: w's binary digits pick
+// power-of-two partial sums, built in place in pw (cols floats of scratch).
+SB_SHI_TOMASI_CLONES void WindowSums(const float* __restrict col, int cols, int w,
+                                     float* __restrict pw, float* __restrict win) {
+  const int n = cols - w + 1;
+  std::copy(col, col + cols, pw);
+  std::fill(win, win + n, 0.f);
+  int offset = 0;  // columns already summed into win
+  for (int span = 1; span <= w; span *= 2) {
+    if (w & span) {
+      for (int i = 0; i < n; ++i) win[i] += pw[i + offset];
+      offset += span;
+    }
+    if (span * 2 <= w) {
+      for (int i = 0; i + span < cols; ++i) pw[i] += pw[i + span];  // now sums of 2 span
+    }
+  }
+}
+
+// t = (a - c)^2 + 4 b^2, the discriminant of the 2x2 gradient matrix [a b; b c].
+SB_SHI_TOMASI_CLONES void Discriminant(const float* __restrict a, const float* __restrict b,
+                                       const float* __restrict c, int n, float* __restrict t) {
+  for (int i = 0; i < n; ++i) {
+    const float d = a[i] - c[i];
+    t[i] = d * d + 4.f * b[i] * b[i];
+  }
+}
+
+// e = max(0, (a + c - sqrt_t) / 2): the minimum eigenvalue.
+SB_SHI_TOMASI_CLONES void MinEigenvalue(const float* __restrict a, const float* __restrict c,
+                                        const float* __restrict sqrt_t, int n,
+                                        float* __restrict e) {
+  for (int i = 0; i < n; ++i) e[i] = std::max(0.f, 0.5f * (a[i] + c[i] - sqrt_t[i]));
+}
+
 struct Candidate {
   float value;
   int x;
@@ -166,16 +221,8 @@ class ShiTomasi : public Detector {
     if (rows < w || cols < w) return;
     for (int ch = 0; ch < 3; ++ch) col_[ch].assign(cols, 0.f);
     auto add_row = [&](int y, float sign) {
-      const float* __restrict gx = gx_.ptr<float>(y);
-      const float* __restrict gy = gy_.ptr<float>(y);
-      float* __restrict sxx = col_[0].data();
-      float* __restrict sxy = col_[1].data();
-      float* __restrict syy = col_[2].data();
-      for (int x = 0; x < cols; ++x) {
-        sxx[x] += sign * (gx[x] * gx[x]);
-        sxy[x] += sign * (gx[x] * gy[x]);
-        syy[x] += sign * (gy[x] * gy[x]);
-      }
+      AccumulateProducts(gx_.ptr<float>(y), gy_.ptr<float>(y), cols, sign, col_[0].data(),
+                         col_[1].data(), col_[2].data());
     };
     const int n = cols - 2 * h;  // output pixels per row: x = h .. cols - h - 1
     for (int ch = 0; ch < 3; ++ch) {
@@ -191,36 +238,13 @@ class ShiTomasi : public Detector {
         add_row(y + h, 1.f);
         add_row(y - h - 1, -1.f);
       }
-      // win[i] = sum of col[i .. i + w - 1]: w's binary digits pick power-of-two partial sums.
-      for (int ch = 0; ch < 3; ++ch) {
-        const float* __restrict col = col_[ch].data();
-        float* __restrict pw = pow_[ch].data();
-        float* __restrict win = win_[ch].data();
-        std::copy(col, col + cols, pw);
-        std::fill(win, win + n, 0.f);
-        int offset = 0;  // columns already summed into win
-        for (int span = 1; span <= w; span *= 2) {
-          if (w & span) {
-            for (int i = 0; i < n; ++i) win[i] += pw[i + offset];
-            offset += span;
-          }
-          if (span * 2 <= w) {
-            for (int i = 0; i + span < cols; ++i) pw[i] += pw[i + span];  // now sums of 2 span
-          }
-        }
-      }
+      for (int ch = 0; ch < 3; ++ch)
+        WindowSums(col_[ch].data(), cols, w, pow_[ch].data(), win_[ch].data());
       // Minimum eigenvalue (a + c - sqrt((a - c)^2 + 4 b^2)) / 2, with OpenCV's SIMD sqrt.
-      const float* __restrict ra = win_[0].data();
-      const float* __restrict rb = win_[1].data();
-      const float* __restrict rc = win_[2].data();
-      float* __restrict t = disc_.ptr<float>(0);
-      for (int i = 0; i < n; ++i) {
-        const float d = ra[i] - rc[i];
-        t[i] = d * d + 4.f * rb[i] * rb[i];
-      }
+      Discriminant(win_[0].data(), win_[1].data(), win_[2].data(), n, disc_.ptr<float>(0));
       cv::sqrt(disc_, disc_);
-      float* __restrict e = min_eig_.ptr<float>(y) + h;
-      for (int i = 0; i < n; ++i) e[i] = std::max(0.f, 0.5f * (ra[i] + rc[i] - t[i]));
+      MinEigenvalue(win_[0].data(), win_[2].data(), disc_.ptr<float>(0), n,
+                    min_eig_.ptr<float>(y) + h);
     }
   }
 
