@@ -312,6 +312,26 @@ TEST(EndToEnd, FastPipelineBeatsTheEncodersOnKitti06) {
   EXPECT_LT(rmse["orb-bm-rigid-ekf"], 0.8 * rmse["encoder-only"]);
 }
 
+// The thesis's experiment on the synthetic lab wall: the robot starts about 7 m from the wall and
+// drives toward it in 1 m steps. KLT stereo with the thesis's parameters is within 12 cm of the
+// true location at every stop (measured 3.7, 5.8, 5.7, 11.5 cm) and its first step is right
+// (0.975 m of 1.000). With a prior scene depth of 2.5 m instead of the thesis's 7 m the first
+// frame's stereo matches are wrong and the first step measured 0.56 m: every stop off by 43-48 cm.
+TEST(EndToEnd, ThesisKltOnTheLabWall) {
+  const std::string out = OutDir("thesis-lab-wall");
+  const Result r = Stereobench("run pipelines/thesis-klt.yaml --dataset synthetic:lab-wall --out " +
+                               out + " --quiet");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto gt = ReadTrajectory(out + "/groundtruth.tum");
+  const auto est = ReadTrajectory(out + "/trajectory.tum");
+  ASSERT_EQ(est.size(), 5u);
+  AteOptions first;
+  first.alignment = Alignment::kFirstPose;
+  const AteResult ate = ComputeAte(gt, est, first);
+  EXPECT_LT(ate.translation_m.max, 0.15);
+  EXPECT_NEAR((est[1].pose.translation() - est[0].pose.translation()).norm(), 1.0, 0.05);
+}
+
 // The feature-map paper's relations on real images. Table 2: block matching recovers the
 // features that descriptor matching loses. On KITTI 06 the paper's feature matching (global
 // descriptor match, then the same-row condition) keeps 345 of 1500 features a frame, the proposed

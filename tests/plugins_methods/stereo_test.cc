@@ -411,7 +411,9 @@ TEST(EpipolarPredicted, WindowAndPriorDepth) {
   EXPECT_FALSE(own.features[0].has_right);
   // No own prediction: prior_depth_m = 2.5 gives d = 50 / 2.5 = 20; candidates 5, 21, 40.
   FeatureSet prior = Points({{300, 200}});
-  RunEpipolar(ParamValues{}, calib, Points({{295, 200}, {279, 200}, {260, 200}}), &prior);
+  ParamValues far;
+  far.Set("prior_depth_m", 2.5);
+  RunEpipolar(far, calib, Points({{295, 200}, {279, 200}, {260, 200}}), &prior);
   ASSERT_TRUE(prior.features[0].has_right);
   EXPECT_FLOAT_EQ(prior.features[0].disparity_px, 21.0f);
   // prior_depth_m = 1.25 gives d = 40.

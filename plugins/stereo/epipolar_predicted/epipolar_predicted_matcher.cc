@@ -182,8 +182,9 @@ const StereobenchParamSpec kParams[] = {
                 "candidates lie within this distance of the epipolar line (thesis: 20)"),
     DoubleParam("disparity_window_px", 10.0, 0.0, 10000.0, "px",
                 "|d - predicted| bound when the feature has its own prediction (odometry)"),
-    DoubleParam("prior_depth_m", 2.5, 0.01, 1e6, "m",
-                "approximate scene depth Z for features without a prediction: d = fx*b/Z"),
+    DoubleParam("prior_depth_m", 7.0, 0.01, 1e6, "m",
+                "approximate scene depth Z for features without a prediction: d = fx*b/Z "
+                "(thesis: the robot starts about 7 m from the lab wall, 721.5 cm in its Table 2)"),
     DoubleParam("prior_disparity_window_px", 64.0, 0.0, 10000.0, "px",
                 "|d - fx*b/Z| bound for features predicted from prior_depth_m only"),
     DoubleParam("min_disparity_px", 1.0, -10000.0, 10000.0, "px",
