@@ -96,9 +96,9 @@ class DescriptorDistance {
 
   // Binary descriptors: the Hamming distances of row `i` of `a_rows` to every row of `b_rows`
   // (both continuous CV_8U matrices of this type, e.g. compacted copies of a and b) into `out`
-  // (b_rows.rows ints). For the all-pairs searches: 8 to 10 times faster than one
+  // (b_rows.rows ints). For the all-pairs searches: about 4 times faster than one
   // cv::hal::normHamming call per pair (or cv::batchDistance, which makes those calls) for ORB's
-  // 32 bytes, where the CPU has popcnt.
+  // 32 bytes where the CPU has popcnt (1500 x 1500 distances: 2.9 against 11-13 ms).
   static void HammingRow(const cv::Mat& a_rows, int i, const cv::Mat& b_rows, int* out) {
     const int bytes = a_rows.cols * static_cast<int>(a_rows.elemSize());
     const uchar* a = a_rows.ptr<uchar>(i);
