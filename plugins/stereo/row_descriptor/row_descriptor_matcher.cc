@@ -192,10 +192,12 @@ class RowDescriptorMatcher : public StereoMatcher {
     left_desc_.create(static_cast<int>(left_rows_.size()), ld.cols, ld.type());
     right_desc_.create(static_cast<int>(right_rows_.size()), rd.cols, rd.type());
     for (size_t a = 0; a < left_rows_.size(); ++a) {
-      ld.row(left_set.features[left_rows_[a]].descriptor_row).copyTo(left_desc_.row(int(a)));
+      ld.row(left_set.features[left_rows_[a]].descriptor_row)
+          .copyTo(left_desc_.row(static_cast<int>(a)));
     }
     for (size_t b = 0; b < right_rows_.size(); ++b) {
-      rd.row(right.features[right_rows_[b]].descriptor_row).copyTo(right_desc_.row(int(b)));
+      rd.row(right.features[right_rows_[b]].descriptor_row)
+          .copyTo(right_desc_.row(static_cast<int>(b)));
     }
     // Binary: one row of Hamming distances at a time (DescriptorDistance::HammingRow), scanned
     // in integers; float: OpenCV's batchDistance (L2) for the whole matrix.
