@@ -150,6 +150,55 @@ TEST(IcpMap, MapStaysBoundedOnALongDrive) {
   EXPECT_GT(near, 1000);
 }
 
+// The bounding-box crop is a speed-up only: with it (box_margin_m 1, the default), with a margin
+// so small that every alignment moves a point past it and runs again on the whole crop (0.01),
+// and without it (0), a drive gives the same poses to the bit. A box not grown by the
+// correspondence distance changes them from frame 14, and so did a rerun that reused the first
+// run's ICP object (PCL's convergence criteria keep state between alignments).
+TEST(IcpMap, BoundingBoxCropGivesTheSameResult) {
+  std::mt19937 world_gen(12);
+  std::uniform_real_distribution<double> ux(-6, 6), uy(-1.5, 1.5), uz(0, 40);
+  std::vector<Eigen::Vector3d> world(12000);
+  for (auto& w : world) w = Eigen::Vector3d(ux(world_gen), uy(world_gen), uz(world_gen));
+  std::vector<std::vector<Eigen::Isometry3d>> runs;
+  for (double margin : {1.0, 0.01, 0.0}) {
+    ParamValues p;
+    p.Set("box_margin_m", margin);
+    auto est = Create<Estimator>("icp_map", p);
+    std::mt19937 gen(3);  // the same features and odometry for every margin
+    std::uniform_real_distribution<double> slip(0.85, 1.15);
+    Eigen::Isometry3d step = Eigen::Isometry3d::Identity();
+    step.linear() = Eigen::AngleAxisd(0.02, Eigen::Vector3d::UnitY()).toRotationMatrix();
+    step.translation() = Eigen::Vector3d(0.02, 0, 0.4);
+    Eigen::Isometry3d truth = Eigen::Isometry3d::Identity();
+    FeatureSet prev;
+    std::vector<int> kept;
+    std::vector<Eigen::Isometry3d> poses;
+    int valid = 0;
+    for (int t = 0; t < 30; ++t) {
+      if (t > 0) truth = truth * step;
+      FeatureSet cur = View(world, truth, 0.01, &gen, 500, &kept);
+      std::optional<Eigen::Isometry3d> prior;
+      if (t > 0) {
+        Eigen::Isometry3d odo = step;
+        odo.translation() *= slip(gen);
+        prior = odo;
+      }
+      const MotionEstimate m = Step(est.get(), prev, cur, prior);
+      valid += m.valid;
+      poses.push_back(m.valid ? m.cam_prev_from_cam_cur : Eigen::Isometry3d::Identity());
+      prev = std::move(cur);
+    }
+    EXPECT_GE(valid, 25) << "margin " << margin;
+    runs.push_back(poses);
+  }
+  for (size_t r = 1; r < runs.size(); ++r) {
+    for (size_t t = 0; t < runs[0].size(); ++t) {
+      ASSERT_EQ(runs[r][t].matrix(), runs[0][t].matrix()) << "run " << r << " frame " << t;
+    }
+  }
+}
+
 TEST(IcpMap, InvalidWhenTooFewPoints) {
   auto est = Create<Estimator>("icp_map");
   FeatureSet few;

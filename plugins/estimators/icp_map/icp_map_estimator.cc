@@ -90,6 +90,9 @@ class IcpOneTreePerAlignment : public pcl::IterativeClosestPoint<pcl::PointXYZ, 
   int iterations() const { return nr_iterations_; }
   // The target's tree, valid after align(): for the caller's inlier count.
   const NearestNeighbours& target_tree() const { return target_tree_; }
+  // The largest distance any source point moved from where it was given (at the guess), over
+  // all iterations of the last align().
+  float max_displacement() const { return max_displacement_; }
 
  protected:
   void computeTransformation(Cloud& output, const Matrix4& guess) override {
@@ -98,6 +101,8 @@ class IcpOneTreePerAlignment : public pcl::IterativeClosestPoint<pcl::PointXYZ, 
     final_transformation_ = guess;
     Cloud moved;
     pcl::transformPointCloud(*input_, moved, guess);
+    const Cloud start = moved;
+    max_displacement_ = 0;
     transformation_ = Matrix4::Identity();
     target_tree_.Build(*target_);
     if (use_reciprocal_correspondence_) source_tree_.Build(*input_);
@@ -146,6 +151,10 @@ class IcpOneTreePerAlignment : public pcl::IterativeClosestPoint<pcl::PointXYZ, 
       transformation_estimation_->estimateRigidTransformation(moved, *target_, *correspondences_,
                                                               transformation_);
       pcl::transformPointCloud(moved, moved, transformation_);
+      for (size_t i = 0; i < moved.size(); ++i) {
+        max_displacement_ = std::max(
+            max_displacement_, (moved[i].getVector3fMap() - start[i].getVector3fMap()).norm());
+      }
       final_transformation_ = transformation_ * final_transformation_;
       ++nr_iterations_;
       converged_ = static_cast<bool>(*convergence_criteria_);
@@ -157,6 +166,7 @@ class IcpOneTreePerAlignment : public pcl::IterativeClosestPoint<pcl::PointXYZ, 
 
  private:
   NearestNeighbours target_tree_, source_tree_;
+  float max_displacement_ = 0;
   // Per-iteration scratch.
   std::vector<float> queries_, back_queries_, sq_, back_sq_;
   std::vector<int> index_, back_index_, candidates_;
@@ -172,6 +182,7 @@ class IcpMapEstimator : public Estimator {
         voxel_m_(p.GetDouble("voxel_m")),
         max_points_(static_cast<size_t>(p.GetInt("max_points"))),
         crop_radius_m_(p.GetDouble("crop_radius_m")),
+        box_margin_m_(p.GetDouble("box_margin_m")),
         min_points_(static_cast<int>(p.GetInt("min_points"))),
         min_inliers_(static_cast<int>(p.GetInt("min_inliers"))),
         max_fitness_m2_(p.GetDouble("max_fitness_m2")),
@@ -180,6 +191,7 @@ class IcpMapEstimator : public Estimator {
         max_invalid_frames_(static_cast<int>(p.GetInt("max_invalid_frames"))),
         map_(new Cloud),
         target_(new Cloud),
+        box_target_(new Cloud),
         source_(new Cloud) {}
 
   MotionEstimate Estimate(const EstimatorInput& input) override {
@@ -241,18 +253,26 @@ class IcpMapEstimator : public Estimator {
       pt.y -= static_cast<float>(origin.y());
       pt.z -= static_cast<float>(origin.z());
     }
-    IcpOneTreePerAlignment icp;
-    icp.setMaxCorrespondenceDistance(max_correspondence_m_);
-    icp.setMaximumIterations(max_iterations_);
-    icp.setTransformationEpsilon(transformation_epsilon_);
-    icp.setEuclideanFitnessEpsilon(euclidean_fitness_epsilon_);
-    icp.setUseReciprocalCorrespondences(reciprocal_);
-    icp.setInputSource(source_);
-    icp.setInputTarget(target_);
-    // The target tree is built by computeTransformation, not by align().
-    icp.setSearchMethodTarget(icp.getSearchMethodTarget(), /*force_no_recompute=*/true);
+    // ICP against the map points near the current points only: those inside the current points'
+    // bounding box grown by max_correspondence_m + box_margin_m. While no current point moves more
+    // than box_margin_m from the guess, no map point outside that box can come within
+    // max_correspondence_m of one, so the correspondences, and the result, are those of the
+    // whole crop (half the points on KITTI 06: a smaller tree, faster queries). When a point moved
+    // farther, the alignment is run again on the whole crop.
+    // (A fresh ICP object for the second run: PCL's convergence criteria keep state.)
+    IcpOneTreePerAlignment box_icp, whole_icp;
+    IcpOneTreePerAlignment* run = &whole_icp;
     Cloud aligned;
-    icp.align(aligned);
+    if (box_margin_m_ > 0) {
+      CropToBox(*source_, static_cast<float>(max_correspondence_m_ + box_margin_m_));
+      Align(box_target_, &box_icp, &aligned);
+      run = &box_icp;
+    }
+    if (box_margin_m_ <= 0 || box_icp.max_displacement() > box_margin_m_) {
+      Align(target_, &whole_icp, &aligned);
+      run = &whole_icp;
+    }
+    IcpOneTreePerAlignment& icp = *run;
 
     // The correction found in the shifted frame, back in the first camera's frame.
     const Eigen::Matrix4d c = icp.getFinalTransformation().cast<double>();
@@ -319,6 +339,38 @@ class IcpMapEstimator : public Estimator {
   }
 
  private:
+  void Align(const Cloud::Ptr& target, IcpOneTreePerAlignment* icp, Cloud* aligned) const {
+    icp->setMaxCorrespondenceDistance(max_correspondence_m_);
+    icp->setMaximumIterations(max_iterations_);
+    icp->setTransformationEpsilon(transformation_epsilon_);
+    icp->setEuclideanFitnessEpsilon(euclidean_fitness_epsilon_);
+    icp->setUseReciprocalCorrespondences(reciprocal_);
+    icp->setInputSource(source_);
+    icp->setInputTarget(target);
+    // The target tree is built by computeTransformation, not by align().
+    icp->setSearchMethodTarget(icp->getSearchMethodTarget(), /*force_no_recompute=*/true);
+    icp->align(*aligned);
+  }
+
+  // box_target_ = the points of target_ inside the bounding box of `points` grown by `grow`.
+  void CropToBox(const Cloud& points, float grow) {
+    Eigen::Vector3f lo = Eigen::Vector3f::Constant(std::numeric_limits<float>::infinity());
+    Eigen::Vector3f hi = -lo;
+    for (const auto& pt : points.points) {
+      lo = lo.cwiseMin(pt.getVector3fMap());
+      hi = hi.cwiseMax(pt.getVector3fMap());
+    }
+    lo.array() -= grow;
+    hi.array() += grow;
+    box_target_->clear();
+    for (const auto& pt : target_->points) {
+      const Eigen::Vector3f q = pt.getVector3fMap();
+      if ((q.array() >= lo.array()).all() && (q.array() <= hi.array()).all()) {
+        box_target_->push_back(pt);
+      }
+    }
+  }
+
   // target_ = the map points within crop_radius_m of `center` (all of them when 0).
   void CropMap(const Eigen::Vector3d& center) {
     target_->clear();
@@ -368,6 +420,7 @@ class IcpMapEstimator : public Estimator {
   double voxel_m_;
   size_t max_points_;
   double crop_radius_m_;
+  double box_margin_m_;
   int min_points_;
   int min_inliers_;
   double max_fitness_m2_;
@@ -380,7 +433,8 @@ class IcpMapEstimator : public Estimator {
   Eigen::Isometry3d first_from_prev_ = Eigen::Isometry3d::Identity();  // previous camera pose
   Cloud::Ptr map_;                                                     // first camera frame
   Cloud::Ptr target_;                                                  // per-frame crop of the map
-  Cloud::Ptr source_;  // per-frame current points at the guess
+  Cloud::Ptr box_target_;  // the part of target_ near the current points (CropToBox)
+  Cloud::Ptr source_;      // per-frame current points at the guess
   std::vector<Eigen::Vector3d> cur_points_;
 };
 
@@ -397,6 +451,10 @@ const StereobenchParamSpec kParams[] = {
              "map size cap; the points farthest from the camera are dropped"),
     DoubleParam("crop_radius_m", 30.0, 0.0, 1e6, "m",
                 "ICP target = map points within this distance of the guess, 0 = whole map"),
+    DoubleParam("box_margin_m", 1.0, 0.0, 1e6, "m",
+                "ICP first against the map points within max_correspondence_m + this of the "
+                "current points' bounding box, again on the whole crop if a point moved farther "
+                "(the same result, faster); 0 = always the whole crop"),
     IntParam("min_points", 10, 3, 1000000, "", "fewest current 3D points to align"),
     IntParam("min_inliers", 10, 3, 1000000, "", "fewest points with a map neighbour after ICP"),
     DoubleParam("max_fitness_m2", 0.05, 0.0, 1e6, "m^2",
