@@ -257,9 +257,10 @@ class IcpMapEstimator : public Estimator {
     // bounding box grown by max_correspondence_m + box_margin_m. While no current point moves more
     // than box_margin_m from the guess, no map point outside that box can come within
     // max_correspondence_m of one, so the correspondences, and the result, are those of the
-    // whole crop (half the points on KITTI 06: a smaller tree, faster queries). When a point moved
-    // farther, the alignment is run again on the whole crop.
-    // (A fresh ICP object for the second run: PCL's convergence criteria keep state.)
+    // whole crop (up to exact ties between equidistant map points, which a tree of other points
+    // may break the other way; half the points on KITTI 06: a smaller tree, faster queries). When a
+    // point moved farther, the alignment is run again on the whole crop. (A fresh ICP object for
+    // the second run: PCL's convergence criteria keep state.)
     IcpOneTreePerAlignment box_icp, whole_icp;
     IcpOneTreePerAlignment* run = &whole_icp;
     Cloud aligned;
