@@ -5,7 +5,8 @@
 //
 // Per frame: the current points are moved by the pose guess (previous pose · odometry prior, or
 // the previous pose without a prior), the map is cropped to a sphere around the guessed camera
-// position (speed; crop_radius_m = 0 uses the whole map), PCL's point-to-point ICP aligns them,
+// position (speed; crop_radius_m = 0 uses the whole map) and, for the search, to the current
+// points' surroundings (box_margin_m, the same result), PCL's point-to-point ICP aligns them,
 // and a valid alignment is merged into the map, which is then voxel-downsampled (voxel_m) and
 // capped at max_points (the points farthest from the current camera go first), so the map stays
 // bounded however long the sequence.
