@@ -41,6 +41,13 @@ std::string OutDir(const std::string& name) {
   return dir;
 }
 
+// `stereobench run pipelines/PIPELINE.yaml --dataset DATASET --out OUT --quiet`.
+Result RunPipeline(const std::string& pipeline, const std::string& dataset,
+                   const std::string& out) {
+  return Stereobench("run pipelines/" + pipeline + ".yaml --dataset " + dataset + " --out " + out +
+                     " --quiet");
+}
+
 // 60 frames of the `straight` scenario at 640x480: the robot drives 2.4 m along a textured room.
 constexpr const char* kDataset = "'synthetic:straight?seed=1&frames=60'";
 
@@ -148,8 +155,7 @@ TEST(EndToEnd, FeatureMapPaperRelationsOnStraightRuns) {
     std::map<std::string, std::string> dirs;
     for (const char* p : {"encoder-only", "kim-feature-matching", "kim-proposed"}) {
       dirs[p] = OutDir(std::string("paper-") + p + "-" + std::to_string(seed));
-      const Result r = Stereobench("run pipelines/" + std::string(p) + ".yaml --dataset " + spec +
-                                   " --out " + dirs[p] + " --quiet");
+      const Result r = RunPipeline(p, spec, dirs[p]);
       ASSERT_EQ(r.exit_code, 0) << p << "\n" << r.output;
     }
     // Recovering unmatched features by block matching keeps far more stereo points. The paper
@@ -300,8 +306,7 @@ TEST(EndToEnd, FastPipelineBeatsTheEncodersOnKitti06) {
   std::map<std::string, double> rmse;
   for (const char* pipeline : {"encoder-only", "orb-bm-rigid-ekf"}) {
     const std::string out = OutDir(std::string("kitti06-") + pipeline);
-    const Result r = Stereobench(std::string("run pipelines/") + pipeline +
-                                 ".yaml --dataset kitti:" + seq + " --out " + out + " --quiet");
+    const Result r = RunPipeline(pipeline, "kitti:" + seq, out);
     ASSERT_EQ(r.exit_code, 0) << r.output;
     const auto gt = ReadTrajectory(out + "/groundtruth.tum");
     const auto est = ReadTrajectory(out + "/trajectory.tum");
@@ -319,8 +324,7 @@ TEST(EndToEnd, FastPipelineBeatsTheEncodersOnKitti06) {
 // frame's stereo matches are wrong and the first step measured 0.56 m: every stop off by 43-48 cm.
 TEST(EndToEnd, ThesisKltOnTheLabWall) {
   const std::string out = OutDir("thesis-lab-wall");
-  const Result r = Stereobench("run pipelines/thesis-klt.yaml --dataset synthetic:lab-wall --out " +
-                               out + " --quiet");
+  const Result r = RunPipeline("thesis-klt", "synthetic:lab-wall", out);
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const auto gt = ReadTrajectory(out + "/groundtruth.tum");
   const auto est = ReadTrajectory(out + "/trajectory.tum");
@@ -344,8 +348,7 @@ TEST(EndToEnd, FeatureMapPaperRelationsOnKitti06) {
   std::map<std::string, double> matched, rmse;
   for (const char* pipeline : {"encoder-only", "kim-feature-matching", "kim-proposed"}) {
     const std::string out = OutDir(std::string("kitti06-") + pipeline);
-    const Result r = Stereobench(std::string("run pipelines/") + pipeline +
-                                 ".yaml --dataset kitti:" + seq + " --out " + out + " --quiet");
+    const Result r = RunPipeline(pipeline, "kitti:" + seq, out);
     ASSERT_EQ(r.exit_code, 0) << r.output;
     matched[pipeline] = ColumnMean(out + "/frames.csv", "matched");
     rmse[pipeline] = ComputeAte(ReadTrajectory(out + "/groundtruth.tum"),

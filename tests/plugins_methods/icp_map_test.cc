@@ -71,6 +71,42 @@ MotionEstimate Step(Estimator* est, const FeatureSet& prev, const FeatureSet& cu
   return est->Estimate(in);
 }
 
+// One frame of Drive: the estimate, the true and the odometry pose change, the map's size after.
+struct DriveFrame {
+  MotionEstimate estimate;
+  Eigen::Isometry3d truth;                 // first camera frame <- this frame
+  std::optional<Eigen::Isometry3d> prior;  // odometry, none on the first frame
+  size_t map_points = 0;
+};
+
+// The camera drives `frames` frames of `step` through `world`: each frame's features (View, 1 cm
+// noise, up to `max_points`, tracked ones kept) go to `est` with an odometry prior whose
+// translation is the step's scaled by a draw of `slip`.
+std::vector<DriveFrame> Drive(Estimator* est, const std::vector<Eigen::Vector3d>& world,
+                              const Eigen::Isometry3d& step, int frames, size_t max_points,
+                              std::uniform_real_distribution<double> slip, std::mt19937* gen) {
+  std::vector<DriveFrame> out;
+  Eigen::Isometry3d truth = Eigen::Isometry3d::Identity();
+  FeatureSet prev;
+  std::vector<int> kept;
+  for (int t = 0; t < frames; ++t) {
+    if (t > 0) truth = truth * step;
+    FeatureSet cur = View(world, truth, 0.01, gen, max_points, &kept);
+    DriveFrame f;
+    f.truth = truth;
+    if (t > 0) {
+      Eigen::Isometry3d odo = step;
+      odo.translation() *= slip(*gen);
+      f.prior = odo;
+    }
+    f.estimate = Step(est, prev, cur, f.prior);
+    f.map_points = est->MapPoints().size();
+    out.push_back(f);
+    prev = std::move(cur);
+  }
+  return out;
+}
+
 TEST(IcpMap, RecoversAKnownRigidMotion) {
   std::mt19937 gen(4);
   std::uniform_real_distribution<double> ux(-4, 4), uy(-2, 2), uz(1, 10);
@@ -113,32 +149,23 @@ TEST(IcpMap, MapStaysBoundedOnALongDrive) {
   auto est = Create<Estimator>("icp_map", p);
   Eigen::Isometry3d step = Eigen::Isometry3d::Identity();
   step.translation() = Eigen::Vector3d(0, 0, 0.2);
-  Eigen::Isometry3d truth = Eigen::Isometry3d::Identity();
-  Eigen::Isometry3d estimate = Eigen::Isometry3d::Identity();
-  std::uniform_real_distribution<double> slip(0.9, 1.1);  // odometry: +-10 % of the step
-  FeatureSet prev;
-  std::vector<int> kept;
-  int valid = 0;
   const int frames = 200;
+  // Odometry: +-10 % of the step.
+  const std::vector<DriveFrame> drive = Drive(
+      est.get(), world, step, frames, 400, std::uniform_real_distribution<double>(0.9, 1.1), &gen);
+  Eigen::Isometry3d estimate = Eigen::Isometry3d::Identity();
+  int valid = 0;
   for (int t = 0; t < frames; ++t) {
-    if (t > 0) truth = truth * step;
-    FeatureSet cur = View(world, truth, 0.01, &gen, 400, &kept);
-    std::optional<Eigen::Isometry3d> prior;
-    if (t > 0) {
-      Eigen::Isometry3d odo = step;
-      odo.translation() *= slip(gen);
-      prior = odo;
-    }
-    const MotionEstimate m = Step(est.get(), prev, cur, prior);
-    if (m.valid) {
+    const DriveFrame& f = drive[t];
+    if (f.estimate.valid) {
       ++valid;
-      estimate = estimate * m.cam_prev_from_cam_cur;
-    } else if (prior) {
-      estimate = estimate * *prior;
+      estimate = estimate * f.estimate.cam_prev_from_cam_cur;
+    } else if (f.prior) {
+      estimate = estimate * *f.prior;
     }
-    ASSERT_LE(est->MapPoints().size(), 4000u) << "frame " << t;
-    prev = std::move(cur);
+    ASSERT_LE(f.map_points, 4000u) << "frame " << t;
   }
+  const Eigen::Isometry3d truth = drive.back().truth;
   EXPECT_GE(valid, frames * 9 / 10);
   // 40 m driven; the odometry alone would be off by up to 10 % per step.
   EXPECT_LT((estimate.translation() - truth.translation()).norm(), 0.1)
@@ -166,28 +193,16 @@ TEST(IcpMap, BoundingBoxCropGivesTheSameResult) {
     p.Set("box_margin_m", margin);
     auto est = Create<Estimator>("icp_map", p);
     std::mt19937 gen(3);  // the same features and odometry for every margin
-    std::uniform_real_distribution<double> slip(0.85, 1.15);
     Eigen::Isometry3d step = Eigen::Isometry3d::Identity();
     step.linear() = Eigen::AngleAxisd(0.02, Eigen::Vector3d::UnitY()).toRotationMatrix();
     step.translation() = Eigen::Vector3d(0.02, 0, 0.4);
-    Eigen::Isometry3d truth = Eigen::Isometry3d::Identity();
-    FeatureSet prev;
-    std::vector<int> kept;
     std::vector<Eigen::Isometry3d> poses;
     int valid = 0;
-    for (int t = 0; t < 30; ++t) {
-      if (t > 0) truth = truth * step;
-      FeatureSet cur = View(world, truth, 0.01, &gen, 500, &kept);
-      std::optional<Eigen::Isometry3d> prior;
-      if (t > 0) {
-        Eigen::Isometry3d odo = step;
-        odo.translation() *= slip(gen);
-        prior = odo;
-      }
-      const MotionEstimate m = Step(est.get(), prev, cur, prior);
-      valid += m.valid;
-      poses.push_back(m.valid ? m.cam_prev_from_cam_cur : Eigen::Isometry3d::Identity());
-      prev = std::move(cur);
+    for (const DriveFrame& f : Drive(est.get(), world, step, 30, 500,
+                                     std::uniform_real_distribution<double>(0.85, 1.15), &gen)) {
+      valid += f.estimate.valid;
+      poses.push_back(f.estimate.valid ? f.estimate.cam_prev_from_cam_cur
+                                       : Eigen::Isometry3d::Identity());
     }
     EXPECT_GE(valid, 25) << "margin " << margin;
     runs.push_back(poses);

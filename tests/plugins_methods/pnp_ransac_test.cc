@@ -85,10 +85,9 @@ double RotationErrorDeg(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b) 
   return Eigen::AngleAxisd(a.linear().transpose() * b.linear()).angle() * 180 / M_PI;
 }
 
-void ExpectRecoversPose(const ParamValues& params) {
-  FeatureSet prev, cur;
-  int n_outliers = 0;
-  MakeCorrespondences(200, 0.3, 9, &prev, &cur, &n_outliers);
+// One pnp_ransac estimate with `params` from the correspondences prev -> cur, on Calibration().
+MotionEstimate EstimateOnce(const ParamValues& params, const FeatureSet& prev,
+                            const FeatureSet& cur) {
   const StereoCalibration calib = Calibration();
   StereoFrame frame;
   frame.calibration = &calib;
@@ -96,8 +95,14 @@ void ExpectRecoversPose(const ParamValues& params) {
   in.frame = &frame;
   in.prev = &prev;
   in.cur = &cur;
-  auto est = Create<Estimator>("pnp_ransac", params);
-  const MotionEstimate m = est->Estimate(in);
+  return Create<Estimator>("pnp_ransac", params)->Estimate(in);
+}
+
+void ExpectRecoversPose(const ParamValues& params) {
+  FeatureSet prev, cur;
+  int n_outliers = 0;
+  MakeCorrespondences(200, 0.3, 9, &prev, &cur, &n_outliers);
+  const MotionEstimate m = EstimateOnce(params, prev, cur);
   ASSERT_TRUE(m.valid) << m.reason;
   EXPECT_LT(RotationErrorDeg(m.cam_prev_from_cam_cur, TruePose()), 0.1);
   EXPECT_LT((m.cam_prev_from_cam_cur.translation() - TruePose().translation()).norm(), 0.01);
@@ -125,8 +130,7 @@ TEST(PnpRansac, RecoversAKnownPoseWithAp3pAndCauchy) {
 // 1.5 standard deviations of 0.5 px of disparity, long or short at random (the pixels have 0.3 px
 // of noise), over six scenes: weighting each point by its depth uncertainty (disparity_sigma_px)
 // must give a smaller translation error in every scene and in sum than pixel noise alone, and a
-// covariance
-// that admits the depth-driven uncertainty.
+// covariance that admits the depth-driven uncertainty.
 TEST(PnpRansac, DepthUncertaintyWeightingResistsDepthErrors) {
   const StereoCalibration calib = Calibration();
   const PinholeStereo& k = calib.rectified;
@@ -143,19 +147,12 @@ TEST(PnpRansac, DepthUncertaintyWeightingResistsDepthErrors) {
       const double sigma_z = z * z * 0.5 / (k.fx * k.baseline_m);
       f.cam_point *= (z + (sign(gen) ? 1.5 : -1.5) * sigma_z) / z;  // along the viewing ray
     }
-    StereoFrame frame;
-    frame.calibration = &calib;
-    EstimatorInput in;
-    in.frame = &frame;
-    in.prev = &prev;
-    in.cur = &cur;
     double scene_error[2] = {0, 0};
     for (int weighted = 0; weighted < 2; ++weighted) {
       ParamValues p;
       p.Set("disparity_sigma_px", weighted ? 0.5 : 0.0);
       p.Set("reprojection_error_px", 20.0);  // every point is an inlier: the weights decide
-      auto est = Create<Estimator>("pnp_ransac", p);
-      const MotionEstimate m = est->Estimate(in);
+      const MotionEstimate m = EstimateOnce(p, prev, cur);
       ASSERT_TRUE(m.valid) << m.reason;
       ASSERT_TRUE(m.has_covariance);
       const double e = (m.cam_prev_from_cam_cur.translation() - TruePose().translation()).norm();

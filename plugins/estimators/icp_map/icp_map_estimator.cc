@@ -24,6 +24,7 @@
 #include <flann/flann.hpp>
 #include <limits>
 #include <memory>
+#include <optional>
 #include <vector>
 
 namespace stereobench {
@@ -260,24 +261,18 @@ class IcpMapEstimator : public Estimator {
     // max_correspondence_m of one, so the correspondences, and the result, are those of the
     // whole crop (up to exact ties between equidistant map points, which a tree of other points
     // may break the other way; half the points on KITTI 06: a smaller tree, faster queries). When a
-    // point moved farther, the alignment is run again on the whole crop. (A fresh ICP object for
-    // the second run: PCL's convergence criteria keep state.)
-    IcpOneTreePerAlignment box_icp, whole_icp;
-    IcpOneTreePerAlignment* run = &whole_icp;
+    // point moved farther, the alignment is run again on the whole crop, with a fresh ICP object
+    // (PCL's convergence criteria keep state between alignments).
+    std::optional<IcpOneTreePerAlignment> icp;
     Cloud aligned;
     if (box_margin_m_ > 0) {
       CropToBox(*source_, static_cast<float>(max_correspondence_m_ + box_margin_m_));
-      Align(box_target_, &box_icp, &aligned);
-      run = &box_icp;
+      Align(box_target_, &icp.emplace(), &aligned);
     }
-    if (box_margin_m_ <= 0 || box_icp.max_displacement() > box_margin_m_) {
-      Align(target_, &whole_icp, &aligned);
-      run = &whole_icp;
-    }
-    IcpOneTreePerAlignment& icp = *run;
+    if (!icp || icp->max_displacement() > box_margin_m_) Align(target_, &icp.emplace(), &aligned);
 
     // The correction found in the shifted frame, back in the first camera's frame.
-    const Eigen::Matrix4d c = icp.getFinalTransformation().cast<double>();
+    const Eigen::Matrix4d c = icp->getFinalTransformation().cast<double>();
     Eigen::Isometry3d shifted_correction = Eigen::Isometry3d::Identity();
     shifted_correction.linear() = c.topLeftCorner<3, 3>();
     shifted_correction.translation() = c.topRightCorner<3, 1>();
@@ -296,7 +291,7 @@ class IcpMapEstimator : public Estimator {
     for (const auto& pt : aligned.points) AppendPoint(pt.getVector3fMap(), &queries);
     std::vector<int> index;
     std::vector<float> sq_dist;
-    icp.target_tree().Query(queries, &index, &sq_dist);
+    icp->target_tree().Query(queries, &index, &sq_dist);
     const double max_sq = max_correspondence_m_ * max_correspondence_m_;
     for (size_t i = 0; i < index.size(); ++i) {
       if (index[i] >= 0 && sq_dist[i] <= max_sq) {
@@ -308,9 +303,9 @@ class IcpMapEstimator : public Estimator {
     out.fitness = inliers > 0 ? sum_sq / inliers : std::numeric_limits<double>::infinity();
 
     const Eigen::Isometry3d first_from_prev = first_from_prev_;
-    if (!icp.hasConverged() || inliers < min_inliers_ || out.fitness > max_fitness_m2_) {
+    if (!icp->hasConverged() || inliers < min_inliers_ || out.fitness > max_fitness_m2_) {
       first_from_prev_ = first_from_guess;
-      out.reason = std::string(icp.hasConverged() ? "ICP converged" : "ICP did not converge") +
+      out.reason = std::string(icp->hasConverged() ? "ICP converged" : "ICP did not converge") +
                    " with " + std::to_string(inliers) +
                    " inliers (min_inliers = " + std::to_string(min_inliers_) + "), fitness " +
                    std::to_string(out.fitness) +
