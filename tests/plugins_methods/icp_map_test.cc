@@ -1,12 +1,15 @@
 // icp_map on synthetic 3D feature points: a known rigid motion between two frames, and a long
 // drive along a corridor during which the map must stay bounded and the pose must not drift.
 #include "methods_test_util.h"
+#include "plugins/estimators/icp_map/point_tree.h"
 
 #include <Eigen/Geometry>
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
+#include <limits>
 #include <optional>
 #include <random>
 #include <vector>
@@ -84,7 +87,8 @@ struct DriveFrame {
 // translation is the step's scaled by a draw of `slip`.
 std::vector<DriveFrame> Drive(Estimator* est, const std::vector<Eigen::Vector3d>& world,
                               const Eigen::Isometry3d& step, int frames, size_t max_points,
-                              std::uniform_real_distribution<double> slip, std::mt19937* gen) {
+                              std::uniform_real_distribution<double> slip, std::mt19937* gen,
+                              const std::function<void(FeatureSet*)>& edit = nullptr) {
   std::vector<DriveFrame> out;
   Eigen::Isometry3d truth = Eigen::Isometry3d::Identity();
   FeatureSet prev;
@@ -92,6 +96,7 @@ std::vector<DriveFrame> Drive(Estimator* est, const std::vector<Eigen::Vector3d>
   for (int t = 0; t < frames; ++t) {
     if (t > 0) truth = truth * step;
     FeatureSet cur = View(world, truth, 0.01, gen, max_points, &kept);
+    if (edit) edit(&cur);
     DriveFrame f;
     f.truth = truth;
     if (t > 0) {
@@ -210,6 +215,103 @@ TEST(IcpMap, BoundingBoxCropGivesTheSameResult) {
   for (size_t r = 1; r < runs.size(); ++r) {
     for (size_t t = 0; t < runs[0].size(); ++t) {
       ASSERT_EQ(runs[r][t].matrix(), runs[0][t].matrix()) << "run " << r << " frame " << t;
+    }
+  }
+}
+
+// A point given twice (two features at one position: ORB's pyramid levels, then block matching)
+// is one point: appending near-copies (1 um off) of 40 features a frame changes no estimate and
+// no map point, to the bit; copies 2 mm off are points of their own.
+TEST(IcpMap, RepeatedPointsCountOnce) {
+  std::mt19937 world_gen(21);
+  std::uniform_real_distribution<double> ux(-6, 6), uy(-1.5, 1.5), uz(0, 30);
+  std::vector<Eigen::Vector3d> world(8000);
+  for (auto& w : world) w = Eigen::Vector3d(ux(world_gen), uy(world_gen), uz(world_gen));
+  Eigen::Isometry3d step = Eigen::Isometry3d::Identity();
+  step.linear() = Eigen::AngleAxisd(0.02, Eigen::Vector3d::UnitY()).toRotationMatrix();
+  step.translation() = Eigen::Vector3d(0.02, 0, 0.4);
+  auto copies = [](double offset_m) {
+    return [offset_m](FeatureSet* s) {
+      const size_t n = s->features.size();
+      for (size_t i = 0; i < 40 && i < n; ++i) {
+        Feature f = s->features[i];
+        f.cam_point += Eigen::Vector3d(offset_m, -offset_m, offset_m);
+        s->features.push_back(f);
+      }
+    };
+  };
+  struct Run {
+    std::vector<DriveFrame> frames;
+    std::vector<Eigen::Vector3d> map;
+  };
+  auto run = [&](const std::function<void(FeatureSet*)>& edit) {
+    auto est = Create<Estimator>("icp_map");
+    std::mt19937 gen(4);
+    Run r;
+    r.frames = Drive(est.get(), world, step, 15, 400,
+                     std::uniform_real_distribution<double>(0.9, 1.1), &gen, edit);
+    r.map = est->MapPoints();
+    return r;
+  };
+  const Run plain = run(nullptr), near = run(copies(1e-6)), apart = run(copies(2e-3));
+  int valid = 0;
+  for (size_t t = 0; t < plain.frames.size(); ++t) {
+    const MotionEstimate& a = plain.frames[t].estimate;
+    const MotionEstimate& b = near.frames[t].estimate;
+    valid += a.valid;
+    ASSERT_EQ(a.valid, b.valid) << "frame " << t;
+    EXPECT_EQ(a.used, b.used) << "frame " << t;
+    EXPECT_EQ(apart.frames[t].estimate.used, a.used + 40) << "frame " << t;
+    if (a.valid) {
+      ASSERT_EQ(a.cam_prev_from_cam_cur.matrix(), b.cam_prev_from_cam_cur.matrix()) << t;
+    }
+  }
+  EXPECT_GE(valid, 12);
+  EXPECT_EQ(plain.map, near.map);
+}
+
+// The ICP's nearest-neighbour search against brute force: random clouds of many sizes, with
+// repeated points and a flat cloud (one axis without spread), bounds from none to tight, and a
+// bound equal to a point's distance (inclusive). Equally near points: the first in the array.
+TEST(PointTree, NearestEqualsBruteForce) {
+  using icp_detail::PointTree;
+  using icp_detail::SquaredDistance;
+  std::mt19937 gen(8);
+  std::uniform_real_distribution<float> u(-3, 3);
+  for (int n : {0, 1, 2, 8, 9, 17, 100, 1000, 5000}) {
+    for (bool flat : {false, true}) {
+      std::vector<float> xyz(3 * n);
+      for (int i = 0; i < n; ++i) {
+        for (int a = 0; a < 3; ++a) xyz[3 * i + a] = (flat && a == 2) ? 1.0f : u(gen);
+        if (i % 7 == 3) std::copy(&xyz[3 * (i / 2)], &xyz[3 * (i / 2)] + 3, &xyz[3 * i]);
+      }
+      PointTree tree;
+      tree.Build(xyz.data(), n);
+      ASSERT_EQ(tree.size(), static_cast<size_t>(n));
+      for (int k = 0; k < 300; ++k) {
+        float q[3] = {u(gen), u(gen), flat && k % 2 ? 1.0f : u(gen)};
+        if (n > 0 && k % 5 == 0) std::copy(&xyz[3 * (k % n)], &xyz[3 * (k % n)] + 3, q);
+        const float bounds[] = {std::numeric_limits<float>::infinity(), 0.25f, 0.01f,
+                                n > 0 ? SquaredDistance(q, &xyz[3 * (k % n)]) : 1.0f};
+        for (float bound : bounds) {
+          int expected = -1;
+          float expected_sq = bound;
+          for (int i = 0; i < n; ++i) {
+            const float d = SquaredDistance(q, &xyz[3 * i]);
+            if (d < expected_sq || (expected < 0 && d == expected_sq)) {
+              expected = i;
+              expected_sq = d;
+            }
+          }
+          float sq = -1;
+          const int got = tree.Nearest(q, bound, &sq);
+          ASSERT_EQ(got, expected)
+              << "n " << n << " flat " << flat << " query " << k << " bound " << bound;
+          if (got >= 0) {
+            EXPECT_EQ(sq, expected_sq);
+          }
+        }
+      }
     }
   }
 }

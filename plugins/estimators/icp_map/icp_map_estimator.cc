@@ -10,6 +10,7 @@
 // and a valid alignment is merged into the map, which is then voxel-downsampled (voxel_m) and
 // capped at max_points (the points farthest from the current camera go first), so the map stays
 // bounded however long the sequence.
+#include "plugins/estimators/icp_map/point_tree.h"
 #include "stereobench/plugin.h"
 
 #include <Eigen/Geometry>
@@ -21,7 +22,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <flann/flann.hpp>
 #include <limits>
 #include <memory>
 #include <optional>
@@ -32,48 +32,14 @@ namespace {
 
 using Cloud = pcl::PointCloud<pcl::PointXYZ>;
 
-// Exact nearest neighbours in a FLANN single k-d tree (the index pcl::KdTreeFLANN wraps, with its
-// leaf size of 15, so the answers are the same), queried in batches: pcl::KdTreeFLANN's
-// one-point nearestKSearch allocates result vectors on every call, which cost about 60 % of each
-// query in the ICP loop below (0.63 against 0.25 us a query, 17,000 points, 900 queries).
-class NearestNeighbours {
- public:
-  void Build(const Cloud& cloud) {
-    points_.resize(3 * cloud.size());
-    for (size_t i = 0; i < cloud.size(); ++i) {
-      points_[3 * i] = cloud[i].x;
-      points_[3 * i + 1] = cloud[i].y;
-      points_[3 * i + 2] = cloud[i].z;
-    }
-    index_.reset();
-    if (cloud.empty()) return;
-    index_ = std::make_unique<flann::Index<flann::L2_Simple<float>>>(
-        flann::Matrix<float>(points_.data(), cloud.size(), 3), flann::KDTreeSingleIndexParams(15));
-    index_->buildIndex();
+// Packs a cloud's points as x, y, z floats.
+void Pack(const Cloud& cloud, std::vector<float>* packed) {
+  packed->resize(3 * cloud.size());
+  for (size_t i = 0; i < cloud.size(); ++i) {
+    (*packed)[3 * i] = cloud[i].x;
+    (*packed)[3 * i + 1] = cloud[i].y;
+    (*packed)[3 * i + 2] = cloud[i].z;
   }
-
-  // queries: packed x, y, z. For each, the index of its nearest point and the squared distance
-  // (-1 and infinity when the tree is empty).
-  void Query(std::vector<float>& queries, std::vector<int>* index, std::vector<float>* sq) const {
-    const size_t n = queries.size() / 3;
-    index->assign(n, -1);
-    sq->assign(n, std::numeric_limits<float>::infinity());
-    if (index_ == nullptr || n == 0) return;
-    flann::Matrix<int> indices(index->data(), n, 1);
-    flann::Matrix<float> dists(sq->data(), n, 1);
-    index_->knnSearch(flann::Matrix<float>(queries.data(), n, 3), indices, dists, 1,
-                      flann::SearchParams(-1, 0.0f, false));
-  }
-
- private:
-  std::vector<float> points_;
-  std::unique_ptr<flann::Index<flann::L2_Simple<float>>> index_;
-};
-
-void AppendPoint(const Eigen::Vector3f& p, std::vector<float>* packed) {
-  packed->push_back(p.x());
-  packed->push_back(p.y());
-  packed->push_back(p.z());
 }
 
 // PCL's point-to-point ICP (pcl::IterativeClosestPoint: nearest-neighbour correspondences within
@@ -85,13 +51,16 @@ void AppendPoint(const Eigen::Vector3f& p, std::vector<float>* packed) {
 // force_no_recompute), and the reciprocal query for a map point runs against one tree of the
 // source points where they were given, with the map point moved back by the inverse of the
 // current estimate: a rigid motion preserves distances, so the nearest source point is the same
-// one. The queries of an iteration go to FLANN in two batches (NearestNeighbours). The loop below
-// is IterativeClosestPoint::computeTransformation (PCL 1.13) with those changes.
+// one. Every query is bounded (icp_detail::PointTree): by the correspondence distance, and for a
+// source point by its distance to the map point that was its nearest in the previous iteration;
+// a reciprocal query by the distance to the source point it must find, so it only looks for a
+// nearer one. The loop below is IterativeClosestPoint::computeTransformation (PCL 1.13) with those
+// changes; the correspondences are the same (up to exact ties between equidistant points).
 class IcpOneTreePerAlignment : public pcl::IterativeClosestPoint<pcl::PointXYZ, pcl::PointXYZ> {
  public:
   int iterations() const { return nr_iterations_; }
-  // The target's tree, valid after align(): for the caller's inlier count.
-  const NearestNeighbours& target_tree() const { return target_tree_; }
+  // The target's tree and points, valid after align(): for the caller's inlier count.
+  const icp_detail::PointTree& target_tree() const { return target_tree_; }
   // The largest distance any source point moved from where it was given (at the guess), over
   // all iterations of the last align().
   float max_displacement() const { return max_displacement_; }
@@ -106,8 +75,11 @@ class IcpOneTreePerAlignment : public pcl::IterativeClosestPoint<pcl::PointXYZ, 
     const Cloud start = moved;
     max_displacement_ = 0;
     transformation_ = Matrix4::Identity();
-    target_tree_.Build(*target_);
-    if (use_reciprocal_correspondence_) source_tree_.Build(*input_);
+    Pack(*target_, &target_xyz_);
+    target_tree_.Build(target_xyz_.data(), target_->size());
+    Pack(*input_, &source_xyz_);
+    if (use_reciprocal_correspondence_) source_tree_.Build(source_xyz_.data(), input_->size());
+    nearest_.assign(moved.size(), -1);
 
     convergence_criteria_->setMaximumIterations(max_iterations_);
     convergence_criteria_->setRelativeMSE(euclidean_fitness_epsilon_);
@@ -119,30 +91,29 @@ class IcpOneTreePerAlignment : public pcl::IterativeClosestPoint<pcl::PointXYZ, 
     do {
       previous_transformation_ = transformation_;
       correspondences_->clear();
-      queries_.clear();
-      for (const auto& pt : moved.points) AppendPoint(pt.getVector3fMap(), &queries_);
-      target_tree_.Query(queries_, &index_, &sq_);
-      candidates_.clear();
-      back_queries_.clear();
       const Matrix4 source_from_moved = final_transformation_.inverse();
       for (int i = 0; i < static_cast<int>(moved.size()); ++i) {
-        if (index_[i] < 0 || sq_[i] > max_sq) continue;
-        candidates_.push_back(i);
+        const float* q = moved[i].data;
+        float bound = max_sq;
+        if (nearest_[i] >= 0) {
+          bound = std::min(bound, icp_detail::SquaredDistance(q, &target_xyz_[3 * nearest_[i]]));
+        }
+        float sq = 0;
+        const int t = target_tree_.Nearest(q, bound, &sq);
+        nearest_[i] = t;
+        if (t < 0) continue;
         if (use_reciprocal_correspondence_) {
-          AppendPoint(
-              source_from_moved.topLeftCorner<3, 3>() * (*target_)[index_[i]].getVector3fMap() +
-                  source_from_moved.topRightCorner<3, 1>(),
-              &back_queries_);
+          // Reciprocal: no source point nearer to the map point than source point i.
+          const Eigen::Vector3f back =
+              source_from_moved.topLeftCorner<3, 3>() * (*target_)[t].getVector3fMap() +
+              source_from_moved.topRightCorner<3, 1>();
+          const float back_bound = icp_detail::SquaredDistance(back.data(), &source_xyz_[3 * i]);
+          float back_sq = 0;
+          if (back_bound > max_sq || source_tree_.Nearest(back.data(), back_bound, &back_sq) != i) {
+            continue;
+          }
         }
-      }
-      if (use_reciprocal_correspondence_)
-        source_tree_.Query(back_queries_, &back_index_, &back_sq_);
-      for (size_t c = 0; c < candidates_.size(); ++c) {
-        const int i = candidates_[c];
-        if (use_reciprocal_correspondence_ && (back_index_[c] != i || back_sq_[c] > max_sq)) {
-          continue;
-        }
-        correspondences_->emplace_back(i, index_[i], sq_[i]);
+        correspondences_->emplace_back(i, t, sq);
       }
       if (correspondences_->size() < min_number_correspondences_) {
         convergence_criteria_->setConvergenceState(pcl::registration::DefaultConvergenceCriteria<
@@ -167,11 +138,10 @@ class IcpOneTreePerAlignment : public pcl::IterativeClosestPoint<pcl::PointXYZ, 
   }
 
  private:
-  NearestNeighbours target_tree_, source_tree_;
+  icp_detail::PointTree target_tree_, source_tree_;
+  std::vector<float> target_xyz_, source_xyz_;  // packed copies of target_ and input_
+  std::vector<int> nearest_;  // per source point: its nearest map point last iteration, or -1
   float max_displacement_ = 0;
-  // Per-iteration scratch.
-  std::vector<float> queries_, back_queries_, sq_, back_sq_;
-  std::vector<int> index_, back_index_, candidates_;
 };
 
 class IcpMapEstimator : public Estimator {
@@ -208,6 +178,7 @@ class IcpMapEstimator : public Estimator {
       if (max_depth_m_ > 0 && f.cam_point.z() > max_depth_m_) continue;
       cur_points_.push_back(f.cam_point);
     }
+    DropRepeatedPoints(&cur_points_);
     const int n = static_cast<int>(cur_points_.size());
     out.used = n;
 
@@ -241,15 +212,12 @@ class IcpMapEstimator : public Estimator {
       return out;
     }
 
-    // Source: current points at the guess, expressed relative to the guessed camera position so
-    // that PCL's float arithmetic works on small coordinates (the map crop is shifted likewise).
+    // Source: the current points at the guess, relative to the guessed camera position so that
+    // PCL's float arithmetic works on small coordinates (the map crop is shifted likewise).
     const Eigen::Vector3d origin = first_from_guess.translation();
     source_->resize(n);
-    for (int i = 0; i < n; ++i) {
-      const Eigen::Vector3d q = first_from_guess * cur_points_[i] - origin;
-      (*source_)[i] = pcl::PointXYZ(static_cast<float>(q.x()), static_cast<float>(q.y()),
-                                    static_cast<float>(q.z()));
-    }
+    for (int i = 0; i < n; ++i)
+      (*source_)[i] = SourcePoint(first_from_guess, origin, cur_points_[i]);
     for (auto& pt : target_->points) {
       pt.x -= static_cast<float>(origin.x());
       pt.y -= static_cast<float>(origin.y());
@@ -286,17 +254,12 @@ class IcpMapEstimator : public Estimator {
     // Inliers: aligned points with a map neighbour within max_correspondence_m.
     int inliers = 0;
     double sum_sq = 0;
-    std::vector<float> queries;
-    queries.reserve(3 * aligned.size());
-    for (const auto& pt : aligned.points) AppendPoint(pt.getVector3fMap(), &queries);
-    std::vector<int> index;
-    std::vector<float> sq_dist;
-    icp->target_tree().Query(queries, &index, &sq_dist);
-    const double max_sq = max_correspondence_m_ * max_correspondence_m_;
-    for (size_t i = 0; i < index.size(); ++i) {
-      if (index[i] >= 0 && sq_dist[i] <= max_sq) {
+    const float max_sq = static_cast<float>(max_correspondence_m_ * max_correspondence_m_);
+    for (const auto& pt : aligned.points) {
+      float sq = 0;
+      if (icp->target_tree().Nearest(pt.data, max_sq, &sq) >= 0) {
         ++inliers;
-        sum_sq += sq_dist[i];
+        sum_sq += sq;
       }
     }
     out.inliers = inliers;
@@ -347,6 +310,47 @@ class IcpMapEstimator : public Estimator {
     // The target tree is built by computeTransformation, not by align().
     icp->setSearchMethodTarget(icp->getSearchMethodTarget(), /*force_no_recompute=*/true);
     icp->align(*aligned);
+  }
+
+  // A current point as a source point of the ICP: at `pose`, relative to `origin`, in float.
+  static pcl::PointXYZ SourcePoint(const Eigen::Isometry3d& pose, const Eigen::Vector3d& origin,
+                                   const Eigen::Vector3d& p) {
+    const Eigen::Vector3d q = pose * p - origin;
+    return pcl::PointXYZ(static_cast<float>(q.x()), static_cast<float>(q.y()),
+                         static_cast<float>(q.z()));
+  }
+
+  // Drops every point within kSamePointM (in each coordinate) of an earlier one: the same point
+  // twice. Two features can triangulate to one point: ORB finds a corner at several pyramid levels
+  // at one position (842.4 = 1.2 x 702 = 1.44 x 585 px, equal up to rounding) and block matching
+  // gives both the same disparity (KITTI 06: 1-3 a frame). Twice, a point would weigh twice in
+  // the map's voxel means and, without the reciprocal check, in ICP; with the check the two
+  // copies tie for their map point (their float distances to it are equal), and which one wins
+  // would depend on the order of the search structure. Distinct corners are a pixel apart or
+  // more: over 1 mm at 1 m depth.
+  static constexpr double kSamePointM = 1e-4;
+  static void DropRepeatedPoints(std::vector<Eigen::Vector3d>* points) {
+    const std::vector<Eigen::Vector3d>& p = *points;
+    const int n = static_cast<int>(p.size());
+    std::vector<int> by_x(n);
+    for (int i = 0; i < n; ++i) by_x[i] = i;
+    std::sort(by_x.begin(), by_x.end(), [&p](int a, int b) { return p[a].x() < p[b].x(); });
+    std::vector<char> repeated(n, 0);
+    bool any = false;
+    for (int k = 0; k < n; ++k) {
+      const Eigen::Vector3d& a = p[by_x[k]];
+      for (int m = k + 1; m < n && p[by_x[m]].x() - a.x() <= kSamePointM; ++m) {
+        if ((p[by_x[m]] - a).cwiseAbs().maxCoeff() <= kSamePointM) {
+          repeated[std::max(by_x[k], by_x[m])] = any = true;
+        }
+      }
+    }
+    if (!any) return;
+    int w = 0;
+    for (int i = 0; i < n; ++i) {
+      if (!repeated[i]) (*points)[w++] = p[i];
+    }
+    points->resize(w);
   }
 
   // box_target_ = the points of target_ inside the bounding box of `points` grown by `grow`.
