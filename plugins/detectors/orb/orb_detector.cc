@@ -30,7 +30,8 @@ class OrbDetector : public Detector {
 
   void Detect(const cv::Mat& image, const cv::Mat& mask, int max_features,
               FeatureSet* out) override {
-    detectors::DetectWith("orb", *orb_, orb_.get(), bucketing_, image, mask, max_features, out);
+    detectors::DetectWith("orb", *orb_, orb_.get(), bucketing_, image, mask, max_features, out,
+                          detectors::CandidateCount(n_features_, bucketing_));
   }
 
  private:

@@ -22,7 +22,8 @@ class SiftDetector : public Detector {
 
   void Detect(const cv::Mat& image, const cv::Mat& mask, int max_features,
               FeatureSet* out) override {
-    detectors::DetectWith("sift", *sift_, sift_.get(), bucketing_, image, mask, max_features, out);
+    detectors::DetectWith("sift", *sift_, sift_.get(), bucketing_, image, mask, max_features, out,
+                          detectors::CandidateCount(n_features_, bucketing_));
   }
 
  private:
