@@ -12,6 +12,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstring>
+#include <immintrin.h>
 #include <limits>
 #include <string>
 
@@ -39,6 +40,49 @@ __attribute__((target("popcnt"))) inline void HammingWordsPopcnt(const uchar* a,
 
 inline bool PopcntAvailable() {
   static const bool available = __builtin_cpu_supports("popcnt");
+  return available;
+}
+
+// The same with AVX-512's vector popcount (VPOPCNTQ), eight descriptors a step, for 1, 2, 4 or 8
+// words (ORB's 32 bytes are 4, BRISK's 64 bytes 8): the eight descriptors fill `words` 512-bit
+// registers, whole descriptors to a register; their word counts are summed by rounds of adding
+// even to odd lanes across register pairs, which keeps the descriptors in order and halves the
+// registers, until one holds the eight totals. The remainder goes word by word. Compiled for
+// those instructions alone (a function attribute, no -march): callers check
+// Avx512PopcntAvailable() first. (No _mm512_broadcast or _mm512_reduce: GCC 12 warns about
+// their undefined-vector placeholders.)
+__attribute__((target("popcnt,avx512f,avx512vpopcntdq"))) inline void HammingWordsAvx512(
+    const uchar* a, const uchar* b, int n, int words, int* out) {
+  int j = 0;
+  if (words == 1 || words == 2 || words == 4 || words == 8) {
+    uint64_t repeated[8];
+    for (int k = 0; k < 8; k += words) std::memcpy(repeated + k, a, 8 * static_cast<size_t>(words));
+    const __m512i av = _mm512_loadu_si512(repeated);
+    const __m512i even = _mm512_setr_epi64(0, 2, 4, 6, 8, 10, 12, 14);
+    const __m512i odd = _mm512_setr_epi64(1, 3, 5, 7, 9, 11, 13, 15);
+    const int step_bytes = 64 * words;  // eight descriptors
+    for (; j + 8 <= n; j += 8, b += step_bytes) {
+      __m512i v[8];
+      for (int k = 0; k < words; ++k) {
+        v[k] = _mm512_popcnt_epi64(_mm512_xor_si512(av, _mm512_loadu_si512(b + 64 * k)));
+      }
+      for (int m = words; m > 1; m /= 2) {
+        for (int k = 0; k < m / 2; ++k) {
+          v[k] = _mm512_add_epi64(_mm512_permutex2var_epi64(v[2 * k], even, v[2 * k + 1]),
+                                  _mm512_permutex2var_epi64(v[2 * k], odd, v[2 * k + 1]));
+        }
+      }
+      _mm256_storeu_si256(reinterpret_cast<__m256i*>(out + j),
+                          _mm512_maskz_cvtepi64_epi32(0xFF, v[0]));
+    }
+  }
+  if (j < n) HammingWordsPopcnt(a, b, n - j, words, out + j);
+}
+
+inline bool Avx512PopcntAvailable() {
+  static const bool available = __builtin_cpu_supports("avx512f") &&
+                                __builtin_cpu_supports("avx512vpopcntdq") &&
+                                __builtin_cpu_supports("popcnt");
   return available;
 }
 
@@ -102,10 +146,16 @@ class DescriptorDistance {
   static void HammingRow(const cv::Mat& a_rows, int i, const cv::Mat& b_rows, int* out) {
     const int bytes = a_rows.cols * static_cast<int>(a_rows.elemSize());
     const uchar* a = a_rows.ptr<uchar>(i);
-    if (bytes % 8 == 0 && bytes <= 64 && b_rows.isContinuous() &&
-        descriptor_detail::PopcntAvailable()) {
-      descriptor_detail::HammingWordsPopcnt(a, b_rows.ptr<uchar>(0), b_rows.rows, bytes / 8, out);
-      return;
+    if (bytes % 8 == 0 && bytes <= 64 && b_rows.isContinuous()) {
+      if ((bytes == 8 || bytes == 16 || bytes == 32 || bytes == 64) &&
+          descriptor_detail::Avx512PopcntAvailable()) {
+        descriptor_detail::HammingWordsAvx512(a, b_rows.ptr<uchar>(0), b_rows.rows, bytes / 8, out);
+        return;
+      }
+      if (descriptor_detail::PopcntAvailable()) {
+        descriptor_detail::HammingWordsPopcnt(a, b_rows.ptr<uchar>(0), b_rows.rows, bytes / 8, out);
+        return;
+      }
     }
     for (int j = 0; j < b_rows.rows; ++j)
       out[j] = cv::hal::normHamming(a, b_rows.ptr<uchar>(j), bytes);

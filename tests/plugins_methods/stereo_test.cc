@@ -73,10 +73,11 @@ int RunRowDescriptor(const ParamValues& params, const cv::Mat& left, const cv::M
 }
 
 TEST(DescriptorDistance, HammingRowEqualsOpenCvsHammingNorm) {
-  // 32 bytes (ORB) and 64 bytes (BRISK) take the popcnt path where the CPU has it, 61 bytes
-  // (AKAZE's M-LDB) and a non-continuous block of rows the per-pair fallback.
+  // 32 bytes (ORB), 64 (BRISK) and 16 take the vector kernel where the CPU has AVX-512 VPOPCNTQ,
+  // 24 the popcnt one, 61 bytes (AKAZE's M-LDB) and a non-continuous block of rows the per-pair
+  // fallback.
   cv::RNG rng(3);
-  for (int bytes : {32, 64, 61}) {
+  for (int bytes : {32, 64, 16, 24, 61}) {
     cv::Mat a(5, bytes, CV_8U), b(300, bytes, CV_8U);
     rng.fill(a, cv::RNG::UNIFORM, 0, 256);
     rng.fill(b, cv::RNG::UNIFORM, 0, 256);
@@ -96,6 +97,40 @@ TEST(DescriptorDistance, HammingRowEqualsOpenCvsHammingNorm) {
       EXPECT_EQ(out[7], 0);
     }
   }
+}
+
+// Each kernel behind HammingRow on its own (those this CPU can run), for every width it takes and
+// row counts around its step of eight, so that a CPU without AVX-512 does not leave that path
+// untested where it runs, and the remainder handling is covered.
+TEST(DescriptorDistance, EveryHammingKernelEqualsOpenCvsHammingNorm) {
+  using descriptor_detail::HammingWordsAvx512;
+  using descriptor_detail::HammingWordsPopcnt;
+  if (!descriptor_detail::PopcntAvailable()) GTEST_SKIP() << "no popcnt on this CPU";
+  const bool avx512 = descriptor_detail::Avx512PopcntAvailable();
+  cv::RNG rng(5);
+  for (int words = 1; words <= 8; ++words) {
+    const int bytes = 8 * words;
+    cv::Mat a(1, bytes, CV_8U), b(27, bytes, CV_8U);
+    rng.fill(a, cv::RNG::UNIFORM, 0, 256);
+    rng.fill(b, cv::RNG::UNIFORM, 0, 256);
+    b.row(9).setTo(cv::Scalar(255));
+    a.copyTo(b.row(20));
+    for (int n : {0, 1, 7, 8, 9, 16, 17, 27}) {
+      std::vector<int> popcnt(n + 1, -1), vector(n + 1, -1);
+      HammingWordsPopcnt(a.data, b.data, n, words, popcnt.data());
+      if (avx512) HammingWordsAvx512(a.data, b.data, n, words, vector.data());
+      for (int j = 0; j < n; ++j) {
+        const int expected = static_cast<int>(cv::norm(a, b.row(j), cv::NORM_HAMMING));
+        ASSERT_EQ(popcnt[j], expected) << words << " words, n " << n << ", row " << j;
+        if (avx512) {
+          ASSERT_EQ(vector[j], expected) << words << " words, n " << n << ", row " << j;
+        }
+      }
+      EXPECT_EQ(popcnt[n], -1) << "wrote past n";
+      EXPECT_EQ(vector[n], -1) << "wrote past n";
+    }
+  }
+  if (!avx512) GTEST_SKIP() << "popcnt kernel checked; no AVX-512 VPOPCNTQ on this CPU";
 }
 
 TEST(RowDescriptor, MatchesShiftedTextureWithTheKnownDisparity) {
