@@ -2,6 +2,7 @@
 // image pairs with a known disparity and on constructed features with known answers.
 #include "methods_test_util.h"
 #include "plugins/common/descriptor_distance.h"
+#include "plugins/stereo/row_descriptor/scan_row.h"
 
 #include <Eigen/Geometry>
 #include <gtest/gtest.h>
@@ -9,6 +10,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <random>
 #include <vector>
 
@@ -131,6 +133,38 @@ TEST(DescriptorDistance, EveryHammingKernelEqualsOpenCvsHammingNorm) {
     }
   }
   if (!avx512) GTEST_SKIP() << "popcnt kernel checked; no AVX-512 VPOPCNTQ on this CPU";
+}
+
+// The AVX-512 scan of a row of the global search against the plain one: rows of every length
+// around its step of sixteen, few distinct distances (many ties: the best must be the first of
+// equal ones, the second equal to the best), columns updated over several rows.
+TEST(RowDescriptor, VectorRowScanEqualsThePlainOne) {
+  using row_descriptor_detail::ScanRow;
+  using row_descriptor_detail::ScanRowAvx512;
+  if (!row_descriptor_detail::Avx512Available()) GTEST_SKIP() << "no AVX-512F on this CPU";
+  constexpr int kNone = std::numeric_limits<int>::max();
+  std::mt19937 gen(6);
+  for (int spread : {3, 256}) {
+    std::uniform_int_distribution<int> dist(0, spread);
+    for (size_t n : {0, 1, 15, 16, 17, 31, 32, 33, 100, 1500}) {
+      std::vector<int> col_best_a(n, kNone), col_best_b(n, kNone), col_arg_a(n, -1),
+          col_arg_b(n, -1);
+      for (int i = 0; i < 6; ++i) {
+        std::vector<int> row(n);
+        for (int& d : row) d = dist(gen);
+        int best_a = kNone, second_a = kNone, arg_a = -1, best_b = 0, second_b = 0, arg_b = 0;
+        ScanRow(row.data(), 0, n, i, col_best_a.data(), col_arg_a.data(), &best_a, &second_a,
+                &arg_a);
+        ScanRowAvx512(row.data(), n, i, kNone, col_best_b.data(), col_arg_b.data(), &best_b,
+                      &second_b, &arg_b);
+        ASSERT_EQ(best_b, best_a) << "n " << n << " row " << i;
+        ASSERT_EQ(second_b, second_a) << "n " << n << " row " << i;
+        ASSERT_EQ(arg_b, arg_a) << "n " << n << " row " << i;
+        ASSERT_EQ(col_best_b, col_best_a) << "n " << n << " row " << i;
+        ASSERT_EQ(col_arg_b, col_arg_a) << "n " << n << " row " << i;
+      }
+    }
+  }
 }
 
 TEST(RowDescriptor, MatchesShiftedTextureWithTheKnownDisparity) {

@@ -20,6 +20,7 @@
 //   (a repeated pattern elsewhere in the image does not make a match ambiguous) at less cost.
 #include "plugins/common/descriptor_distance.h"
 #include "plugins/common/subpixel_disparity.h"
+#include "plugins/stereo/row_descriptor/scan_row.h"
 #include "stereobench/plugin.h"
 
 #include <opencv2/core.hpp>
@@ -219,14 +220,22 @@ class RowDescriptorMatcher : public StereoMatcher {
       if (binary) {
         DescriptorDistance::HammingRow(left_desc_, static_cast<int>(a), right_desc_,
                                        hamming_row_.data());
-        int ibest = 0, isecond = 0;
-        ScanRow(hamming_row_.data(), n_right, i, std::numeric_limits<int>::max(),
-                col_best_int_.data(), &ibest, &isecond, &best_b);
+        constexpr int kNone = std::numeric_limits<int>::max();
+        int ibest = kNone, isecond = kNone;
+        if (row_descriptor_detail::Avx512Available()) {
+          row_descriptor_detail::ScanRowAvx512(hamming_row_.data(), n_right, i, kNone,
+                                               col_best_int_.data(), col_arg_.data(), &ibest,
+                                               &isecond, &best_b);
+        } else {
+          row_descriptor_detail::ScanRow(hamming_row_.data(), 0, n_right, i, col_best_int_.data(),
+                                         col_arg_.data(), &ibest, &isecond, &best_b);
+        }
         best = static_cast<float>(ibest);
         second = isecond == std::numeric_limits<int>::max() ? kInf : static_cast<float>(isecond);
       } else {
-        ScanRow(distances_.ptr<float>(static_cast<int>(a)), n_right, i, kInf,
-                col_best_float_.data(), &best, &second, &best_b);
+        row_descriptor_detail::ScanRow(distances_.ptr<float>(static_cast<int>(a)), 0, n_right, i,
+                                       col_best_float_.data(), col_arg_.data(), &best, &second,
+                                       &best_b);
       }
       if (best_b < 0) continue;
       if (o_.ratio < 1.0 && second < kInf && best >= o_.ratio * second) continue;  // ambiguous
@@ -249,32 +258,6 @@ class RowDescriptorMatcher : public StereoMatcher {
       best_left_dist_[right_rows_[b]] =
           binary ? static_cast<float>(col_best_int_[b]) : col_best_float_[b];
     }
-  }
-
-  // One row of the global search: the best and second-best distance of left feature `i` and the
-  // index of the best, and each column's best distance so far (col_best_, col_arg_).
-  template <typename T>
-  void ScanRow(const T* row, size_t n, int i, T none, T* col_best, T* best, T* second,
-               int* best_b) {
-    T b1 = none, b2 = none;
-    int arg = -1;
-    for (size_t b = 0; b < n; ++b) {
-      const T dist = row[b];
-      if (dist < b1) {
-        b2 = b1;
-        b1 = dist;
-        arg = static_cast<int>(b);
-      } else if (dist < b2) {
-        b2 = dist;
-      }
-      if (dist < col_best[b]) {
-        col_best[b] = dist;
-        col_arg_[b] = i;
-      }
-    }
-    *best = b1;
-    *second = b2;
-    *best_b = arg;
   }
 
   RowDescriptorOptions o_;

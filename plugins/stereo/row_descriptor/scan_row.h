@@ -1,0 +1,102 @@
+// One row of the row_descriptor plugin's global search: for left feature `i`'s distances to every
+// right feature, the best and second-best distance and the index of the best, and each column's
+// best distance so far with the left feature that has it. Header-only so that the test can check
+// the AVX-512 version against the plain one.
+#ifndef STEREOBENCH_PLUGINS_STEREO_ROW_DESCRIPTOR_SCAN_ROW_H_
+#define STEREOBENCH_PLUGINS_STEREO_ROW_DESCRIPTOR_SCAN_ROW_H_
+
+#include <algorithm>
+#include <cstddef>
+#include <immintrin.h>
+
+namespace stereobench {
+namespace row_descriptor_detail {
+
+// The running state of a row: *best and *second start at `none`, *best_b at -1. Ties: the best
+// is the first of equal distances; a distance equal to the best is also the second best.
+template <typename T>
+void ScanRow(const T* row, size_t begin, size_t n, int i, T* col_best, int* col_arg, T* best,
+             T* second, int* best_b) {
+  T b1 = *best, b2 = *second;
+  int arg = *best_b;
+  for (size_t b = begin; b < n; ++b) {
+    const T dist = row[b];
+    if (dist < b1) {
+      b2 = b1;
+      b1 = dist;
+      arg = static_cast<int>(b);
+    } else if (dist < b2) {
+      b2 = dist;
+    }
+    if (dist < col_best[b]) {
+      col_best[b] = dist;
+      col_arg[b] = i;
+    }
+  }
+  *best = b1;
+  *second = b2;
+  *best_b = arg;
+}
+
+// The same for int distances, sixteen at a time with AVX-512F: each lane keeps its own best,
+// second and first index of the best (its indices rise, so a strict "less" keeps the first),
+// the lanes are merged (the best of all, of equal bests the lowest index; the second is the
+// smallest of every lane's second and the other lanes' bests), and the rest of the row goes
+// through ScanRow. Compiled for AVX-512F alone (a function attribute): callers check
+// Avx512Available() first.
+__attribute__((target("avx512f"))) inline void ScanRowAvx512(const int* row, size_t n, int i,
+                                                             int none, int* col_best, int* col_arg,
+                                                             int* best, int* second, int* best_b) {
+  *best = *second = none;
+  *best_b = -1;
+  const size_t vec_n = n - n % 16;
+  if (vec_n > 0) {
+    __m512i m1 = _mm512_set1_epi32(none), m2 = m1, a1 = _mm512_set1_epi32(-1);
+    __m512i index = _mm512_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15);
+    const __m512i sixteen = _mm512_set1_epi32(16), iv = _mm512_set1_epi32(i);
+    for (size_t b = 0; b < vec_n; b += 16) {
+      const __m512i d = _mm512_loadu_si512(row + b);
+      const __mmask16 lt1 = _mm512_cmplt_epi32_mask(d, m1);
+      // (The masked min with m2 as its source: GCC 12 warns about _mm512_min_epi32's undefined
+      // placeholder vector.)
+      m2 = _mm512_mask_blend_epi32(lt1, _mm512_mask_min_epi32(m2, 0xFFFF, m2, d), m1);
+      m1 = _mm512_mask_blend_epi32(lt1, m1, d);
+      a1 = _mm512_mask_blend_epi32(lt1, a1, index);
+      index = _mm512_add_epi32(index, sixteen);
+      const __m512i c = _mm512_loadu_si512(col_best + b);
+      const __mmask16 lt_col = _mm512_cmplt_epi32_mask(d, c);
+      _mm512_mask_storeu_epi32(col_best + b, lt_col, d);
+      _mm512_mask_storeu_epi32(col_arg + b, lt_col, iv);
+    }
+    alignas(64) int l1[16], l2[16], la[16];
+    _mm512_store_si512(l1, m1);
+    _mm512_store_si512(l2, m2);
+    _mm512_store_si512(la, a1);
+    int lane = -1;
+    for (int k = 0; k < 16; ++k) {
+      if (la[k] >= 0 && (lane < 0 || l1[k] < l1[lane] || (l1[k] == l1[lane] && la[k] < la[lane])))
+        lane = k;
+    }
+    if (lane >= 0) {
+      int s = none;
+      for (int k = 0; k < 16; ++k) {
+        s = std::min(s, l2[k]);
+        if (k != lane) s = std::min(s, l1[k]);
+      }
+      *best = l1[lane];
+      *second = s;
+      *best_b = la[lane];
+    }
+  }
+  ScanRow(row, vec_n, n, i, col_best, col_arg, best, second, best_b);
+}
+
+inline bool Avx512Available() {
+  static const bool available = __builtin_cpu_supports("avx512f");
+  return available;
+}
+
+}  // namespace row_descriptor_detail
+}  // namespace stereobench
+
+#endif  // STEREOBENCH_PLUGINS_STEREO_ROW_DESCRIPTOR_SCAN_ROW_H_
