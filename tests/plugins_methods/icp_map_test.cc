@@ -316,6 +316,48 @@ TEST(PointTree, NearestEqualsBruteForce) {
   }
 }
 
+// The candidate caches against the plain tree: queries that drift in small steps (the cache
+// reused) and now and then jump (collected again), many starting on a point (distance 0) or with
+// nothing within the distance; the same answers and squared distances, step by step.
+TEST(PointTree, MovingNearestEqualsTheTreesAnswer) {
+  using icp_detail::MovingNearest;
+  using icp_detail::PointTree;
+  std::mt19937 gen(9);
+  std::uniform_real_distribution<float> u(-2, 2), step(-0.02f, 0.02f);
+  const int n = 3000;
+  std::vector<float> xyz(3 * n);
+  for (float& v : xyz) v = u(gen);
+  for (int i = 10; i < 20; ++i) std::copy(&xyz[0], &xyz[3], &xyz[3 * i]);  // ties
+  PointTree tree;
+  tree.Build(xyz.data(), n);
+  const float max_dist = 0.15f;
+  MovingNearest moving;
+  moving.Reset(&tree, xyz.data(), 200, max_dist, 0.1f * max_dist);
+  std::vector<float> q(3 * 200);
+  for (int i = 0; i < 200; ++i) {
+    for (int a = 0; a < 3; ++a) q[3 * i + a] = i % 4 == 0 ? xyz[3 * i + a] : u(gen) * 1.2f;
+  }
+  int found = 0;
+  for (int it = 0; it < 40; ++it) {
+    for (int i = 0; i < 200; ++i) {
+      float* p = &q[3 * i];
+      if (it > 0) {
+        for (int a = 0; a < 3; ++a) p[a] += (it % 13 == 0 ? 10 : 1) * step(gen);
+      }
+      float expected_sq = -1, sq = -1;
+      const int expected = tree.Nearest(p, max_dist * max_dist, &expected_sq);
+      const int got = moving.Nearest(i, p, &sq);
+      ASSERT_EQ(got, expected) << "iteration " << it << " query " << i;
+      if (got >= 0) {
+        ASSERT_EQ(sq, expected_sq) << "iteration " << it << " query " << i;
+        ++found;
+      }
+    }
+  }
+  EXPECT_GT(found, 200 * 40 / 4);       // not only "none"
+  EXPECT_LT(found, 200 * 40 * 9 / 10);  // and not only found
+}
+
 TEST(IcpMap, InvalidWhenTooFewPoints) {
   auto est = Create<Estimator>("icp_map");
   FeatureSet few;

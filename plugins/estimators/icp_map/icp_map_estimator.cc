@@ -79,7 +79,13 @@ class IcpOneTreePerAlignment : public pcl::IterativeClosestPoint<pcl::PointXYZ, 
     target_tree_.Build(target_xyz_.data(), target_->size());
     Pack(*input_, &source_xyz_);
     if (use_reciprocal_correspondence_) source_tree_.Build(source_xyz_.data(), input_->size());
-    nearest_.assign(moved.size(), -1);
+    // A source point's map candidates stay valid while it moves less than a tenth of the
+    // correspondence distance (5 cm at 0.5 m) from where they were collected.
+    const float max_dist = static_cast<float>(corr_dist_threshold_);
+    nearest_.Reset(&target_tree_, target_xyz_.data(), moved.size(), max_dist, 0.1f * max_dist);
+    // Likewise the map points moved back into the source frame, for the reciprocal check.
+    nearest_back_.Reset(&source_tree_, source_xyz_.data(), target_->size(), max_dist,
+                        0.1f * max_dist);
 
     convergence_criteria_->setMaximumIterations(max_iterations_);
     convergence_criteria_->setRelativeMSE(euclidean_fitness_epsilon_);
@@ -87,31 +93,21 @@ class IcpOneTreePerAlignment : public pcl::IterativeClosestPoint<pcl::PointXYZ, 
     convergence_criteria_->setRotationThreshold(transformation_rotation_epsilon_ > 0
                                                     ? transformation_rotation_epsilon_
                                                     : 1.0 - transformation_epsilon_);
-    const float max_sq = static_cast<float>(corr_dist_threshold_ * corr_dist_threshold_);
     do {
       previous_transformation_ = transformation_;
       correspondences_->clear();
       const Matrix4 source_from_moved = final_transformation_.inverse();
       for (int i = 0; i < static_cast<int>(moved.size()); ++i) {
-        const float* q = moved[i].data;
-        float bound = max_sq;
-        if (nearest_[i] >= 0) {
-          bound = std::min(bound, icp_detail::SquaredDistance(q, &target_xyz_[3 * nearest_[i]]));
-        }
         float sq = 0;
-        const int t = target_tree_.Nearest(q, bound, &sq);
-        nearest_[i] = t;
+        const int t = nearest_.Nearest(i, moved[i].data, &sq);
         if (t < 0) continue;
         if (use_reciprocal_correspondence_) {
           // Reciprocal: no source point nearer to the map point than source point i.
           const Eigen::Vector3f back =
               source_from_moved.topLeftCorner<3, 3>() * (*target_)[t].getVector3fMap() +
               source_from_moved.topRightCorner<3, 1>();
-          const float back_bound = icp_detail::SquaredDistance(back.data(), &source_xyz_[3 * i]);
           float back_sq = 0;
-          if (back_bound > max_sq || source_tree_.Nearest(back.data(), back_bound, &back_sq) != i) {
-            continue;
-          }
+          if (nearest_back_.Nearest(t, back.data(), &back_sq) != i) continue;
         }
         correspondences_->emplace_back(i, t, sq);
       }
@@ -140,7 +136,8 @@ class IcpOneTreePerAlignment : public pcl::IterativeClosestPoint<pcl::PointXYZ, 
  private:
   icp_detail::PointTree target_tree_, source_tree_;
   std::vector<float> target_xyz_, source_xyz_;  // packed copies of target_ and input_
-  std::vector<int> nearest_;  // per source point: its nearest map point last iteration, or -1
+  icp_detail::MovingNearest nearest_;           // the source points' nearest map points
+  icp_detail::MovingNearest nearest_back_;      // the map points' nearest source points
   float max_displacement_ = 0;
 };
 

@@ -14,6 +14,7 @@
 #define STEREOBENCH_PLUGINS_ESTIMATORS_ICP_MAP_POINT_TREE_H_
 
 #include <algorithm>
+#include <cmath>
 #include <cstddef>
 #include <vector>
 
@@ -33,16 +34,22 @@ class PointTree {
   // Builds the tree over n packed points (x, y, z each), which it copies. Indices in answers are
   // positions in this array.
   void Build(const float* xyz, size_t n) {
+    entries_.resize(n);
+    for (size_t i = 0; i < n; ++i) {
+      entries_[i] = Entry{{xyz[3 * i], xyz[3 * i + 1], xyz[3 * i + 2]}, static_cast<int>(i)};
+    }
+    nodes_.clear();
+    if (n > 0) {
+      nodes_.reserve(2 * (n / kLeafSize + 1));
+      BuildNode(0, static_cast<int>(n));
+    }
+    // Leaves read their points in tree order: contiguous.
     points_.resize(3 * n);
     ids_.resize(n);
-    for (size_t i = 0; i < n; ++i) ids_[i] = static_cast<int>(i);
-    nodes_.clear();
-    if (n == 0) return;
-    nodes_.reserve(2 * (n / kLeafSize + 1));
-    BuildNode(xyz, 0, static_cast<int>(n));
-    // Leaves read their points in tree order: contiguous.
-    for (size_t i = 0; i < n; ++i)
-      std::copy(xyz + 3 * ids_[i], xyz + 3 * ids_[i] + 3, &points_[3 * i]);
+    for (size_t i = 0; i < n; ++i) {
+      std::copy(entries_[i].p, entries_[i].p + 3, &points_[3 * i]);
+      ids_[i] = entries_[i].id;
+    }
   }
 
   size_t size() const { return ids_.size(); }
@@ -57,6 +64,12 @@ class PointTree {
     return best.index;
   }
 
+  // Appends the index of every point with a squared distance to q <= radius_sq to *out (in no
+  // particular order).
+  void Within(const float* q, float radius_sq, std::vector<int>* out) const {
+    if (!nodes_.empty()) Collect(0, q, radius_sq, out);
+  }
+
  private:
   struct Node {
     int axis;        // split axis 0..2, or -1 for a leaf
@@ -64,21 +77,25 @@ class PointTree {
     int begin, end;  // leaf: its points [begin, end) in tree order
     int right;       // right child (the left child is the next node)
   };
+  struct Entry {
+    float p[3];
+    int id;
+  };
   struct Best {
     float sq;   // the bound, then the best squared distance found
     int index;  // -1 until a point within the bound is found
   };
 
-  int BuildNode(const float* xyz, int begin, int end) {
+  int BuildNode(int begin, int end) {
     const int id = static_cast<int>(nodes_.size());
     nodes_.push_back(Node{-1, 0.0f, begin, end, -1});
     if (end - begin <= kLeafSize) return id;
     float lo[3], hi[3];
-    for (int a = 0; a < 3; ++a) lo[a] = hi[a] = xyz[3 * ids_[begin] + a];
+    for (int a = 0; a < 3; ++a) lo[a] = hi[a] = entries_[begin].p[a];
     for (int i = begin + 1; i < end; ++i) {
       for (int a = 0; a < 3; ++a) {
-        lo[a] = std::min(lo[a], xyz[3 * ids_[i] + a]);
-        hi[a] = std::max(hi[a], xyz[3 * ids_[i] + a]);
+        lo[a] = std::min(lo[a], entries_[i].p[a]);
+        hi[a] = std::max(hi[a], entries_[i].p[a]);
       }
     }
     int axis = 0;
@@ -87,11 +104,11 @@ class PointTree {
     }
     if (hi[axis] == lo[axis]) return id;  // all points equal: one leaf
     const int mid = begin + (end - begin) / 2;
-    std::nth_element(ids_.begin() + begin, ids_.begin() + mid, ids_.begin() + end,
-                     [xyz, axis](int a, int b) { return xyz[3 * a + axis] < xyz[3 * b + axis]; });
-    const float split = xyz[3 * ids_[mid] + axis];
-    BuildNode(xyz, begin, mid);
-    const int right = BuildNode(xyz, mid, end);
+    std::nth_element(entries_.begin() + begin, entries_.begin() + mid, entries_.begin() + end,
+                     [axis](const Entry& a, const Entry& b) { return a.p[axis] < b.p[axis]; });
+    const float split = entries_[mid].p[axis];
+    BuildNode(begin, mid);
+    const int right = BuildNode(mid, end);
     nodes_[id].axis = axis;
     nodes_[id].split = split;
     nodes_[id].right = right;
@@ -119,9 +136,95 @@ class PointTree {
     if (diff * diff <= best->sq) Search(far_child, q, best);
   }
 
-  std::vector<float> points_;  // packed x, y, z in tree order
-  std::vector<int> ids_;       // tree order -> index in the array given to Build
-  std::vector<Node> nodes_;    // depth first, root at 0
+  void Collect(int node_id, const float* q, float radius_sq, std::vector<int>* out) const {
+    const Node& node = nodes_[node_id];
+    if (node.axis < 0) {
+      for (int i = node.begin; i < node.end; ++i) {
+        if (SquaredDistance(q, &points_[3 * i]) <= radius_sq) out->push_back(ids_[i]);
+      }
+      return;
+    }
+    const float diff = q[node.axis] - node.split;
+    if (diff <= 0 || diff * diff <= radius_sq) Collect(node_id + 1, q, radius_sq, out);
+    if (diff >= 0 || diff * diff <= radius_sq) Collect(node.right, q, radius_sq, out);
+  }
+
+  std::vector<float> points_;   // packed x, y, z in tree order
+  std::vector<Entry> entries_;  // Build's scratch: the points with their indices
+  std::vector<int> ids_;        // tree order -> index in the array given to Build
+  std::vector<Node> nodes_;     // depth first, root at 0
+};
+
+// Nearest points within max_dist for queries that move a little at a time (the ICP's source
+// points over its iterations), with the same answers as PointTree::Nearest(q, max_dist^2).
+//
+// The first query of a point looks up its nearest point (at distance d0, or none within max_dist)
+// and collects every point within r = d0 + 2 * slack (max_dist + slack without one) of where it
+// is: its candidates. While the point stays within `slack` of that spot, the answer is among them,
+// by the triangle inequality: the nearest point is at most d0 + slack away (the old one is), so
+// within d0 + 2 * slack of the spot; and a point within max_dist of it lies within max_dist +
+// slack of the spot. A query then scans its few candidates instead of descending the tree; a
+// point that moved farther collects them again. r is padded by 0.1 mm against rounding in
+// float distances.
+class MovingNearest {
+ public:
+  void Reset(const PointTree* tree, const float* xyz, size_t n_queries, float max_dist,
+             float slack) {
+    tree_ = tree;
+    xyz_ = xyz;
+    max_dist_ = max_dist;
+    max_sq_ = max_dist * max_dist;
+    slack_ = slack;
+    slack_sq_ = slack * slack;
+    caches_.assign(n_queries, Cache{});
+    ids_.clear();
+    coords_.clear();
+  }
+
+  // The nearest point to q, the current position of query `i`, with a squared distance <=
+  // max_dist^2 (its squared distance in *sq), or -1. Equally near points: the lowest index.
+  int Nearest(size_t i, const float* q, float* sq) {
+    Cache& c = caches_[i];
+    if (c.begin < 0 || SquaredDistance(q, c.anchor) > slack_sq_) Collect(q, &c);
+    int best = -1;
+    float best_sq = max_sq_;
+    for (int k = c.begin; k < c.end; ++k) {
+      const float d = SquaredDistance(q, &coords_[3 * k]);
+      if (d < best_sq || (d == best_sq && (best < 0 || ids_[k] < best))) {
+        best_sq = d;
+        best = ids_[k];
+      }
+    }
+    if (best >= 0) *sq = best_sq;
+    return best;
+  }
+
+ private:
+  struct Cache {
+    float anchor[3] = {0, 0, 0};
+    int begin = -1, end = -1;  // its candidates in ids_ / coords_
+  };
+
+  void Collect(const float* q, Cache* c) {
+    float sq = 0;
+    const int nearest = tree_->Nearest(q, max_sq_, &sq);
+    const float r = (nearest >= 0 ? std::sqrt(sq) + 2 * slack_ : max_dist_ + slack_) + 1e-4f;
+    std::copy(q, q + 3, c->anchor);
+    c->begin = static_cast<int>(ids_.size());
+    tree_->Within(q, r * r, &ids_);
+    c->end = static_cast<int>(ids_.size());
+    coords_.resize(3 * ids_.size());
+    for (int k = c->begin; k < c->end; ++k) {
+      std::copy(xyz_ + 3 * ids_[k], xyz_ + 3 * ids_[k] + 3, &coords_[3 * k]);
+    }
+  }
+
+  const PointTree* tree_ = nullptr;
+  const float* xyz_ = nullptr;
+  float max_dist_ = 0, max_sq_ = 0, slack_ = 0, slack_sq_ = 0;
+  std::vector<Cache> caches_;
+  std::vector<int> ids_;       // every query's candidates, back to back
+  std::vector<float> coords_;  // their packed coordinates
 };
 
 }  // namespace icp_detail
