@@ -107,15 +107,20 @@ int Replenish(const FeatureSet& detections, int target, float min_distance_px, i
     }
     return false;
   };
-  for (const Feature& f : features->features) grid[key(f.left)].push_back(f.left);
+  // Without a spacing there is nothing to look up: no grid (1,500 hashed cells a frame).
+  if (min_distance_px > 0) {
+    for (const Feature& f : features->features) grid[key(f.left)].push_back(f.left);
+  }
 
   const bool with_descriptors = !detections.descriptors.empty();
   std::vector<int> chosen;
   for (size_t i = 0; i < detections.size(); ++i) {
     if (static_cast<int>(features->size() + chosen.size()) >= target) break;
     const Feature& d = detections.features[i];
-    if (min_distance_px > 0 && near(d.left)) continue;
-    grid[key(d.left)].push_back(d.left);
+    if (min_distance_px > 0) {
+      if (near(d.left)) continue;
+      grid[key(d.left)].push_back(d.left);
+    }
     chosen.push_back(static_cast<int>(i));
   }
   if (chosen.empty()) return 0;
