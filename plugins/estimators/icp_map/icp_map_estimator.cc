@@ -51,15 +51,18 @@ void Pack(const Cloud& cloud, std::vector<float>* packed) {
 // force_no_recompute), and the reciprocal query for a map point runs against one tree of the
 // source points where they were given, with the map point moved back by the inverse of the
 // current estimate: a rigid motion preserves distances, so the nearest source point is the same
-// one. Every query is bounded (icp_detail::PointTree): by the correspondence distance, and for a
-// source point by its distance to the map point that was its nearest in the previous iteration;
-// a reciprocal query by the distance to the source point it must find, so it only looks for a
-// nearer one. The loop below is IterativeClosestPoint::computeTransformation (PCL 1.13) with those
-// changes; the correspondences are the same (up to exact ties between equidistant points).
+// one. The trees are the plugin's own (icp_detail::PointTree), and each query point keeps the few
+// tree points near it while it moves less than a tenth of the correspondence distance
+// (icp_detail::MovingNearest): a source point its map points, a map point moved back its source
+// points; in most iterations a query scans that short list instead of descending a tree. The
+// loop below is IterativeClosestPoint::computeTransformation (PCL 1.13) with those changes; the
+// correspondences are the same (equally near points: the lowest index; PCL's FLANN tree breaks
+// such ties by its own order, which is why icp_map drops repeated points, see
+// DropRepeatedPoints).
 class IcpOneTreePerAlignment : public pcl::IterativeClosestPoint<pcl::PointXYZ, pcl::PointXYZ> {
  public:
   int iterations() const { return nr_iterations_; }
-  // The target's tree and points, valid after align(): for the caller's inlier count.
+  // The target's tree, valid after align(): for the caller's inlier count.
   const icp_detail::PointTree& target_tree() const { return target_tree_; }
   // The largest distance any source point moved from where it was given (at the guess), over
   // all iterations of the last align().
@@ -84,8 +87,10 @@ class IcpOneTreePerAlignment : public pcl::IterativeClosestPoint<pcl::PointXYZ, 
     const float max_dist = static_cast<float>(corr_dist_threshold_);
     nearest_.Reset(&target_tree_, target_xyz_.data(), moved.size(), max_dist, 0.1f * max_dist);
     // Likewise the map points moved back into the source frame, for the reciprocal check.
-    nearest_back_.Reset(&source_tree_, source_xyz_.data(), target_->size(), max_dist,
-                        0.1f * max_dist);
+    if (use_reciprocal_correspondence_) {
+      nearest_back_.Reset(&source_tree_, source_xyz_.data(), target_->size(), max_dist,
+                          0.1f * max_dist);
+    }
 
     convergence_criteria_->setMaximumIterations(max_iterations_);
     convergence_criteria_->setRelativeMSE(euclidean_fitness_epsilon_);

@@ -1,13 +1,13 @@
 // Exact nearest neighbours in a fixed set of 3-D points, within a bound: a k-d tree for the ICP
-// loop of the icp_map plugin.
+// loop of the icp_map plugin, and MovingNearest, which answers the same queries for points that
+// move a little at a time from short lists of candidates.
 //
-// Each query carries an upper bound on the squared distance it cares about: the ICP's
-// correspondence distance, or tighter, the distance to the point that was nearest in the previous
-// iteration (the nearest point now can only be as near or nearer). The search never descends into a
-// cell farther than the bound, so a query whose answer barely moved costs a few leaves. FLANN's k-d
-// tree (what pcl::KdTreeFLANN wraps) cannot take a bound per query in a batch, allocates a vector
-// per query and calls its result set virtually; this does neither. The answer is the same nearest
-// point as FLANN's; only exact ties between equidistant points may be broken differently.
+// Each query carries an upper bound on the squared distance it cares about (the ICP's
+// correspondence distance): the search never descends into a cell farther than the bound, or than
+// the best point found so far. FLANN's k-d tree (what pcl::KdTreeFLANN wraps) cannot take a bound
+// per query in a batch, allocates a vector per query and calls its result set virtually; this does
+// neither. The answer is the nearest point, as FLANN's is; of equally near points the lowest
+// index (FLANN: whichever its traversal meets first).
 //
 // Header-only, no PCL: the unit test checks it against brute force.
 #ifndef STEREOBENCH_PLUGINS_ESTIMATORS_ICP_MAP_POINT_TREE_H_
@@ -55,7 +55,7 @@ class PointTree {
   size_t size() const { return ids_.size(); }
 
   // The index of the nearest point to q with a squared distance <= bound_sq (its squared distance
-  // in *sq), or -1 when there is none (*sq untouched).
+  // in *sq), or -1 when there is none (*sq untouched). Equally near points: the lowest index.
   int Nearest(const float* q, float bound_sq, float* sq) const {
     if (nodes_.empty()) return -1;
     Best best{bound_sq, -1};
