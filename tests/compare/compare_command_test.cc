@@ -186,7 +186,10 @@ TEST(CompareCommand, CrashedAndHungRunsFailWithTheirReasonAndTheSweepGoesOn) {
                                  << "tables: [ ate, runtime ]\n";
   const std::string args = "compare " + dir + "/e.yaml --out " + out +
                            " --jobs 3 --plugin-path " COMPARE_TEST_PLUGIN_DIR " --run-timeout ";
-  const Result r = Stereobench(args + "2");
+  // The crash and abort runs must reach their frame 3 within the run timeout: 6 s. Under ASan
+  // with the slow unwinder (CI's sanitize pass) they take about 1.5 s alone and ran past a 2 s
+  // timeout on the loaded 2-core machine once; the hang run costs the full timeout.
+  const Result r = Stereobench(args + "6");
   EXPECT_EQ(r.exit_code, 1) << r.output;  // some runs failed; the report is written
   EXPECT_NE(r.output.find("runs       1 ok, 0 skipped, 4 failed"), std::string::npos) << r.output;
 
@@ -194,7 +197,7 @@ TEST(CompareCommand, CrashedAndHungRunsFailWithTheirReasonAndTheSweepGoesOn) {
   EXPECT_NE(md.find("| crash | s1 | failed |"), std::string::npos) << md;
   EXPECT_NE(md.find("killed by SIGSEGV"), std::string::npos) << md;
   EXPECT_NE(md.find("| hang | s1 | failed |"), std::string::npos) << md;
-  EXPECT_NE(md.find("timeout (killed with SIGKILL after 2 s)"), std::string::npos) << md;
+  EXPECT_NE(md.find("timeout (killed with SIGKILL after 6 s)"), std::string::npos) << md;
   EXPECT_NE(md.find("| abort | s1 | failed |"), std::string::npos) << md;
   EXPECT_NE(md.find("killed by SIGABRT"), std::string::npos) << md;
   // An exception out of a plugin is caught at the call: the run stops with exit code 4 and says
