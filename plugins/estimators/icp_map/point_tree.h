@@ -103,10 +103,21 @@ class PointTree {
       if (hi[a] - lo[a] > hi[axis] - lo[axis]) axis = a;
     }
     if (hi[axis] == lo[axis]) return id;  // all points equal: one leaf
-    const int mid = begin + (end - begin) / 2;
-    std::nth_element(entries_.begin() + begin, entries_.begin() + mid, entries_.begin() + end,
-                     [axis](const Entry& a, const Entry& b) { return a.p[axis] < b.p[axis]; });
-    const float split = entries_[mid].p[axis];
+    // Split at the middle of the points' extent (one partition pass, as FLANN's tree does); when
+    // that leaves fewer than an eighth of them on one side, at the median instead, so the depth
+    // stays logarithmic.
+    const int count = end - begin;
+    float split = 0.5f * (lo[axis] + hi[axis]);
+    int mid = static_cast<int>(
+        std::partition(entries_.begin() + begin, entries_.begin() + end,
+                       [axis, split](const Entry& e) { return e.p[axis] < split; }) -
+        entries_.begin());
+    if (mid - begin < count / 8 || end - mid < count / 8) {
+      mid = begin + count / 2;
+      std::nth_element(entries_.begin() + begin, entries_.begin() + mid, entries_.begin() + end,
+                       [axis](const Entry& a, const Entry& b) { return a.p[axis] < b.p[axis]; });
+      split = entries_[mid].p[axis];
+    }
     BuildNode(begin, mid);
     const int right = BuildNode(mid, end);
     nodes_[id].axis = axis;
