@@ -6,8 +6,9 @@
 //
 // Speed: the cost of one feature is computed for all candidate positions at once, one template
 // pixel at a time, over contiguous right-image row segments. The inner loop runs over candidates
-// on uint8 data with 16-bit accumulators (SAD, census), which the compiler vectorises with the
-// baseline SSE2 instruction set; no allocation happens per feature.
+// on uint8 data with 16-bit accumulators (SAD, census), which the compiler vectorises (SAD: for
+// AVX-512BW, AVX2 or the baseline SSE2, whichever the CPU has; the others: SSE2); no allocation
+// happens per feature.
 #include "stereobench/error.h"
 #include "stereobench/plugin.h"
 
