@@ -9,6 +9,7 @@
 // on uint8 data with 16-bit accumulators (SAD, census), which the compiler vectorises (SAD: for
 // AVX-512BW, AVX2 or the baseline SSE2, whichever the CPU has; the others: SSE2); no allocation
 // happens per feature.
+#include "plugins/stereo/block_matching/sad_costs.h"
 #include "stereobench/error.h"
 #include "stereobench/plugin.h"
 
@@ -39,59 +40,6 @@ Subpixel ParseSubpixel(const std::string& s) {
   if (s == "equiangular") return Subpixel::kEquiangular;
   if (s == "none") return Subpixel::kNone;
   return Subpixel::kAuto;
-}
-
-// SAD of the window x window block at `tmpl` (its top-left pixel; rows `tmpl_step` bytes apart)
-// against the blocks at search + k, k in [0, n) (top-left pixels; rows `search_step` apart), into
-// acc[k], 16-bit: window^2 * 255 fits up to window = 15. The ternary |t - v| on uint8 compiles to
-// saturating subtractions (psubusb/por); __restrict drops the per-loop aliasing checks. Together
-// 3.5x faster than std::max/std::min, which GCC widens to 32 bits.
-__attribute__((always_inline)) inline void SadCosts16Body(const uint8_t* tmpl, size_t tmpl_step,
-                                                          const uint8_t* search, size_t search_step,
-                                                          int window, int n,
-                                                          uint16_t* __restrict acc) {
-  std::fill(acc, acc + n, 0);
-  for (int dy = 0; dy < window; ++dy) {
-    const uint8_t* trow = tmpl + dy * tmpl_step;
-    const uint8_t* srow = search + dy * search_step;
-    for (int dx = 0; dx < window; ++dx) {
-      const uint8_t t = trow[dx];
-      const uint8_t* __restrict s = srow + dx;
-      for (int k = 0; k < n; ++k) {
-        const uint8_t v = s[k];
-        const uint8_t d = t > v ? t - v : v - t;
-        acc[k] = static_cast<uint16_t>(acc[k] + d);
-      }
-    }
-  }
-}
-
-// The loop compiled for AVX-512BW, AVX2 and the x86-64 baseline (function attributes, the
-// CPU picked at run time; no -march): integer arithmetic, so every version gives the same costs;
-// the wider registers take 32 or 16 candidates a step instead of 8.
-#if defined(__x86_64__) && defined(__GNUC__)
-__attribute__((target("avx512bw"))) void SadCosts16Avx512(const uint8_t* tmpl, size_t tmpl_step,
-                                                          const uint8_t* search, size_t search_step,
-                                                          int window, int n, uint16_t* acc) {
-  SadCosts16Body(tmpl, tmpl_step, search, search_step, window, n, acc);
-}
-__attribute__((target("avx2"))) void SadCosts16Avx2(const uint8_t* tmpl, size_t tmpl_step,
-                                                    const uint8_t* search, size_t search_step,
-                                                    int window, int n, uint16_t* acc) {
-  SadCosts16Body(tmpl, tmpl_step, search, search_step, window, n, acc);
-}
-#endif
-
-void SadCosts16(const uint8_t* tmpl, size_t tmpl_step, const uint8_t* search, size_t search_step,
-                int window, int n, uint16_t* acc) {
-#if defined(__x86_64__) && defined(__GNUC__)
-  static const int level = __builtin_cpu_supports("avx512bw") ? 2
-                           : __builtin_cpu_supports("avx2")   ? 1
-                                                              : 0;
-  if (level == 2) return SadCosts16Avx512(tmpl, tmpl_step, search, search_step, window, n, acc);
-  if (level == 1) return SadCosts16Avx2(tmpl, tmpl_step, search, search_step, window, n, acc);
-#endif
-  SadCosts16Body(tmpl, tmpl_step, search, search_step, window, n, acc);
 }
 
 class BlockMatching : public StereoMatcher {
@@ -159,8 +107,9 @@ class BlockMatching : public StereoMatcher {
         // 16-bit accumulators hold window_px^2 * 255 up to window_px = 15.
         if (window_px_ <= 15) {
           uint16_t* acc = acc16_.data();
-          SadCosts16(tmpl.ptr<uint8_t>(ty - h) + tx - h, tmpl.step[0],
-                     search.ptr<uint8_t>(ty - h) + x_begin - h, search.step[0], window_px_, n, acc);
+          block_matching_detail::SadCosts16(tmpl.ptr<uint8_t>(ty - h) + tx - h, tmpl.step[0],
+                                            search.ptr<uint8_t>(ty - h) + x_begin - h,
+                                            search.step[0], window_px_, n, acc);
           for (int k = 0; k < n; ++k) cost[k] = acc[k];
         } else {
           int32_t* __restrict acc = acc32_.data();
