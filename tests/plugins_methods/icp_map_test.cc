@@ -332,7 +332,7 @@ TEST(PointTree, MovingNearestEqualsTheTreesAnswer) {
   tree.Build(xyz.data(), n);
   const float max_dist = 0.15f;
   MovingNearest moving;
-  moving.Reset(&tree, xyz.data(), 200, max_dist, 0.1f * max_dist);
+  moving.Reset(&tree, 200, max_dist, 0.1f * max_dist);
   std::vector<float> q(3 * 200);
   for (int i = 0; i < 200; ++i) {
     for (int a = 0; a < 3; ++a) q[3 * i + a] = i % 4 == 0 ? xyz[3 * i + a] : u(gen) * 1.2f;

@@ -32,14 +32,10 @@ namespace {
 
 using Cloud = pcl::PointCloud<pcl::PointXYZ>;
 
-// Packs a cloud's points as x, y, z floats.
-void Pack(const Cloud& cloud, std::vector<float>* packed) {
-  packed->resize(3 * cloud.size());
-  for (size_t i = 0; i < cloud.size(); ++i) {
-    (*packed)[3 * i] = cloud[i].x;
-    (*packed)[3 * i + 1] = cloud[i].y;
-    (*packed)[3 * i + 2] = cloud[i].z;
-  }
+// A PointTree over a cloud's points, read in place (pcl::PointXYZ: x, y, z and a pad float).
+void BuildTree(const Cloud& cloud, icp_detail::PointTree* tree) {
+  static_assert(sizeof(pcl::PointXYZ) == 4 * sizeof(float), "PointXYZ is x, y, z, pad");
+  tree->Build(cloud.empty() ? nullptr : cloud[0].data, cloud.size(), 4);
 }
 
 // PCL's point-to-point ICP (pcl::IterativeClosestPoint: nearest-neighbour correspondences within
@@ -78,18 +74,15 @@ class IcpOneTreePerAlignment : public pcl::IterativeClosestPoint<pcl::PointXYZ, 
     const Cloud start = moved;
     max_displacement_ = 0;
     transformation_ = Matrix4::Identity();
-    Pack(*target_, &target_xyz_);
-    target_tree_.Build(target_xyz_.data(), target_->size());
-    Pack(*input_, &source_xyz_);
-    if (use_reciprocal_correspondence_) source_tree_.Build(source_xyz_.data(), input_->size());
+    BuildTree(*target_, &target_tree_);
+    if (use_reciprocal_correspondence_) BuildTree(*input_, &source_tree_);
     // A source point's map candidates stay valid while it moves less than a tenth of the
     // correspondence distance (5 cm at 0.5 m) from where they were collected.
     const float max_dist = static_cast<float>(corr_dist_threshold_);
-    nearest_.Reset(&target_tree_, target_xyz_.data(), moved.size(), max_dist, 0.1f * max_dist);
+    nearest_.Reset(&target_tree_, moved.size(), max_dist, 0.1f * max_dist);
     // Likewise the map points moved back into the source frame, for the reciprocal check.
     if (use_reciprocal_correspondence_) {
-      nearest_back_.Reset(&source_tree_, source_xyz_.data(), target_->size(), max_dist,
-                          0.1f * max_dist);
+      nearest_back_.Reset(&source_tree_, target_->size(), max_dist, 0.1f * max_dist);
     }
 
     convergence_criteria_->setMaximumIterations(max_iterations_);
@@ -140,9 +133,8 @@ class IcpOneTreePerAlignment : public pcl::IterativeClosestPoint<pcl::PointXYZ, 
 
  private:
   icp_detail::PointTree target_tree_, source_tree_;
-  std::vector<float> target_xyz_, source_xyz_;  // packed copies of target_ and input_
-  icp_detail::MovingNearest nearest_;           // the source points' nearest map points
-  icp_detail::MovingNearest nearest_back_;      // the map points' nearest source points
+  icp_detail::MovingNearest nearest_;       // the source points' nearest map points
+  icp_detail::MovingNearest nearest_back_;  // the map points' nearest source points
   float max_displacement_ = 0;
 };
 
@@ -218,8 +210,11 @@ class IcpMapEstimator : public Estimator {
     // PCL's float arithmetic works on small coordinates (the map crop is shifted likewise).
     const Eigen::Vector3d origin = first_from_guess.translation();
     source_->resize(n);
-    for (int i = 0; i < n; ++i)
-      (*source_)[i] = SourcePoint(first_from_guess, origin, cur_points_[i]);
+    for (int i = 0; i < n; ++i) {
+      const Eigen::Vector3d q = first_from_guess * cur_points_[i] - origin;
+      (*source_)[i] = pcl::PointXYZ(static_cast<float>(q.x()), static_cast<float>(q.y()),
+                                    static_cast<float>(q.z()));
+    }
     for (auto& pt : target_->points) {
       pt.x -= static_cast<float>(origin.x());
       pt.y -= static_cast<float>(origin.y());
@@ -312,14 +307,6 @@ class IcpMapEstimator : public Estimator {
     // The target tree is built by computeTransformation, not by align().
     icp->setSearchMethodTarget(icp->getSearchMethodTarget(), /*force_no_recompute=*/true);
     icp->align(*aligned);
-  }
-
-  // A current point as a source point of the ICP: at `pose`, relative to `origin`, in float.
-  static pcl::PointXYZ SourcePoint(const Eigen::Isometry3d& pose, const Eigen::Vector3d& origin,
-                                   const Eigen::Vector3d& p) {
-    const Eigen::Vector3d q = pose * p - origin;
-    return pcl::PointXYZ(static_cast<float>(q.x()), static_cast<float>(q.y()),
-                         static_cast<float>(q.z()));
   }
 
   // Drops every point within kSamePointM (in each coordinate) of an earlier one: the same point

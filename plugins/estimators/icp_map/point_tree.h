@@ -31,12 +31,13 @@ class PointTree {
  public:
   static constexpr int kLeafSize = 8;
 
-  // Builds the tree over n packed points (x, y, z each), which it copies. Indices in answers are
-  // positions in this array.
-  void Build(const float* xyz, size_t n) {
+  // Builds the tree over n points, which it copies: x, y, z of point i at xyz + i * stride (3 for
+  // packed floats, 4 for pcl::PointXYZ). Indices in answers are the points' positions i.
+  void Build(const float* xyz, size_t n, size_t stride = 3) {
     entries_.resize(n);
     for (size_t i = 0; i < n; ++i) {
-      entries_[i] = Entry{{xyz[3 * i], xyz[3 * i + 1], xyz[3 * i + 2]}, static_cast<int>(i)};
+      const float* p = xyz + i * stride;
+      entries_[i] = Entry{{p[0], p[1], p[2]}, static_cast<int>(i)};
     }
     nodes_.clear();
     if (n > 0) {
@@ -46,13 +47,18 @@ class PointTree {
     // Leaves read their points in tree order: contiguous.
     points_.resize(3 * n);
     ids_.resize(n);
+    position_.resize(n);
     for (size_t i = 0; i < n; ++i) {
       std::copy(entries_[i].p, entries_[i].p + 3, &points_[3 * i]);
       ids_[i] = entries_[i].id;
+      position_[entries_[i].id] = static_cast<int>(i);
     }
   }
 
   size_t size() const { return ids_.size(); }
+
+  // The coordinates (x, y, z) of point `index`.
+  const float* point(int index) const { return &points_[3 * position_[index]]; }
 
   // The index of the nearest point to q with a squared distance <= bound_sq (its squared distance
   // in *sq), or -1 when there is none (*sq untouched). Equally near points: the lowest index.
@@ -163,6 +169,7 @@ class PointTree {
   std::vector<float> points_;   // packed x, y, z in tree order
   std::vector<Entry> entries_;  // Build's scratch: the points with their indices
   std::vector<int> ids_;        // tree order -> index in the array given to Build
+  std::vector<int> position_;   // index in the array given to Build -> tree order
   std::vector<Node> nodes_;     // depth first, root at 0
 };
 
@@ -179,10 +186,8 @@ class PointTree {
 // float distances.
 class MovingNearest {
  public:
-  void Reset(const PointTree* tree, const float* xyz, size_t n_queries, float max_dist,
-             float slack) {
+  void Reset(const PointTree* tree, size_t n_queries, float max_dist, float slack) {
     tree_ = tree;
-    xyz_ = xyz;
     max_dist_ = max_dist;
     max_sq_ = max_dist * max_dist;
     slack_ = slack;
@@ -226,12 +231,12 @@ class MovingNearest {
     c->end = static_cast<int>(ids_.size());
     coords_.resize(3 * ids_.size());
     for (int k = c->begin; k < c->end; ++k) {
-      std::copy(xyz_ + 3 * ids_[k], xyz_ + 3 * ids_[k] + 3, &coords_[3 * k]);
+      const float* p = tree_->point(ids_[k]);
+      std::copy(p, p + 3, &coords_[3 * k]);
     }
   }
 
   const PointTree* tree_ = nullptr;
-  const float* xyz_ = nullptr;
   float max_dist_ = 0, max_sq_ = 0, slack_ = 0, slack_sq_ = 0;
   std::vector<Cache> caches_;
   std::vector<int> ids_;       // every query's candidates, back to back

@@ -222,16 +222,11 @@ class RowDescriptorMatcher : public StereoMatcher {
                                        hamming_row_.data());
         constexpr int kNone = std::numeric_limits<int>::max();
         int ibest = kNone, isecond = kNone;
-        if (row_descriptor_detail::Avx512Available()) {
-          row_descriptor_detail::ScanRowAvx512(hamming_row_.data(), n_right, i, kNone,
-                                               col_best_int_.data(), col_arg_.data(), &ibest,
-                                               &isecond, &best_b);
-        } else {
-          row_descriptor_detail::ScanRow(hamming_row_.data(), 0, n_right, i, col_best_int_.data(),
-                                         col_arg_.data(), &ibest, &isecond, &best_b);
-        }
+        row_descriptor_detail::ScanIntRow(hamming_row_.data(), n_right, i, kNone,
+                                          col_best_int_.data(), col_arg_.data(), &ibest, &isecond,
+                                          &best_b);
         best = static_cast<float>(ibest);
-        second = isecond == std::numeric_limits<int>::max() ? kInf : static_cast<float>(isecond);
+        second = isecond == kNone ? kInf : static_cast<float>(isecond);
       } else {
         row_descriptor_detail::ScanRow(distances_.ptr<float>(static_cast<int>(a)), 0, n_right, i,
                                        col_best_float_.data(), col_arg_.data(), &best, &second,

@@ -96,6 +96,18 @@ inline bool Avx512Available() {
   return available;
 }
 
+// A whole row of int distances, with the scan this CPU runs fastest (the same results).
+inline void ScanIntRow(const int* row, size_t n, int i, int none, int* col_best, int* col_arg,
+                       int* best, int* second, int* best_b) {
+  if (Avx512Available()) {
+    ScanRowAvx512(row, n, i, none, col_best, col_arg, best, second, best_b);
+    return;
+  }
+  *best = *second = none;
+  *best_b = -1;
+  ScanRow(row, 0, n, i, col_best, col_arg, best, second, best_b);
+}
+
 }  // namespace row_descriptor_detail
 }  // namespace stereobench
 
