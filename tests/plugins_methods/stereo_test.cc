@@ -12,6 +12,7 @@
 #include <cstdint>
 #include <limits>
 #include <random>
+#include <string>
 #include <vector>
 
 namespace stereobench {
@@ -162,6 +163,60 @@ TEST(RowDescriptor, VectorRowScanEqualsThePlainOne) {
         ASSERT_EQ(arg_b, arg_a) << "n " << n << " row " << i;
         ASSERT_EQ(col_best_b, col_best_a) << "n " << n << " row " << i;
         ASSERT_EQ(col_arg_b, col_arg_a) << "n " << n << " row " << i;
+      }
+    }
+  }
+}
+
+// The fused AVX-512 Hamming scan (distances computed sixteen at a time from the word-major
+// copy of the right descriptors while they are scanned) against OpenCV's Hamming norm and the
+// plain scan, for ORB's 32 and BRISK's 64 bytes: right sets of every size around the step of
+// sixteen, descriptors that differ in a few bits only (many equal distances: the best must be the
+// first of them, the second equal to it), columns updated over several left rows.
+TEST(RowDescriptor, FusedHammingScanEqualsDistancesThenScan) {
+  using row_descriptor_detail::ScanHammingRowAvx512;
+  using row_descriptor_detail::ScanRow;
+  if (!row_descriptor_detail::HammingScanAvailable()) {
+    GTEST_SKIP() << "no AVX-512 VPOPCNTD on this CPU";
+  }
+  constexpr int kNone = std::numeric_limits<int>::max();
+  std::mt19937 gen(11);
+  for (int bytes : {32, 64}) {
+    for (int varying_bytes : {1, bytes}) {  // ties, then the full range of distances
+      for (size_t n : {0, 1, 15, 16, 17, 31, 32, 33, 100, 1500}) {
+        cv::Mat left(7, bytes, CV_8U, cv::Scalar(0)),
+            right(static_cast<int>(n), bytes, CV_8U, cv::Scalar(0));
+        std::uniform_int_distribution<int> byte(0, 255);
+        for (cv::Mat* m : {&left, &right}) {
+          for (int r = 0; r < m->rows; ++r) {
+            for (int c = 0; c < varying_bytes; ++c) m->at<uchar>(r, c) = byte(gen);
+          }
+        }
+        std::vector<uint32_t> words;
+        row_descriptor_detail::TransposeDescriptors(right.data, right.step[0], n, bytes / 4,
+                                                    &words);
+        std::vector<int> col_best_a(n, kNone), col_best_b(n, kNone), col_arg_a(n, -1),
+            col_arg_b(n, -1), row(n);
+        for (int i = 0; i < left.rows; ++i) {
+          for (size_t j = 0; j < n; ++j) {
+            row[j] = static_cast<int>(
+                cv::norm(left.row(i), right.row(static_cast<int>(j)), cv::NORM_HAMMING));
+          }
+          int best_a = kNone, second_a = kNone, arg_a = -1, best_b = 0, second_b = 0, arg_b = 0;
+          ScanRow(row.data(), 0, n, i, col_best_a.data(), col_arg_a.data(), &best_a, &second_a,
+                  &arg_a);
+          const auto scan = bytes == 32 ? ScanHammingRowAvx512<8> : ScanHammingRowAvx512<16>;
+          scan(left.ptr<uchar>(i), words.data(), n, i, kNone, col_best_b.data(), col_arg_b.data(),
+               &best_b, &second_b, &arg_b);
+          const std::string where = std::to_string(bytes) + " bytes, " +
+                                    std::to_string(varying_bytes) + " varying, n " +
+                                    std::to_string(n) + ", row " + std::to_string(i);
+          ASSERT_EQ(best_b, best_a) << where;
+          ASSERT_EQ(second_b, second_a) << where;
+          ASSERT_EQ(arg_b, arg_a) << where;
+          ASSERT_EQ(col_best_b, col_best_a) << where;
+          ASSERT_EQ(col_arg_b, col_arg_a) << where;
+        }
       }
     }
   }

@@ -7,7 +7,10 @@
 
 #include <algorithm>
 #include <cstddef>
+#include <cstdint>
+#include <cstring>
 #include <immintrin.h>
+#include <vector>
 
 namespace stereobench {
 namespace row_descriptor_detail {
@@ -36,6 +39,32 @@ void ScanRow(const T* row, size_t begin, size_t n, int i, T* col_best, int* col_
   *best = b1;
   *second = b2;
   *best_b = arg;
+}
+
+// The lanes of a sixteen-lane scan (ScanRowAvx512, ScanHammingRowAvx512) merged into the row's
+// best (of equal bests the lowest index), its second (the smallest of every lane's second and
+// the other lanes' bests) and the index of the best.
+__attribute__((target("avx512f"))) inline void MergeLanes(__m512i m1, __m512i m2, __m512i a1,
+                                                          int none, int* best, int* second,
+                                                          int* best_b) {
+  alignas(64) int l1[16], l2[16], la[16];
+  _mm512_store_si512(l1, m1);
+  _mm512_store_si512(l2, m2);
+  _mm512_store_si512(la, a1);
+  int lane = -1;
+  for (int k = 0; k < 16; ++k) {
+    if (la[k] >= 0 && (lane < 0 || l1[k] < l1[lane] || (l1[k] == l1[lane] && la[k] < la[lane])))
+      lane = k;
+  }
+  if (lane < 0) return;
+  int s = none;
+  for (int k = 0; k < 16; ++k) {
+    s = std::min(s, l2[k]);
+    if (k != lane) s = std::min(s, l1[k]);
+  }
+  *best = l1[lane];
+  *second = s;
+  *best_b = la[lane];
 }
 
 // The same for int distances, sixteen at a time with AVX-512F: each lane keeps its own best,
@@ -68,27 +97,76 @@ __attribute__((target("avx512f"))) inline void ScanRowAvx512(const int* row, siz
       _mm512_mask_storeu_epi32(col_best + b, lt_col, d);
       _mm512_mask_storeu_epi32(col_arg + b, lt_col, iv);
     }
-    alignas(64) int l1[16], l2[16], la[16];
-    _mm512_store_si512(l1, m1);
-    _mm512_store_si512(l2, m2);
-    _mm512_store_si512(la, a1);
-    int lane = -1;
-    for (int k = 0; k < 16; ++k) {
-      if (la[k] >= 0 && (lane < 0 || l1[k] < l1[lane] || (l1[k] == l1[lane] && la[k] < la[lane])))
-        lane = k;
-    }
-    if (lane >= 0) {
-      int s = none;
-      for (int k = 0; k < 16; ++k) {
-        s = std::min(s, l2[k]);
-        if (k != lane) s = std::min(s, l1[k]);
-      }
-      *best = l1[lane];
-      *second = s;
-      *best_b = la[lane];
-    }
+    MergeLanes(m1, m2, a1, none, best, second, best_b);
   }
   ScanRow(row, vec_n, n, i, col_best, col_arg, best, second, best_b);
+}
+
+// Binary descriptors of `dwords` 32-bit words for ScanHammingRowAvx512: n descriptors (rows of
+// `row_stride` bytes from `rows`) regrouped in blocks of sixteen, word-major: block k holds word
+// 0 of descriptors 16k..16k+15 side by side, then word 1, and so on, so that one 512-bit load
+// gives one word of sixteen descriptors. The last block's missing descriptors are zeros.
+inline void TransposeDescriptors(const unsigned char* rows, size_t row_stride, size_t n, int dwords,
+                                 std::vector<uint32_t>* out) {
+  const size_t blocks = (n + 15) / 16;
+  out->assign(blocks * static_cast<size_t>(dwords) * 16, 0);
+  for (size_t j = 0; j < n; ++j) {
+    const unsigned char* r = rows + j * row_stride;
+    uint32_t* dst = out->data() + (j / 16) * static_cast<size_t>(dwords) * 16 + j % 16;
+    for (int w = 0; w < dwords; ++w) std::memcpy(dst + 16 * w, r + 4 * w, 4);
+  }
+}
+
+// ScanIntRow of the Hamming distances of descriptor `a` (kDwords 32-bit words) to the n
+// descriptors of `transposed` (TransposeDescriptors), computed sixteen at a time as they are
+// scanned (AVX-512 VPOPCNTD: no row of distances is stored): the same best, second, index of the
+// best and column updates as HammingRow then ScanIntRow give. Lanes past n take `none` and update
+// no column. Compiled for those instructions alone (a function attribute): callers check
+// HammingScanAvailable() first.
+template <int kDwords>
+__attribute__((target("avx512f,avx512vpopcntdq"))) inline void ScanHammingRowAvx512(
+    const unsigned char* a, const uint32_t* transposed, size_t n, int i, int none, int* col_best,
+    int* col_arg, int* best, int* second, int* best_b) {
+  *best = *second = none;
+  *best_b = -1;
+  __m512i aw[kDwords];
+#pragma GCC unroll 16
+  for (int w = 0; w < kDwords; ++w) {
+    int32_t word;
+    std::memcpy(&word, a + 4 * w, 4);
+    aw[w] = _mm512_set1_epi32(word);
+  }
+  const __m512i none_v = _mm512_set1_epi32(none), sixteen = _mm512_set1_epi32(16);
+  const __m512i iv = _mm512_set1_epi32(i);
+  __m512i m1 = none_v, m2 = none_v, a1 = _mm512_set1_epi32(-1);
+  __m512i index = _mm512_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15);
+  for (size_t b = 0; b < n; b += 16, transposed += 16 * kDwords) {
+    __m512i d = _mm512_popcnt_epi32(_mm512_xor_si512(aw[0], _mm512_loadu_si512(transposed)));
+#pragma GCC unroll 16
+    for (int w = 1; w < kDwords; ++w) {
+      d = _mm512_add_epi32(
+          d, _mm512_popcnt_epi32(_mm512_xor_si512(aw[w], _mm512_loadu_si512(transposed + 16 * w))));
+    }
+    const __mmask16 valid =
+        n - b >= 16 ? static_cast<__mmask16>(0xFFFF) : static_cast<__mmask16>((1u << (n - b)) - 1);
+    d = _mm512_mask_blend_epi32(valid, none_v, d);
+    const __mmask16 lt1 = _mm512_cmplt_epi32_mask(d, m1);
+    m2 = _mm512_mask_blend_epi32(lt1, _mm512_mask_min_epi32(m2, 0xFFFF, m2, d), m1);
+    m1 = _mm512_mask_blend_epi32(lt1, m1, d);
+    a1 = _mm512_mask_blend_epi32(lt1, a1, index);
+    index = _mm512_add_epi32(index, sixteen);
+    const __m512i c = _mm512_maskz_loadu_epi32(valid, col_best + b);
+    const __mmask16 lt_col = _mm512_mask_cmplt_epi32_mask(valid, d, c);
+    _mm512_mask_storeu_epi32(col_best + b, lt_col, d);
+    _mm512_mask_storeu_epi32(col_arg + b, lt_col, iv);
+  }
+  MergeLanes(m1, m2, a1, none, best, second, best_b);
+}
+
+inline bool HammingScanAvailable() {
+  static const bool available =
+      __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512vpopcntdq");
+  return available;
 }
 
 inline bool Avx512Available() {
