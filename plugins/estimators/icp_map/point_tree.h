@@ -29,7 +29,10 @@ inline float SquaredDistance(const float* a, const float* b) {
 
 class PointTree {
  public:
-  static constexpr int kLeafSize = 8;
+  // Points per leaf. The ICP's queries are short (the bound is a correspondence distance) and a
+  // leaf scan is cheap next to a descent: KITTI 06, kim-proposed, the estimate took 6.5 ms a frame
+  // (mean) with 8, 5.9 with 16, 5.7 with 32 and 5.8 with 64.
+  static constexpr int kLeafSize = 32;
 
   // Builds the tree over n points, which it copies: x, y, z of point i at xyz + i * stride (3 for
   // packed floats, 4 for pcl::PointXYZ). Indices in answers are the points' positions i.
@@ -201,16 +204,17 @@ class MovingNearest {
   // max_dist^2 (its squared distance in *sq), or -1. Equally near points: the lowest index.
   int Nearest(size_t i, const float* q, float* sq) {
     Cache& c = caches_[i];
-    if (c.begin < 0 || SquaredDistance(q, c.anchor) > slack_sq_) Collect(q, &c);
-    int best = -1;
-    float best_sq = max_sq_;
-    for (int k = c.begin; k < c.end; ++k) {
-      const float d = SquaredDistance(q, &coords_[3 * k]);
-      if (d < best_sq || (d == best_sq && (best < 0 || ids_[k] < best))) {
-        best_sq = d;
-        best = ids_[k];
-      }
+    if (c.begin < 0) {
+      Collect(q, max_sq_, &c);
+    } else if (SquaredDistance(q, c.anchor) > slack_sq_) {
+      // Moved too far: the old candidates may miss the nearest point, but the nearest of them
+      // bounds its distance, which prunes the tree search.
+      float bound_sq = max_sq_;
+      Scan(c, q, &bound_sq);
+      Collect(q, bound_sq, &c);
     }
+    float best_sq = max_sq_;
+    const int best = Scan(c, q, &best_sq);
     if (best >= 0) *sq = best_sq;
     return best;
   }
@@ -221,9 +225,25 @@ class MovingNearest {
     int begin = -1, end = -1;  // its candidates in ids_ / coords_
   };
 
-  void Collect(const float* q, Cache* c) {
+  // The candidate of c nearest to q within *best_sq (which it lowers to that point's squared
+  // distance), or -1. Equally near points: the lowest index.
+  int Scan(const Cache& c, const float* q, float* best_sq) const {
+    int best = -1;
+    for (int k = c.begin; k < c.end; ++k) {
+      const float d = SquaredDistance(q, &coords_[3 * k]);
+      if (d < *best_sq || (d == *best_sq && (best < 0 || ids_[k] < best))) {
+        *best_sq = d;
+        best = ids_[k];
+      }
+    }
+    return best;
+  }
+
+  // Collects c's candidates around q; the nearest point is known to be within bound_sq (<=
+  // max_dist^2) when there is one within max_dist.
+  void Collect(const float* q, float bound_sq, Cache* c) {
     float sq = 0;
-    const int nearest = tree_->Nearest(q, max_sq_, &sq);
+    const int nearest = tree_->Nearest(q, bound_sq, &sq);
     const float r = (nearest >= 0 ? std::sqrt(sq) + 2 * slack_ : max_dist_ + slack_) + 1e-4f;
     std::copy(q, q + 3, c->anchor);
     c->begin = static_cast<int>(ids_.size());
