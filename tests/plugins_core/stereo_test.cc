@@ -1,4 +1,5 @@
-// block_matching: a known sub-pixel disparity, textureless and out-of-image rejections, features
+// block_matching: a known sub-pixel disparity, the uniqueness check (a half-pixel disparity, a
+// repeated pattern), textureless and out-of-image rejections, features
 // already matched left alone, the predicted-disparity window.
 #include "plugins/stereo/block_matching/sad_costs.h"
 #include "test_util.h"
@@ -215,6 +216,65 @@ TEST(BlockMatching, UsesPredictedDisparityWindow) {
       ASSERT_TRUE(f.has_right) << f.left;
       EXPECT_NEAR(f.disparity_px, kDisparity, 0.1);
     }
+  }
+}
+
+// Half-pixel disparity: the blocks one pixel either side of the true match cost about the same,
+// so the best cost's neighbour is nearly as good as the best. The uniqueness check compares the
+// best with the candidates more than a pixel away only; with the neighbours it would refuse
+// these features.
+TEST(BlockMatching, UniquenessIgnoresTheBestsNeighbours) {
+  Pair pair = MakePair();
+  pair.frame.right = test::Shifted(pair.frame.left, -12.5, 0, cv::INTER_LANCZOS4);
+  FeatureSet fs = GridFeatures(40, 460, 20, 180, 20);
+  StereoInput in;
+  in.frame = &pair.frame;
+  Make<StereoMatcher>("block_matching")->Match(in, &fs);
+  int matched = 0;
+  for (const Feature& f : fs.features) {
+    if (!f.has_right) continue;
+    ++matched;
+    EXPECT_NEAR(f.disparity_px, 12.5, 0.15) << f.left;
+  }
+  EXPECT_GE(matched, static_cast<int>(0.95 * fs.size()));
+}
+
+// A texture that repeats every 20 px, and a right image that is the left one shifted by exactly
+// 12 px: every disparity 12 + 20 m fits perfectly (cost 0). The uniqueness check (best < 0.9 x the
+// best cost more than a pixel away) must refuse every feature; without it (ratio 1, no left-right
+// check) the first of the equal minima along the row is taken: the leftmost right block, the
+// largest such disparity inside the range (112 of the default 1..128).
+TEST(BlockMatching, RepeatedPatternIsRefusedOrTakesTheFirstEqualMinimum) {
+  const int period = 20;
+  const cv::Mat tile = test::Texture(period, 200, 9, 0.8);
+  Pair pair;
+  pair.frame.left.create(200, 480, CV_8UC1);
+  for (int x = 0; x < pair.frame.left.cols; x += period) {
+    tile.copyTo(pair.frame.left(cv::Rect(x, 0, period, 200)));
+  }
+  pair.frame.right.create(200, 480, CV_8UC1);
+  pair.frame.left.colRange(12, 480).copyTo(pair.frame.right.colRange(0, 468));
+  pair.frame.left.colRange(0, 12).copyTo(pair.frame.right.colRange(468, 480));  // (periodic)
+  pair.frame.calibration = &pair.calib;
+  StereoInput in;
+  in.frame = &pair.frame;
+  const FeatureSet grid = GridFeatures(150, 450, 30, 170, 35);
+
+  FeatureSet unique = grid;
+  Make<StereoMatcher>("block_matching")->Match(in, &unique);
+  for (const Feature& f : unique.features) {
+    EXPECT_FALSE(f.has_right) << f.left << " d=" << f.disparity_px;
+  }
+
+  ParamValues no_checks;
+  no_checks.Set("uniqueness_ratio", 1.0);
+  no_checks.Set("lr_check", false);
+  FeatureSet first = grid;
+  Make<StereoMatcher>("block_matching", no_checks)->Match(in, &first);
+  for (const Feature& f : first.features) {
+    ASSERT_TRUE(f.has_right) << f.left;
+    // The block sits at the rounded left pixel; the sub-pixel fit moves it by under half a pixel.
+    EXPECT_NEAR(f.disparity_px, 112 + (f.left.x - std::lround(f.left.x)), 0.5) << f.left;
   }
 }
 

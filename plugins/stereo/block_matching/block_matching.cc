@@ -98,7 +98,8 @@ class BlockMatching : public StereoMatcher {
 
  private:
   // Costs (smaller is better) of the window centred at (tx, ty) in `tmpl` against the windows
-  // centred at (x_begin + k, ty) in `search`, k in [0, n), written to cost_buf_.
+  // centred at (x_begin + k, ty) in `search`, k in [0, n), written to cost_buf_ (to acc16_ when
+  // IntegerCosts()).
   void Costs(const cv::Mat& tmpl, int tx, int ty, const cv::Mat& search, int x_begin, int n) {
     const int h = window_px_ / 2;
     float* cost = cost_buf_.data();
@@ -110,7 +111,7 @@ class BlockMatching : public StereoMatcher {
           block_matching_detail::SadCosts16(tmpl.ptr<uint8_t>(ty - h) + tx - h, tmpl.step[0],
                                             search.ptr<uint8_t>(ty - h) + x_begin - h,
                                             search.step[0], window_px_, n, acc);
-          for (int k = 0; k < n; ++k) cost[k] = acc[k];
+          // The costs stay in acc16_ (IntegerCosts()).
         } else {
           int32_t* __restrict acc = acc32_.data();
           std::fill(acc, acc + n, 0);
@@ -223,12 +224,44 @@ class BlockMatching : public StereoMatcher {
     }
   }
 
+  // SAD with windows up to 15 px leaves its costs in acc16_ as integers (exact in float too), where
+  // the searches for the best and second-best cost below vectorise.
+  bool IntegerCosts() const { return cost_ == Cost::kSad && window_px_ <= 15; }
+
+  // The index of the smallest of n costs (the first of equal ones).
   static int ArgMin(const float* cost, int n) {
     int best = 0;
     for (int k = 1; k < n; ++k) {
       if (cost[k] < cost[best]) best = k;
     }
     return best;
+  }
+  static int ArgMin(const uint16_t* cost, int n) {
+    uint16_t m = cost[0];
+    for (int k = 1; k < n; ++k) m = std::min(m, cost[k]);
+    int k = 0;
+    while (cost[k] != m) ++k;
+    return k;
+  }
+  int ArgMinCost(int n) const {
+    return IntegerCosts() ? ArgMin(acc16_.data(), n) : ArgMin(cost_buf_.data(), n);
+  }
+  float CostAt(int k) const { return IntegerCosts() ? acc16_[k] : cost_buf_[k]; }
+
+  // The smallest cost more than one candidate away from `best`, infinity when there is none.
+  static float SecondCost(const float* cost, int n, int best) {
+    float second = std::numeric_limits<float>::infinity();
+    for (int k = 0; k < n; ++k) {
+      if (std::abs(k - best) > 1) second = std::min(second, cost[k]);
+    }
+    return second;
+  }
+  static float SecondCost(const uint16_t* cost, int n, int best) {
+    if (best < 2 && best > n - 3) return std::numeric_limits<float>::infinity();
+    uint16_t m = std::numeric_limits<uint16_t>::max();
+    for (int k = 0; k < best - 1; ++k) m = std::min(m, cost[k]);
+    for (int k = best + 2; k < n; ++k) m = std::min(m, cost[k]);
+    return m;
   }
 
   // Standard deviation of the grey values of the window centred at (x, y).
@@ -268,19 +301,16 @@ class BlockMatching : public StereoMatcher {
     if (n < 3) return;
 
     Costs(l, xl, y, r, x_begin, n);
-    const float* cost = cost_buf_.data();
-    const int best = ArgMin(cost, n);
+    const int best = ArgMinCost(n);
     // A minimum at either end of the range is not bracketed: the true match may lie outside it
     // (beyond the image edge or the disparity limits), so the candidate is not trusted.
     if (best == 0 || best == n - 1) return;
     if (uniqueness_ratio_ < 1.0) {
-      float second = std::numeric_limits<float>::infinity();
-      for (int k = 0; k < n; ++k) {
-        if (std::abs(k - best) > 1) second = std::min(second, cost[k]);
-      }
-      if (std::isfinite(second) && !(cost[best] < uniqueness_ratio_ * second)) return;
+      const float second = IntegerCosts() ? SecondCost(acc16_.data(), n, best)
+                                          : SecondCost(cost_buf_.data(), n, best);
+      if (std::isfinite(second) && !(CostAt(best) < uniqueness_ratio_ * second)) return;
     }
-    const double c_minus = cost[best - 1], c0 = cost[best], c_plus = cost[best + 1];
+    const double c_minus = CostAt(best - 1), c0 = CostAt(best), c_plus = CostAt(best + 1);
     double offset = 0.0;
     if (subpixel_ == Subpixel::kParabola) {
       const double denom = c_minus - 2.0 * c0 + c_plus;
@@ -301,7 +331,7 @@ class BlockMatching : public StereoMatcher {
       const int m = xs_end - xs_begin + 1;
       if (m < 1) return;
       Costs(r, xr, y, l, xs_begin, m);
-      const int back = xs_begin + ArgMin(cost_buf_.data(), m);
+      const int back = xs_begin + ArgMinCost(m);
       if (std::abs(back - xl) > max_lr_diff_px_) return;
     }
 
