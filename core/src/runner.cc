@@ -3,6 +3,7 @@
 #include "stereobench/error.h"
 #include "stereobench/host/atomic_file.h"
 #include "stereobench/host/fault_injection.h"
+#include "stereobench/host/key_set.h"
 #include "stereobench/host/run_outputs.h"
 #include "stereobench/kinematics.h"
 
@@ -12,7 +13,9 @@
 #include <chrono>
 #include <cmath>
 #include <condition_variable>
+#include <cstdint>
 #include <cstdio>
+#include <cstring>
 #include <deque>
 #include <exception>
 #include <fstream>
@@ -23,6 +26,7 @@
 #include <thread>
 #include <unistd.h>
 #include <unordered_map>
+#include <vector>
 
 namespace stereobench {
 namespace {
@@ -129,6 +133,9 @@ int Replenish(const FeatureSet& detections, int target, float min_distance_px, i
     new_rows.create(static_cast<int>(chosen.size()), detections.descriptors.cols,
                     detections.descriptors.type());
   }
+  const size_t row_bytes =
+      with_descriptors ? detections.descriptors.cols * detections.descriptors.elemSize() : 0;
+  features->features.reserve(features->size() + chosen.size());
   int base_row = features->descriptors.rows;
   for (size_t k = 0; k < chosen.size(); ++k) {
     Feature f = detections.features[chosen[k]];
@@ -140,7 +147,8 @@ int Replenish(const FeatureSet& detections, int target, float min_distance_px, i
     f.matched_by = -1;
     f.origin = FeatureOrigin::kDetected;
     if (with_descriptors && f.descriptor_row >= 0) {
-      detections.descriptors.row(f.descriptor_row).copyTo(new_rows.row(static_cast<int>(k)));
+      std::memcpy(new_rows.ptr(static_cast<int>(k)), detections.descriptors.ptr(f.descriptor_row),
+                  row_bytes);
       f.descriptor_row = base_row + static_cast<int>(k);
     } else {
       f.descriptor_row = -1;
@@ -294,14 +302,14 @@ class MapAccumulator {
     const auto q = [this](double v) { return static_cast<int64_t>(std::floor(v / voxel_m_)); };
     const int64_t key = (q(world_point.x()) * 73856093) ^ (q(world_point.y()) * 19349663) ^
                         (q(world_point.z()) * 83492791);
-    if (!seen_.emplace(key, true).second) return;
+    if (!seen_.Insert(key)) return;
     points_.push_back(MapPoint{world_point, origin, frame});
   }
   const std::vector<MapPoint>& points() const { return points_; }
 
  private:
   double voxel_m_;
-  std::unordered_map<int64_t, bool> seen_;
+  KeySet seen_;
   std::vector<MapPoint> points_;
 };
 
