@@ -270,22 +270,26 @@ TEST(IcpMap, RepeatedPointsCountOnce) {
   EXPECT_EQ(plain.map, near.map);
 }
 
-// The ICP's nearest-neighbour search against brute force: random clouds of many sizes, with
-// repeated points and a flat cloud (one axis without spread), bounds from none to tight, and a
-// bound equal to a point's distance (inclusive). Equally near points: the first in the array.
+// The ICP's nearest-neighbour search against brute force: random clouds of many sizes (around
+// the leaf size of 32 and the vector step of 16 too), with repeated points and a flat cloud (one
+// axis without spread), bounds from none to tight, and a bound equal to a point's distance
+// (inclusive). Equally near points: the first in the array. Leaves scanned one point at a time
+// and, where the CPU has AVX-512, sixteen at a time.
 TEST(PointTree, NearestEqualsBruteForce) {
   using icp_detail::PointTree;
   using icp_detail::SquaredDistance;
   std::mt19937 gen(8);
   std::uniform_real_distribution<float> u(-3, 3);
-  for (int n : {0, 1, 2, 8, 9, 17, 100, 1000, 5000}) {
-    for (bool flat : {false, true}) {
+  for (int n : {0, 1, 2, 8, 9, 15, 16, 17, 31, 32, 33, 100, 1000, 5000}) {
+    for (int variant = 0; variant < 4; ++variant) {
+      const bool flat = variant % 2 == 1, vector_scan = variant >= 2;
       std::vector<float> xyz(3 * n);
       for (int i = 0; i < n; ++i) {
         for (int a = 0; a < 3; ++a) xyz[3 * i + a] = (flat && a == 2) ? 1.0f : u(gen);
         if (i % 7 == 3) std::copy(&xyz[3 * (i / 2)], &xyz[3 * (i / 2)] + 3, &xyz[3 * i]);
       }
       PointTree tree;
+      tree.UseVectorLeafScan(vector_scan);
       tree.Build(xyz.data(), n);
       ASSERT_EQ(tree.size(), static_cast<size_t>(n));
       for (int k = 0; k < 300; ++k) {
@@ -305,11 +309,43 @@ TEST(PointTree, NearestEqualsBruteForce) {
           }
           float sq = -1;
           const int got = tree.Nearest(q, bound, &sq);
-          ASSERT_EQ(got, expected)
-              << "n " << n << " flat " << flat << " query " << k << " bound " << bound;
+          ASSERT_EQ(got, expected) << "n " << n << " flat " << flat << " vector " << vector_scan
+                                   << " query " << k << " bound " << bound;
           if (got >= 0) {
             EXPECT_EQ(sq, expected_sq);
           }
+        }
+      }
+    }
+  }
+}
+
+// Within against brute force: the same points (here sorted; the order is the tree's), radii from
+// none to all, a radius equal to a point's distance (inclusive), both leaf scans.
+TEST(PointTree, WithinEqualsBruteForce) {
+  using icp_detail::PointTree;
+  using icp_detail::SquaredDistance;
+  std::mt19937 gen(10);
+  std::uniform_real_distribution<float> u(-2, 2);
+  for (int n : {0, 1, 16, 17, 33, 700, 4000}) {
+    std::vector<float> xyz(3 * n);
+    for (float& v : xyz) v = u(gen);
+    for (bool vector_scan : {false, true}) {
+      PointTree tree;
+      tree.UseVectorLeafScan(vector_scan);
+      tree.Build(xyz.data(), n);
+      for (int k = 0; k < 100; ++k) {
+        const float q[3] = {u(gen), u(gen), u(gen)};
+        for (float radius_sq :
+             {0.0f, 0.01f, 0.3f, 100.0f, n > 0 ? SquaredDistance(q, &xyz[3 * (k % n)]) : 1.0f}) {
+          std::vector<int> expected, got;
+          for (int i = 0; i < n; ++i) {
+            if (SquaredDistance(q, &xyz[3 * i]) <= radius_sq) expected.push_back(i);
+          }
+          tree.Within(q, radius_sq, &got);
+          std::sort(got.begin(), got.end());
+          ASSERT_EQ(got, expected) << "n " << n << " vector " << vector_scan << " query " << k
+                                   << " radius^2 " << radius_sq;
         }
       }
     }

@@ -18,6 +18,10 @@
 #include <cstddef>
 #include <vector>
 
+#if defined(__x86_64__) && defined(__GNUC__)
+#include <immintrin.h>
+#endif
+
 namespace stereobench {
 namespace icp_detail {
 
@@ -26,6 +30,88 @@ inline float SquaredDistance(const float* a, const float* b) {
   const float dx = a[0] - b[0], dy = a[1] - b[1], dz = a[2] - b[2];
   return dx * dx + dy * dy + dz * dz;
 }
+
+// The leaf scans of PointTree with AVX-512F, sixteen points a step from coordinates stored per
+// axis: their squared distances are computed as SquaredDistance computes them (difference,
+// products, then the sum in the same order, each rounded to float: the _round_ forms, which the
+// compiler does not fuse into an FMA), so they are the same floats; only the points within the
+// bound are then looked at one by one, in order. Compiled for AVX-512F alone (a function
+// attribute, no -march): callers check LeafScanAvx512Available() first.
+#if defined(__x86_64__) && defined(__GNUC__)
+__attribute__((target("avx512f"))) inline __m512 SquaredDistances16(const float* xs,
+                                                                    const float* ys,
+                                                                    const float* zs, int i,
+                                                                    __mmask16 lanes, __m512 qx,
+                                                                    __m512 qy, __m512 qz) {
+  // (The maskz forms: GCC 12 warns about the plain ones' undefined placeholder vector.)
+  constexpr int kRound = _MM_FROUND_CUR_DIRECTION;
+  const __m512 dx =
+      _mm512_maskz_sub_round_ps(lanes, qx, _mm512_maskz_loadu_ps(lanes, xs + i), kRound);
+  const __m512 dy =
+      _mm512_maskz_sub_round_ps(lanes, qy, _mm512_maskz_loadu_ps(lanes, ys + i), kRound);
+  const __m512 dz =
+      _mm512_maskz_sub_round_ps(lanes, qz, _mm512_maskz_loadu_ps(lanes, zs + i), kRound);
+  const __m512 xy =
+      _mm512_maskz_add_round_ps(lanes, _mm512_maskz_mul_round_ps(lanes, dx, dx, kRound),
+                                _mm512_maskz_mul_round_ps(lanes, dy, dy, kRound), kRound);
+  return _mm512_maskz_add_round_ps(lanes, xy, _mm512_maskz_mul_round_ps(lanes, dz, dz, kRound),
+                                   kRound);
+}
+
+inline __mmask16 LaneMask(int left) {
+  return left >= 16 ? static_cast<__mmask16>(0xFFFF) : static_cast<__mmask16>((1u << left) - 1);
+}
+
+// PointTree::Search's leaf: points [begin, end) against the best so far (*best_sq, *best_index).
+__attribute__((target("avx512f"))) inline void LeafNearestAvx512(const float* xs, const float* ys,
+                                                                 const float* zs, const int* ids,
+                                                                 int begin, int end, const float* q,
+                                                                 float* best_sq, int* best_index) {
+  const __m512 qx = _mm512_set1_ps(q[0]), qy = _mm512_set1_ps(q[1]), qz = _mm512_set1_ps(q[2]);
+  for (int i = begin; i < end; i += 16) {
+    const __mmask16 lanes = LaneMask(end - i);
+    const __m512 d = SquaredDistances16(xs, ys, zs, i, lanes, qx, qy, qz);
+    unsigned hits = _mm512_mask_cmp_ps_mask(lanes, d, _mm512_set1_ps(*best_sq), _CMP_LE_OQ);
+    if (hits == 0) continue;
+    alignas(64) float dist[16];
+    _mm512_store_ps(dist, d);
+    for (; hits != 0; hits &= hits - 1) {
+      const int lane = __builtin_ctz(hits);
+      const float di = dist[lane];
+      const int id = ids[i + lane];
+      if (di < *best_sq || (di == *best_sq && (*best_index < 0 || id < *best_index))) {
+        *best_sq = di;
+        *best_index = id;
+      }
+    }
+  }
+}
+
+// PointTree::Collect's leaf: appends the points of [begin, end) within radius_sq, in order.
+__attribute__((target("avx512f"))) inline void LeafWithinAvx512(const float* xs, const float* ys,
+                                                                const float* zs, const int* ids,
+                                                                int begin, int end, const float* q,
+                                                                float radius_sq,
+                                                                std::vector<int>* out) {
+  const __m512 qx = _mm512_set1_ps(q[0]), qy = _mm512_set1_ps(q[1]), qz = _mm512_set1_ps(q[2]);
+  const __m512 r = _mm512_set1_ps(radius_sq);
+  for (int i = begin; i < end; i += 16) {
+    const __mmask16 lanes = LaneMask(end - i);
+    const __m512 d = SquaredDistances16(xs, ys, zs, i, lanes, qx, qy, qz);
+    for (unsigned hits = _mm512_mask_cmp_ps_mask(lanes, d, r, _CMP_LE_OQ); hits != 0;
+         hits &= hits - 1) {
+      out->push_back(ids[i + __builtin_ctz(hits)]);
+    }
+  }
+}
+
+inline bool LeafScanAvx512Available() {
+  static const bool available = __builtin_cpu_supports("avx512f");
+  return available;
+}
+#else
+inline bool LeafScanAvx512Available() { return false; }
+#endif
 
 class PointTree {
  public:
@@ -49,16 +135,26 @@ class PointTree {
     }
     // Leaves read their points in tree order: contiguous.
     points_.resize(3 * n);
+    xs_.resize(n);
+    ys_.resize(n);
+    zs_.resize(n);
     ids_.resize(n);
     position_.resize(n);
     for (size_t i = 0; i < n; ++i) {
       std::copy(entries_[i].p, entries_[i].p + 3, &points_[3 * i]);
+      xs_[i] = entries_[i].p[0];
+      ys_[i] = entries_[i].p[1];
+      zs_[i] = entries_[i].p[2];
       ids_[i] = entries_[i].id;
       position_[entries_[i].id] = static_cast<int>(i);
     }
   }
 
   size_t size() const { return ids_.size(); }
+
+  // Whether leaves are scanned with AVX-512 (the default where the CPU has it) or one point at a
+  // time; the answers are the same (the test runs both).
+  void UseVectorLeafScan(bool on) { avx512_ = on && LeafScanAvx512Available(); }
 
   // The coordinates (x, y, z) of point `index`.
   const float* point(int index) const { return &points_[3 * position_[index]]; }
@@ -138,6 +234,11 @@ class PointTree {
   void Search(int node_id, const float* q, Best* best) const {
     const Node& node = nodes_[node_id];
     if (node.axis < 0) {
+      if (avx512_) {
+        LeafNearestAvx512(xs_.data(), ys_.data(), zs_.data(), ids_.data(), node.begin, node.end, q,
+                          &best->sq, &best->index);
+        return;
+      }
       for (int i = node.begin; i < node.end; ++i) {
         const float d = SquaredDistance(q, &points_[3 * i]);
         // Within the bound (inclusive); of equally near points the one first in the array.
@@ -159,6 +260,11 @@ class PointTree {
   void Collect(int node_id, const float* q, float radius_sq, std::vector<int>* out) const {
     const Node& node = nodes_[node_id];
     if (node.axis < 0) {
+      if (avx512_) {
+        LeafWithinAvx512(xs_.data(), ys_.data(), zs_.data(), ids_.data(), node.begin, node.end, q,
+                         radius_sq, out);
+        return;
+      }
       for (int i = node.begin; i < node.end; ++i) {
         if (SquaredDistance(q, &points_[3 * i]) <= radius_sq) out->push_back(ids_[i]);
       }
@@ -169,7 +275,9 @@ class PointTree {
     if (diff >= 0 || diff * diff <= radius_sq) Collect(node.right, q, radius_sq, out);
   }
 
-  std::vector<float> points_;   // packed x, y, z in tree order
+  std::vector<float> points_;        // packed x, y, z in tree order
+  std::vector<float> xs_, ys_, zs_;  // the same per axis, for the vector leaf scans
+  bool avx512_ = LeafScanAvx512Available();
   std::vector<Entry> entries_;  // Build's scratch: the points with their indices
   std::vector<int> ids_;        // tree order -> index in the array given to Build
   std::vector<int> position_;   // index in the array given to Build -> tree order
