@@ -9,6 +9,7 @@
 // on uint8 data with 16-bit accumulators (SAD, census), which the compiler vectorises (SAD: for
 // AVX-512BW, AVX2 or the baseline SSE2, whichever the CPU has; the others: SSE2); no allocation
 // happens per feature.
+#include "plugins/common/aligned_vector.h"
 #include "plugins/stereo/block_matching/sad_costs.h"
 #include "stereobench/error.h"
 #include "stereobench/plugin.h"
@@ -357,10 +358,11 @@ class BlockMatching : public StereoMatcher {
   bool use_predicted_disparity_;
   double search_radius_px_;
   // Per-feature buffers sized once for the full disparity range.
-  std::vector<uint16_t> acc16_;
-  std::vector<int32_t> acc32_, acc_s_, acc_ss_;
-  std::vector<float> cost_buf_;
-  std::vector<uint8_t> mean8_;
+  // (Cache-line aligned: the vector loops read and write them a register at a time.)
+  AlignedVector<uint16_t> acc16_;
+  AlignedVector<int32_t> acc32_, acc_s_, acc_ss_;
+  AlignedVector<float> cost_buf_;
+  AlignedVector<uint8_t> mean8_;
 };
 
 const StereobenchParamSpec kParams[] = {

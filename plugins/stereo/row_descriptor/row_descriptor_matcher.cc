@@ -18,6 +18,7 @@
 //   y + max_row_diff_px] whose disparity is in range (right features sorted by row once per
 //   frame), and the ratio test and cross-check run among those candidates. More pairs survive
 //   (a repeated pattern elsewhere in the image does not make a match ambiguous) at less cost.
+#include "plugins/common/aligned_vector.h"
 #include "plugins/common/descriptor_distance.h"
 #include "plugins/common/subpixel_disparity.h"
 #include "plugins/stereo/row_descriptor/scan_row.h"
@@ -284,8 +285,9 @@ class RowDescriptorMatcher : public StereoMatcher {
   std::vector<float> best_right_dist_, best_left_dist_;
   std::vector<int> left_rows_, right_rows_;  // global: features with a descriptor
   cv::Mat left_desc_, right_desc_, distances_;
-  std::vector<int> hamming_row_, col_best_int_, col_arg_;
-  std::vector<uint32_t> right_words_;  // global, fused scan: the right descriptors word-major
+  // (Cache-line aligned: the vector scans read and write them a register at a time.)
+  AlignedVector<int> hamming_row_, col_best_int_, col_arg_;
+  AlignedVector<uint32_t> right_words_;  // global, fused scan: the right descriptors word-major
   std::vector<float> col_best_float_;
 };
 

@@ -106,8 +106,10 @@ __attribute__((target("avx512f"))) inline void ScanRowAvx512(const int* row, siz
 // `row_stride` bytes from `rows`) regrouped in blocks of sixteen, word-major: block k holds word
 // 0 of descriptors 16k..16k+15 side by side, then word 1, and so on, so that one 512-bit load
 // gives one word of sixteen descriptors. The last block's missing descriptors are zeros.
-inline void TransposeDescriptors(const unsigned char* rows, size_t row_stride, size_t n, int dwords,
-                                 std::vector<uint32_t>* out) {
+// (`Vector`: a std::vector of uint32_t with any allocator.)
+template <typename Vector>
+void TransposeDescriptors(const unsigned char* rows, size_t row_stride, size_t n, int dwords,
+                          Vector* out) {
   const size_t blocks = (n + 15) / 16;
   out->assign(blocks * static_cast<size_t>(dwords) * 16, 0);
   for (size_t j = 0; j < n; ++j) {
