@@ -58,8 +58,11 @@ void BuildTree(const Cloud& cloud, icp_detail::PointTree* tree) {
 class IcpOneTreePerAlignment : public pcl::IterativeClosestPoint<pcl::PointXYZ, pcl::PointXYZ> {
  public:
   int iterations() const { return nr_iterations_; }
-  // The target's tree, valid after align(): for the caller's inlier count.
-  const icp_detail::PointTree& target_tree() const { return target_tree_; }
+  // After align(): the nearest map point within the correspondence distance of `q`, the final
+  // position of source point `i` (its squared distance in *sq), or -1; for the caller's inlier
+  // count. The same answer as the target tree's, from the point's candidates (it has hardly moved
+  // since the last iteration).
+  int FinalNearest(size_t i, const float* q, float* sq) { return nearest_.Nearest(i, q, sq); }
   // The largest distance any source point moved from where it was given (at the guess), over
   // all iterations of the last align().
   float max_displacement() const { return max_displacement_; }
@@ -251,10 +254,9 @@ class IcpMapEstimator : public Estimator {
     // Inliers: aligned points with a map neighbour within max_correspondence_m.
     int inliers = 0;
     double sum_sq = 0;
-    const float max_sq = static_cast<float>(max_correspondence_m_ * max_correspondence_m_);
-    for (const auto& pt : aligned.points) {
+    for (size_t i = 0; i < aligned.size(); ++i) {
       float sq = 0;
-      if (icp->target_tree().Nearest(pt.data, max_sq, &sq) >= 0) {
+      if (icp->FinalNearest(i, aligned[i].data, &sq) >= 0) {
         ++inliers;
         sum_sq += sq;
       }
