@@ -354,7 +354,8 @@ TEST(PointTree, WithinEqualsBruteForce) {
 
 // The candidate caches against the plain tree: queries that drift in small steps (the cache
 // reused) and now and then jump (collected again), many starting on a point (distance 0) or with
-// nothing within the distance; the same answers and squared distances, step by step.
+// nothing within the distance, some with a bound on the distance from the caller; the same
+// answers and squared distances, step by step.
 TEST(PointTree, MovingNearestEqualsTheTreesAnswer) {
   using icp_detail::MovingNearest;
   using icp_detail::PointTree;
@@ -382,7 +383,12 @@ TEST(PointTree, MovingNearestEqualsTheTreesAnswer) {
       }
       float expected_sq = -1, sq = -1;
       const int expected = tree.Nearest(p, max_dist * max_dist, &expected_sq);
-      const int got = moving.Nearest(i, p, &sq);
+      // Every third query with a hint: a point's squared distance as the caller knows it, a
+      // little above the nearest one's (as the reciprocal check's).
+      const float hint = expected >= 0 && i % 3 == 0
+                             ? (std::sqrt(expected_sq) + 0.01f) * (std::sqrt(expected_sq) + 0.01f)
+                             : std::numeric_limits<float>::infinity();
+      const int got = moving.Nearest(i, p, &sq, hint);
       ASSERT_EQ(got, expected) << "iteration " << it << " query " << i;
       if (got >= 0) {
         ASSERT_EQ(sq, expected_sq) << "iteration " << it << " query " << i;

@@ -107,8 +107,11 @@ class IcpOneTreePerAlignment : public pcl::IterativeClosestPoint<pcl::PointXYZ, 
           const Eigen::Vector3f back =
               source_from_moved.topLeftCorner<3, 3>() * (*target_)[t].getVector3fMap() +
               source_from_moved.topRightCorner<3, 1>();
+          // Source point i is sqrt(sq) from the map point (up to the rounding of the two
+          // frames' floats, far below the 1 cm added): a bound for the search.
+          const float hint = std::sqrt(sq) + 0.01f;
           float back_sq = 0;
-          if (nearest_back_.Nearest(t, back.data(), &back_sq) != i) continue;
+          if (nearest_back_.Nearest(t, back.data(), &back_sq, hint * hint) != i) continue;
         }
         correspondences_->emplace_back(i, t, sq);
       }

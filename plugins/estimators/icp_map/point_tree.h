@@ -16,6 +16,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
+#include <limits>
 #include <vector>
 
 #if defined(__x86_64__) && defined(__GNUC__)
@@ -295,6 +296,11 @@ class PointTree {
 // slack of the spot. A query then scans its few candidates instead of descending the tree; a
 // point that moved farther collects them again. r is padded by 0.1 mm against rounding in
 // float distances.
+//
+// When an upper bound u on d0 is known (the nearest of a moved point's old candidates, or the
+// caller's hint), one tree traversal collects every point within u + 2 * slack (>= r), and the
+// nearest of those and the points within r follow from their distances: the same candidates,
+// without a separate nearest-point search.
 class MovingNearest {
  public:
   void Reset(const PointTree* tree, size_t n_queries, float max_dist, float slack) {
@@ -310,14 +316,16 @@ class MovingNearest {
 
   // The nearest point to q, the current position of query `i`, with a squared distance <=
   // max_dist^2 (its squared distance in *sq), or -1. Equally near points: the lowest index.
-  int Nearest(size_t i, const float* q, float* sq) {
+  // `hint_sq`, when below max_dist^2: the caller knows a point within that squared distance of q.
+  int Nearest(size_t i, const float* q, float* sq,
+              float hint_sq = std::numeric_limits<float>::infinity()) {
     Cache& c = caches_[i];
     if (c.begin < 0) {
-      Collect(q, max_sq_, &c);
+      Collect(q, std::min(hint_sq, max_sq_), &c);
     } else if (SquaredDistance(q, c.anchor) > slack_sq_) {
       // Moved too far: the old candidates may miss the nearest point, but the nearest of them
-      // bounds its distance, which prunes the tree search.
-      float bound_sq = max_sq_;
+      // bounds its distance.
+      float bound_sq = std::min(hint_sq, max_sq_);
       Scan(c, q, &bound_sq);
       Collect(q, bound_sq, &c);
     }
@@ -347,15 +355,32 @@ class MovingNearest {
     return best;
   }
 
-  // Collects c's candidates around q; the nearest point is known to be within bound_sq (<=
-  // max_dist^2) when there is one within max_dist.
+  // Collects c's candidates around q. bound_sq <= max_dist^2: the nearest point is within it
+  // when there is one within max_dist; below max_dist^2, there is one within it.
   void Collect(const float* q, float bound_sq, Cache* c) {
-    float sq = 0;
-    const int nearest = tree_->Nearest(q, bound_sq, &sq);
-    const float r = (nearest >= 0 ? std::sqrt(sq) + 2 * slack_ : max_dist_ + slack_) + 1e-4f;
     std::copy(q, q + 3, c->anchor);
     c->begin = static_cast<int>(ids_.size());
-    tree_->Within(q, r * r, &ids_);
+    if (bound_sq < max_sq_) {
+      // Everything within sqrt(bound) + 2 slack (r's formula at d0 = sqrt(bound), >= r), then
+      // d0 and the points within r from their distances.
+      const float outer = std::sqrt(bound_sq) + 2 * slack_ + 1e-4f;
+      tree_->Within(q, outer * outer, &ids_);
+      float d0_sq = max_sq_;
+      for (size_t k = c->begin; k < ids_.size(); ++k) {
+        d0_sq = std::min(d0_sq, SquaredDistance(q, tree_->point(ids_[k])));
+      }
+      const float r = std::sqrt(d0_sq) + 2 * slack_ + 1e-4f;
+      size_t w = c->begin;
+      for (size_t k = c->begin; k < ids_.size(); ++k) {
+        if (SquaredDistance(q, tree_->point(ids_[k])) <= r * r) ids_[w++] = ids_[k];
+      }
+      ids_.resize(w);
+    } else {
+      float sq = 0;
+      const int nearest = tree_->Nearest(q, bound_sq, &sq);
+      const float r = (nearest >= 0 ? std::sqrt(sq) + 2 * slack_ : max_dist_ + slack_) + 1e-4f;
+      tree_->Within(q, r * r, &ids_);
+    }
     c->end = static_cast<int>(ids_.size());
     coords_.resize(3 * ids_.size());
     for (int k = c->begin; k < c->end; ++k) {
