@@ -16,6 +16,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <string>
 #include <vector>
 
@@ -177,10 +178,12 @@ inline void SortByResponse(std::vector<cv::KeyPoint>* keypoints, cv::Mat* descri
   if (identity) return;
   std::vector<cv::KeyPoint> sorted_kps(kps.size());
   cv::Mat sorted_desc(descriptors->rows, descriptors->cols, descriptors->type());
+  const size_t row_bytes = descriptors->cols * descriptors->elemSize();
   for (size_t i = 0; i < order.size(); ++i) {
     sorted_kps[i] = kps[order[i]];
-    if (!descriptors->empty())
-      descriptors->row(order[i]).copyTo(sorted_desc.row(static_cast<int>(i)));
+    if (!descriptors->empty()) {
+      std::memcpy(sorted_desc.ptr(static_cast<int>(i)), descriptors->ptr(order[i]), row_bytes);
+    }
   }
   *keypoints = std::move(sorted_kps);
   if (!descriptors->empty()) *descriptors = sorted_desc;

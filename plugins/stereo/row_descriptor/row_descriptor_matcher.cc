@@ -28,6 +28,7 @@
 
 #include <algorithm>
 #include <cstdint>
+#include <cstring>
 #include <limits>
 #include <utility>
 #include <vector>
@@ -194,13 +195,15 @@ class RowDescriptorMatcher : public StereoMatcher {
     const cv::Mat& rd = right.descriptors;
     left_desc_.create(static_cast<int>(left_rows_.size()), ld.cols, ld.type());
     right_desc_.create(static_cast<int>(right_rows_.size()), rd.cols, rd.type());
+    // (Rows copied with memcpy: a Mat header per row costs more than the 32 bytes.)
+    const size_t row_bytes = ld.cols * ld.elemSize();
     for (size_t a = 0; a < left_rows_.size(); ++a) {
-      ld.row(left_set.features[left_rows_[a]].descriptor_row)
-          .copyTo(left_desc_.row(static_cast<int>(a)));
+      std::memcpy(left_desc_.ptr(static_cast<int>(a)),
+                  ld.ptr(left_set.features[left_rows_[a]].descriptor_row), row_bytes);
     }
     for (size_t b = 0; b < right_rows_.size(); ++b) {
-      rd.row(right.features[right_rows_[b]].descriptor_row)
-          .copyTo(right_desc_.row(static_cast<int>(b)));
+      std::memcpy(right_desc_.ptr(static_cast<int>(b)),
+                  rd.ptr(right.features[right_rows_[b]].descriptor_row), row_bytes);
     }
     // Binary: one row of Hamming distances at a time, scanned in integers: with AVX-512
     // VPOPCNTD, for 32 and 64-byte descriptors (ORB, BRISK), computed sixteen at a time from a
