@@ -7,8 +7,8 @@
 // Speed: the cost of one feature is computed for all candidate positions at once, one template
 // pixel at a time, over contiguous right-image row segments. The inner loop runs over candidates
 // on uint8 data with 16-bit accumulators (SAD, census), which the compiler vectorises (SAD: for
-// AVX-512BW, AVX2 or the baseline SSE2, whichever the CPU has; the others: SSE2); no allocation
-// happens per feature.
+// AVX2 or the baseline SSE2; with AVX-512BW, sad_costs.h's kernel keeps 128 sums in registers
+// over the whole window; the others: SSE2); no allocation happens per feature.
 #include "plugins/common/aligned_vector.h"
 #include "plugins/stereo/block_matching/sad_costs.h"
 #include "stereobench/error.h"
