@@ -39,14 +39,12 @@ __attribute__((always_inline)) inline void SadCosts16Body(const uint8_t* tmpl, s
   }
 }
 
-// The loop compiled for AVX-512BW, AVX2 and the x86-64 baseline (function attributes, the
-// CPU picked at run time; no -march): integer arithmetic, so every version gives the same costs;
-// the wider registers take 32 or 16 candidates a step instead of 8.
-//
-// The AVX-512 version keeps the sums in registers: 128 candidates a pass, four registers of 32
-// 16-bit sums, over the whole window (the loop above reads and writes every sum once per window
-// pixel); masked loads and stores at the end of the range, so nothing is read or written past
-// it.
+// Versions for AVX-512BW (with VL), AVX2 and the x86-64 baseline (function attributes, the CPU
+// picked at run time; no -march): integer arithmetic, so every version gives the same costs. AVX2
+// and the baseline compile the loop above (16 or 8 candidates a step). The AVX-512 version keeps
+// the sums in registers: 128 candidates a pass, four registers of 32 16-bit sums, over the whole
+// window (the loop above reads and writes every sum once per window pixel); masked loads and
+// stores at the end of the range, so nothing is read or written past it.
 #if defined(__x86_64__) && defined(__GNUC__)
 __attribute__((target("avx512bw,avx512vl"))) inline __m512i AbsDiff16(const uint8_t* s, __mmask32 m,
                                                                       __m512i t) {
@@ -90,7 +88,7 @@ __attribute__((target("avx2"))) inline void SadCosts16Avx2(const uint8_t* tmpl, 
 }
 #endif
 
-// The widest of the versions above this CPU runs: 2 AVX-512BW, 1 AVX2, 0 the baseline.
+// The widest of the versions above this CPU runs: 2 AVX-512BW and VL, 1 AVX2, 0 the baseline.
 inline int SadLevel() {
 #if defined(__x86_64__) && defined(__GNUC__)
   if (__builtin_cpu_supports("avx512bw") && __builtin_cpu_supports("avx512vl")) return 2;
