@@ -1,6 +1,6 @@
 // block_matching: a known sub-pixel disparity, the uniqueness check (a half-pixel disparity, a
-// repeated pattern), textureless and out-of-image rejections, features
-// already matched left alone, the predicted-disparity window.
+// repeated pattern), textureless and out-of-image rejections, features already matched left
+// alone, the predicted-disparity window.
 #include "plugins/stereo/block_matching/sad_costs.h"
 #include "test_util.h"
 
