@@ -409,9 +409,10 @@ TEST_F(EurocConstructed, IdealPairAndInterpolatedGroundTruth) {
   EXPECT_NEAR(theta, 0.1, 1e-5);
 }
 
-TEST_F(EurocConstructed, PrefetchOffAndEncoderRate) {
+// (The other tests read without the background decode, the default.)
+TEST_F(EurocConstructed, PrefetchOnAndEncoderRate) {
   ParamValues p;
-  p.Set("prefetch", false);
+  p.Set("prefetch", true);
   p.Set("encoder_rate_hz", 100.0);
   auto source = Open(p);
   const auto frames = ReadAll(source.get());

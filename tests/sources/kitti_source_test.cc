@@ -269,11 +269,11 @@ TEST_F(KittiConstructed, LoadsWithGroundTruth) {
   EXPECT_EQ(cv::norm(frames[1].frame.right, PatternImage(16, 8, 11), cv::NORM_INF), 0.0);
 }
 
-TEST_F(KittiConstructed, PrefetchOffGivesTheSameFrames) {
-  ParamValues off;
-  off.Set("prefetch", false);
-  auto plain = Open(off);
-  auto prefetched = Open();
+TEST_F(KittiConstructed, PrefetchGivesTheSameFrames) {
+  ParamValues on;
+  on.Set("prefetch", true);
+  auto plain = Open();
+  auto prefetched = Open(on);
   const auto a = ReadAll(plain.get());
   const auto b = ReadAll(prefetched.get());
   ASSERT_EQ(a.size(), 3u);

@@ -43,9 +43,11 @@ const StereobenchParamSpec kParams[] = {
     EnumParam("on_error", "fail", "fail,skip",
               "bad frame (missing/unreadable image, bad or unpaired data.csv row): fail the run, "
               "or skip the frame and report it"),
-    BoolParam("prefetch", true,
+    BoolParam("prefetch", false,
               "decode and rectify the next frame in a background thread while the caller works "
-              "on this one"),
+              "on this one; off by default: the host's prefetch (run/bench --prefetch N) decodes "
+              "ahead already, and with both the host would time the wait for this thread, not the "
+              "decoding"),
     STEREOBENCH_SIMULATED_ENCODER_PARAMS(0.05, 0.3),
 };
 

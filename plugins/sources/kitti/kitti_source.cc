@@ -41,8 +41,10 @@ const StereobenchParamSpec kParams[] = {
               "frame and report it"),
     DoubleParam("camera_height_m", 1.65, 0.0, 10.0, "m",
                 "height of the left camera above the ground (robot_from_cam)"),
-    BoolParam("prefetch", true,
-              "decode the next frame in a background thread while the caller works on this one"),
+    BoolParam("prefetch", false,
+              "decode the next frame in a background thread while the caller works on this one; "
+              "off by default: the host's prefetch (run/bench --prefetch N) decodes ahead already, "
+              "and with both the host would time the wait for this thread, not the decoding"),
     StringParam("poses_path", "",
                 "ground-truth poses file; empty: LOCATION/../../poses/NN.txt when present"),
     STEREOBENCH_SIMULATED_ENCODER_PARAMS(0.3, 1.6),
