@@ -176,7 +176,7 @@ TEST(RowDescriptor, VectorRowScanEqualsThePlainOne) {
 TEST(RowDescriptor, FusedHammingScanEqualsDistancesThenScan) {
   using row_descriptor_detail::ScanHammingRowAvx512;
   using row_descriptor_detail::ScanRow;
-  if (!row_descriptor_detail::HammingScanAvailable()) {
+  if (!descriptor_detail::Avx512PopcntAvailable()) {
     GTEST_SKIP() << "no AVX-512 VPOPCNTD on this CPU";
   }
   constexpr int kNone = std::numeric_limits<int>::max();

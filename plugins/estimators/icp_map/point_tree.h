@@ -32,6 +32,13 @@ inline float SquaredDistance(const float* a, const float* b) {
   return dx * dx + dy * dy + dz * dz;
 }
 
+// Whether a point `id` at squared distance d beats the best so far (best_sq, best_index; -1 while
+// none, best_sq then the bound): nearer, or as near (within the bound, inclusive) with a lower
+// index. Every scan below decides with it.
+inline bool Nearer(float d, int id, float best_sq, int best_index) {
+  return d < best_sq || (d == best_sq && (best_index < 0 || id < best_index));
+}
+
 // The leaf scans of PointTree with AVX-512F, sixteen points a step from coordinates stored per
 // axis: their squared distances are computed as SquaredDistance computes them (difference,
 // products, then the sum in the same order, each rounded to float: the _round_ forms, which the
@@ -80,7 +87,7 @@ __attribute__((target("avx512f"))) inline void LeafNearestAvx512(const float* xs
       const int lane = __builtin_ctz(hits);
       const float di = dist[lane];
       const int id = ids[i + lane];
-      if (di < *best_sq || (di == *best_sq && (*best_index < 0 || id < *best_index))) {
+      if (Nearer(di, id, *best_sq, *best_index)) {
         *best_sq = di;
         *best_index = id;
       }
@@ -243,7 +250,7 @@ class PointTree {
       for (int i = node.begin; i < node.end; ++i) {
         const float d = SquaredDistance(q, &points_[3 * i]);
         // Within the bound (inclusive); of equally near points the one first in the array.
-        if (d < best->sq || (d == best->sq && (best->index < 0 || ids_[i] < best->index))) {
+        if (Nearer(d, ids_[i], best->sq, best->index)) {
           best->sq = d;
           best->index = ids_[i];
         }
@@ -347,7 +354,7 @@ class MovingNearest {
     int best = -1;
     for (int k = c.begin; k < c.end; ++k) {
       const float d = SquaredDistance(q, &coords_[3 * k]);
-      if (d < *best_sq || (d == *best_sq && (best < 0 || ids_[k] < best))) {
+      if (Nearer(d, ids_[k], *best_sq, best)) {
         *best_sq = d;
         best = ids_[k];
       }

@@ -213,10 +213,10 @@ class RowDescriptorMatcher : public StereoMatcher {
     // the whole matrix.
     const bool binary = distance.binary();
     const size_t n_right = right_rows_.size();
-    const int fused_dwords = binary && (row_bytes == 32 || row_bytes == 64) &&
-                                     row_descriptor_detail::HammingScanAvailable()
-                                 ? static_cast<int>(row_bytes / 4)
-                                 : 0;
+    const int fused_dwords =
+        binary && (row_bytes == 32 || row_bytes == 64) && descriptor_detail::Avx512PopcntAvailable()
+            ? static_cast<int>(row_bytes / 4)
+            : 0;
     if (binary) {
       if (fused_dwords > 0) {
         row_descriptor_detail::TransposeDescriptors(right_desc_.ptr<uchar>(0), right_desc_.step[0],

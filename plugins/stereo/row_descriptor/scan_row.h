@@ -10,7 +10,6 @@
 #include <cstdint>
 #include <cstring>
 #include <immintrin.h>
-#include <vector>
 
 namespace stereobench {
 namespace row_descriptor_detail {
@@ -41,16 +40,45 @@ void ScanRow(const T* row, size_t begin, size_t n, int i, T* col_best, int* col_
   *best_b = arg;
 }
 
-// The lanes of a sixteen-lane scan (ScanRowAvx512, ScanHammingRowAvx512) merged into the row's
-// best (of equal bests the lowest index), its second (the smallest of every lane's second and
-// the other lanes' bests) and the index of the best.
-__attribute__((target("avx512f"))) inline void MergeLanes(__m512i m1, __m512i m2, __m512i a1,
-                                                          int none, int* best, int* second,
-                                                          int* best_b) {
+// The state of a sixteen-lane scan (ScanRowAvx512, ScanHammingRowAvx512): each lane's best,
+// second and first index of the best, and the lanes' column indices.
+struct Lanes16 {
+  __m512i m1, m2, a1, index;
+};
+
+__attribute__((target("avx512f"))) inline void StartLanes(int none, Lanes16* s) {
+  s->m1 = s->m2 = _mm512_set1_epi32(none);
+  s->a1 = _mm512_set1_epi32(-1);
+  s->index = _mm512_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15);
+}
+
+// One step: the distances d of sixteen columns from col_best/col_arg on (the lanes in `valid`;
+// the others must hold `none` in d), for left feature iv. Its indices rise, so a strict "less"
+// keeps the first of equal bests.
+__attribute__((target("avx512f"))) inline void StepLanes(__m512i d, __mmask16 valid, __m512i iv,
+                                                         int* col_best, int* col_arg, Lanes16* s) {
+  const __mmask16 lt1 = _mm512_cmplt_epi32_mask(d, s->m1);
+  // (The masked min with m2 as its source: GCC 12 warns about _mm512_min_epi32's undefined
+  // placeholder vector.)
+  s->m2 = _mm512_mask_blend_epi32(lt1, _mm512_mask_min_epi32(s->m2, 0xFFFF, s->m2, d), s->m1);
+  s->m1 = _mm512_mask_blend_epi32(lt1, s->m1, d);
+  s->a1 = _mm512_mask_blend_epi32(lt1, s->a1, s->index);
+  s->index = _mm512_add_epi32(s->index, _mm512_set1_epi32(16));
+  const __m512i c = _mm512_maskz_loadu_epi32(valid, col_best);
+  const __mmask16 lt_col = _mm512_mask_cmplt_epi32_mask(valid, d, c);
+  _mm512_mask_storeu_epi32(col_best, lt_col, d);
+  _mm512_mask_storeu_epi32(col_arg, lt_col, iv);
+}
+
+// The lanes merged into the row's best (of equal bests the lowest index), its second (the
+// smallest of every lane's second and the other lanes' bests) and the index of the best; left
+// as they are when no lane saw a column.
+__attribute__((target("avx512f"))) inline void MergeLanes(const Lanes16& lanes, int none, int* best,
+                                                          int* second, int* best_b) {
   alignas(64) int l1[16], l2[16], la[16];
-  _mm512_store_si512(l1, m1);
-  _mm512_store_si512(l2, m2);
-  _mm512_store_si512(la, a1);
+  _mm512_store_si512(l1, lanes.m1);
+  _mm512_store_si512(l2, lanes.m2);
+  _mm512_store_si512(la, lanes.a1);
   int lane = -1;
   for (int k = 0; k < 16; ++k) {
     if (la[k] >= 0 && (lane < 0 || l1[k] < l1[lane] || (l1[k] == l1[lane] && la[k] < la[lane])))
@@ -80,24 +108,13 @@ __attribute__((target("avx512f"))) inline void ScanRowAvx512(const int* row, siz
   *best_b = -1;
   const size_t vec_n = n - n % 16;
   if (vec_n > 0) {
-    __m512i m1 = _mm512_set1_epi32(none), m2 = m1, a1 = _mm512_set1_epi32(-1);
-    __m512i index = _mm512_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15);
-    const __m512i sixteen = _mm512_set1_epi32(16), iv = _mm512_set1_epi32(i);
+    Lanes16 lanes;
+    StartLanes(none, &lanes);
+    const __m512i iv = _mm512_set1_epi32(i);
     for (size_t b = 0; b < vec_n; b += 16) {
-      const __m512i d = _mm512_loadu_si512(row + b);
-      const __mmask16 lt1 = _mm512_cmplt_epi32_mask(d, m1);
-      // (The masked min with m2 as its source: GCC 12 warns about _mm512_min_epi32's undefined
-      // placeholder vector.)
-      m2 = _mm512_mask_blend_epi32(lt1, _mm512_mask_min_epi32(m2, 0xFFFF, m2, d), m1);
-      m1 = _mm512_mask_blend_epi32(lt1, m1, d);
-      a1 = _mm512_mask_blend_epi32(lt1, a1, index);
-      index = _mm512_add_epi32(index, sixteen);
-      const __m512i c = _mm512_loadu_si512(col_best + b);
-      const __mmask16 lt_col = _mm512_cmplt_epi32_mask(d, c);
-      _mm512_mask_storeu_epi32(col_best + b, lt_col, d);
-      _mm512_mask_storeu_epi32(col_arg + b, lt_col, iv);
+      StepLanes(_mm512_loadu_si512(row + b), 0xFFFF, iv, col_best + b, col_arg + b, &lanes);
     }
-    MergeLanes(m1, m2, a1, none, best, second, best_b);
+    MergeLanes(lanes, none, best, second, best_b);
   }
   ScanRow(row, vec_n, n, i, col_best, col_arg, best, second, best_b);
 }
@@ -124,7 +141,7 @@ void TransposeDescriptors(const unsigned char* rows, size_t row_stride, size_t n
 // scanned (AVX-512 VPOPCNTD: no row of distances is stored): the same best, second, index of the
 // best and column updates as HammingRow then ScanIntRow give. Lanes past n take `none` and update
 // no column. Compiled for those instructions alone (a function attribute): callers check
-// HammingScanAvailable() first.
+// descriptor_detail::Avx512PopcntAvailable() first (descriptor_distance.h).
 template <int kDwords>
 __attribute__((target("avx512f,avx512vpopcntdq"))) inline void ScanHammingRowAvx512(
     const unsigned char* a, const uint32_t* transposed, size_t n, int i, int none, int* col_best,
@@ -138,10 +155,9 @@ __attribute__((target("avx512f,avx512vpopcntdq"))) inline void ScanHammingRowAvx
     std::memcpy(&word, a + 4 * w, 4);
     aw[w] = _mm512_set1_epi32(word);
   }
-  const __m512i none_v = _mm512_set1_epi32(none), sixteen = _mm512_set1_epi32(16);
-  const __m512i iv = _mm512_set1_epi32(i);
-  __m512i m1 = none_v, m2 = none_v, a1 = _mm512_set1_epi32(-1);
-  __m512i index = _mm512_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15);
+  const __m512i none_v = _mm512_set1_epi32(none), iv = _mm512_set1_epi32(i);
+  Lanes16 lanes;
+  StartLanes(none, &lanes);
   for (size_t b = 0; b < n; b += 16, transposed += 16 * kDwords) {
     __m512i d = _mm512_popcnt_epi32(_mm512_xor_si512(aw[0], _mm512_loadu_si512(transposed)));
 #pragma GCC unroll 16
@@ -151,24 +167,10 @@ __attribute__((target("avx512f,avx512vpopcntdq"))) inline void ScanHammingRowAvx
     }
     const __mmask16 valid =
         n - b >= 16 ? static_cast<__mmask16>(0xFFFF) : static_cast<__mmask16>((1u << (n - b)) - 1);
-    d = _mm512_mask_blend_epi32(valid, none_v, d);
-    const __mmask16 lt1 = _mm512_cmplt_epi32_mask(d, m1);
-    m2 = _mm512_mask_blend_epi32(lt1, _mm512_mask_min_epi32(m2, 0xFFFF, m2, d), m1);
-    m1 = _mm512_mask_blend_epi32(lt1, m1, d);
-    a1 = _mm512_mask_blend_epi32(lt1, a1, index);
-    index = _mm512_add_epi32(index, sixteen);
-    const __m512i c = _mm512_maskz_loadu_epi32(valid, col_best + b);
-    const __mmask16 lt_col = _mm512_mask_cmplt_epi32_mask(valid, d, c);
-    _mm512_mask_storeu_epi32(col_best + b, lt_col, d);
-    _mm512_mask_storeu_epi32(col_arg + b, lt_col, iv);
+    StepLanes(_mm512_mask_blend_epi32(valid, none_v, d), valid, iv, col_best + b, col_arg + b,
+              &lanes);
   }
-  MergeLanes(m1, m2, a1, none, best, second, best_b);
-}
-
-inline bool HammingScanAvailable() {
-  static const bool available =
-      __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512vpopcntdq");
-  return available;
+  MergeLanes(lanes, none, best, second, best_b);
 }
 
 inline bool Avx512Available() {
