@@ -161,9 +161,10 @@ TEST(EndToEnd, FeatureMapPaperRelationsOnStraightRuns) {
     // Recovering unmatched features by block matching keeps far more stereo points. The paper
     // reports 6-7x on its indoor scenes. Its feature matching (descriptor matching over the whole
     // image, then the same-row condition: row_descriptor's `search: global`) keeps about 55 % of
-    // the features here, whose random textures make descriptors distinctive, so the recovery adds
-    // 1.7-2.0x (measured over five seeds); on KITTI 06 it keeps a quarter and the ratio passes 3x
-    // (FeatureMapPaperRelationsOnKitti06).
+    // the features here, so the recovery adds 1.7-2.0x (measured over five seeds); on KITTI 06 it
+    // keeps a quarter and the ratio passes 3x (FeatureMapPaperRelationsOnKitti06). Why, and that
+    // the recovered points are right (against the rendered depth):
+    // FeatureMapPaperStereo.BlockMatchingRecoversCorrectPointsOnStraightRuns.
     const double fm = ColumnMean(dirs["kim-feature-matching"] + "/frames.csv", "matched");
     const double prop = ColumnMean(dirs["kim-proposed"] + "/frames.csv", "matched");
     EXPECT_GT(fm, 300) << "seed " << seed;
