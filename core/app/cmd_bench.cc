@@ -28,9 +28,12 @@ int Usage() {
   std::fprintf(stderr,
                "usage: stereobench bench PIPELINE --dataset SPEC [--repeat N] [--json]\n"
                "                         [--max-frames N] [--threads N] [--prefetch N]\n"
-               "                         [--out DIR] [--plugin-path DIR]...\n"
+               "                         [--detect-threads 1|2] [--out DIR]\n"
+               "                         [--plugin-path DIR]...\n"
                "  --threads N   OpenCV threads for the processing (default 1)\n"
-               "  --prefetch N  frames decoded ahead on a second thread (default 2, 0 = none)\n");
+               "  --prefetch N  frames decoded ahead on a second thread (default 2, 0 = none)\n"
+               "  --detect-threads N  2 (default): the right image's detection, for matchers\n"
+               "                that need right features, on a thread of its own; 1: none\n");
   return 2;
 }
 
@@ -62,7 +65,7 @@ Percentiles Summarise(std::vector<double> v) {
 int CmdBench(const Args& args) {
   std::string pipeline_file, dataset_text, out_root;
   std::vector<std::string> plugin_dirs;
-  int64_t repeat = 1, threads = 1, prefetch = 2, max_frames = -1;
+  int64_t repeat = 1, threads = 1, prefetch = 2, max_frames = -1, detect_threads = 2;
   bool json = false;
   for (size_t i = 0; i < args.size(); ++i) {
     const std::string& a = args[i];
@@ -81,6 +84,8 @@ int CmdBench(const Args& args) {
       if (!ParseIntegerFlag("bench", a, args[++i], 0, &prefetch)) return 2;
     } else if (a == "--max-frames" && has_value) {
       if (!ParseIntegerFlag("bench", a, args[++i], 1, &max_frames)) return 2;
+    } else if (a == "--detect-threads" && has_value) {
+      if (!ParseIntegerFlag("bench", a, args[++i], 1, 2, &detect_threads)) return 2;
     } else if (a == "--json") {
       json = true;
     } else if (!a.empty() && a[0] != '-' && pipeline_file.empty()) {
@@ -113,6 +118,7 @@ int CmdBench(const Args& args) {
     options.max_frames = max_frames;
     options.progress = ProgressMode::kNone;
     options.prefetch_frames = static_cast<int>(prefetch);
+    options.right_detection_thread = detect_threads == 2;
     options.git_revision = STEREOBENCH_GIT_REVISION;
     options.command_line = "stereobench bench";
     for (const std::string& a : args) options.command_line += " " + a;

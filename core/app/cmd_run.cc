@@ -26,10 +26,12 @@ int Usage() {
   std::fprintf(stderr,
                "usage: stereobench run PIPELINE --dataset SPEC --out DIR [--max-frames N]\n"
                "                       [--plugin-path DIR]... [--quiet] [--progress bar|lines]\n"
-               "                       [--frame-timeout S]\n"
+               "                       [--frame-timeout S] [--detect-threads 1|2]\n"
                "  SPEC: synthetic:NAME?seed=N&key=value, native:DIR, kitti:DIR, euroc:DIR\n"
                "  --frame-timeout S  stop with exit code 7 when one frame takes longer than S s\n"
-               "                     (a hung plugin); the message names the frame and plugin\n");
+               "                     (a hung plugin); the message names the frame and plugin\n"
+               "  --detect-threads 2 the right image's detection on a thread of its own (the\n"
+               "                     default; for matchers that need right features), 1: none\n");
   return 2;
 }
 
@@ -99,6 +101,10 @@ int CmdRun(const Args& args) {
       if (!ParseIntegerFlag("run", a, args[++i], 1, &options.max_frames)) return 2;
     } else if (a == "--frame-timeout" && has_value) {
       if (!ParseNumberFlag("run", a, args[++i], 0.001, &frame_timeout_s)) return 2;
+    } else if (a == "--detect-threads" && has_value) {
+      int64_t threads = 2;
+      if (!ParseIntegerFlag("run", a, args[++i], 1, 2, &threads)) return 2;
+      options.right_detection_thread = threads == 2;
     } else if (a == "--quiet" || a == "-q") {
       options.progress = ProgressMode::kNone;
     } else if (a == "--progress" && has_value) {

@@ -20,11 +20,13 @@ int CmdCompare(const Args& args);   // variants x sequences -> report (cmd_compa
 int CmdLive(const Args& args);      // run a pipeline on a live camera (cmd_live.cc)
 // render, view, export: runs stereobench-viewer (cmd_viewer.cc); returns only on error.
 int CmdViewer(const std::string& subcommand, const Args& args);
-// A flag's value: an integer >= min_value / a number >= min_value. On anything else they print
-// "stereobench COMMAND: FLAG: expected an integer >= MIN, got 'TEXT'" to stderr and return false
-// (the command then exits 2). cmd_flags.cc.
+// A flag's value: an integer >= min_value (and <= max_value) / a number >= min_value. On anything
+// else they print "stereobench COMMAND: FLAG: expected an integer >= MIN, got 'TEXT'" (or "in
+// [MIN, MAX]") to stderr and return false (the command then exits 2). cmd_flags.cc.
 bool ParseIntegerFlag(const char* command, const std::string& flag, const std::string& text,
                       int64_t min_value, int64_t* out);
+bool ParseIntegerFlag(const char* command, const std::string& flag, const std::string& text,
+                      int64_t min_value, int64_t max_value, int64_t* out);
 bool ParseNumberFlag(const char* command, const std::string& flag, const std::string& text,
                      double min_value, double* out);
 // Writes RUN_DIR/map.ply and map.pcd with stereobench-viewer when it is built; false otherwise.

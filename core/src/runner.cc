@@ -26,6 +26,7 @@
 #include <thread>
 #include <unistd.h>
 #include <unordered_map>
+#include <utility>
 #include <vector>
 
 namespace stereobench {
@@ -254,6 +255,86 @@ class FramePrefetcher {
   std::thread thread_;
 };
 
+// The right image's detection, for stereo matchers that need right features. With a thread, it
+// runs with a detector instance of its own while the processing thread detects and tracks in the
+// left image: the two detections are independent, and for ORB on KITTI 06 each is half of
+// kim-proposed's 16 ms detect stage. Without, Finish() detects on the calling thread. One frame at
+// a time: Start(), then Finish() before the next Start().
+class RightDetection {
+ public:
+  RightDetection(Detector* detector, std::string plugin, bool threaded)
+      : detector_(detector), plugin_(std::move(plugin)) {
+    if (threaded) thread_ = std::thread([this] { Loop(); });
+  }
+  ~RightDetection() {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      stop_ = true;
+    }
+    cv_.notify_all();
+    if (thread_.joinable()) thread_.join();  // after the job in flight, if any
+  }
+  void Start(const cv::Mat& image, int64_t frame) {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      image_ = image;
+      frame_ = frame;
+      pending_ = true;
+      done_ = false;
+    }
+    if (thread_.joinable()) cv_.notify_all();
+  }
+  // The detections of the image given to Start(); rethrows the detector's error.
+  void Finish(FeatureSet* out) {
+    if (thread_.joinable()) {
+      std::unique_lock<std::mutex> lock(mutex_);
+      cv_.wait(lock, [this] { return done_; });
+    } else {
+      pending_ = false;
+      Run();
+    }
+    image_.release();
+    if (error_) std::rethrow_exception(std::exchange(error_, nullptr));
+    *out = std::move(result_);
+    result_.clear();
+  }
+
+ private:
+  void Run() {
+    try {
+      Guarded("detector", plugin_, frame_,
+              [&] { detector_->Detect(image_, cv::Mat(), detector_->TargetCount(), &result_); });
+    } catch (...) {
+      error_ = std::current_exception();
+    }
+  }
+  void Loop() {
+    std::unique_lock<std::mutex> lock(mutex_);
+    for (;;) {
+      cv_.wait(lock, [this] { return stop_ || pending_; });
+      if (stop_) return;
+      pending_ = false;
+      // The processing thread leaves the job's fields alone until done_ is set.
+      lock.unlock();
+      Run();
+      lock.lock();
+      done_ = true;
+      cv_.notify_all();
+    }
+  }
+
+  Detector* detector_;
+  std::string plugin_;
+  std::mutex mutex_;
+  std::condition_variable cv_;
+  cv::Mat image_;
+  int64_t frame_ = 0;
+  bool pending_ = false, done_ = false, stop_ = false;
+  FeatureSet result_;
+  std::exception_ptr error_;
+  std::thread thread_;
+};
+
 class Progress {
  public:
   Progress(ProgressMode mode, int64_t total) : total_(total), start_ns_(SteadyNowNs()) {
@@ -349,6 +430,18 @@ RunSummary RunPipeline(const PipelineConfig& pipeline, const DatasetSpec& datase
     stereo.push_back(registry.Create<StereoMatcher>(s.plugin, s.params, host));
     needs_right_features |= (stereo.back().library().info().flags & SB_FLAG_NEEDS_RIGHT_FEATURES);
   }
+  // The right image's detector: an instance of its own when it runs on its own thread.
+  PluginInstance<Detector> right_detector;
+  std::optional<RightDetection> right_detection;
+  if (detector && needs_right_features) {
+    const bool threaded = options.right_detection_thread;
+    if (threaded) {
+      right_detector =
+          registry.Create<Detector>(pipeline.detector->plugin, pipeline.detector->params, host);
+    }
+    right_detection.emplace(threaded ? right_detector.get() : detector.get(), detector.name(),
+                            threaded);
+  }
   PluginInstance<Tracker> tracker;
   if (pipeline.tracker) {
     tracker = registry.Create<Tracker>(pipeline.tracker->plugin, pipeline.tracker->params, host);
@@ -425,16 +518,11 @@ RunSummary RunPipeline(const PipelineConfig& pipeline, const DatasetSpec& datase
       FeatureSet detections;
       int64_t t0 = SteadyNowNs();
       beat("detector", detector.name());
+      if (right_detection) right_detection->Start(frame.right, n);
       Guarded("detector", detector.name(), n, [&] {
         detector->Detect(frame.left, cv::Mat(), detector->TargetCount(), &detections);
       });
       rec.detected = static_cast<int>(detections.size());
-      FeatureSet right_features;
-      if (needs_right_features) {
-        Guarded("detector", detector.name(), n, [&] {
-          detector->Detect(frame.right, cv::Mat(), detector->TargetCount(), &right_features);
-        });
-      }
       rec.detect_ms = MsSince(t0);
 
       t0 = SteadyNowNs();
@@ -472,6 +560,16 @@ RunSummary RunPipeline(const PipelineConfig& pipeline, const DatasetSpec& datase
       rec.track_ms = MsSince(t0);
       rec.replaced = Replenish(detections, detector->TargetCount(),
                                tracker ? replace_min_distance_px : 0.0f, &next_id, &features);
+
+      // The right detections (ready, or still running on their thread): the wait counts as
+      // detection time.
+      FeatureSet right_features;
+      if (right_detection) {
+        t0 = SteadyNowNs();
+        beat("detector", detector.name());
+        right_detection->Finish(&right_features);
+        rec.detect_ms += MsSince(t0);
+      }
 
       t0 = SteadyNowNs();
       StereoInput stereo_in;

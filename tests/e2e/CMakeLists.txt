@@ -5,11 +5,13 @@ get_property(all_plugins GLOBAL PROPERTY STEREOBENCH_PLUGINS)
 if(all_plugins)
   add_dependencies(e2e_test ${all_plugins})
 endif()
-# Plugins with numerical faults, in a folder of their own (passed with --plugin-path).
+# Plugins with faults, in a folder of their own (passed with --plugin-path).
 stereobench_add_plugin(sb_test_nan_estimator NO_INSTALL OUTPUT_DIR ${CMAKE_BINARY_DIR}/tests/plugins/faulty
   SOURCES plugins/faulty_plugins.cc DEFINES SB_FAULTY_ESTIMATOR)
 stereobench_add_plugin(sb_test_nan_fusion NO_INSTALL OUTPUT_DIR ${CMAKE_BINARY_DIR}/tests/plugins/faulty
   SOURCES plugins/faulty_plugins.cc)
-add_dependencies(e2e_test sb_test_nan_estimator sb_test_nan_fusion)
+stereobench_add_plugin(sb_test_faulty_detector NO_INSTALL OUTPUT_DIR ${CMAKE_BINARY_DIR}/tests/plugins/faulty
+  SOURCES plugins/faulty_plugins.cc DEFINES SB_FAULTY_DETECTOR)
+add_dependencies(e2e_test sb_test_nan_estimator sb_test_nan_fusion sb_test_faulty_detector)
 target_compile_definitions(e2e_test PRIVATE
   SB_SOURCE_DIR="${PROJECT_SOURCE_DIR}" SB_BINARY_DIR="${CMAKE_BINARY_DIR}")

@@ -12,6 +12,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <map>
 #include <string>
 #include <sys/wait.h>
@@ -257,6 +258,82 @@ TEST(EndToEnd, NonFinitePoseFromFusionFallsBackToOdometry) {
   for (const TimedPose& p : est) EXPECT_TRUE(p.pose.matrix().allFinite());
   // Frame 3 is frame 2's pose (the identity) moved by the encoders' increment: forward.
   EXPECT_GT(est[3].pose.translation().x(), 0.01);
+}
+
+// The right image's detection on a thread of its own (the default) gives what detecting both
+// images on the processing thread gives: the same trajectory, map and per-frame counts.
+TEST(EndToEnd, RightDetectionThreadChangesNoResult) {
+  for (const char* pipeline : {"kim-proposed", "thesis-klt"}) {
+    std::map<int, std::string> dirs;
+    for (int threads : {1, 2}) {
+      dirs[threads] = OutDir(std::string("detect-threads-") + pipeline + std::to_string(threads));
+      const Result r = Stereobench(std::string("run pipelines/") + pipeline + ".yaml --dataset " +
+                                   kDataset + " --out " + dirs[threads] + " --quiet" +
+                                   " --detect-threads " + std::to_string(threads));
+      ASSERT_EQ(r.exit_code, 0) << r.output;
+    }
+    for (const char* file : {"trajectory.tum", "map_points.csv"}) {
+      std::ifstream a(dirs[1] + "/" + file), b(dirs[2] + "/" + file);
+      const std::string ta((std::istreambuf_iterator<char>(a)), std::istreambuf_iterator<char>());
+      const std::string tb((std::istreambuf_iterator<char>(b)), std::istreambuf_iterator<char>());
+      EXPECT_FALSE(ta.empty()) << pipeline << " " << file;
+      EXPECT_EQ(ta, tb) << pipeline << " " << file;
+    }
+    for (const char* column : {"detected", "matched", "points", "estimate_inliers"}) {
+      EXPECT_EQ(ReadCsvColumn(dirs[1] + "/frames.csv", column),
+                ReadCsvColumn(dirs[2] + "/frames.csv", column))
+          << pipeline << " " << column;
+    }
+  }
+  EXPECT_EQ(Stereobench("run pipelines/kim-proposed.yaml --dataset " + std::string(kDataset) +
+                        " --out " + OutDir("detect-threads-bad") + " --detect-threads 3")
+                .exit_code,
+            2);
+}
+
+// A detector that fails on the right image, on the right detection's own thread: the run stops
+// with the message that names the stage, plugin and frame (exit 4), as on the processing thread;
+// a hang there is caught by --frame-timeout (exit 7) and named the same way, not as the tracker
+// that ran last on the processing thread.
+TEST(EndToEnd, RightDetectionThreadReportsItsPluginsFailure) {
+  const std::string spec = "'synthetic:straight?seed=1&frames=8&width=320&height=240'";
+  const std::string plugins = " --plugin-path " SB_BINARY_DIR "/tests/plugins/faulty";
+  for (const char* fail : {"throw", "sleep"}) {
+    for (int threads : {1, 2}) {
+      const std::string dir =
+          OutDir(std::string("faulty-detector-") + fail + std::to_string(threads));
+      // Instance 2 is the right image's detector when it has its own thread; with one thread the
+      // one instance detects both images, left then right: its call 7 is frame 3's right image.
+      const std::string pipeline = WriteFile(
+          dir + "/p.yaml", std::string("name: faulty-detector\n"
+                                       "detector: { plugin: test_faulty_detector, fail: ") +
+                               fail + ", fail_instance: " + (threads == 2 ? "2" : "1") +
+                               ", at_call: " + (threads == 2 ? "3" : "7") +
+                               " }\n"
+                               "tracker: { plugin: lk_pyramid }\n"
+                               "stereo: { plugin: epipolar_predicted }\n"
+                               "fusion: { plugin: dead_reckoning, source: auto }\n");
+      const Result r = Stereobench("run " + pipeline + " --dataset " + spec + " --out " + dir +
+                                   "/run" + plugins + " --quiet --frame-timeout 2" +
+                                   " --detect-threads " + std::to_string(threads));
+      SCOPED_TRACE(std::string(fail) + ", detect threads " + std::to_string(threads));
+      if (std::string(fail) == "throw") {
+        EXPECT_EQ(r.exit_code, 4) << r.output;
+        EXPECT_NE(r.output.find("detector plugin 'test_faulty_detector' failed at frame 3: "
+                                "thrown on purpose by instance " +
+                                std::string(threads == 2 ? "2" : "1")),
+                  std::string::npos)
+            << r.output;
+      } else {
+        EXPECT_EQ(r.exit_code, 7) << r.output;
+        EXPECT_NE(r.output.find("frame 3 ran past the 2 s frame limit (--frame-timeout) in "
+                                "detector plugin 'test_faulty_detector'"),
+                  std::string::npos)
+            << r.output;
+      }
+      EXPECT_FALSE(fs::exists(dir + "/run/manifest.yaml"));
+    }
+  }
 }
 
 // The real-data folder: STEREOBENCH_DATA, else shared/data beside the repository.

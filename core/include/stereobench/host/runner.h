@@ -56,6 +56,10 @@ struct RunOptions {
   double map_voxel_m = 0.05;
   // Frames read ahead by a decoding thread (0: decode on the processing thread).
   int prefetch_frames = 2;
+  // For stereo matchers that need right-image features: detect them on a thread of their own,
+  // with a second detector instance, while the processing thread detects and tracks in the left
+  // image (false: both on the processing thread). The results are the same either way.
+  bool right_detection_thread = true;
   // Called on the processing thread after each frame (live status lines); may be empty.
   std::function<void(const struct FrameRecord&)> on_frame;
   // Updated as the run goes, when non-null (see RunHeartbeat).
@@ -82,8 +86,9 @@ struct FrameRecord {
   bool vision_rejected = false;
   double x_m = 0, y_m = 0, yaw_rad = 0;
   // Milliseconds: source (decode; on the prefetch thread when there is one), the wait for the
-  // frame on the processing thread, detect, track, stereo, estimate, fusion, and the whole frame
-  // on the processing thread (wait included).
+  // frame on the processing thread, detect (the left image's, plus the right image's or, when it
+  // has its own thread, the wait for it after tracking), track, stereo, estimate, fusion, and the
+  // whole frame on the processing thread (wait included).
   double decode_ms = 0, wait_ms = 0, detect_ms = 0, track_ms = 0, stereo_ms = 0, estimate_ms = 0,
          fusion_ms = 0, total_ms = 0;
 };
