@@ -31,12 +31,15 @@ int Usage() {
       "                        [--robot FILE] [--record DIR] [--duration S] [--out DIR]\n"
       "                        [--fps HZ] [--realtime on|off] [--set KEY=VALUE]...\n"
       "                        [--max-frames N] [--plugin-path DIR]... [--quiet]\n"
+      "                        [--detect-threads 1|2]\n"
       "  --camera    left=/dev/video0,right=/dev/video1 | sbs=/dev/video0 (or files, image\n"
       "              patterns like frames/left_%%06d.png, stream URLs)\n"
       "  --odometry  serial:/dev/ttyUSB0?baud=115200&protocol=line | "
       "udp:0.0.0.0:5600?protocol=binary\n"
       "  --set       any parameter of the live source (stereobench plugins): width, height,\n"
       "              exposure, max_skew_ms, frame_timeout_s, ...\n"
+      "  --detect-threads  2 (default): the right image's detection, for matchers that need\n"
+      "              right features, on a thread of its own; 1: none\n"
       "  Ctrl-C ends the run cleanly (outputs and recording are written); twice kills it.\n");
   return 2;
 }
@@ -203,6 +206,10 @@ int CmdLive(const Args& args) {
       plugin_dirs.push_back(args[++i]);
     } else if (a == "--max-frames" && has_value) {
       if (!ParseIntegerFlag("live", a, args[++i], 1, &options.max_frames)) return 2;
+    } else if (a == "--detect-threads" && has_value) {
+      int64_t threads = 2;
+      if (!ParseIntegerFlag("live", a, args[++i], 1, 2, &threads)) return 2;
+      options.right_detection_thread = threads == 2;
     } else if (a == "--quiet" || a == "-q") {
       quiet = true;
     } else if (!a.empty() && a[0] != '-' && pipeline_file.empty()) {
