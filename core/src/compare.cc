@@ -421,6 +421,13 @@ CompareResult RunCompare(const ExperimentConfig& experiment, const CompareOption
         child.argv.push_back("--plugin-path");
         child.argv.push_back(d);
       }
+      if (jobs > 1) {
+        // Several runs already share the cores; a thread of each run's own for the right image's
+        // detection would only contend with them (kim-table1 with 2 jobs on 2 cores: proposed
+        // 24-28 against 22 ms a frame).
+        child.argv.push_back("--detect-threads");
+        child.argv.push_back("1");
+      }
       child.log_path = run.dir + "/log.txt";
       if (options.frame_timeout_s > 0) {
         child.argv.push_back("--frame-timeout");
