@@ -130,16 +130,18 @@ StereoCounts CountStraightRun(uint64_t seed) {
 // the corresponding points of unmatched features are calculated by block matching". Per seed (the
 // paper's experiments), 1500 features in each of five frames; measured:
 // - Descriptor matching pairs 49-58 % of the features on one surface, 84-86 % of them within 1 px
-//   of the true disparity. The rest sit on coarse pyramid levels, whose keypoints lie on that
-//   level's pixel grid (1.2^7 = 3.6 px apart at the eighth), or are mismatched.
+//   of the true disparity. The rest are mostly 1-3 px off: the keypoints of coarse pyramid levels
+//   lie on that level's pixel grid (1.2^7 = 3.6 px apart at the eighth), beyond what the sub-pixel
+//   refinement corrects; about 1 % of the matches are off by more than 3 px.
 // - Of the features it leaves unmatched, 79-84 % have a right keypoint within 2 px of the true
 //   place: the detection is there, but its descriptor does not match. (OpenCV's ORB run directly
 //   on these frames finds a right keypoint within 2 px for 91 % of all features but at the same
 //   pyramid level for 51 %, and the best descriptor match is elsewhere for a quarter.) Block
 //   matching compares pixels along the row and needs no right detection.
 // - Block matching recovers 2480-3198 more, 95.6-99.0 % of them right, at 0.09-0.11 px mean
-//   error (its sub-pixel fit; descriptor matches 0.08-0.10 px). Its misses lie within the 11 px
-//   block of a depth edge, where the block straddles two surfaces.
+//   error (its sub-pixel fit; descriptor matches 0.08-0.10 px). Most of its misses lie within its
+//   11 px block of a depth edge, where the block straddles two surfaces: counting only features
+//   whose whole block is on one surface, 96.9-100 % are right.
 // - Together they cover 92-98 % of the features, and the right points grow 1.77-2.04x.
 // The margins below sit under the lowest seed. The paper's 6-7x and KITTI 06's 3.5x
 // (FeatureMapPaperRelationsOnKitti06) come from scenes where descriptor matching keeps a smaller
