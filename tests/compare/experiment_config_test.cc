@@ -207,7 +207,7 @@ TEST(ExperimentConfig, SafeFolderNames) {
 }
 
 TEST(ExperimentConfig, ShippedExperimentsValidate) {
-  for (const char* name : {"kim-table1", "thesis-lab-wall", "kitti-06"}) {
+  for (const char* name : {"kim-table1", "kim-scenes", "thesis-lab-wall", "kitti-06"}) {
     const std::string path =
         std::string(SB_SOURCE_DIR) + "/pipelines/experiments/" + name + ".yaml";
     ExperimentConfig e;
