@@ -65,8 +65,8 @@ Percentiles Summarise(std::vector<double> v) {
 int CmdBench(const Args& args) {
   std::string pipeline_file, dataset_text, out_root;
   std::vector<std::string> plugin_dirs;
-  int64_t repeat = 1, threads = 1, prefetch = 2, max_frames = -1, detect_threads = 2;
-  bool json = false;
+  int64_t repeat = 1, threads = 1, prefetch = 2, max_frames = -1;
+  bool json = false, right_detection_thread = true;
   for (size_t i = 0; i < args.size(); ++i) {
     const std::string& a = args[i];
     const bool has_value = i + 1 < args.size();
@@ -85,7 +85,7 @@ int CmdBench(const Args& args) {
     } else if (a == "--max-frames" && has_value) {
       if (!ParseIntegerFlag("bench", a, args[++i], 1, &max_frames)) return 2;
     } else if (a == "--detect-threads" && has_value) {
-      if (!ParseIntegerFlag("bench", a, args[++i], 1, 2, &detect_threads)) return 2;
+      if (!ParseDetectThreadsFlag("bench", a, args[++i], &right_detection_thread)) return 2;
     } else if (a == "--json") {
       json = true;
     } else if (!a.empty() && a[0] != '-' && pipeline_file.empty()) {
@@ -118,7 +118,7 @@ int CmdBench(const Args& args) {
     options.max_frames = max_frames;
     options.progress = ProgressMode::kNone;
     options.prefetch_frames = static_cast<int>(prefetch);
-    options.right_detection_thread = detect_threads == 2;
+    options.right_detection_thread = right_detection_thread;
     options.git_revision = STEREOBENCH_GIT_REVISION;
     options.command_line = "stereobench bench";
     for (const std::string& a : args) options.command_line += " " + a;

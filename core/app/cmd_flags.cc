@@ -46,4 +46,12 @@ bool ParseNumberFlag(const char* command, const std::string& flag, const std::st
   return true;
 }
 
+bool ParseDetectThreadsFlag(const char* command, const std::string& flag, const std::string& text,
+                            bool* right_detection_thread) {
+  int64_t threads = 2;
+  if (!ParseIntegerFlag(command, flag, text, 1, 2, &threads)) return false;
+  *right_detection_thread = threads == 2;
+  return true;
+}
+
 }  // namespace stereobench

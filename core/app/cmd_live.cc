@@ -207,9 +207,7 @@ int CmdLive(const Args& args) {
     } else if (a == "--max-frames" && has_value) {
       if (!ParseIntegerFlag("live", a, args[++i], 1, &options.max_frames)) return 2;
     } else if (a == "--detect-threads" && has_value) {
-      int64_t threads = 2;
-      if (!ParseIntegerFlag("live", a, args[++i], 1, 2, &threads)) return 2;
-      options.right_detection_thread = threads == 2;
+      if (!ParseDetectThreadsFlag("live", a, args[++i], &options.right_detection_thread)) return 2;
     } else if (a == "--quiet" || a == "-q") {
       quiet = true;
     } else if (!a.empty() && a[0] != '-' && pipeline_file.empty()) {

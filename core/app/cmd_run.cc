@@ -102,9 +102,7 @@ int CmdRun(const Args& args) {
     } else if (a == "--frame-timeout" && has_value) {
       if (!ParseNumberFlag("run", a, args[++i], 0.001, &frame_timeout_s)) return 2;
     } else if (a == "--detect-threads" && has_value) {
-      int64_t threads = 2;
-      if (!ParseIntegerFlag("run", a, args[++i], 1, 2, &threads)) return 2;
-      options.right_detection_thread = threads == 2;
+      if (!ParseDetectThreadsFlag("run", a, args[++i], &options.right_detection_thread)) return 2;
     } else if (a == "--quiet" || a == "-q") {
       options.progress = ProgressMode::kNone;
     } else if (a == "--progress" && has_value) {

@@ -29,6 +29,10 @@ bool ParseIntegerFlag(const char* command, const std::string& flag, const std::s
                       int64_t min_value, int64_t max_value, int64_t* out);
 bool ParseNumberFlag(const char* command, const std::string& flag, const std::string& text,
                      double min_value, double* out);
+// --detect-threads 1|2 (run, bench, live): 2 sets *right_detection_thread (RunOptions), 1 clears
+// it; anything else is refused as ParseIntegerFlag does.
+bool ParseDetectThreadsFlag(const char* command, const std::string& flag, const std::string& text,
+                            bool* right_detection_thread);
 // Writes RUN_DIR/map.ply and map.pcd with stereobench-viewer when it is built; false otherwise.
 bool ExportRunMap(const std::string& run_dir);
 

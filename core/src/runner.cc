@@ -290,7 +290,6 @@ class RightDetection {
       std::unique_lock<std::mutex> lock(mutex_);
       cv_.wait(lock, [this] { return done_; });
     } else {
-      pending_ = false;
       Run();
     }
     image_.release();

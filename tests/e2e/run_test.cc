@@ -196,6 +196,12 @@ TEST(EndToEnd, FeatureMapPaperRelationsOnStraightRuns) {
   EXPECT_LT(fm_sum, enc_sum);
 }
 
+// The whole file; empty when it cannot be read.
+std::string ReadFile(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+}
+
 std::string WriteFile(const std::string& path, const std::string& text) {
   fs::create_directories(fs::path(path).parent_path());
   FILE* f = std::fopen(path.c_str(), "w");
@@ -273,11 +279,9 @@ TEST(EndToEnd, RightDetectionThreadChangesNoResult) {
       ASSERT_EQ(r.exit_code, 0) << r.output;
     }
     for (const char* file : {"trajectory.tum", "map_points.csv"}) {
-      std::ifstream a(dirs[1] + "/" + file), b(dirs[2] + "/" + file);
-      const std::string ta((std::istreambuf_iterator<char>(a)), std::istreambuf_iterator<char>());
-      const std::string tb((std::istreambuf_iterator<char>(b)), std::istreambuf_iterator<char>());
+      const std::string ta = ReadFile(dirs[1] + "/" + file);
       EXPECT_FALSE(ta.empty()) << pipeline << " " << file;
-      EXPECT_EQ(ta, tb) << pipeline << " " << file;
+      EXPECT_EQ(ta, ReadFile(dirs[2] + "/" + file)) << pipeline << " " << file;
     }
     for (const char* column : {"detected", "matched", "points", "estimate_inliers"}) {
       EXPECT_EQ(ReadCsvColumn(dirs[1] + "/frames.csv", column),

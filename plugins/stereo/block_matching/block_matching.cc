@@ -249,17 +249,13 @@ class BlockMatching : public StereoMatcher {
   }
   float CostAt(int k) const { return IntegerCosts() ? acc16_[k] : cost_buf_[k]; }
 
-  // The smallest cost more than one candidate away from `best`, infinity when there is none.
-  static float SecondCost(const float* cost, int n, int best) {
-    float second = std::numeric_limits<float>::infinity();
-    for (int k = 0; k < n; ++k) {
-      if (std::abs(k - best) > 1) second = std::min(second, cost[k]);
-    }
-    return second;
-  }
-  static float SecondCost(const uint16_t* cost, int n, int best) {
+  // The smallest cost more than one candidate away from `best`, infinity when there is none (two
+  // plain loops, which vectorise for the 16-bit costs).
+  template <typename T>
+  static float SecondCost(const T* cost, int n, int best) {
     if (best < 2 && best > n - 3) return std::numeric_limits<float>::infinity();
-    uint16_t m = std::numeric_limits<uint16_t>::max();
+    T m = std::numeric_limits<T>::has_infinity ? std::numeric_limits<T>::infinity()
+                                               : std::numeric_limits<T>::max();
     for (int k = 0; k < best - 1; ++k) m = std::min(m, cost[k]);
     for (int k = best + 2; k < n; ++k) m = std::min(m, cost[k]);
     return m;
