@@ -1,9 +1,13 @@
 // `stereobench eval`: trajectory metrics of an estimate against ground truth (ATE, RPE, KITTI
-// drift, the feature-map paper's per-axis table), as text or JSON.
+// drift, the feature-map paper's per-axis table), as text or JSON. It first checks that both files
+// describe the same body (CheckBodyFrames) and refuses a robot-frame file against camera-frame
+// poses, whose every number would compare different axes.
 #include "commands.h"
 #include "stereobench/error.h"
 #include "stereobench/host/metrics.h"
 #include "stereobench/host/trajectory_io.h"
+#include "stereobench/text_table.h"
+#include "stereobench/types.h"
 
 #include <cmath>
 #include <cstdio>
@@ -28,7 +32,18 @@ const char kUsage[] =
     "  --rpe-distance M        also RPE over M metres travelled along gt\n"
     "  --kitti-lengths L,...   KITTI segment lengths in metres (default 100,200,...,800)\n"
     "  --kitti-step N          KITTI: a segment start every N frames (default 10)\n"
+    "  --kitti-double          KITTI drift in double on rotations projected onto SO(3), instead\n"
+    "                          of the devkit's float arithmetic on the files' own matrices\n"
+    "  --body-frame B          auto|robot|camera: the files' body frame, for the per-axis table\n"
+    "                          in robot axes (x forward, y left). robot: as given; camera: z\n"
+    "                          forward, x right, y down (KITTI's poses/NN.txt); auto (default):\n"
+    "                          camera when gt travels closer to its +z than to its +x\n"
+    "  --allow-frame-mismatch  evaluate even when gt and est travel along different axes of their\n"
+    "                          body frames (a robot-frame file against camera-frame poses), with\n"
+    "                          a warning; without it eval refuses (exit 3)\n"
     "  --json                  print JSON instead of text\n";
+
+enum class BodyFrameChoice { kAuto, kRobot, kCamera };
 
 struct EvalArgs {
   std::string gt_path;
@@ -40,6 +55,8 @@ struct EvalArgs {
   int rpe_delta_frames = 1;
   std::optional<double> rpe_distance_m;
   KittiDriftOptions kitti;
+  BodyFrameChoice body_frame = BodyFrameChoice::kAuto;
+  bool allow_frame_mismatch = false;
   bool json = false;
 };
 
@@ -71,6 +88,14 @@ EvalArgs ParseArgs(const Args& args) {
     const std::string& flag = args[i];
     if (flag == "--json") {
       a.json = true;
+      continue;
+    }
+    if (flag == "--kitti-double") {
+      a.kitti.devkit_float = false;
+      continue;
+    }
+    if (flag == "--allow-frame-mismatch") {
+      a.allow_frame_mismatch = true;
       continue;
     }
     if (i + 1 >= args.size()) throw UsageError{flag + ": missing value"};
@@ -109,6 +134,16 @@ EvalArgs ParseArgs(const Args& args) {
         }
       } else if (flag == "--kitti-step") {
         a.kitti.step_frames = ParsePositiveInt(flag, value);
+      } else if (flag == "--body-frame") {
+        if (value == "auto") {
+          a.body_frame = BodyFrameChoice::kAuto;
+        } else if (value == "robot") {
+          a.body_frame = BodyFrameChoice::kRobot;
+        } else if (value == "camera") {
+          a.body_frame = BodyFrameChoice::kCamera;
+        } else {
+          throw UsageError{flag + ": expected auto, robot or camera, got '" + value + "'"};
+        }
       } else {
         throw UsageError{"unknown option '" + flag + "'"};
       }
@@ -174,6 +209,72 @@ void PrintStatsRow(const char* name, const ErrorStats& s) {
               Num(s.max).c_str());
 }
 
+// "+x", "-z", ... when the unit vector lies within about 25 degrees of an axis, else its
+// components.
+std::string DirectionText(const Eigen::Vector3d& dir) {
+  if (dir.isZero(0.0)) return "nowhere (no motion)";
+  Eigen::Index axis = 0;
+  dir.cwiseAbs().maxCoeff(&axis);
+  if (std::fabs(dir(axis)) >= 0.9) {
+    return std::string(dir(axis) > 0 ? "+" : "-") + "xyz"[axis];
+  }
+  char buf[64];
+  std::snprintf(buf, sizeof(buf), "(%.2f, %.2f, %.2f)", dir.x(), dir.y(), dir.z());
+  return buf;
+}
+
+std::string JsonVector(const Eigen::Vector3d& v) {
+  return "[" + Json(v.x()) + ", " + Json(v.y()) + ", " + Json(v.z()) + "]";
+}
+
+// Names the likely cause of a mismatch: robot frames travel along +x, camera frames along +z.
+std::string MismatchCause(const BodyFrameCheck& c) {
+  const bool gt_x = c.gt_direction.x() >= 0.9, gt_z = c.gt_direction.z() >= 0.9;
+  const bool est_x = c.est_direction.x() >= 0.9, est_z = c.est_direction.z() >= 0.9;
+  if (est_x && gt_z) {
+    return "most likely est is a robot-frame file (x forward, y left, z up: world_from_robot) and "
+           "gt camera-frame poses (z forward, x right, y down, as KITTI's poses/NN.txt)";
+  }
+  if (gt_x && est_z) {
+    return "most likely gt is a robot-frame file (x forward, y left, z up: world_from_robot) and "
+           "est camera-frame poses (z forward, x right, y down, as KITTI's poses/NN.txt)";
+  }
+  return "most likely the files hold different bodies' poses (e.g. a robot-frame file, x forward, "
+         "against camera-frame poses, z forward)";
+}
+
+std::string MismatchText(const EvalArgs& a, const BodyFrameCheck& c) {
+  char angle[160];
+  std::snprintf(angle, sizeof(angle),
+                " (%.1f deg apart, more than %.0f, over %zu matched poses; paths: est %.1f m, gt "
+                "%.1f m)",
+                c.angle_deg, kBodyFrameMaxAngleDeg, c.matched, c.est_path_length_m,
+                c.gt_path_length_m);
+  return "--est " + a.est_path + " and --gt " + a.gt_path +
+         " describe different body frames: est travels along " + DirectionText(c.est_direction) +
+         " of its body frame, gt along " + DirectionText(c.gt_direction) + angle + "; " +
+         MismatchCause(c) + ", so every metric would compare different axes";
+}
+
+// A KITTI file's own 3x4 matrices, with the times ReadTrajectory gave `read` (which has validated
+// the file). ReadTrajectory projects each rotation onto SO(3); the devkit uses the 7-digit matrices
+// as they are, and the trace of a small rotation error moves with that ~1e-7 as much as with the
+// devkit's float rounding, so its r_err is reproduced only from these.
+std::vector<TimedPose> KittiFileMatrices(const std::string& path,
+                                         const std::vector<TimedPose>& read) {
+  TextTableOptions options;
+  options.separator = ' ';
+  const std::vector<TextRow> rows = ReadTextTable(path, options);
+  SB_CHECK(rows.size() == read.size());
+  std::vector<TimedPose> out = read;
+  for (size_t i = 0; i < rows.size(); ++i) {
+    for (int k = 0; k < 12; ++k) {
+      out[i].pose.matrix()(k / 4, k % 4) = ParseDoubleField(path, rows[i], k, "3x4 [R|t]");
+    }
+  }
+  return out;
+}
+
 std::string LengthsText(const std::vector<double>& lengths) {
   std::string out;
   for (size_t i = 0; i < lengths.size(); ++i) out += (i ? "," : "") + Num(lengths[i], "%g");
@@ -222,8 +323,55 @@ int CmdEval(const Args& args) {
     o.delta = *a.rpe_distance_m;
     rpe_dist = ComputeRpe(gt, est, o);
   }
-  const KittiDriftResult kitti = ComputeKittiDrift(gt, est, a.kitti);
-  const PaperAxisErrors axis = ComputePaperAxisErrors(gt, est, a.max_dt_ns);
+  // After ATE, which names a failed association; before any number is printed.
+  const BodyFrameCheck frames = CheckBodyFrames(gt, est, a.max_dt_ns);
+  const bool frame_mismatch = frames.decidable && frames.angle_deg > kBodyFrameMaxAngleDeg;
+  if (frame_mismatch) {
+    if (!a.allow_frame_mismatch) {
+      throw Error(ErrorCode::kInput,
+                  MismatchText(a, frames) +
+                      ". Convert one file to the other's body (robot_from_cam: robot x = camera "
+                      "z, y = -camera x, z = -camera y), or pass --allow-frame-mismatch to "
+                      "evaluate anyway");
+    }
+    std::fprintf(stderr,
+                 "WARNING: stereobench eval: %s. Evaluating anyway (--allow-frame-mismatch): "
+                 "the numbers below are not meaningful\n",
+                 MismatchText(a, frames).c_str());
+  }
+
+  // The per-axis table's body frame: the files' axes rotated into the robot's.
+  bool camera_body = false;
+  std::string body_frame_reason;
+  if (a.body_frame == BodyFrameChoice::kCamera) {
+    camera_body = true;
+    body_frame_reason = "--body-frame camera";
+  } else if (a.body_frame == BodyFrameChoice::kRobot) {
+    body_frame_reason = "--body-frame robot";
+  } else if (!frames.gt_decidable) {
+    char buf[160];
+    std::snprintf(buf, sizeof(buf),
+                  "auto: gt's direction of travel is undecidable (path %.3f m, straightness "
+                  "%.2f), so as given",
+                  frames.gt_path_length_m, frames.gt_straightness);
+    body_frame_reason = buf;
+  } else {
+    // Closer to +z than to +x: a camera's forward axis.
+    camera_body = frames.gt_direction.z() > frames.gt_direction.x();
+    body_frame_reason = "auto: gt travels along " + DirectionText(frames.gt_direction);
+  }
+  const char* body_frame = camera_body ? "camera" : "robot";
+  const Eigen::Matrix3d robot_from_body =
+      camera_body ? Eigen::Matrix3d(StereoCalibration::ForwardLookingRobotFromCam().linear())
+                  : Eigen::Matrix3d::Identity();
+
+  // The devkit's arithmetic on what the devkit reads: KITTI files' own matrices.
+  const bool gt_file_matrices = a.kitti.devkit_float && gt_format == TrajectoryFormat::kKitti;
+  const bool est_file_matrices = a.kitti.devkit_float && est_format == TrajectoryFormat::kKitti;
+  const KittiDriftResult kitti =
+      ComputeKittiDrift(gt_file_matrices ? KittiFileMatrices(a.gt_path, gt) : gt,
+                        est_file_matrices ? KittiFileMatrices(a.est_path, est) : est, a.kitti);
+  const PaperAxisErrors axis = ComputePaperAxisErrors(gt, est, a.max_dt_ns, robot_from_body);
 
   if (a.json) {
     std::string j = "{\n";
@@ -235,6 +383,19 @@ int CmdEval(const Args& args) {
          ", \"matched\": " + std::to_string(ate.matched) +
          ", \"unmatched_gt\": " + std::to_string(ate.unmatched_gt) +
          ", \"unmatched_est\": " + std::to_string(ate.unmatched_est) + "},\n";
+    j += "  \"body_frames\": {\"decidable\": " + std::string(frames.decidable ? "true" : "false") +
+         ", \"gt_direction\": " + JsonVector(frames.gt_direction) +
+         ", \"est_direction\": " + JsonVector(frames.est_direction) +
+         ", \"gt_travels\": " + JsonString(DirectionText(frames.gt_direction)) +
+         ", \"est_travels\": " + JsonString(DirectionText(frames.est_direction)) +
+         ", \"angle_deg\": " + Json(frames.angle_deg) +
+         ", \"max_angle_deg\": " + Json(kBodyFrameMaxAngleDeg) +
+         ", \"gt_path_length_m\": " + Json(frames.gt_path_length_m) +
+         ", \"est_path_length_m\": " + Json(frames.est_path_length_m) +
+         ", \"gt_straightness\": " + Json(frames.gt_straightness) +
+         ", \"est_straightness\": " + Json(frames.est_straightness) +
+         ", \"mismatch\": " + (frame_mismatch ? "true" : "false") +
+         ", \"allowed\": " + (a.allow_frame_mismatch ? "true" : "false") + "},\n";
     j += "  \"ate\": {\"alignment\": \"" + std::string(ToString(ate.alignment)) +
          "\", \"scale\": " + Json(ate.transform.scale) +
          ", \"translation_m\": " + JsonStats(ate.translation_m) +
@@ -250,13 +411,18 @@ int CmdEval(const Args& args) {
            ", \"rotation_deg\": " + JsonStats(rpe_dist->rotation_deg) + "},\n";
     }
     j += "  \"kitti\": {\"lengths_m\": [" + LengthsText(a.kitti.lengths_m) +
-         "], \"step_frames\": " + std::to_string(a.kitti.step_frames) +
+         "], \"step_frames\": " + std::to_string(a.kitti.step_frames) + ", \"arithmetic\": \"" +
+         (a.kitti.devkit_float ? "devkit float" : "double") +
+         "\", \"file_matrices\": {\"gt\": " + (gt_file_matrices ? "true" : "false") +
+         ", \"est\": " + (est_file_matrices ? "true" : "false") + "}" +
          ", \"segments\": " + std::to_string(kitti.segments) +
          ", \"path_length_m\": " + Json(kitti.path_length_m) +
          ", \"t_err_percent\": " + Json(kitti.t_err_percent) +
          ", \"r_err_deg_per_100m\": " + Json(kitti.r_err_deg_per_100m) + "},\n";
-    j += "  \"paper_axis\": {\"frame\": \"relative to the common start\", \"x\": " +
-         JsonAxis(axis.x) + ", \"y\": " + JsonAxis(axis.y) + "}\n";
+    j += "  \"paper_axis\": {\"frame\": \"relative to the common start\", \"axes\": \"robot "
+         "ground plane: x forward, y left\", \"body_frame\": \"" +
+         std::string(body_frame) + "\", \"body_frame_reason\": " + JsonString(body_frame_reason) +
+         ", \"x\": " + JsonAxis(axis.x) + ", \"y\": " + JsonAxis(axis.y) + "}\n";
     j += "}\n";
     std::fputs(j.c_str(), stdout);
     return 0;
@@ -264,8 +430,19 @@ int CmdEval(const Args& args) {
 
   std::printf("gt:  %s (%zu poses, %s)\n", a.gt_path.c_str(), gt.size(), ToString(gt_format));
   std::printf("est: %s (%zu poses, %s)\n", a.est_path.c_str(), est.size(), ToString(est_format));
-  std::printf("association: %zu matched, %zu gt and %zu est unmatched (max dt %g s)\n\n",
-              ate.matched, ate.unmatched_gt, ate.unmatched_est, a.max_dt_ns * 1e-9);
+  std::printf("association: %zu matched, %zu gt and %zu est unmatched (max dt %g s)\n", ate.matched,
+              ate.unmatched_gt, ate.unmatched_est, a.max_dt_ns * 1e-9);
+  if (frames.decidable) {
+    std::printf("body frames: gt travels along %s of its body frame, est along %s (%.1f deg%s)\n\n",
+                DirectionText(frames.gt_direction).c_str(),
+                DirectionText(frames.est_direction).c_str(), frames.angle_deg,
+                frame_mismatch ? ", MISMATCH allowed by --allow-frame-mismatch" : "");
+  } else {
+    std::printf(
+        "body frames: not checked (gt path %.3f m, est %.3f m; needs > %g m each with a dominant "
+        "direction)\n\n",
+        frames.gt_path_length_m, frames.est_path_length_m, kBodyFrameMinPathM);
+  }
   const char* header = "  %-18s %10s %10s %10s %10s %10s %10s\n";
   std::printf("ATE, alignment %s (scale %.6f), %zu poses\n", ToString(ate.alignment),
               ate.transform.scale, ate.matched);
@@ -283,7 +460,8 @@ int CmdEval(const Args& args) {
     PrintStatsRow("translation [m]", rpe_dist->translation_m);
     PrintStatsRow("rotation [deg]", rpe_dist->rotation_deg);
   }
-  std::printf("\nKITTI drift (devkit protocol), lengths %s m, a start every %d frames\n",
+  std::printf("\nKITTI drift (devkit protocol, %s), lengths %s m, a start every %d frames\n",
+              a.kitti.devkit_float ? "its float arithmetic" : "in double",
               LengthsText(a.kitti.lengths_m).c_str(), a.kitti.step_frames);
   if (kitti.has_segments()) {
     std::printf("  %zu segments: t_err %.4f %%, r_err %.4f deg/100 m\n", kitti.segments,
@@ -295,7 +473,9 @@ int CmdEval(const Args& args) {
         kitti.path_length_m);
   }
   std::printf(
-      "\nPer-axis errors (Kim et al. Table 1 style), mm, est - gt relative to the common start\n");
+      "\nPer-axis errors (Kim et al. Table 1 style), mm, est - gt relative to the common start, in "
+      "robot ground-plane axes (x forward, y left); files' body frame: %s (%s)\n",
+      body_frame, body_frame_reason.c_str());
   std::printf("  %-6s %10s %10s %10s %10s\n", "axis", "average", "max |e|", "rmse", "std");
   for (const auto& [name, s] : {std::pair<const char*, const AxisErrorStats&>{"x", axis.x},
                                 std::pair<const char*, const AxisErrorStats&>{"y", axis.y}}) {

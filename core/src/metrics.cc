@@ -11,7 +11,9 @@
 #include <cstdio>
 #include <limits>
 #include <numeric>
+#include <optional>
 #include <tuple>
+#include <utility>
 
 namespace stereobench {
 namespace {
@@ -410,6 +412,175 @@ RpeResult ComputeRpe(const std::vector<TimedPose>& gt, const std::vector<TimedPo
   return r;
 }
 
+namespace {
+
+// The devkit's 4x4 libviso Matrix (FLOAT = double), with its own product and inverse, so that the
+// doubles cast to float below are the devkit's to the last bit.
+struct DevkitMatrix {
+  double val[4][4];
+};
+
+// loadPoses: Matrix::eye(4), then the 3x4 values; the last row stays exactly 0 0 0 1.
+DevkitMatrix ToDevkitMatrix(const Eigen::Isometry3d& pose) {
+  DevkitMatrix m{};
+  const Eigen::Matrix4d p = pose.matrix();
+  for (int i = 0; i < 3; ++i) {
+    for (int j = 0; j < 4; ++j) m.val[i][j] = p(i, j);
+  }
+  m.val[3][3] = 1.0;
+  return m;
+}
+
+// Matrix::operator*: C starts at zero and accumulates over k in order.
+DevkitMatrix DevkitProduct(const DevkitMatrix& a, const DevkitMatrix& b) {
+  DevkitMatrix c{};
+  for (int i = 0; i < 4; ++i) {
+    for (int j = 0; j < 4; ++j) {
+      for (int k = 0; k < 4; ++k) c.val[i][j] += a.val[i][k] * b.val[k][j];
+    }
+  }
+  return c;
+}
+
+// Matrix::inv: B = eye(4), B.solve(A), Gauss-Jordan elimination with full pivoting (Numerical
+// Recipes' gaussj). B ends up the inverse with its rows in order; the devkit's final column
+// unscramble touches only A. Poses are rigid or nearly (a file's 7-digit rotations), so the
+// devkit's singularity test (|pivot| < 1e-20) never fires.
+DevkitMatrix DevkitInverse(const DevkitMatrix& m) {
+  DevkitMatrix a = m;
+  DevkitMatrix b{};
+  for (int i = 0; i < 4; ++i) b.val[i][i] = 1.0;
+  int ipiv[4] = {0, 0, 0, 0};
+  int irow = 0, icol = 0;
+  for (int i = 0; i < 4; ++i) {
+    double big = 0.0;
+    for (int j = 0; j < 4; ++j) {
+      if (ipiv[j] == 1) continue;
+      for (int k = 0; k < 4; ++k) {
+        if (ipiv[k] == 0 && std::fabs(a.val[j][k]) >= big) {
+          big = std::fabs(a.val[j][k]);
+          irow = j;
+          icol = k;
+        }
+      }
+    }
+    ++ipiv[icol];
+    if (irow != icol) {
+      for (int l = 0; l < 4; ++l) std::swap(a.val[irow][l], a.val[icol][l]);
+      for (int l = 0; l < 4; ++l) std::swap(b.val[irow][l], b.val[icol][l]);
+    }
+    const double pivinv = 1.0 / a.val[icol][icol];
+    a.val[icol][icol] = 1.0;
+    for (int l = 0; l < 4; ++l) a.val[icol][l] *= pivinv;
+    for (int l = 0; l < 4; ++l) b.val[icol][l] *= pivinv;
+    for (int ll = 0; ll < 4; ++ll) {
+      if (ll == icol) continue;
+      const double dum = a.val[ll][icol];
+      a.val[ll][icol] = 0.0;
+      for (int l = 0; l < 4; ++l) a.val[ll][l] -= a.val[icol][l] * dum;
+      for (int l = 0; l < 4; ++l) b.val[ll][l] -= b.val[icol][l] * dum;
+    }
+  }
+  return b;
+}
+
+// trajectoryDistances: vector<float>; dx, dy, dz are double differences stored in float, and the
+// norm and the running sum are float.
+std::vector<float> DevkitDistances(const std::vector<Eigen::Isometry3d>& poses) {
+  std::vector<float> dist;
+  dist.reserve(poses.size());
+  if (poses.empty()) return dist;
+  dist.push_back(0.0f);
+  for (size_t i = 1; i < poses.size(); ++i) {
+    const Eigen::Vector3d& p1 = poses[i - 1].translation();
+    const Eigen::Vector3d& p2 = poses[i].translation();
+    const float dx = static_cast<float>(p1.x() - p2.x());
+    const float dy = static_cast<float>(p1.y() - p2.y());
+    const float dz = static_cast<float>(p1.z() - p2.z());
+    dist.push_back(dist[i - 1] + std::sqrt(dx * dx + dy * dy + dz * dz));
+  }
+  return dist;
+}
+
+// rotationError: `float d = 0.5*(a+b+c-1.0);` sums a + b + c in float, subtracts the double 1.0
+// and halves in double, stores in float; acos of the clamped float is acosf.
+float DevkitRotationError(const DevkitMatrix& e) {
+  const float a = static_cast<float>(e.val[0][0]);
+  const float b = static_cast<float>(e.val[1][1]);
+  const float c = static_cast<float>(e.val[2][2]);
+  const float d = static_cast<float>(0.5 * (static_cast<double>(a + b + c) - 1.0));
+  return std::acos(std::max(std::min(d, 1.0f), -1.0f));
+}
+
+// translationError: dx, dy, dz float, the norm in float.
+float DevkitTranslationError(const DevkitMatrix& e) {
+  const float dx = static_cast<float>(e.val[0][3]);
+  const float dy = static_cast<float>(e.val[1][3]);
+  const float dz = static_cast<float>(e.val[2][3]);
+  return std::sqrt(dx * dx + dy * dy + dz * dz);
+}
+
+// calcSequenceErrors in the devkit's arithmetic; `dist` is DevkitDistances(gt).
+std::vector<KittiSegmentError> DevkitSegments(const std::vector<Eigen::Isometry3d>& gt,
+                                              const std::vector<Eigen::Isometry3d>& est,
+                                              const KittiDriftOptions& options) {
+  const std::vector<float> dist = DevkitDistances(gt);
+  std::vector<DevkitMatrix> gt_m, est_m;
+  gt_m.reserve(gt.size());
+  est_m.reserve(est.size());
+  for (const auto& p : gt) gt_m.push_back(ToDevkitMatrix(p));
+  for (const auto& p : est) est_m.push_back(ToDevkitMatrix(p));
+  std::vector<KittiSegmentError> out;
+  const size_t n = gt.size();
+  for (size_t first = 0; first < n; first += static_cast<size_t>(options.step_frames)) {
+    for (double len_m : options.lengths_m) {
+      const float len = static_cast<float>(len_m);  // the devkit's lengths[] are float
+      size_t last = first;
+      while (last < n && !(dist[last] > dist[first] + len)) ++last;
+      if (last >= n) continue;
+      const DevkitMatrix delta_gt = DevkitProduct(DevkitInverse(gt_m[first]), gt_m[last]);
+      const DevkitMatrix delta_est = DevkitProduct(DevkitInverse(est_m[first]), est_m[last]);
+      const DevkitMatrix pose_error = DevkitProduct(DevkitInverse(delta_est), delta_gt);
+      const float r_err = DevkitRotationError(pose_error);
+      const float t_err = DevkitTranslationError(pose_error);
+      KittiSegmentError s;
+      s.first_frame = first;
+      s.last_frame = last;
+      s.length_m = len;
+      // errors(first_frame, r_err/len, t_err/len, ...): float members.
+      s.t_err = t_err / len;
+      s.r_err_rad_per_m = r_err / len;
+      out.push_back(s);
+    }
+  }
+  return out;
+}
+
+// saveStats (and saveErrorPlots per length): float sums in segment order, divided by the float
+// count in float. `only_length` (the float length) selects one length's segments.
+struct DevkitMean {
+  float t_err = 0.0f;  // m/m
+  float r_err = 0.0f;  // rad/m
+  size_t segments = 0;
+};
+DevkitMean DevkitMeans(const std::vector<KittiSegmentError>& segments,
+                       std::optional<float> only_length) {
+  float t_err = 0.0f, r_err = 0.0f, num = 0.0f;
+  DevkitMean mean;
+  for (const KittiSegmentError& s : segments) {
+    if (only_length && s.length_m != *only_length) continue;
+    t_err += static_cast<float>(s.t_err);
+    r_err += static_cast<float>(s.r_err_rad_per_m);
+    num += 1.0f;
+    ++mean.segments;
+  }
+  mean.t_err = t_err / num;
+  mean.r_err = r_err / num;
+  return mean;
+}
+
+}  // namespace
+
 KittiDriftResult ComputeKittiDrift(const std::vector<TimedPose>& gt,
                                    const std::vector<TimedPose>& est,
                                    const KittiDriftOptions& options) {
@@ -431,6 +602,29 @@ KittiDriftResult ComputeKittiDrift(const std::vector<TimedPose>& gt,
   KittiDriftResult r;
   r.matched = m.gt.size();
   r.path_length_m = dist.back();
+  if (options.devkit_float) {
+    r.per_segment = DevkitSegments(m.gt, m.est, options);
+    r.segments = r.per_segment.size();
+    if (r.segments == 0) {
+      r.t_err_percent = r.r_err_deg_per_100m = kNaN;
+      return r;
+    }
+    // The float means, converted in double: x 100 to per cent, x 180/pi x 100 to deg/100 m.
+    const DevkitMean all = DevkitMeans(r.per_segment, std::nullopt);
+    r.t_err_percent = 100.0 * static_cast<double>(all.t_err);
+    r.r_err_deg_per_100m = 100.0 * kRadToDeg * static_cast<double>(all.r_err);
+    for (double len : options.lengths_m) {
+      const DevkitMean one = DevkitMeans(r.per_segment, static_cast<float>(len));
+      if (one.segments == 0) continue;
+      KittiLengthError l;
+      l.length_m = len;
+      l.segments = one.segments;
+      l.t_err_percent = 100.0 * static_cast<double>(one.t_err);
+      l.r_err_deg_per_100m = 100.0 * kRadToDeg * static_cast<double>(one.r_err);
+      r.per_length.push_back(l);
+    }
+    return r;
+  }
   const size_t n = m.gt.size();
   for (size_t first = 0; first < n; first += static_cast<size_t>(options.step_frames)) {
     for (double len : options.lengths_m) {
@@ -481,7 +675,8 @@ KittiDriftResult ComputeKittiDrift(const std::vector<TimedPose>& gt,
 }
 
 PaperAxisErrors ComputePaperAxisErrors(const std::vector<TimedPose>& gt,
-                                       const std::vector<TimedPose>& est, int64_t max_dt_ns) {
+                                       const std::vector<TimedPose>& est, int64_t max_dt_ns,
+                                       const Eigen::Matrix3d& robot_from_body_rotation) {
   const Matched m = MatchOrThrow(gt, est, max_dt_ns, "paper axis errors");
   const Eigen::Isometry3d gt0_inv = m.gt.front().inverse();
   const Eigen::Isometry3d est0_inv = m.est.front().inverse();
@@ -489,8 +684,10 @@ PaperAxisErrors ComputePaperAxisErrors(const std::vector<TimedPose>& gt,
   ex_mm.reserve(m.gt.size());
   ey_mm.reserve(m.gt.size());
   for (size_t k = 0; k < m.gt.size(); ++k) {
-    const Eigen::Vector3d e =
-        (est0_inv * m.est[k]).translation() - (gt0_inv * m.gt[k]).translation();
+    // In the first body frame, then in the robot's axes (the identity changes no bit: 1 x + 0 y
+    // + 0 z is x exactly).
+    const Eigen::Vector3d e = robot_from_body_rotation * ((est0_inv * m.est[k]).translation() -
+                                                          (gt0_inv * m.gt[k]).translation());
     ex_mm.push_back(1000.0 * e.x());
     ey_mm.push_back(1000.0 * e.y());
   }
@@ -499,6 +696,36 @@ PaperAxisErrors ComputePaperAxisErrors(const std::vector<TimedPose>& gt,
   p.y = ToAxisStats(ey_mm);
   p.matched = m.gt.size();
   return p;
+}
+
+BodyFrameCheck CheckBodyFrames(const std::vector<TimedPose>& gt, const std::vector<TimedPose>& est,
+                               int64_t max_dt_ns) {
+  const Matched m = MatchOrThrow(gt, est, max_dt_ns, "body frame check");
+  // Sum of t(pose_{i-1}^-1 pose_i) = R_{i-1}^T (p_i - p_{i-1}), and the path length.
+  auto travel = [](const std::vector<Eigen::Isometry3d>& poses, Eigen::Vector3d* direction,
+                   double* path_m, double* straightness) {
+    Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+    double path = 0.0;
+    for (size_t i = 1; i < poses.size(); ++i) {
+      const Eigen::Vector3d d = poses[i].translation() - poses[i - 1].translation();
+      path += d.norm();
+      sum += poses[i - 1].linear().transpose() * d;
+    }
+    *path_m = path;
+    *straightness = path > 0 ? sum.norm() / path : 0.0;
+    *direction = sum.norm() > 0 ? Eigen::Vector3d(sum.normalized()) : Eigen::Vector3d::Zero();
+    return path > kBodyFrameMinPathM && *straightness >= kBodyFrameMinStraightness;
+  };
+  BodyFrameCheck c;
+  c.matched = m.gt.size();
+  c.gt_decidable = travel(m.gt, &c.gt_direction, &c.gt_path_length_m, &c.gt_straightness);
+  c.est_decidable = travel(m.est, &c.est_direction, &c.est_path_length_m, &c.est_straightness);
+  c.decidable = c.gt_decidable && c.est_decidable;
+  // atan2 of the cross and dot products: acos of the dot loses digits near 0 and 180 degrees.
+  c.angle_deg = c.decidable ? kRadToDeg * std::atan2(c.gt_direction.cross(c.est_direction).norm(),
+                                                     c.gt_direction.dot(c.est_direction))
+                            : kNaN;
+  return c;
 }
 
 double RotationAngleDeg(const Eigen::Matrix3d& rotation) {

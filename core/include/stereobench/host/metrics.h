@@ -4,7 +4,8 @@
 // (Kim et al., Table 1) and front-end count statistics. Eigen only.
 //
 // Conventions: a trajectory is a vector of TimedPose whose pose is world_from_robot (or
-// world_from_camera: whatever body both trajectories describe). Errors are "estimate minus ground
+// world_from_camera: whatever body both trajectories describe; CheckBodyFrames tells whether two
+// files describe the same one). Errors are "estimate minus ground
 // truth". Translation errors are in metres unless a name says otherwise, rotation errors in
 // degrees. Every function that takes two trajectories first associates them by timestamp
 // (AssociateByTime) and works on the matched pairs.
@@ -172,6 +173,11 @@ struct KittiDriftOptions {
   std::vector<double> lengths_m = {100, 200, 300, 400, 500, 600, 700, 800};
   int step_frames = 10;  // a new segment start every this many frames (devkit: 10), >= 1
   int64_t max_dt_ns = kDefaultMaxDtNs;  // association tolerance, ns, >= 0
+  // true: the devkit's own arithmetic, float where it stores float (see ComputeKittiDrift), so the
+  // numbers are the devkit's; false: double throughout, the same protocol without the devkit's
+  // quantisation. Its a + b + c (near 3) is a float in steps of 2.4e-7, so a segment's rotation
+  // error below ~3.5e-4 rad reads as 0 and one of 1e-3 rad is off by several per cent.
+  bool devkit_float = true;
 };
 
 // One evaluated segment, as in the devkit's `errors` struct.
@@ -203,14 +209,33 @@ struct KittiDriftResult {
 };
 
 // The KITTI odometry devkit's evaluation (devkit_odometry/cpp/evaluate_odometry.cpp,
-// calcSequenceErrors): cumulative distances along gt; for every first frame 0, step, 2 step, ...
-// and every length, the last frame is the first with dist[last] > dist[first] + length (segments
-// that do not fit are skipped); pose_error = (est_first^-1 est_last)^-1 (gt_first^-1 gt_last);
-// t_err = ||t(pose_error)|| / length, r_err = acos(clamp((trace R - 1) / 2)) / length; the result
-// averages all segments alike. Differences from the devkit: double instead of float, and poses are
-// matched by timestamp instead of by line number. The devkit prints r_err in rad/m; this reports
-// deg/100 m (x 180/pi x 100), as KITTI's leaderboard does. Throws Error(kConfig) for bad options,
-// Error(kInput) when no pose matches.
+// calcSequenceErrors and saveStats): cumulative distances along gt; for every first frame 0, step,
+// 2 step, ... and every length, the last frame is the first with dist[last] > dist[first] + length
+// (segments that do not fit are skipped); pose_error = (est_first^-1 est_last)^-1 (gt_first^-1
+// gt_last); t_err = ||t(pose_error)|| / length, r_err = acos(clamp((r00 + r11 + r22 - 1) / 2)) /
+// length; the result averages all segments alike.
+//
+// With devkit_float (the default) the arithmetic is the devkit's, operation by operation: poses
+// and their 4x4 products and inverses in double (its Matrix's FLOAT is double, loadPoses reads
+// %lf; the inverse is its Gauss-Jordan elimination with full pivoting, the product its i-j-k loop);
+// the distances a vector<float> (dx, dy, dz cast to float, summed in float); the lengths float;
+// the last-frame test in float; rotationError's a, b, c and d float (d = 0.5 * (a + b + c - 1.0)
+// with a + b + c summed in float and the rest in double, then acosf of the clamped float);
+// translationError's dx, dy, dz and the norm float; the per-segment errors float (r_err / len,
+// t_err / len in float); their sums and the division by the count float, as saveStats. The
+// per-length averages sum in float too, as saveErrorPlots (which plots a length only with >= 3
+// segments; per_length here lists every length with one). The poses' 3x3 parts are used as given,
+// orthonormal or not (the inverse is the devkit's elimination, not a transpose), so a KITTI file's
+// own 7-digit matrices give the devkit's numbers; the rotations ReadTrajectory returns are
+// projected onto SO(3), which moves the trace of a small rotation error by ~1e-7 and r_err about as
+// much as the float rounding does (KITTI 06 against itself with 1e-4 rad of heading error injected
+// every frame, lengths 10-50 m: the devkit's arithmetic on the files' matrices 0.4967, on the
+// projected rotations 0.5111, double 0.4981 deg/100 m). `stereobench eval` therefore passes KITTI
+// files' own matrices. Without devkit_float everything is double and the poses must be rigid.
+// Either way poses are matched by timestamp instead of by line number. The devkit writes r_err in
+// rad/m; this reports the mean times 180/pi x 100 (in double) as deg/100 m, and t_err's mean x 100
+// as per cent, as KITTI's leaderboard does. Throws Error(kConfig) for bad options, Error(kInput)
+// when no pose matches.
 KittiDriftResult ComputeKittiDrift(const std::vector<TimedPose>& gt,
                                    const std::vector<TimedPose>& est,
                                    const KittiDriftOptions& options = {});
@@ -231,7 +256,8 @@ struct AxisErrorStats {
 
 // The paper's table, one experiment: x and y error of the robot with no alignment beyond the
 // common start, i.e. both trajectories re-expressed relative to their own first matched pose
-// (gt_0^-1 gt_i and est_0^-1 est_i), so x is along the robot's initial heading and y to its left.
+// (gt_0^-1 gt_i and est_0^-1 est_i), in the robot's axes at the start (robot_from_body_rotation
+// below), so x is along the robot's initial heading and y to its left.
 //
 // The paper's "RMSE" cannot be a root mean square of the same errors: RMSE >= |mean| always, yet
 // the table prints e.g. Average 669 mm with RMSE 200 mm (experiment 1, encoder). What they
@@ -243,10 +269,55 @@ struct PaperAxisErrors {
   size_t matched = 0;
 };
 
-// Throws Error(kInput) when no pose matches.
-PaperAxisErrors ComputePaperAxisErrors(const std::vector<TimedPose>& gt,
-                                       const std::vector<TimedPose>& est,
-                                       int64_t max_dt_ns = kDefaultMaxDtNs);
+// `robot_from_body_rotation` rotates the relative translations (in the first body frame) into the
+// robot's axes before x (forward) and y (left) are taken: identity for robot-frame files
+// (world_from_robot), the camera mounting's rotation for camera-frame ones (e.g. KITTI's
+// poses/NN.txt: StereoCalibration::ForwardLookingRobotFromCam().linear(), robot x = camera z,
+// y = -camera x), whose own x would be the camera's right. Throws Error(kInput) when no pose
+// matches.
+PaperAxisErrors ComputePaperAxisErrors(
+    const std::vector<TimedPose>& gt, const std::vector<TimedPose>& est,
+    int64_t max_dt_ns = kDefaultMaxDtNs,
+    const Eigen::Matrix3d& robot_from_body_rotation = Eigen::Matrix3d::Identity());
+
+// ---------------------------------------------------------------------------------------------
+// Body frames.
+
+// Whether two trajectories describe the same body: each one's mean direction of travel in its own
+// body frame, the sum over matched poses of t(pose_i^-1 pose_{i+1}) = R_i^T (p_{i+1} - p_i),
+// normalised. The sum does not depend on the world frame or the scale, so it compares files that
+// no alignment has touched: a car's robot-frame file (world_from_robot, x forward) travels along
+// +x, KITTI's camera-frame poses (z forward, x right, y down) along +z, and a large angle between
+// the two says every per-axis or relative metric would compare different axes.
+struct BodyFrameCheck {
+  Eigen::Vector3d gt_direction = Eigen::Vector3d::Zero();   // unit; zero when gt does not move
+  Eigen::Vector3d est_direction = Eigen::Vector3d::Zero();  // unit; zero when est does not move
+  double angle_deg = 0.0;          // between the two directions; NaN unless both are decidable
+  double gt_path_length_m = 0.0;   // sum of ||p_{i+1} - p_i|| over the matched poses
+  double est_path_length_m = 0.0;  //
+  // ||sum of body-frame displacements|| / path length: 1 when a body always moves along one of
+  // its axes (a car), near 0 when its motion cancels out in its body frame (hovering, back and
+  // forth).
+  double gt_straightness = 0.0;
+  double est_straightness = 0.0;
+  bool gt_decidable = false;   // gt has a direction: path > kBodyFrameMinPathM, straightness >= min
+  bool est_decidable = false;  // the same for est
+  bool decidable = false;      // both: only then does angle_deg say anything
+  size_t matched = 0;          // associated poses
+};
+
+// A path shorter than this has no direction worth comparing: over a few centimetres a direction is
+// noise (the EuRoC V1_01 clip in shared/data moves 1.5 cm, so its frames cannot be checked).
+constexpr double kBodyFrameMinPathM = 0.1;
+// Below this straightness the mean direction is a small remainder of motions that cancel out.
+constexpr double kBodyFrameMinStraightness = 0.3;
+// Directions further apart than this are different bodies: a robot-frame file against
+// camera-frame poses is 90 degrees apart.
+constexpr double kBodyFrameMaxAngleDeg = 45.0;
+
+// Associates (Error(kInput) when no pose matches) and compares the directions.
+BodyFrameCheck CheckBodyFrames(const std::vector<TimedPose>& gt, const std::vector<TimedPose>& est,
+                               int64_t max_dt_ns = kDefaultMaxDtNs);
 
 // ---------------------------------------------------------------------------------------------
 // Helpers.
