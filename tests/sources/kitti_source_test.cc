@@ -145,6 +145,7 @@ TEST(KittiReal, SimulatedEncodersFollowGroundTruth) {
   SB_REQUIRE_DATA_PATH(KittiSequence());
   ParamValues params;
   params.Set("encoder_noise_per_m", 0.0);
+  params.Set("encoder_faults", std::string("none"));  // exact ticks
   params.Set("ticks_per_rev", int64_t{100000});
   auto source = MakeSource("kitti", params, DefaultHostServices());
   source->Open(KittiSequence());
@@ -289,6 +290,7 @@ TEST_F(KittiConstructed, EncoderRateSamplesBetweenFrames) {
   ParamValues p;
   p.Set("encoder_rate_hz", 50.0);
   p.Set("encoder_noise_per_m", 0.0);
+  p.Set("encoder_faults", std::string("none"));  // exact ticks
   auto source = Open(p);
   EXPECT_NE(source->Info().odometry_note.find("sampled at 50 Hz"), std::string::npos);
   const auto frames = ReadAll(source.get());
