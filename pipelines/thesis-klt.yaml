@@ -22,3 +22,4 @@ estimator:
 fusion:
   plugin: dead_reckoning
   source: auto
+  planar: true  # the thesis's robot drives on a flat lab floor: a planar model, labelled as such

@@ -66,6 +66,9 @@ void PrintText(const PluginRegistry& registry) {
     if (infos.empty()) std::printf("  (none)\n");
     for (const StereobenchPluginInfo* info : infos) {
       std::printf("  %s %s — %s\n", info->name, info->version, info->description);
+      if (!NeedsText(info->flags).empty()) {
+        std::printf("      needs: %s\n", NeedsList(info->flags).c_str());
+      }
       for (uint32_t i = 0; i < info->num_params; ++i) {
         const StereobenchParamSpec& p = info->params[i];
         const std::string unit = p.unit && *p.unit ? std::string(" ") + p.unit : "";
@@ -92,7 +95,13 @@ void PrintJson(const PluginRegistry& registry) {
              ", \"version\": " + JsonString(info->version) +
              ", \"description\": " + JsonString(info->description) +
              ", \"path\": " + JsonString(registry.Library(kind, info->name)->path()) +
-             ", \"flags\": " + std::to_string(info->flags) + ", \"parameters\": [";
+             ", \"flags\": " + std::to_string(info->flags) + ", \"needs\": [";
+      bool first_need = true;
+      for (const std::string& n : NeedsText(info->flags)) {
+        out += (first_need ? "" : ", ") + JsonString(n);
+        first_need = false;
+      }
+      out += "], \"parameters\": [";
       for (uint32_t i = 0; i < info->num_params; ++i) {
         const StereobenchParamSpec& p = info->params[i];
         out += i ? ", " : "";

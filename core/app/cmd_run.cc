@@ -150,6 +150,8 @@ int CmdRun(const Args& args) {
   std::printf("dataset    %s (%s)\n", summary.sequence_name.c_str(), dataset_text.c_str());
   if (!summary.odometry_note.empty()) {
     std::printf("odometry   %s\n", summary.odometry_note.c_str());
+  } else if (summary.motion_prior != "wheel odometry") {
+    std::printf("odometry   none: vision only, prior %s\n", summary.motion_prior.c_str());
   }
   std::printf("frames     %lld in %.2f s: %.1f frames/s, peak RSS %.0f MB\n",
               static_cast<long long>(summary.frames), summary.wall_s, summary.fps,
@@ -168,9 +170,12 @@ int CmdRun(const Args& args) {
   for (const FrameRecord& r : summary.records) has_map |= r.points > 0;
   const bool exported = has_map && ExportRunMap(out_dir);
   std::printf(
-      "results    %s/ (manifest.yaml, trajectory.tum, trajectory.kitti, frames.csv, "
-      "map_points.csv%s)\n",
+      "results    %s/ (manifest.yaml, trajectory.tum, trajectory.kitti, trajectory_robot.tum, "
+      "frames.csv, map_points.csv%s)\n",
       out_dir.c_str(), exported ? ", map.ply, map.pcd" : "");
+  std::printf("frame      trajectory.tum, trajectory.kitti%s: %s\n",
+              summary.has_groundtruth ? ", groundtruth.tum, groundtruth.kitti" : "",
+              summary.convention.description.c_str());
   return 0;
 }
 

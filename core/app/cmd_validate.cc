@@ -2,8 +2,10 @@
 // installed plugins without running anything.
 #include "commands.h"
 #include "stereobench/error.h"
+#include "stereobench/host/dataset_spec.h"
 #include "stereobench/host/loader.h"
 #include "stereobench/host/pipeline_config.h"
+#include "stereobench/host/runner.h"
 
 #include <cstdio>
 #include <string>
@@ -13,21 +15,30 @@ namespace stereobench {
 namespace {
 
 constexpr const char* kUsage =
-    "usage: stereobench validate FILE... [--plugin-path DIR]...\n"
-    "  checks each pipeline file against the installed plugins; exit code 2 if any has errors\n";
+    "usage: stereobench validate FILE... [--dataset SPEC] [--plugin-path DIR]...\n"
+    "  checks each pipeline file against the installed plugins; exit code 2 if any has errors\n"
+    "  --dataset SPEC  also checks that the dataset meets what the pipeline's plugins need\n"
+    "                  (wheel odometry, ...), as `run` does before its first frame\n";
 
 }  // namespace
 
 int CmdValidate(const Args& args) {
   std::vector<std::string> files;
   std::vector<std::string> plugin_dirs;
+  std::string dataset_text;
   for (size_t i = 0; i < args.size(); ++i) {
     const std::string& a = args[i];
     if (a == "--help" || a == "-h") {
       std::fputs(kUsage, stdout);
       return 0;
     }
-    if (a == "--plugin-path") {
+    if (a == "--dataset") {
+      if (i + 1 == args.size()) {
+        std::fprintf(stderr, "stereobench validate: --dataset needs a dataset spec\n%s", kUsage);
+        return 2;
+      }
+      dataset_text = args[++i];
+    } else if (a == "--plugin-path") {
       if (i + 1 == args.size()) {
         std::fprintf(stderr, "stereobench validate: --plugin-path needs a directory\n%s", kUsage);
         return 2;
@@ -58,6 +69,19 @@ int CmdValidate(const Args& args) {
   for (const std::string& file : files) {
     try {
       const PipelineConfig pipeline = LoadPipeline(file, registry);
+      if (!dataset_text.empty()) {
+        const DatasetSpec dataset = ParseDatasetSpec(dataset_text, registry);
+        const std::vector<std::string> unmet = CheckNeeds(pipeline, dataset, registry);
+        if (!unmet.empty()) {
+          for (const std::string& u : unmet)
+            std::fprintf(stderr, "%s: %s\n", file.c_str(), u.c_str());
+          all_ok = false;
+          continue;
+        }
+        std::printf("%s: ok (%s) on %s\n", file.c_str(), pipeline.name.c_str(),
+                    dataset_text.c_str());
+        continue;
+      }
       std::printf("%s: ok (%s)\n", file.c_str(), pipeline.name.c_str());
     } catch (const Error& e) {  // ConfigError: every diagnostic; Error: unreadable file
       std::fprintf(stderr, "%s\n", e.what());

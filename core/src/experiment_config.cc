@@ -19,9 +19,9 @@ namespace {
 
 namespace fs = std::filesystem;
 
-constexpr std::array<const char*, 8> kTableNames = {
-    "paper_axis_errors", "feature_counts",   "ate", "rpe", "kitti_drift", "runtime",
-    "thesis_locations",  "thesis_statistics"};
+constexpr std::array<const char*, 9> kTableNames = {
+    "paper_axis_errors", "feature_counts",    "ate",          "rpe", "kitti_drift", "runtime",
+    "thesis_locations",  "thesis_statistics", "ate_unaligned"};
 
 constexpr std::array<const char*, 7> kTopLevelKeys = {
     "name", "description", "sequences", "variants", "tables", "repeats", "render"};

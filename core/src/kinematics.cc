@@ -47,6 +47,18 @@ void PlanarFromPose(const Eigen::Isometry3d& pose, double* x_m, double* y_m, dou
   *theta_rad = std::atan2(forward.y(), forward.x());
 }
 
+void PoseToXyzRpy(const Eigen::Isometry3d& pose, double* x_m, double* y_m, double* z_m,
+                  double* roll_rad, double* pitch_rad, double* yaw_rad) {
+  const Eigen::Vector3d& t = pose.translation();
+  *x_m = t.x();
+  *y_m = t.y();
+  *z_m = t.z();
+  const Eigen::Matrix3d r = pose.linear();
+  *yaw_rad = std::atan2(r(1, 0), r(0, 0));
+  *pitch_rad = std::atan2(-r(2, 0), std::hypot(r(0, 0), r(1, 0)));
+  *roll_rad = std::atan2(r(2, 1), r(2, 2));
+}
+
 Eigen::Isometry3d ToIsometry(const PlanarDelta& delta) {
   return PlanarPose(delta.dx_m, delta.dy_m, delta.dtheta_rad);
 }

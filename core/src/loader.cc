@@ -19,6 +19,28 @@ namespace stereobench {
 
 PluginCatalog::~PluginCatalog() = default;
 
+std::vector<std::string> NeedsText(uint32_t flags) {
+  static const std::pair<uint32_t, const char*> kNeeds[] = {
+      {SB_FLAG_NEEDS_ODOMETRY, "wheel odometry"},
+      {SB_FLAG_NEEDS_RIGHT_IMAGE, "a right image"},
+      {SB_FLAG_NEEDS_RIGHT_FEATURES, "right-image features"},
+      {SB_FLAG_NEEDS_DESCRIPTORS, "descriptors"},
+      {SB_FLAG_NEEDS_TRACKS, "tracks"},
+      {SB_FLAG_NEEDS_PRIOR_DEPTH, "a prior depth"},
+  };
+  std::vector<std::string> out;
+  for (const auto& [flag, text] : kNeeds) {
+    if (flags & flag) out.push_back(text);
+  }
+  return out;
+}
+
+std::string NeedsList(uint32_t flags) {
+  std::string out;
+  for (const std::string& n : NeedsText(flags)) out += (out.empty() ? "" : ", ") + n;
+  return out.empty() ? "nothing" : out;
+}
+
 const char* KindName(uint32_t kind) {
   switch (kind) {
     case SB_KIND_SOURCE:

@@ -51,6 +51,46 @@ std::string CpuDescription() {
   return model + " (" + std::to_string(std::thread::hardware_concurrency()) + " CPUs)";
 }
 
+namespace {
+
+// The files' world from the robot world of the estimate and of the re-based ground truth.
+struct FileFrameMaps {
+  Eigen::Isometry3d est_world = Eigen::Isometry3d::Identity();
+  Eigen::Isometry3d gt_world = Eigen::Isometry3d::Identity();
+};
+
+FileFrameMaps FileFrame(const RunSummary& summary) {
+  const TrajectoryConvention& c = summary.convention;
+  FileFrameMaps m;
+  if (c.groundtruth_world && summary.groundtruth_anchor &&
+      summary.groundtruth_anchor_index < summary.estimate.size()) {
+    m.gt_world = c.file_world_from_source_world * *summary.groundtruth_anchor;
+    m.est_world = m.gt_world * summary.estimate[summary.groundtruth_anchor_index].pose.inverse();
+  } else {
+    m.gt_world = m.est_world = c.robot_from_body.inverse();
+  }
+  return m;
+}
+
+std::vector<TimedPose> Mapped(const std::vector<TimedPose>& in, const Eigen::Isometry3d& world,
+                              const Eigen::Isometry3d& robot_from_body) {
+  std::vector<TimedPose> out;
+  out.reserve(in.size());
+  for (const TimedPose& p : in) out.push_back({p.t_ns, world * p.pose * robot_from_body});
+  return out;
+}
+
+}  // namespace
+
+std::vector<TimedPose> EstimateInFileFrame(const RunSummary& summary) {
+  return Mapped(summary.estimate, FileFrame(summary).est_world, summary.convention.robot_from_body);
+}
+
+std::vector<TimedPose> GroundtruthInFileFrame(const RunSummary& summary) {
+  return Mapped(summary.groundtruth, FileFrame(summary).gt_world,
+                summary.convention.robot_from_body);
+}
+
 std::string FormatFramesCsv(const RunSummary& summary) {
   std::ostringstream os;
   os << "frame,t_ns,detected,tracked,replaced,matched";
@@ -59,7 +99,8 @@ std::string FormatFramesCsv(const RunSummary& summary) {
   }
   os << ",points,estimate_valid,estimate_rejected,estimate_used,estimate_inliers,estimate_fitness,"
         "vision_used,"
-        "vision_rejected,fusion_fallback,x_m,y_m,yaw_rad,decode_ms,wait_ms,detect_ms,track_ms,"
+        "vision_rejected,fusion_fallback,x_m,y_m,z_m,roll_rad,pitch_rad,yaw_rad,decode_ms,wait_ms,"
+        "detect_ms,track_ms,"
         "stereo_ms,estimate_"
         "ms,"
         "fusion_ms,total_ms\n";
@@ -74,6 +115,7 @@ std::string FormatFramesCsv(const RunSummary& summary) {
        << ',' << (std::isfinite(r.estimate_fitness) ? Fixed(r.estimate_fitness, 6) : "nan") << ','
        << (r.vision_used ? 1 : 0) << ',' << (r.vision_rejected ? 1 : 0) << ','
        << (r.fusion_fallback ? 1 : 0) << ',' << Fixed(r.x_m, 6) << ',' << Fixed(r.y_m, 6) << ','
+       << Fixed(r.z_m, 6) << ',' << Fixed(r.roll_rad, 6) << ',' << Fixed(r.pitch_rad, 6) << ','
        << Fixed(r.yaw_rad, 6) << ',' << Fixed(r.decode_ms, 3) << ',' << Fixed(r.wait_ms, 3) << ','
        << Fixed(r.detect_ms, 3) << ',' << Fixed(r.track_ms, 3) << ',' << Fixed(r.stereo_ms, 3)
        << ',' << Fixed(r.estimate_ms, 3) << ',' << Fixed(r.fusion_ms, 3) << ','
@@ -85,10 +127,15 @@ std::string FormatFramesCsv(const RunSummary& summary) {
 void WriteRunFolder(const RunSummary& summary, const std::vector<MapPoint>& map,
                     const RunManifestInputs& inputs) {
   const std::string& dir = summary.out_dir;
-  WriteFileAtomic(dir + "/trajectory.tum", FormatTum(summary.estimate));
-  WriteFileAtomic(dir + "/trajectory.kitti", FormatKitti(summary.estimate));
+  const std::vector<TimedPose> estimate = EstimateInFileFrame(summary);
+  WriteFileAtomic(dir + "/trajectory.tum", FormatTum(estimate));
+  WriteFileAtomic(dir + "/trajectory.kitti", FormatKitti(estimate));
+  WriteFileAtomic(dir + "/trajectory_robot.tum", FormatTum(summary.estimate));
   if (!summary.groundtruth.empty()) {
-    WriteFileAtomic(dir + "/groundtruth.tum", FormatTum(summary.groundtruth));
+    const std::vector<TimedPose> groundtruth = GroundtruthInFileFrame(summary);
+    WriteFileAtomic(dir + "/groundtruth.tum", FormatTum(groundtruth));
+    WriteFileAtomic(dir + "/groundtruth.kitti", FormatKitti(groundtruth));
+    WriteFileAtomic(dir + "/groundtruth_robot.tum", FormatTum(summary.groundtruth));
   }
   WriteFileAtomic(dir + "/frames.csv", FormatFramesCsv(summary));
   {
@@ -156,12 +203,34 @@ void WriteRunFolder(const RunSummary& summary, const std::vector<MapPoint>& map,
   y << YAML::Key << "fps" << YAML::Value << summary.fps;
   y << YAML::Key << "peak_rss_kb" << YAML::Value << summary.peak_rss_kb;
   y << YAML::Key << "map_points" << YAML::Value << map.size();
+  y << YAML::Key << "motion_prior" << YAML::Value << summary.motion_prior;
   y << YAML::Key << "files" << YAML::Value << YAML::Flow << YAML::BeginSeq << "trajectory.tum"
     << "trajectory.kitti"
+    << "trajectory_robot.tum"
     << "frames.csv"
     << "map_points.csv";
-  if (!summary.groundtruth.empty()) y << "groundtruth.tum";
+  if (!summary.groundtruth.empty()) {
+    y << "groundtruth.tum"
+      << "groundtruth.kitti"
+      << "groundtruth_robot.tum";
+  }
   y << YAML::EndSeq;
+  // Which frame each file is in.
+  const std::string file_frame = summary.convention.frame + ": " + summary.convention.description;
+  const std::string robot_frame =
+      "robot: world_from_robot (x forward, y left, z up), the world at the first frame's robot";
+  y << YAML::Key << "file_frames" << YAML::Value << YAML::BeginMap;
+  y << YAML::Key << "trajectory.tum" << YAML::Value << file_frame;
+  y << YAML::Key << "trajectory.kitti" << YAML::Value << file_frame;
+  y << YAML::Key << "trajectory_robot.tum" << YAML::Value << robot_frame;
+  if (!summary.groundtruth.empty()) {
+    y << YAML::Key << "groundtruth.tum" << YAML::Value << file_frame;
+    y << YAML::Key << "groundtruth.kitti" << YAML::Value << file_frame;
+    y << YAML::Key << "groundtruth_robot.tum" << YAML::Value << robot_frame;
+  }
+  y << YAML::Key << "frames.csv" << YAML::Value << robot_frame;
+  y << YAML::Key << "map_points.csv" << YAML::Value << "robot world (as trajectory_robot.tum)";
+  y << YAML::EndMap;
   y << YAML::EndMap;
   y << YAML::EndMap;
   WriteFileAtomic(dir + "/manifest.yaml", std::string(y.c_str()) + "\n");

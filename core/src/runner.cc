@@ -395,6 +395,55 @@ class MapAccumulator {
 
 }  // namespace
 
+std::vector<std::string> UnmetNeeds(const std::vector<PluginNeeds>& plugins,
+                                    const PipelineConfig& pipeline, const SequenceInfo& info,
+                                    const std::string& dataset_text) {
+  std::vector<std::string> out;
+  for (const PluginNeeds& p : plugins) {
+    const std::string who = p.stage + " " + p.plugin;
+    if ((p.flags & SB_FLAG_NEEDS_ODOMETRY) && !info.robot) {
+      out.push_back(who + " needs wheel odometry; " + dataset_text +
+                    " has none (a source that simulates encoders takes simulate_encoders=true)");
+    }
+    if ((p.flags & SB_FLAG_NEEDS_PRIOR_DEPTH) && !pipeline.tracker) {
+      out.push_back(who +
+                    " needs a depth prior per feature (the previous 3D points of tracked "
+                    "features); the pipeline has no tracker stage");
+    }
+  }
+  return out;
+}
+
+std::vector<std::string> CheckNeeds(const PipelineConfig& pipeline, const DatasetSpec& dataset,
+                                    const PluginRegistry& registry) {
+  const HostServices& host = DefaultHostServices();
+  PluginInstance<Source> source =
+      registry.Create<Source>(dataset.source_plugin, dataset.params, host);
+  Guarded("source", dataset.source_plugin, -1, [&] { source->Open(dataset.location); });
+  std::vector<PluginNeeds> needs;
+  auto add = [&](const char* stage, const StageConfig& s, const auto& instance) {
+    needs.push_back({stage, s.plugin, instance.library().info().flags | instance->Needs()});
+  };
+  if (pipeline.detector) {
+    add("detector", *pipeline.detector,
+        registry.Create<Detector>(pipeline.detector->plugin, pipeline.detector->params, host));
+  }
+  for (const StageConfig& s : pipeline.stereo) {
+    add("stereo", s, registry.Create<StereoMatcher>(s.plugin, s.params, host));
+  }
+  if (pipeline.tracker) {
+    add("tracker", *pipeline.tracker,
+        registry.Create<Tracker>(pipeline.tracker->plugin, pipeline.tracker->params, host));
+  }
+  if (pipeline.estimator) {
+    add("estimator", *pipeline.estimator,
+        registry.Create<Estimator>(pipeline.estimator->plugin, pipeline.estimator->params, host));
+  }
+  add("fusion", pipeline.fusion,
+      registry.Create<Fusion>(pipeline.fusion.plugin, pipeline.fusion.params, host));
+  return UnmetNeeds(needs, pipeline, source->Info(), dataset.text);
+}
+
 int64_t PeakRssKb() {
   std::ifstream in("/proc/self/status");
   std::string line;
@@ -452,10 +501,27 @@ RunSummary RunPipeline(const PipelineConfig& pipeline, const DatasetSpec& datase
   }
   PluginInstance<Fusion> fusion =
       registry.Create<Fusion>(pipeline.fusion.plugin, pipeline.fusion.params, host);
-  if ((fusion.library().info().flags & SB_FLAG_NEEDS_ODOMETRY) && !info.robot) {
-    throw Error(ErrorCode::kConfig, "fusion plugin '" + pipeline.fusion.plugin +
-                                        "' needs wheel odometry, but dataset '" + dataset.text +
-                                        "' has none (enable simulate_encoders on the source)");
+  {
+    // Refuse before the first frame what the sequence cannot feed.
+    std::vector<PluginNeeds> needs;
+    auto add = [&needs](const char* stage, const auto& instance) {
+      needs.push_back(
+          {stage, instance.name(), instance.library().info().flags | instance->Needs()});
+    };
+    if (detector) add("detector", detector);
+    for (const auto& s : stereo) add("stereo", s);
+    if (tracker) add("tracker", tracker);
+    if (estimator) add("estimator", estimator);
+    add("fusion", fusion);
+    const std::vector<std::string> unmet = UnmetNeeds(needs, pipeline, info, dataset.text);
+    if (!unmet.empty()) {
+      std::string message;
+      for (const std::string& u : unmet) {
+        message += (message.empty() ? "" : "\n") +
+                   (pipeline.file.empty() ? pipeline.name : pipeline.file) + ": " + u;
+      }
+      throw Error(ErrorCode::kConfig, message);
+    }
   }
 
   // Minimum spacing of replacement detections: the detector's own spacing when it declares one.
@@ -470,6 +536,10 @@ RunSummary RunPipeline(const PipelineConfig& pipeline, const DatasetSpec& datase
   summary.sequence_name = info.name;
   summary.has_groundtruth = info.has_groundtruth;
   summary.odometry_note = info.odometry_simulated ? info.odometry_note : "";
+  summary.convention = info.trajectory;
+  summary.motion_prior = info.robot ? "wheel odometry"
+                                    : "constant velocity (no wheel odometry: the previous frame's "
+                                      "motion)";
   for (const StageConfig& s : pipeline.stereo) summary.stage_names.push_back(s.plugin);
 
   Progress progress(options.progress, options.max_frames > 0 && info.num_frames > 0
@@ -481,6 +551,9 @@ RunSummary RunPipeline(const PipelineConfig& pipeline, const DatasetSpec& datase
   std::optional<WheelOdometrySample> last_odometry;
   std::optional<Eigen::Isometry3d> gt_origin_inv;
   Eigen::Isometry3d last_pose = Eigen::Isometry3d::Identity();
+  // The robot's motion over the previous frame, for the constant-velocity prior of sequences
+  // without wheel odometry.
+  std::optional<Eigen::Isometry3d> last_motion;
   int64_t next_id = 0;
   const int64_t run_start_ns = SteadyNowNs();
 
@@ -503,13 +576,17 @@ RunSummary RunPipeline(const PipelineConfig& pipeline, const DatasetSpec& datase
     rec.t_ns = frame.t_ns;
     const bool first = (n == 0);
 
-    // Odometry prior of the camera motion since the previous frame.
+    // Prior of the camera motion since the previous frame: the wheel odometry's, or without
+    // wheel odometry the previous frame's motion (constant velocity; none on the first two
+    // frames).
     std::optional<Eigen::Isometry3d> cam_prior;
     if (info.robot && !item.odometry.empty()) {
       if (last_odometry && !first) {
         cam_prior = CamMotionFromRobotMotion(
             calib.robot_from_cam, IntegrateOdometry(*info.robot, *last_odometry, item.odometry));
       }
+    } else if (!info.robot && !first && last_motion) {
+      cam_prior = CamMotionFromRobotMotion(calib.robot_from_cam, *last_motion);
     }
 
     FeatureSet features;
@@ -669,11 +746,17 @@ RunSummary RunPipeline(const PipelineConfig& pipeline, const DatasetSpec& datase
       }
       world_from_robot = last_pose * increment;
     }
+    if (!first) last_motion = last_pose.inverse() * world_from_robot;
     last_pose = world_from_robot;
-    PlanarFromPose(world_from_robot, &rec.x_m, &rec.y_m, &rec.yaw_rad);
+    PoseToXyzRpy(world_from_robot, &rec.x_m, &rec.y_m, &rec.z_m, &rec.roll_rad, &rec.pitch_rad,
+                 &rec.yaw_rad);
     summary.estimate.push_back(TimedPose{frame.t_ns, world_from_robot});
     if (item.world_from_robot_gt) {
-      if (!gt_origin_inv) gt_origin_inv = item.world_from_robot_gt->inverse();
+      if (!gt_origin_inv) {
+        gt_origin_inv = item.world_from_robot_gt->inverse();
+        summary.groundtruth_anchor = *item.world_from_robot_gt;
+        summary.groundtruth_anchor_index = summary.estimate.size() - 1;
+      }
       summary.groundtruth.push_back(
           TimedPose{frame.t_ns, *gt_origin_inv * *item.world_from_robot_gt});
     }

@@ -1,9 +1,16 @@
-# Every pipeline on KITTI odometry sequence 06 (encoders simulated from the ground truth). The
-# dataset path is relative to this file: the repository's sibling folder shared/data.
+# Every pipeline on the KITTI odometry 06 clip (51 frames, about 60 m), twice: with wheel encoders
+# simulated from the ground truth (with the faults of real ones: per-wheel scale error, slip in
+# turns, quantisation; the report's notes state them) and without any (vision only). So each
+# pipeline's vision-only run stands beside its fused one, and encoder-only shows what the
+# encoders alone give. Pipelines that need wheel odometry (encoder-only, thesis-klt, the ICP
+# pipelines) are refused on the vision-only sequence before their first frame; the report lists
+# them as refused.
 name: kitti-06
-description: all pipelines on KITTI odometry 06
+description: all pipelines on KITTI odometry 06, fused with simulated encoders and vision only
 sequences:
-  - { spec: "kitti:../../../shared/data/kitti-odometry/sequences/06", label: "06" }
+  - { spec: "kitti:../../../shared/data/kitti-odometry/sequences/06", label: "06 fused" }
+  - { spec: "kitti:../../../shared/data/kitti-odometry/sequences/06?simulate_encoders=false",
+      label: "06 vision only" }
 variants:
   - ../encoder-only.yaml
   - ../first-slice.yaml
@@ -12,6 +19,6 @@ variants:
   - ../kim-proposed.yaml
   - ../orb-pnp-ekf.yaml
   - ../orb-bm-rigid-ekf.yaml
-tables: [ ate, rpe, kitti_drift, runtime ]
+tables: [ ate, ate_unaligned, rpe, kitti_drift, runtime ]
 repeats: 1
 render: true

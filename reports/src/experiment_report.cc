@@ -94,6 +94,7 @@ struct RunData {
   FramesTable frames;
   std::string odometry_note;
   std::optional<AteResult> ate;
+  std::optional<AteResult> ate_unaligned;  // no alignment: both start at the identity
   std::optional<RpeResult> rpe;
   std::optional<PaperAxisErrors> axis;
 };
@@ -102,10 +103,16 @@ RunData LoadRun(const std::string& dir) {
   RunData d;
   try {
     d.odometry_note = ReadRunManifest(dir).odometry_note;
-    d.est = ReadTrajectory(dir + "/trajectory.tum", TrajectoryFormat::kTum);
+    // The robot-frame files (world_from_robot from the identity), whatever frame the dataset's
+    // own files are in: the per-axis table is in the robot's ground-plane axes, and ATE, RPE and
+    // drift do not depend on the world chosen (runs from before they existed have only the
+    // plain files, then in the robot frame).
     std::error_code ec;
-    if (fs::is_regular_file(dir + "/groundtruth.tum", ec)) {
-      d.gt = ReadTrajectory(dir + "/groundtruth.tum", TrajectoryFormat::kTum);
+    const bool robot_files = fs::is_regular_file(dir + "/trajectory_robot.tum", ec);
+    const std::string suffix = robot_files ? "_robot.tum" : ".tum";
+    d.est = ReadTrajectory(dir + "/trajectory" + suffix, TrajectoryFormat::kTum);
+    if (fs::is_regular_file(dir + "/groundtruth" + suffix, ec)) {
+      d.gt = ReadTrajectory(dir + "/groundtruth" + suffix, TrajectoryFormat::kTum);
     }
     d.frames = ReadFramesCsv(dir + "/frames.csv");
   } catch (const std::exception& e) {
@@ -117,6 +124,12 @@ RunData LoadRun(const std::string& dir) {
     // Each metric on its own: a too-short run may allow one and not another.
     try {
       d.ate = ComputeAte(d.gt, d.est, AteOptions{});
+    } catch (const Error&) {
+    }
+    try {
+      AteOptions none;
+      none.alignment = Alignment::kNone;
+      d.ate_unaligned = ComputeAte(d.gt, d.est, none);
     } catch (const Error&) {
     }
     try {
@@ -292,7 +305,7 @@ class ReportBuilder {
   Table RunsTable() const;
   Table PaperAxisErrorsTable() const;
   std::optional<Table> FeatureCountsTable(std::vector<std::string>* notes) const;
-  Table AteTableOf() const;
+  Table AteTableOf(bool unaligned) const;
   Table RpeTableOf() const;
   Table KittiDriftTableOf() const;
   Table RuntimeTable() const;
@@ -416,23 +429,27 @@ std::optional<Table> ReportBuilder::FeatureCountsTable(std::vector<std::string>*
   return t;
 }
 
-Table ReportBuilder::AteTableOf() const {
+Table ReportBuilder::AteTableOf(bool unaligned) const {
   Table t;
-  t.title = "Absolute trajectory error";
+  t.title = unaligned ? "Absolute trajectory error, unaligned" : "Absolute trajectory error";
   t.units = "m (translation), deg (rotation)";
-  t.alignment = "SE(3) Umeyama (rotation and translation, no scale), per run";
+  t.alignment = unaligned ? "none: estimate and ground truth from the common start (both start at "
+                            "the first frame's pose), so the error grows with the drift"
+                          : "SE(3) Umeyama (rotation and translation, no scale), per run";
   t.averaging = "statistics over all matched poses of a run" + MeanOverSequencesText() +
                 RepeatAveraging(repeats_);
   t.run_count = repeats_;
-  t.note =
-      "On a straight path the rotation about the path is not observable by the SE(3) fit, so "
-      "the rotation RMSE can be arbitrary there";
+  if (!unaligned) {
+    t.note =
+        "On a straight path the rotation about the path is not observable by the SE(3) fit, so "
+        "the rotation RMSE can be arbitrary there";
+  }
   t.AddColumn("Variant", ColumnAlign::kLeft);
   t.AddColumnGroup("Translation", {"RMSE", "Mean", "Median", "Max"});
   t.AddColumnGroup("Rotation", {"RMSE"});
   t.AddColumn("Poses");
   AddMetricRows<AteResult>(
-      &t, &RunData::ate,
+      &t, unaligned ? &RunData::ate_unaligned : &RunData::ate,
       {{4, [](const AteResult& a) { return a.translation_m.rmse; }},
        {4, [](const AteResult& a) { return a.translation_m.mean; }},
        {4, [](const AteResult& a) { return a.translation_m.median; }},
@@ -481,8 +498,11 @@ Table ReportBuilder::KittiDriftTableOf() const {
   const std::vector<double> devkit = KittiDriftOptions{}.lengths_m;
   for (size_t s = 0; s < e_.sequences.size(); ++s) {
     // Segment lengths suited to the sequence: the devkit's when the longest of them fits in the
-    // path, else 10 %, 20 %, ..., 80 % of the path.
+    // path, else 10 %, 20 %, ..., 80 % of the path. Double arithmetic: the runs' TUM files hold
+    // exact rotations, on which the devkit's float rounding is noise (`stereobench eval` on a
+    // KITTI file gives the devkit's own figures).
     KittiDriftOptions options;
+    options.devkit_float = false;
     const RunData* with_gt = AnyWithGroundTruth(s);
     double path_m = kNaN;
     if (with_gt != nullptr) {
@@ -538,7 +558,10 @@ Table ReportBuilder::KittiDriftTableOf() const {
                 })});
     }
   }
-  t.note = "Segment lengths: " + lengths_note + ". n/a: no segment fits";
+  t.note = "Segment lengths: " + lengths_note +
+           ". Arithmetic in double (the devkit's float rounds segment rotations under 3.5e-4 rad "
+           "to 0; `stereobench eval` on trajectory.kitti reproduces the devkit's own figures). "
+           "n/a: no segment fits";
   return t;
 }
 
@@ -867,6 +890,15 @@ ExperimentReport ReportBuilder::Build() {
     for (const std::string& l : labels) list += (list.empty() ? "" : ", ") + l;
     notes.push_back("Odometry of " + list + ": " + note);
   }
+  // Variants whose fusion assumes planar motion (the papers' ground robots) say so.
+  for (const ExperimentVariant& v : e_.variants) {
+    const ParamValues& fusion = v.pipeline.fusion.params;
+    if (fusion.Has("planar") && fusion.GetBool("planar")) {
+      notes.push_back("Planar model: " + v.label + " (fusion " + v.pipeline.fusion.plugin +
+                      " with planar: true estimates x, y and heading only, z = 0, no roll or "
+                      "pitch: a ground robot on a flat floor)");
+    }
+  }
   for (size_t i = 0; i < r_.runs.size(); ++i) {
     const CompareRun& run = r_.runs[i];
     std::string where = e_.variants[run.variant].label + " on " + e_.sequences[run.sequence].label;
@@ -889,7 +921,10 @@ ExperimentReport ReportBuilder::Build() {
         if (auto t = FeatureCountsTable(&notes)) report.tables.push_back(std::move(*t));
         break;
       case ExperimentTable::kAte:
-        report.tables.push_back(AteTableOf());
+        report.tables.push_back(AteTableOf(false));
+        break;
+      case ExperimentTable::kAteUnaligned:
+        report.tables.push_back(AteTableOf(true));
         break;
       case ExperimentTable::kRpe:
         report.tables.push_back(RpeTableOf());

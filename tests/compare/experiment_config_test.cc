@@ -76,7 +76,8 @@ TEST(ExperimentConfig, TablesRepeatsAndRender) {
   EXPECT_EQ(e.tables[2], ExperimentTable::kKittiDrift);
   EXPECT_EQ(e.repeats, 3);
   EXPECT_TRUE(e.render);
-  EXPECT_EQ(ExperimentTableNames().size(), 8u);
+  EXPECT_EQ(ExperimentTableNames().size(), 9u);
+  EXPECT_STREQ(ToString(ExperimentTable::kAteUnaligned), "ate_unaligned");
   EXPECT_STREQ(ToString(ExperimentTable::kThesisLocations), "thesis_locations");
 }
 

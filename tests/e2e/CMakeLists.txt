@@ -15,3 +15,11 @@ stereobench_add_plugin(sb_test_faulty_detector NO_INSTALL OUTPUT_DIR ${CMAKE_BIN
 add_dependencies(e2e_test sb_test_nan_estimator sb_test_nan_fusion sb_test_faulty_detector)
 target_compile_definitions(e2e_test PRIVATE
   SB_SOURCE_DIR="${PROJECT_SOURCE_DIR}" SB_BINARY_DIR="${CMAKE_BINARY_DIR}")
+# Trajectory conventions, 6-DoF estimates and pipeline needs on the real data.
+stereobench_add_test(e2e_conventions_test SOURCES conventions_test.cc LIBS stereobench::core yaml-cpp)
+add_dependencies(e2e_conventions_test stereobench)
+if(all_plugins)
+  add_dependencies(e2e_conventions_test ${all_plugins})
+endif()
+target_compile_definitions(e2e_conventions_test PRIVATE
+  SB_SOURCE_DIR="${PROJECT_SOURCE_DIR}" SB_BINARY_DIR="${CMAKE_BINARY_DIR}")

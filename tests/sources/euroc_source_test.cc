@@ -10,8 +10,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <fstream>
 #include <map>
+#include <optional>
 #include <set>
 #include <sstream>
 
@@ -248,11 +250,22 @@ TEST(EurocReal, GroundTruthInterpolatedForTheRectifiedCamera) {
   std::vector<int64_t> gt_t;
   for (const auto& r : gt) gt_t.push_back(std::stoll(r[0]));
 
-  // world_from_body at t by hand: lerp of the position, slerp of the quaternion (w first).
+  // world_from_body at t by hand: the row at t when one is within 1 us of it (the source keeps the
+  // official rows, so that groundtruth.tum compares with the CSV as it is), else lerp of the
+  // position and slerp of the quaternion (w first).
+  auto row_near = [&](int64_t t) -> std::optional<size_t> {
+    const size_t i = std::lower_bound(gt_t.begin(), gt_t.end(), t - 1000) - gt_t.begin();
+    if (i < gt_t.size() && std::llabs(gt_t[i] - t) <= 1000) return i;
+    return std::nullopt;
+  };
   auto world_from_body = [&](int64_t t) {
     const size_t hi = std::lower_bound(gt_t.begin(), gt_t.end(), t) - gt_t.begin();
-    const size_t lo = gt_t[hi] == t ? hi : hi - 1;
-    const double s = hi == lo ? 0.0 : double(t - gt_t[lo]) / double(gt_t[hi] - gt_t[lo]);
+    size_t lo = gt_t[hi] == t ? hi : hi - 1;
+    double s = hi == lo ? 0.0 : double(t - gt_t[lo]) / double(gt_t[hi] - gt_t[lo]);
+    if (const std::optional<size_t> row = row_near(t)) {
+      lo = *row;
+      s = 0.0;
+    }
     auto pose = [&](size_t i, Eigen::Vector3d* p, Eigen::Quaterniond* q) {
       *p = Eigen::Vector3d(std::stod(gt[i][1]), std::stod(gt[i][2]), std::stod(gt[i][3]));
       *q = Eigen::Quaterniond(std::stod(gt[i][4]), std::stod(gt[i][5]), std::stod(gt[i][6]),
@@ -275,13 +288,15 @@ TEST(EurocReal, GroundTruthInterpolatedForTheRectifiedCamera) {
   ASSERT_TRUE(frames[first].world_from_robot_gt.has_value());
   const Eigen::Isometry3d robot0_from_world =
       (world_from_body(frames[first].frame.t_ns) * body_from_robot).inverse();
-  // A frame whose time falls strictly between two ground-truth samples, so that the
-  // interpolation matters (frames 25, 29, ... in this extract).
+  // A frame whose time is 256 ns off its ground-truth row (frames 25, 29, ... in this extract: the
+  // camera and motion-capture stamps disagree by that much): it takes the row, not an
+  // interpolation 5e-5 of the way to the next one.
   size_t k = 0;
   for (size_t i = first; i < frames.size() && k == 0; ++i) {
     if (!std::binary_search(gt_t.begin(), gt_t.end(), frames[i].frame.t_ns)) k = i;
   }
   ASSERT_GT(k, first);
+  ASSERT_TRUE(row_near(frames[k].frame.t_ns).has_value());
   for (size_t i : {k, frames.size() - 1}) {
     const Eigen::Isometry3d expected =
         robot0_from_world * world_from_body(frames[i].frame.t_ns) * body_from_robot;
@@ -290,7 +305,8 @@ TEST(EurocReal, GroundTruthInterpolatedForTheRectifiedCamera) {
     EXPECT_NEAR((got.translation() - expected.translation()).norm(), 0.0, 1e-9) << i;
     EXPECT_TRUE(got.linear().isApprox(expected.linear(), 1e-9)) << i;
   }
-  // README: the MAV has not taken off, it moves about 2 cm over the covered frames.
+  // README: the MAV has not taken off, it moves about 2 cm over the covered frames: this extract
+  // tests loading, rectification and frames, never motion accuracy.
   EXPECT_LT(frames.back().world_from_robot_gt->translation().norm(), 0.1);
 }
 
@@ -375,6 +391,7 @@ class EurocConstructed : public ::testing::Test {
 TEST_F(EurocConstructed, IdealPairAndInterpolatedGroundTruth) {
   ParamValues p;
   p.Set("encoder_noise_per_m", 0.0);
+  p.Set("encoder_faults", std::string("none"));  // exact ticks
   p.Set("ticks_per_rev", int64_t{1000000});
   auto source = Open(p);
   const SequenceInfo& info = source->Info();

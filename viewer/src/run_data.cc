@@ -156,14 +156,18 @@ RunData LoadRunData(const std::string& run_dir) {
   }
   RunData run;
   run.run_dir = run_dir;
-  const std::string trajectory = (fs::path(run_dir) / "trajectory.tum").string();
+  // The robot-frame files, in the world of map_points.csv (trajectory.tum is in the dataset's
+  // ground-truth frame, e.g. KITTI's camera 0); older runs have only trajectory.tum.
+  const bool robot_files = fs::exists(fs::path(run_dir) / "trajectory_robot.tum");
+  const std::string suffix = robot_files ? "_robot.tum" : ".tum";
+  const std::string trajectory = (fs::path(run_dir) / ("trajectory" + suffix)).string();
   if (!fs::exists(trajectory)) {
     throw Error(ErrorCode::kInput, trajectory +
                                        ": missing (expected the estimated trajectory that "
                                        "`stereobench run` writes into its run directory)");
   }
   run.estimated = ReadTumTrajectory(trajectory);
-  const std::string ground_truth = (fs::path(run_dir) / "groundtruth.tum").string();
+  const std::string ground_truth = (fs::path(run_dir) / ("groundtruth" + suffix)).string();
   if (fs::exists(ground_truth)) {
     run.ground_truth = ReadTumTrajectory(ground_truth);
     run.has_ground_truth = true;

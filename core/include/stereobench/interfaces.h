@@ -21,10 +21,37 @@ namespace stereobench {
 class Plugin {
  public:
   virtual ~Plugin();
+  // What this instance needs beyond the flags its library declares (StereobenchPluginFlags,
+  // SB_FLAG_NEEDS_*), for needs that depend on its parameters (dead_reckoning with source:
+  // encoders needs wheel odometry). The host checks the union before the first frame.
+  virtual uint32_t Needs() const { return SB_FLAG_NONE; }
 };
 
 // ---------------------------------------------------------------------------------------------
 // Source: frames, wheel odometry, ground truth and calibration of one sequence.
+
+// The frame a sequence's ground truth is given in, so that a run writes its trajectory files in
+// it (evo and the KITTI devkit then give on them what `stereobench eval` gives). The host
+// estimates world_from_robot with the world at the first frame's robot; a trajectory file holds
+//   file_world_from_body(t) = A * world_from_robot(t) * robot_from_body
+// where A makes the estimate coincide with the ground truth at the first frame that has it (with
+// groundtruth_world), or makes the first pose the identity (without).
+struct TrajectoryConvention {
+  // Short name for the manifest: "robot", "kitti_camera0", "euroc_body".
+  std::string frame = "robot";
+  // One line for the manifest and reports.
+  std::string description = "robot frame (x forward, y left, z up), relative to the first frame";
+  // The body whose poses the files give, in the robot frame (KITTI: the left camera; EuRoC: the
+  // IMU).
+  Eigen::Isometry3d robot_from_body = Eigen::Isometry3d::Identity();
+  // True: the files continue the ground truth's own world (KITTI: the first camera 0 of
+  // poses/NN.txt; EuRoC: the motion-capture world), so an unaligned comparison with the official
+  // file is meaningful. False: the first pose is the identity.
+  bool groundtruth_world = false;
+  // The ground truth's world from the world of SourceFrame::world_from_robot_gt (with
+  // groundtruth_world).
+  Eigen::Isometry3d file_world_from_source_world = Eigen::Isometry3d::Identity();
+};
 
 struct SequenceInfo {
   std::string name;  // e.g. "kitti-06", "straight-seed1"
@@ -38,6 +65,8 @@ struct SequenceInfo {
   int64_t num_frames = -1;  // -1 when unknown (live)
   // Identity of the data for the manifest: paths, hashes, seeds, generator parameters.
   std::map<std::string, std::string> metadata;
+  // The frame of the ground truth, and so of the run's trajectory files.
+  TrajectoryConvention trajectory;
 };
 
 struct SourceFrame {
@@ -52,7 +81,7 @@ struct SourceFrame {
 class Source : public Plugin {
  public:
   static constexpr uint32_t kKind = SB_KIND_SOURCE;
-  static constexpr uint32_t kInterfaceVersion = 1;
+  static constexpr uint32_t kInterfaceVersion = 2;
 
   // Opens the sequence at `location` (the part of a dataset spec after "name:"; for
   // "kitti:/data/sequences/06" it is "/data/sequences/06"). Throws stereobench::Error with the
@@ -71,7 +100,7 @@ class Source : public Plugin {
 class Detector : public Plugin {
  public:
   static constexpr uint32_t kKind = SB_KIND_DETECTOR;
-  static constexpr uint32_t kInterfaceVersion = 1;
+  static constexpr uint32_t kInterfaceVersion = 2;
 
   // The number of features the pipeline keeps per frame (tracked + replaced).
   virtual int TargetCount() const = 0;
@@ -95,7 +124,7 @@ struct StereoInput {
 class StereoMatcher : public Plugin {
  public:
   static constexpr uint32_t kKind = SB_KIND_STEREO;
-  static constexpr uint32_t kInterfaceVersion = 1;
+  static constexpr uint32_t kInterfaceVersion = 2;
 
   // For every feature of `left` that has no right correspondence yet (has_right == false), tries
   // to find one. On success sets right, has_right, disparity_px and origin (kStereoMatched or
@@ -121,7 +150,7 @@ struct TrackInput {
 class Tracker : public Plugin {
  public:
   static constexpr uint32_t kKind = SB_KIND_TRACKER;
-  static constexpr uint32_t kInterfaceVersion = 1;
+  static constexpr uint32_t kInterfaceVersion = 2;
 
   // Appends to `tracked` the features of `prev` found again in the current image, each with the
   // same id, its new pixel position, tracked = true, track_length = previous + 1, origin
@@ -144,7 +173,7 @@ struct EstimatorInput {
 class Estimator : public Plugin {
  public:
   static constexpr uint32_t kKind = SB_KIND_ESTIMATOR;
-  static constexpr uint32_t kInterfaceVersion = 1;
+  static constexpr uint32_t kInterfaceVersion = 2;
 
   // Estimates the camera motion from the previous frame to this one. Called on every frame,
   // including the first (where it returns invalid, or initialises a map). Returns an estimate
@@ -190,7 +219,7 @@ struct FusionOutput {
 class Fusion : public Plugin {
  public:
   static constexpr uint32_t kKind = SB_KIND_FUSION;
-  static constexpr uint32_t kInterfaceVersion = 1;
+  static constexpr uint32_t kInterfaceVersion = 2;
 
   // Called once per frame in time order. The pose starts at the identity on the first frame.
   virtual FusionOutput Update(const FusionInput& input) = 0;

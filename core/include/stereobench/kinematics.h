@@ -32,6 +32,10 @@ Eigen::Isometry3d PlanarPose(double x_m, double y_m, double theta_rad);
 // The planar part of a pose: x, y and the heading (yaw about z).
 void PlanarFromPose(const Eigen::Isometry3d& pose, double* x_m, double* y_m, double* theta_rad);
 Eigen::Isometry3d ToIsometry(const PlanarDelta& delta);
+// Position and orientation of a pose, the orientation as R = Rz(yaw) Ry(pitch) Rx(roll) (radians;
+// pitch in [-pi/2, pi/2]). yaw equals PlanarFromPose's heading while |pitch| < pi/2.
+void PoseToXyzRpy(const Eigen::Isometry3d& pose, double* x_m, double* y_m, double* z_m,
+                  double* roll_rad, double* pitch_rad, double* yaw_rad);
 
 // robot_prev_from_robot_cur from `last` (the last sample of the previous frame) through every
 // sample of `samples` in order. Returns the identity when `samples` is empty.

@@ -54,8 +54,15 @@ enum StereobenchPluginFlags {
   SB_FLAG_NEEDS_DESCRIPTORS = 1u << 2,
   // estimator: needs frame-to-frame tracks (a tracker stage).
   SB_FLAG_NEEDS_TRACKS = 1u << 3,
-  // fusion: needs wheel odometry from the source.
+  // any stage: needs wheel odometry from the source (a fusion that integrates encoders; an
+  // estimator or matcher that starts from the encoders' prediction). A pipeline with such a
+  // plugin is refused before its first frame on a sequence without it.
   SB_FLAG_NEEDS_ODOMETRY = 1u << 4,
+  // stereo: reads the right image (every stereo matcher; a mono source could not feed it).
+  SB_FLAG_NEEDS_RIGHT_IMAGE = 1u << 5,
+  // stereo: needs a depth prior per feature (Feature::predicted_disparity_px: the previous 3D
+  // point of a tracked feature moved by the odometry prediction), i.e. a tracker stage.
+  SB_FLAG_NEEDS_PRIOR_DEPTH = 1u << 6,
 };
 
 // One declared parameter. Numeric bounds are inclusive; use -HUGE_VAL / HUGE_VAL for none.

@@ -10,6 +10,13 @@
 // and a valid alignment is merged into the map, which is then voxel-downsampled (voxel_m) and
 // capped at max_points (the points farthest from the current camera go first), so the map stays
 // bounded however long the sequence.
+//
+// ICP is local: it converges from a guess within about max_correspondence_m of the truth. The
+// paper's guess is the encoders' prediction, so by default (prior: odometry) the plugin needs
+// wheel odometry and a pipeline with it is refused on a sequence without: with the host's
+// constant-velocity guess instead (prior: any) the first frames of a car at 1.2 m a frame have no
+// usable guess, and on KITTI 06 kim-feature-matching ended 17.6 m off (kim-proposed, with more
+// points, 0.30 m).
 #include "plugins/estimators/icp_map/point_tree.h"
 #include "stereobench/plugin.h"
 
@@ -161,10 +168,15 @@ class IcpMapEstimator : public Estimator {
         max_depth_m_(p.GetDouble("max_depth_m")),
         reciprocal_(p.GetBool("reciprocal")),
         max_invalid_frames_(static_cast<int>(p.GetInt("max_invalid_frames"))),
+        needs_odometry_(p.GetString("prior") == "odometry"),
         map_(new Cloud),
         target_(new Cloud),
         box_target_(new Cloud),
         source_(new Cloud) {}
+
+  uint32_t Needs() const override {
+    return needs_odometry_ ? SB_FLAG_NEEDS_ODOMETRY : SB_FLAG_NONE;
+  }
 
   MotionEstimate Estimate(const EstimatorInput& input) override {
     MotionEstimate out;
@@ -421,6 +433,7 @@ class IcpMapEstimator : public Estimator {
   double max_fitness_m2_;
   double max_depth_m_;
   bool reciprocal_;
+  bool needs_odometry_;
   int max_invalid_frames_;
   int invalid_streak_ = 0;
 
@@ -434,6 +447,11 @@ class IcpMapEstimator : public Estimator {
 };
 
 const StereobenchParamSpec kParams[] = {
+    EnumParam(
+        "prior", "odometry", "odometry,any",
+        "the ICP's initial guess: the wheel odometry's prediction (the paper; the pipeline is "
+        "refused without it), or any prior the host has (without odometry: constant "
+        "velocity)"),
     DoubleParam("max_correspondence_m", 0.5, 0.001, 100.0, "m",
                 "ICP pairs farther apart are ignored"),
     IntParam("max_iterations", 50, 1, 10000, "", "ICP iteration cap"),

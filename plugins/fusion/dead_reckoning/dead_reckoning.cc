@@ -5,9 +5,11 @@
 //         encoders  the differential-drive encoder increment only (the encoder-only baseline);
 //         vision    the vision increment only (identity when it is invalid).
 // The encoder increment is IntegrateOdometry() (exact arcs) from the last sample of the previous
-// frame through this frame's samples. With planar: true every increment is projected onto the
-// ground plane (x, y, yaw) before it is composed, so the pose stays at z = 0 with no roll or
-// pitch, which is exact for a ground robot and removes the vision estimate's out-of-plane noise.
+// frame through this frame's samples. By default the increments are composed in SE(3), so a
+// vision-only run follows slopes and flying vehicles; with planar: true every increment is
+// projected onto the ground plane (x, y, yaw) before it is composed, so the pose stays at z = 0
+// with no roll or pitch: the model of a ground robot on a flat floor (the thesis's), which
+// removes the vision estimate's out-of-plane noise there and is wrong anywhere else.
 //
 // No uncertainty model: covariance_xy_theta stays zero (the ekf plugin propagates one).
 #include "stereobench/error.h"
@@ -33,6 +35,12 @@ class DeadReckoning : public Fusion {
     const std::string& s = p.GetString("source");
     source_ = s == "encoders" ? Source::kEncoders : s == "vision" ? Source::kVision : Source::kAuto;
     planar_ = p.GetBool("planar");
+  }
+
+  // source: encoders integrates the wheel odometry alone: refused before the first frame on a
+  // sequence without it.
+  uint32_t Needs() const override {
+    return source_ == Source::kEncoders ? SB_FLAG_NEEDS_ODOMETRY : SB_FLAG_NONE;
   }
 
   FusionOutput Update(const FusionInput& input) override {
@@ -96,7 +104,8 @@ class DeadReckoning : public Fusion {
 const StereobenchParamSpec kParams[] = {
     EnumParam("source", "auto", "auto,encoders,vision",
               "increments from: vision with encoder fallback, encoders only, vision only"),
-    BoolParam("planar", true, "project every increment onto the ground plane (x, y, yaw)"),
+    BoolParam("planar", false,
+              "project every increment onto the ground plane (x, y, yaw): a ground robot's model"),
 };
 
 }  // namespace

@@ -23,8 +23,10 @@
 #include <opencv2/imgproc.hpp>
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <future>
@@ -518,6 +520,13 @@ void EurocSource::Open(const std::string& location) {
   cam0_from_rect.linear() = rect_from_cam0.transpose();
   const Eigen::Isometry3d body_from_robot =
       cam0.body_from_cam * cam0_from_rect * info_.calibration.robot_from_cam.inverse();
+  // Trajectory files in the ground truth's convention: the body (IMU) frame in the
+  // motion-capture world of state_groundtruth_estimate0.
+  info_.trajectory.frame = "euroc_body";
+  info_.trajectory.description =
+      "EuRoC body (IMU) frame in the world of state_groundtruth_estimate0 (without ground truth: "
+      "relative to the first frame)";
+  info_.trajectory.robot_from_body = body_from_robot.inverse();
 
   // Frames.
   const std::vector<CsvImage> left = ReadImageList("cam0");
@@ -554,9 +563,18 @@ void EurocSource::Open(const std::string& location) {
       world_from_robot.push_back({p.t_ns, p.pose * body_from_robot});
     }
     std::optional<Eigen::Isometry3d> robot0_from_world;
+    // A frame's ground truth is the row at its time when there is one (within 1 us: some camera
+    // stamps are 256 ns off the 200 Hz rows), so that groundtruth.tum holds the official rows;
+    // otherwise interpolated.
+    auto at_frame = [&world_from_robot](int64_t t_ns) -> std::optional<Eigen::Isometry3d> {
+      const auto it =
+          std::lower_bound(world_from_robot.begin(), world_from_robot.end(), t_ns - 1000,
+                           [](const TimedPose& p, int64_t t) { return p.t_ns < t; });
+      if (it != world_from_robot.end() && std::llabs(it->t_ns - t_ns) <= 1000) return it->pose;
+      return InterpolateTrajectory(world_from_robot, t_ns);
+    };
     for (Entry& e : entries_) {
-      const std::optional<Eigen::Isometry3d> pose =
-          InterpolateTrajectory(world_from_robot, e.left.t_ns);
+      const std::optional<Eigen::Isometry3d> pose = at_frame(e.left.t_ns);
       if (!pose) {
         ++without_gt_;
         continue;
@@ -568,6 +586,8 @@ void EurocSource::Open(const std::string& location) {
     if (robot0_from_world) {
       for (TimedPose& p : world_from_robot) p.pose = *robot0_from_world * p.pose;
       info_.has_groundtruth = true;
+      info_.trajectory.groundtruth_world = true;
+      info_.trajectory.file_world_from_source_world = robot0_from_world->inverse();
     } else {
       host_.Warn("euroc: " + gt_path + ": no frame falls inside the ground truth's time span");
     }

@@ -9,8 +9,10 @@
 //
 // The location of a dataset spec is PATH/sequences/NN. Ground truth is turned into the robot frame
 // (x forward, y left, z up) of a camera mounted forward-looking at camera_height_m, with the world
-// chosen so that frame 0 is the identity. KITTI has no wheel encoders: they are simulated from the
-// ground truth when simulate_encoders is set (see simulated_encoders.h).
+// chosen so that frame 0 is the identity; the run's trajectory files are written back in KITTI's
+// convention (SequenceInfo::trajectory), so that they compare with poses/NN.txt as they are. KITTI
+// has no wheel encoders: they are simulated from the ground truth when simulate_encoders is set
+// (see simulated_encoders.h).
 #include "plugins/common/source_files.h"
 #include "stereobench/datasets/simulated_encoders.h"
 #include "stereobench/error.h"
@@ -268,6 +270,14 @@ void KittiSource::Open(const std::string& location) {
   ReadCalibration(calib_path);
   info_.calibration.robot_from_cam =
       StereoCalibration::ForwardLookingRobotFromCam(camera_height_m_);
+  // Trajectory files in KITTI's convention: camera 0 relative to the first camera 0, as
+  // poses/NN.txt.
+  info_.trajectory.frame = "kitti_camera0";
+  info_.trajectory.description =
+      "KITTI camera 0 (x right, y down, z forward) relative to the first camera 0, as "
+      "poses/" +
+      sequence + ".txt";
+  info_.trajectory.robot_from_body = info_.calibration.robot_from_cam;
 
   // times.txt: the frame number is the row's position (blank lines aside).
   TextTableOptions options;
@@ -332,6 +342,8 @@ void KittiSource::Open(const std::string& location) {
       e.world_from_robot_gt = anchor * world_from_cam[e.number].pose * cam_from_robot;
     }
     info_.has_groundtruth = true;
+    info_.trajectory.groundtruth_world = true;
+    info_.trajectory.file_world_from_source_world = anchor.inverse();
   }
 
   // The image size comes from the first readable frame.

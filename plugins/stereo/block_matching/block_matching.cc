@@ -389,4 +389,4 @@ const StereobenchParamSpec kParams[] = {
 
 STEREOBENCH_REGISTER_PLUGIN(stereobench::BlockMatching, "block_matching", "1.0.0",
                             "block matching along the epipolar row for unmatched left features",
-                            stereobench::kParams, SB_FLAG_NONE)
+                            stereobench::kParams, SB_FLAG_NEEDS_RIGHT_IMAGE)

@@ -7,6 +7,10 @@
 // Z (prior_depth_m). Afterwards duplicates are removed: when two left features chose one right
 // feature, the one whose disparity is closer to its prediction keeps it.
 //
+// Needs (declared): wheel odometry, as the thesis predicts each disparity from the robot's
+// odometry, so the pipeline is refused on a sequence without it; a depth prior (a tracker stage,
+// whose features carry their previous 3D points); right-image features.
+//
 // Epipolar lines come from the fundamental matrix F (l_right = F·x_left), so the same code works
 // for rectified images (F from K and the baseline: horizontal lines) and for raw ones (F from the
 // raw K_l, K_r, R, T of the calibration: `geometry: raw`).
@@ -199,4 +203,6 @@ const StereobenchParamSpec kParams[] = {
 STEREOBENCH_REGISTER_PLUGIN(stereobench::EpipolarPredictedMatcher, "epipolar_predicted", "1.0.0",
                             "epipolar-line candidates, closest to the predicted disparity, "
                             "duplicates removed (thesis)",
-                            stereobench::kParams, SB_FLAG_NEEDS_RIGHT_FEATURES)
+                            stereobench::kParams,
+                            SB_FLAG_NEEDS_RIGHT_IMAGE | SB_FLAG_NEEDS_RIGHT_FEATURES |
+                                SB_FLAG_NEEDS_PRIOR_DEPTH | SB_FLAG_NEEDS_ODOMETRY)

@@ -322,4 +322,5 @@ const StereobenchParamSpec kParams[] = {
 STEREOBENCH_REGISTER_PLUGIN(stereobench::RowDescriptorMatcher, "row_descriptor", "1.0.0",
                             "descriptor matching of left/right features on the same row (Kim)",
                             stereobench::kParams,
-                            SB_FLAG_NEEDS_RIGHT_FEATURES | SB_FLAG_NEEDS_DESCRIPTORS)
+                            SB_FLAG_NEEDS_RIGHT_IMAGE | SB_FLAG_NEEDS_RIGHT_FEATURES |
+                                SB_FLAG_NEEDS_DESCRIPTORS)

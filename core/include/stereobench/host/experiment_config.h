@@ -38,6 +38,7 @@ enum class ExperimentTable {
   kRuntime,           // "runtime": ms per frame per stage, fps
   kThesisLocations,   // "thesis_locations": thesis Tables 1/2 (true, odometry, estimate)
   kThesisStatistics,  // "thesis_statistics": thesis Table 4 (found, matched, tracked, used)
+  kAteUnaligned,      // "ate_unaligned": absolute trajectory error from the common start
 };
 
 // The YAML name of a table ("paper_axis_errors", ...).

@@ -106,6 +106,12 @@ class PluginRegistry : public PluginCatalog {
   std::vector<std::string> searched_dirs_;
 };
 
+// The needs among `flags` (SB_FLAG_NEEDS_*), in words: "wheel odometry", "a right image",
+// "right-image features", "descriptors", "tracks", "a prior depth"; empty when none.
+std::vector<std::string> NeedsText(uint32_t flags);
+// The same joined with ", " ("nothing" when none).
+std::string NeedsList(uint32_t flags);
+
 // "name1, name2" of the installed plugins of `kind`, or "none".
 std::string ListNames(const PluginCatalog& catalog, uint32_t kind);
 

@@ -37,11 +37,21 @@ struct RunManifestInputs {
   std::string faults = "none";       // injected faults and their counts
 };
 
-// Writes trajectory.tum, trajectory.kitti, groundtruth.tum (when known), frames.csv,
-// map_points.csv and, last, manifest.yaml into summary.out_dir. The manifest is written last so
-// that its presence marks a complete run.
+// Writes trajectory.tum and trajectory.kitti (in the frame of the dataset's ground truth,
+// summary.convention), groundtruth.tum and groundtruth.kitti (the same frame, when known),
+// trajectory_robot.tum and groundtruth_robot.tum (world_from_robot, both starting at the identity:
+// what the reports and renders use), frames.csv, map_points.csv (the robot world) and, last,
+// manifest.yaml (which says which frame each file is in) into summary.out_dir. The manifest is
+// written last so that its presence marks a complete run.
 void WriteRunFolder(const RunSummary& summary, const std::vector<MapPoint>& map,
                     const RunManifestInputs& inputs);
+
+// The estimate (world_from_robot) in the files' frame: A * world_from_robot * robot_from_body,
+// with A making it coincide with the ground truth at the first frame that has one (convention
+// groundtruth_world), else making its first pose the identity.
+std::vector<TimedPose> EstimateInFileFrame(const RunSummary& summary);
+// The ground truth in the same frame (empty without ground truth).
+std::vector<TimedPose> GroundtruthInFileFrame(const RunSummary& summary);
 
 // frames.csv text of a run (also used by `stereobench bench`).
 std::string FormatFramesCsv(const RunSummary& summary);

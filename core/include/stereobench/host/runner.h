@@ -12,6 +12,7 @@
 #include <cstdint>
 #include <functional>
 #include <mutex>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -84,7 +85,8 @@ struct FrameRecord {
   double estimate_fitness = 0.0;
   bool vision_used = false;
   bool vision_rejected = false;
-  double x_m = 0, y_m = 0, yaw_rad = 0;
+  // world_from_robot: position (m) and orientation as yaw, pitch, roll (rad; R = Rz Ry Rx).
+  double x_m = 0, y_m = 0, z_m = 0, roll_rad = 0, pitch_rad = 0, yaw_rad = 0;
   // Milliseconds: source (decode; on the prefetch thread when there is one), the wait for the
   // frame on the processing thread, detect (the left image's, plus the right image's or, when it
   // has its own thread, the wait for it after tracking), track, stereo, estimate, fusion, and the
@@ -102,11 +104,40 @@ struct RunSummary {
   bool has_groundtruth = false;
   std::vector<TimedPose> estimate;     // world_from_robot
   std::vector<TimedPose> groundtruth;  // world_from_robot, re-based to start at the identity
+  // The frame of the trajectory files (the dataset's ground truth's), and the source's ground
+  // truth (SourceFrame::world_from_robot_gt, not re-based) at the first frame that has it, with
+  // that frame's index in `estimate`: what EstimateInFileFrame anchors the estimate with.
+  TrajectoryConvention convention;
+  std::optional<Eigen::Isometry3d> groundtruth_anchor;
+  size_t groundtruth_anchor_index = 0;
+  // How the estimator's and tracker's motion prior was made: "wheel odometry", "constant
+  // velocity (no wheel odometry)".
+  std::string motion_prior;
   std::vector<FrameRecord> records;
   std::vector<std::string> stage_names;  // stereo-chain plugin names, for the matched columns
   std::string odometry_note;             // non-empty when encoders were simulated
   int64_t peak_rss_kb = 0;
 };
+
+// What one plugin of a pipeline needs: its library's SB_FLAG_NEEDS_* flags and its instance's
+// Plugin::Needs().
+struct PluginNeeds {
+  std::string stage;  // "detector", "stereo", ...
+  std::string plugin;
+  uint32_t flags = 0;
+};
+
+// One message per need that the sequence (or the pipeline) cannot meet, e.g. "estimator icp_map
+// needs wheel odometry; kitti:...?simulate_encoders=false has none". Empty when all are met.
+// `run` refuses such a pipeline before its first frame (exit 2); `validate --dataset` reports it.
+std::vector<std::string> UnmetNeeds(const std::vector<PluginNeeds>& plugins,
+                                    const PipelineConfig& pipeline, const SequenceInfo& info,
+                                    const std::string& dataset_text);
+
+// UnmetNeeds of `pipeline` on `dataset`: opens the source and creates every plugin (nothing is
+// run). Throws what opening or creating throws.
+std::vector<std::string> CheckNeeds(const PipelineConfig& pipeline, const DatasetSpec& dataset,
+                                    const PluginRegistry& registry);
 
 // Runs `pipeline` on `dataset` with plugins from `registry` and writes the run folder. Throws
 // Error naming the stage, plugin and frame when a plugin fails; files already written stay
