@@ -1,12 +1,18 @@
 // dead_reckoning: known ticks integrate to the analytic pose; auto mode prefers vision.
-// ekf: vision corrects biased encoders; the gate rejects a wild measurement; the covariance
-// grows without updates.
+// ekf, both filters (planar: true, the papers'; the 6-DoF default): vision corrects biased
+// encoders; the gate rejects a wild measurement; the covariance grows without updates. planar:
+// true reproduces the old plugin's numbers. 6-DoF: encoders alone equal dead reckoning in the
+// plane, the filter follows a ramp the planar one flattens, vision alone chains 6-DoF increments,
+// and the 6-DoF gate rejects an out-of-plane outlier.
 #include "stereobench/kinematics.h"
 #include "test_util.h"
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <string>
+#include <utility>
 #include <vector>
 
 namespace stereobench {
@@ -94,11 +100,19 @@ TEST(DeadReckoning, AutoPrefersVisionAndFallsBackToEncoders) {
   forward_1m.robot_prev_from_robot_cur.translation() = Eigen::Vector3d(1.0, 0, 0.3);  // z dropped
   RobotMotionEstimate invalid;
   auto vision = [&](int k) { return k % 2 ? &forward_1m : &invalid; };
+  // The default composes in SE(3): the vision's 0.3 m climbs are kept.
   auto dr = Make<Fusion>("dead_reckoning");
   const auto outs = Drive(dr.get(), 5, 1, 100, 100, vision);
   // Frames 1, 3: vision (1 m); frames 2, 4: encoders (100 ticks).
   ExpectPose(outs.back().world_from_robot, 2.0 + 200 * MetersPerTick(), 0, 0, 1e-9);
-  EXPECT_NEAR(outs.back().world_from_robot.translation().z(), 0.0, 1e-12);
+  EXPECT_NEAR(outs.back().world_from_robot.translation().z(), 0.6, 1e-12);
+  // planar: true (a ground robot's model) projects every increment onto the ground plane.
+  ParamValues planar;
+  planar.Set("planar", true);
+  auto flat = Make<Fusion>("dead_reckoning", planar);
+  const auto flat_outs = Drive(flat.get(), 5, 1, 100, 100, vision);
+  ExpectPose(flat_outs.back().world_from_robot, 2.0 + 200 * MetersPerTick(), 0, 0, 1e-9);
+  EXPECT_NEAR(flat_outs.back().world_from_robot.translation().z(), 0.0, 1e-12);
   EXPECT_TRUE(outs[1].vision_used);
   EXPECT_FALSE(outs[2].vision_used);
 
@@ -114,23 +128,66 @@ TEST(DeadReckoning, AutoPrefersVisionAndFallsBackToEncoders) {
              1e-9);
 }
 
+// The EKF's parameters for the planar (papers') or the 6-DoF filter, on top of `p`.
+ParamValues EkfParams(bool planar, ParamValues p = ParamValues{}) {
+  p.Set("planar", planar);
+  return p;
+}
+
+const char* FilterName(bool planar) { return planar ? "planar: true" : "6-DoF"; }
+
+// Drives a fusion plugin on a sequence without wheel odometry (robot and odometry null).
+template <class VisionFn>
+std::vector<FusionOutput> DriveWithoutEncoders(Fusion* fusion, int frames, VisionFn vision) {
+  std::vector<FusionOutput> outs;
+  for (int k = 0; k < frames; ++k) {
+    FusionInput in;
+    in.t_ns = k * kFrameNs;
+    in.first_frame = k == 0;
+    in.vision = k == 0 ? nullptr : vision(k);
+    outs.push_back(fusion->Update(in));
+  }
+  return outs;
+}
+
+// Angle of R_a^T R_b, rad.
+double RotationError(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b) {
+  return Eigen::AngleAxisd(a.linear().transpose() * b.linear()).angle();
+}
+
+Eigen::Isometry3d Motion(const Eigen::Vector3d& t, const Eigen::Vector3d& rotation_vector) {
+  Eigen::Isometry3d m = Eigen::Isometry3d::Identity();
+  if (rotation_vector.norm() > 0) {
+    m.linear() = Eigen::AngleAxisd(rotation_vector.norm(), rotation_vector.normalized()).matrix();
+  }
+  m.translation() = t;
+  return m;
+}
+
+// The tests the planar filter passed before the 6-DoF one existed run on both filters.
 TEST(Ekf, WithoutVisionEqualsDeadReckoning) {
-  auto ekf = Make<Fusion>("ekf");
-  const auto outs = Drive(ekf.get(), 6, 2, 900, 1100, NoVision);
-  const double theta = 10 * 0.08 * M_PI;
-  ExpectPose(outs.back().world_from_robot, 2.5 * std::sin(theta), 2.5 * (1 - std::cos(theta)),
-             theta, 1e-9);
+  for (const bool planar : {true, false}) {
+    SCOPED_TRACE(FilterName(planar));
+    auto ekf = Make<Fusion>("ekf", EkfParams(planar));
+    const auto outs = Drive(ekf.get(), 6, 2, 900, 1100, NoVision);
+    const double theta = 10 * 0.08 * M_PI;
+    ExpectPose(outs.back().world_from_robot, 2.5 * std::sin(theta), 2.5 * (1 - std::cos(theta)),
+               theta, 1e-9);
+  }
 }
 
 TEST(Ekf, CovarianceGrowsWithoutUpdates) {
-  auto ekf = Make<Fusion>("ekf");
-  const auto outs = Drive(ekf.get(), 10, 2, 100, 100, NoVision);
-  EXPECT_EQ(outs[0].covariance_xy_theta.trace(), 0.0);
-  for (size_t k = 1; k < outs.size(); ++k) {
-    EXPECT_GT(outs[k].covariance_xy_theta.trace(), outs[k - 1].covariance_xy_theta.trace());
-    // Lateral and heading uncertainty grow too, not only along-track.
-    EXPECT_GT(outs[k].covariance_xy_theta(1, 1), outs[k - 1].covariance_xy_theta(1, 1));
-    EXPECT_GT(outs[k].covariance_xy_theta(2, 2), outs[k - 1].covariance_xy_theta(2, 2));
+  for (const bool planar : {true, false}) {
+    SCOPED_TRACE(FilterName(planar));
+    auto ekf = Make<Fusion>("ekf", EkfParams(planar));
+    const auto outs = Drive(ekf.get(), 10, 2, 100, 100, NoVision);
+    EXPECT_EQ(outs[0].covariance_xy_theta.trace(), 0.0);
+    for (size_t k = 1; k < outs.size(); ++k) {
+      EXPECT_GT(outs[k].covariance_xy_theta.trace(), outs[k - 1].covariance_xy_theta.trace());
+      // Lateral and heading uncertainty grow too, not only along-track.
+      EXPECT_GT(outs[k].covariance_xy_theta(1, 1), outs[k - 1].covariance_xy_theta(1, 1));
+      EXPECT_GT(outs[k].covariance_xy_theta(2, 2), outs[k - 1].covariance_xy_theta(2, 2));
+    }
   }
 }
 
@@ -141,31 +198,35 @@ TEST(Ekf, VisionCorrectsBiasedEncoders) {
   truth.valid = true;
   truth.robot_prev_from_robot_cur.translation() = Eigen::Vector3d(100 * MetersPerTick(), 0, 0);
   const int frames = 51;
-  // The filter is told that vision is (nearly) exact.
-  ParamValues exact;
-  exact.Set("vision_sigma_m", 0.001);
-  exact.Set("vision_sigma_rad", 0.0005);
-  auto ekf = Make<Fusion>("ekf", exact);
-  const auto fused = Drive(ekf.get(), frames, 1, 100, 103, [&](int) { return &truth; });
-  auto enc = Make<Fusion>("ekf");
-  const auto encoders = Drive(enc.get(), frames, 1, 100, 103, NoVision);
-  const Eigen::Vector3d true_end(50 * 100 * MetersPerTick(), 0, 0);
-  const double fused_err = (fused.back().world_from_robot.translation() - true_end).norm();
-  const double enc_err = (encoders.back().world_from_robot.translation() - true_end).norm();
-  EXPECT_GT(enc_err, 0.2);  // the bias is visible: about 0.3 m after 3.1 m
-  EXPECT_LT(fused_err, 0.1 * enc_err);
-  // With the default (loose) vision sigmas the encoders keep a share, but vision still wins.
-  auto loose = Make<Fusion>("ekf");
-  const auto loose_out = Drive(loose.get(), frames, 1, 100, 103, [&](int) { return &truth; });
-  const double loose_err = (loose_out.back().world_from_robot.translation() - true_end).norm();
-  EXPECT_LT(loose_err, 0.5 * enc_err);
-  EXPECT_GT(loose_err, fused_err);
-  for (int k = 1; k < frames; ++k) {
-    EXPECT_TRUE(fused[k].vision_used);
-    EXPECT_FALSE(fused[k].vision_rejected);
+  for (const bool planar : {true, false}) {
+    SCOPED_TRACE(FilterName(planar));
+    // The filter is told that vision is (nearly) exact.
+    ParamValues exact;
+    exact.Set("vision_sigma_m", 0.001);
+    exact.Set("vision_sigma_rad", 0.0005);
+    auto ekf = Make<Fusion>("ekf", EkfParams(planar, exact));
+    const auto fused = Drive(ekf.get(), frames, 1, 100, 103, [&](int) { return &truth; });
+    auto enc = Make<Fusion>("ekf", EkfParams(planar));
+    const auto encoders = Drive(enc.get(), frames, 1, 100, 103, NoVision);
+    const Eigen::Vector3d true_end(50 * 100 * MetersPerTick(), 0, 0);
+    const double fused_err = (fused.back().world_from_robot.translation() - true_end).norm();
+    const double enc_err = (encoders.back().world_from_robot.translation() - true_end).norm();
+    EXPECT_GT(enc_err, 0.2);  // the bias is visible: about 0.3 m after 3.1 m
+    EXPECT_LT(fused_err, 0.1 * enc_err);
+    // With the default (loose) vision sigmas the encoders keep a share, but vision still wins.
+    auto loose = Make<Fusion>("ekf", EkfParams(planar));
+    const auto loose_out = Drive(loose.get(), frames, 1, 100, 103, [&](int) { return &truth; });
+    const double loose_err = (loose_out.back().world_from_robot.translation() - true_end).norm();
+    EXPECT_LT(loose_err, 0.5 * enc_err);
+    EXPECT_GT(loose_err, fused_err);
+    for (int k = 1; k < frames; ++k) {
+      EXPECT_TRUE(fused[k].vision_used);
+      EXPECT_FALSE(fused[k].vision_rejected);
+    }
+    // The update shrinks the covariance below the encoder-only one.
+    EXPECT_LT(fused.back().covariance_xy_theta.trace(),
+              encoders.back().covariance_xy_theta.trace());
   }
-  // The update shrinks the covariance below the encoder-only one.
-  EXPECT_LT(fused.back().covariance_xy_theta.trace(), encoders.back().covariance_xy_theta.trace());
 }
 
 TEST(Ekf, GateRejectsWildVision) {
@@ -174,38 +235,339 @@ TEST(Ekf, GateRejectsWildVision) {
   good.robot_prev_from_robot_cur.translation() = Eigen::Vector3d(100 * MetersPerTick(), 0, 0);
   RobotMotionEstimate wild = good;
   wild.robot_prev_from_robot_cur.translation() = Eigen::Vector3d(0.5, 2.0, 0);
-  auto ekf = Make<Fusion>("ekf");
-  const auto outs = Drive(ekf.get(), 8, 1, 100, 100, [&](int k) { return k == 5 ? &wild : &good; });
-  auto ref = Make<Fusion>("ekf");
-  const auto ref_outs =
-      Drive(ref.get(), 8, 1, 100, 100, [&](int k) { return k == 5 ? nullptr : &good; });
-  EXPECT_TRUE(outs[5].vision_rejected);
-  EXPECT_FALSE(outs[5].vision_used);
-  EXPECT_TRUE(outs[4].vision_used);
-  // A rejected frame is exactly a frame without vision.
-  for (size_t k = 0; k < outs.size(); ++k) {
-    EXPECT_TRUE(outs[k].world_from_robot.isApprox(ref_outs[k].world_from_robot, 1e-12)) << k;
+  for (const bool planar : {true, false}) {
+    SCOPED_TRACE(FilterName(planar));
+    auto ekf = Make<Fusion>("ekf", EkfParams(planar));
+    const auto outs =
+        Drive(ekf.get(), 8, 1, 100, 100, [&](int k) { return k == 5 ? &wild : &good; });
+    auto ref = Make<Fusion>("ekf", EkfParams(planar));
+    const auto ref_outs =
+        Drive(ref.get(), 8, 1, 100, 100, [&](int k) { return k == 5 ? nullptr : &good; });
+    EXPECT_TRUE(outs[5].vision_rejected);
+    EXPECT_FALSE(outs[5].vision_used);
+    EXPECT_TRUE(outs[4].vision_used);
+    // A rejected frame is exactly a frame without vision.
+    for (size_t k = 0; k < outs.size(); ++k) {
+      EXPECT_TRUE(outs[k].world_from_robot.isApprox(ref_outs[k].world_from_robot, 1e-12)) << k;
+    }
+    // Without the gate the same measurement drags the pose sideways.
+    ParamValues p;
+    p.Set(planar ? "gate_chi2" : "gate_chi2_6dof", 0.0);
+    auto open = Make<Fusion>("ekf", EkfParams(planar, p));
+    const auto o = Drive(open.get(), 8, 1, 100, 100, [&](int k) { return k == 5 ? &wild : &good; });
+    EXPECT_TRUE(o[5].vision_used);
+    EXPECT_GT(
+        (o[5].world_from_robot.translation() - ref_outs[5].world_from_robot.translation()).norm(),
+        0.01);
   }
-  // Without the gate the same measurement drags the pose sideways.
-  ParamValues p;
-  p.Set("gate_chi2", 0.0);
-  auto open = Make<Fusion>("ekf", p);
-  const auto o = Drive(open.get(), 8, 1, 100, 100, [&](int k) { return k == 5 ? &wild : &good; });
-  EXPECT_TRUE(o[5].vision_used);
-  EXPECT_GT(
-      (o[5].world_from_robot.translation() - ref_outs[5].world_from_robot.translation()).norm(),
-      0.01);
 }
 
 TEST(Ekf, PoseVelocityStateTracksEncoderSpeed) {
   ParamValues p;
   p.Set("state", std::string("pose_velocity"));
-  auto ekf = Make<Fusion>("ekf", p);
+  auto ekf = Make<Fusion>("ekf", EkfParams(true, p));
   const auto outs = Drive(ekf.get(), 6, 2, 900, 1100, NoVision);
   const double theta = 10 * 0.08 * M_PI;
   ExpectPose(outs.back().world_from_robot, 2.5 * std::sin(theta), 2.5 * (1 - std::cos(theta)),
              theta, 1e-9);
   EXPECT_GT(outs.back().covariance_xy_theta.trace(), 0.0);
+  // The 6-DoF filter has no velocity state: refused when it is created, not at the first frame.
+  EXPECT_THROW(Make<Fusion>("ekf", EkfParams(false, p)), std::exception);
+}
+
+// The planar filter on a run through every branch of it (see PlanarReproducesThePapersFilter):
+// every frame's vision flags into `flags`; returns the last frame's x, y, z, R(0, 0), R(1, 0),
+// R(2, 2) and covariance_xy_theta (row-major).
+std::vector<double> PlanarFilterRun(bool pose_velocity, bool encoders, std::vector<int>* flags) {
+  RobotMotionEstimate plain;  // no covariance: vision_sigma_*
+  plain.valid = true;
+  // Out-of-plane parts the planar filter drops.
+  plain.robot_prev_from_robot_cur =
+      Motion(Eigen::Vector3d(0.063, 0.002, 0.3), Eigen::Vector3d(0.01, 0.02, 0.004));
+  RobotMotionEstimate with_cov = plain;
+  with_cov.has_covariance = true;
+  with_cov.covariance = Eigen::Matrix<double, 6, 6>::Identity() * 1e-4;
+  with_cov.covariance(0, 1) = with_cov.covariance(1, 0) = 2e-5;
+  with_cov.covariance(0, 5) = with_cov.covariance(5, 0) = -1e-5;
+  with_cov.covariance(2, 2) = 1e-6;  // z: ignored by the planar filter
+  RobotMotionEstimate wild = plain;
+  wild.robot_prev_from_robot_cur.translation() = Eigen::Vector3d(0.5, 2.0, 0);
+  RobotMotionEstimate invalid;
+  auto vision = [&](int k) -> const RobotMotionEstimate* {
+    if (k == 6) return &wild;
+    if (k % 5 == 0) return nullptr;
+    if (k % 7 == 0) return &invalid;
+    return k % 3 == 0 ? &with_cov : &plain;
+  };
+  ParamValues p;
+  p.Set("planar", true);
+  if (pose_velocity) p.Set("state", std::string("pose_velocity"));
+  auto ekf = Make<Fusion>("ekf", p);
+  const std::vector<FusionOutput> outs = encoders ? Drive(ekf.get(), 16, 2, 50, 52, vision)
+                                                  : DriveWithoutEncoders(ekf.get(), 16, vision);
+  for (const FusionOutput& o : outs) flags->push_back(o.vision_used + 2 * o.vision_rejected);
+  std::vector<double> v;
+  const Eigen::Isometry3d& pose = outs.back().world_from_robot;
+  for (const double x : {pose.translation().x(), pose.translation().y(), pose.translation().z(),
+                         pose.linear()(0, 0), pose.linear()(1, 0), pose.linear()(2, 2)}) {
+    v.push_back(x);
+  }
+  for (int i = 0; i < 3; ++i) {
+    for (int j = 0; j < 3; ++j) v.push_back(outs.back().covariance_xy_theta(i, j));
+  }
+  return v;
+}
+
+// planar: true is the filter of before the 6-DoF one: these numbers are the old plugin's (the
+// ekf of commit 75469a3, which had no `planar` parameter, printed with %a) on a run through every
+// branch of it: biased encoders, vision with and without a covariance, with out-of-plane parts it
+// drops, invalid vision, a gated frame, frames without vision, pose_velocity, and sequences
+// without encoders. (They matched bit for bit; the tolerance is for other compilers' rounding.)
+TEST(Ekf, PlanarReproducesThePapersFilter) {
+  // Per frame: 1 vision used, 2 vision rejected (gated), 0 neither; the same in every run.
+  const std::vector<int> kFlags = {0, 1, 1, 1, 1, 0, 2, 0, 1, 1, 0, 1, 1, 1, 0, 0};
+  // Last frame: x, y, z, R(0, 0), R(1, 0), R(2, 2), covariance_xy_theta row-major, for pose and
+  // pose_velocity with encoders (the same: v and omega feed nothing back), then without.
+  const double kGolden[4][15] = {
+      {0x1.eafe5f2d1da39p-1, 0x1.091fff032f289p-5, 0x0p+0, 0x1.fecde47d55e88p-1,
+       0x1.17c576c822a2ep-4, 0x1p+0, 0x1.d0a2b7ecde49fp-12, -0x1.71ceaabf9e0ap-16,
+       -0x1.09319f0fe9a94p-14, -0x1.71ceaabf9e0ap-16, 0x1.e4fc4483149cep-11, 0x1.a11d7bccee9d7p-10,
+       -0x1.09319f0fe9a94p-14, 0x1.a11d7bccee9d7p-10, 0x1.f5cd40f116efp-9},
+      {0x1.eafe5f2d1da39p-1, 0x1.091fff032f289p-5, 0x0p+0, 0x1.fecde47d55e88p-1,
+       0x1.17c576c822a2ep-4, 0x1p+0, 0x1.d0a2b7ecde49fp-12, -0x1.71ceaabf9e0ap-16,
+       -0x1.09319f0fe9a94p-14, -0x1.71ceaabf9e0ap-16, 0x1.e4fc4483149cep-11, 0x1.a11d7bccee9d7p-10,
+       -0x1.09319f0fe9a94p-14, 0x1.a11d7bccee9d7p-10, 0x1.f5cd40f116efp-9},
+      {0x1.21c00898545cap-1, 0x1.be66dca94b302p-6, 0x0p+0, 0x1.ffa6ca1dc98eep-1,
+       0x1.2e3156d0dd1cap-5, 0x1p+0, 0x1.80b0899455c18p+0, 0x1.f67977e2c8ebap-15,
+       -0x1.f6ce12d704f3ep-16, 0x1.f67977e2c8ebap-15, 0x1.80b0d689b8f95p+0, -0x1.328e1aec732cp-21,
+       -0x1.f6ce12d704f3ep-16, -0x1.328e1aec732cp-21, 0x1.803af56fdc8abp+0},
+      {0x1.e0a3b703269d6p-1, 0x1.b9a6953a6f7c4p-6, 0x0p+0, 0x1.ff08a67272fecp-1,
+       0x1.f709b9bd9256ap-5, 0x1p+0, 0x1.becf8b1af57cfp-8, 0x1.08971e481a204p-13,
+       -0x1.abdbe192b8811p-13, 0x1.08971e481a204p-13, 0x1.94993b9d128a7p-11, 0x1.6ea113599df9p-10,
+       -0x1.abdbe192b8811p-13, 0x1.6ea113599df8fp-10, 0x1.f0cdf54e0e5bp-9}};
+  for (int c = 0; c < 4; ++c) {
+    const bool pose_velocity = c & 1, encoders = c < 2;
+    SCOPED_TRACE(std::string(pose_velocity ? "pose_velocity" : "pose") +
+                 (encoders ? ", encoders" : ", no encoders"));
+    std::vector<int> flags;
+    const std::vector<double> got = PlanarFilterRun(pose_velocity, encoders, &flags);
+    EXPECT_EQ(flags, kFlags);
+    ASSERT_EQ(got.size(), 15u);
+    for (size_t i = 0; i < got.size(); ++i) {
+      EXPECT_NEAR(got[i], kGolden[c][i], 1e-12 * std::max(1.0, std::abs(kGolden[c][i]))) << i;
+    }
+  }
+  // The 6-DoF filter keeps what the planar one drops: it is not the same filter.
+  auto ekf = Make<Fusion>("ekf");
+  RobotMotionEstimate v;
+  v.valid = true;
+  v.robot_prev_from_robot_cur =
+      Motion(Eigen::Vector3d(0.063, 0.002, 0.01), Eigen::Vector3d(0.005, 0.002, 0.004));
+  const auto outs = Drive(ekf.get(), 3, 2, 50, 52, [&](int) { return &v; });
+  EXPECT_TRUE(outs.back().vision_used);
+  EXPECT_GT(outs.back().world_from_robot.translation().z(), 0.001);
+  EXPECT_LT(outs.back().world_from_robot.linear()(2, 2), 1.0 - 1e-6);
+}
+
+TEST(Ekf, SixDofEncodersOnlyEqualDeadReckoningInThePlane) {
+  ParamValues enc;
+  enc.Set("source", std::string("encoders"));
+  auto dr = Make<Fusion>("dead_reckoning", enc);
+  auto ekf = Make<Fusion>("ekf");  // 6-DoF by default
+  auto planar = Make<Fusion>("ekf", EkfParams(true));
+  // 50 frames of 3 samples on a left arc: the heading passes pi and wraps.
+  const auto d1 = Drive(dr.get(), 50, 3, 90, 110, NoVision);
+  const auto e1 = Drive(ekf.get(), 50, 3, 90, 110, NoVision);
+  const auto p1 = Drive(planar.get(), 50, 3, 90, 110, NoVision);
+  for (size_t k = 0; k < d1.size(); ++k) {
+    const Eigen::Isometry3d& pose = e1[k].world_from_robot;
+    EXPECT_LT((pose.translation() - d1[k].world_from_robot.translation()).norm(), 1e-9) << k;
+    EXPECT_LT(RotationError(pose, d1[k].world_from_robot), 1e-9) << k;
+    EXPECT_NEAR(pose.translation().z(), 0.0, 1e-12) << k;
+    EXPECT_NEAR(pose.linear()(2, 2), 1.0, 1e-12) << k;  // no roll, no pitch
+    // The wheel noise maps into (x, y, yaw) as in the planar filter; tilt noise stays out of it.
+    const Eigen::Matrix3d& c = e1[k].covariance_xy_theta;
+    const Eigen::Matrix3d& c_planar = p1[k].covariance_xy_theta;
+    EXPECT_LE((c - c_planar).norm(), 1e-7 * c_planar.norm()) << k << "\n" << c << "\n" << c_planar;
+  }
+  EXPECT_GT(e1.back().covariance_xy_theta(2, 2), 0.0);
+}
+
+// A ramp: every frame the robot drives 1.2 m (by its encoders, which only see the distance along
+// the ground), climbs 2.4 cm in its own frame (as on KITTI 06, where the robot frame of the level
+// camera mount rises about 2.1 cm per metre) and pitches up by 0.5 mrad. Vision reports the true
+// increments. The 6-DoF filter follows the climb; the planar one stays at z = 0. Then vision
+// stops: the encoders alone carry the robot on along its own, now tilted, x axis, still climbing.
+TEST(Ekf, SixDofFollowsARampThePlanarFilterFlattens) {
+  const int64_t ticks = 1910;  // 1.2001 m a frame
+  const double step_m = ticks * MetersPerTick();
+  const double climb_m = 0.024, pitch_rate_rad = -0.0005;  // nose up: negative about y (left)
+  RobotMotionEstimate inc;
+  inc.valid = true;
+  inc.robot_prev_from_robot_cur =
+      Motion(Eigen::Vector3d(std::sqrt(step_m * step_m - climb_m * climb_m), 0, climb_m),
+             Eigen::Vector3d(0, pitch_rate_rad, 0));
+  const int ramp = 21, frames = 31;
+  std::vector<Eigen::Isometry3d> truth(ramp, Eigen::Isometry3d::Identity());
+  for (int k = 1; k < ramp; ++k) truth[k] = truth[k - 1] * inc.robot_prev_from_robot_cur;
+  const double true_z = truth.back().translation().z();
+  ASSERT_GT(true_z, 0.5);
+  auto vision = [&](int k) { return k < ramp ? &inc : nullptr; };
+
+  ParamValues exact;  // vision told (nearly) exact, as in VisionCorrectsBiasedEncoders
+  exact.Set("vision_sigma_m", 0.001);
+  exact.Set("vision_sigma_rad", 0.0005);
+  auto ekf = Make<Fusion>("ekf", EkfParams(false, exact));
+  const auto outs = Drive(ekf.get(), frames, 2, ticks / 2, ticks / 2, vision);
+  const Eigen::Isometry3d& end = outs[ramp - 1].world_from_robot;
+  EXPECT_NEAR(end.translation().z(), true_z, 0.02 * true_z);
+  EXPECT_LT((end.translation() - truth.back().translation()).norm(), 0.02 * true_z);
+  EXPECT_LT(RotationError(end, truth.back()), 1e-3);
+  for (int k = 1; k < ramp; ++k) EXPECT_TRUE(outs[k].vision_used) << k;
+  // Encoders only: forward along the robot's own x axis, which points up the slope.
+  const double elevation_rad = std::asin(end.linear()(2, 0));  // of the robot's x axis
+  EXPECT_GT(elevation_rad, 0.9 * (ramp - 1) * -pitch_rate_rad);
+  const double tail_climb_m =
+      outs.back().world_from_robot.translation().z() - end.translation().z();
+  EXPECT_NEAR(tail_climb_m, (frames - ramp) * step_m * std::sin(elevation_rad), 1e-6);
+
+  // With the default vision sigmas (0.02 m, 0.01 rad) the encoders' level prediction keeps a
+  // share of every increment's climb and pitch (measured: 0.561 of 0.594 m).
+  auto loose = Make<Fusion>("ekf");
+  const double loose_z = Drive(loose.get(), ramp, 2, ticks / 2, ticks / 2, vision)
+                             .back()
+                             .world_from_robot.translation()
+                             .z();
+  EXPECT_GT(loose_z, 0.9 * true_z);
+  EXPECT_LT(loose_z, true_z);
+
+  auto planar = Make<Fusion>("ekf", EkfParams(true, exact));
+  for (const FusionOutput& o : Drive(planar.get(), frames, 2, ticks / 2, ticks / 2, vision)) {
+    EXPECT_EQ(o.world_from_robot.translation().z(), 0.0);
+    EXPECT_NEAR(o.world_from_robot.linear()(2, 2), 1.0, 1e-15);
+  }
+}
+
+// Without encoders the 6-DoF filter predicts the previous frame's fused increment: exact vision
+// increments chain to the exact 6-DoF trajectory (a random-walk prediction would keep only
+// 0.25 / (0.25 + 0.02^2) of every increment and fall behind a little more each frame), and a
+// gross outlier is gated against the constant-velocity prediction.
+TEST(Ekf, SixDofVisionOnlyChainsIncrements) {
+  RobotMotionEstimate inc;
+  inc.valid = true;
+  inc.robot_prev_from_robot_cur =
+      Motion(Eigen::Vector3d(0.3, 0.05, -0.02), Eigen::Vector3d(0.01, -0.015, 0.05));
+  const int frames = 31;
+  std::vector<Eigen::Isometry3d> truth(frames, Eigen::Isometry3d::Identity());
+  for (int k = 1; k < frames; ++k) truth[k] = truth[k - 1] * inc.robot_prev_from_robot_cur;
+  auto ekf = Make<Fusion>("ekf");
+  const auto outs = DriveWithoutEncoders(ekf.get(), frames, [&](int) { return &inc; });
+  for (int k = 1; k < frames; ++k) {
+    EXPECT_TRUE(outs[k].vision_used) << k;
+    EXPECT_LT((outs[k].world_from_robot.translation() - truth[k].translation()).norm(), 2e-3) << k;
+    EXPECT_LT(RotationError(outs[k].world_from_robot, truth[k]), 5e-5) << k;
+  }
+  EXPECT_GT(truth.back().translation().norm(), 5.0);
+  EXPECT_GT(std::abs(truth.back().translation().z()), 0.3);
+
+  // A gross outlier at frame 10 (metres off, and turned): gated; the prediction (the previous
+  // increment) stands in for it, so the trajectory goes on as if it had been exact.
+  RobotMotionEstimate outlier = inc;
+  outlier.robot_prev_from_robot_cur =
+      Motion(Eigen::Vector3d(3.0, -2.0, 1.5), Eigen::Vector3d(0.0, 0.0, 0.3));
+  auto gated = Make<Fusion>("ekf");
+  const auto g =
+      DriveWithoutEncoders(gated.get(), frames, [&](int k) { return k == 10 ? &outlier : &inc; });
+  EXPECT_TRUE(g[10].vision_rejected);
+  EXPECT_FALSE(g[10].vision_used);
+  EXPECT_LT((g.back().world_from_robot.translation() - truth.back().translation()).norm(), 2e-3);
+  ParamValues open;
+  open.Set("gate_chi2_6dof", 0.0);
+  auto ungated = Make<Fusion>("ekf", open);
+  const auto u =
+      DriveWithoutEncoders(ungated.get(), frames, [&](int k) { return k == 10 ? &outlier : &inc; });
+  EXPECT_TRUE(u[10].vision_used);
+  EXPECT_GT((u.back().world_from_robot.translation() - truth.back().translation()).norm(), 1.0);
+}
+
+// An increment that is right in the plane but jumps 0.5 m up and rolls 0.2 rad: the planar filter
+// cannot see it (it keeps x, y, yaw) and takes it; the 6-DoF gate (chi^2, 6 dof) rejects it, and
+// the rejected frame is exactly a frame without vision.
+TEST(Ekf, SixDofGateRejectsAnOutOfPlaneOutlier) {
+  RobotMotionEstimate good;
+  good.valid = true;
+  good.robot_prev_from_robot_cur.translation() = Eigen::Vector3d(100 * MetersPerTick(), 0, 0);
+  RobotMotionEstimate jump = good;
+  jump.robot_prev_from_robot_cur =
+      Motion(Eigen::Vector3d(100 * MetersPerTick(), 0, 0.5), Eigen::Vector3d(0.2, 0, 0));
+  auto vision = [&](int k) { return k == 5 ? &jump : &good; };
+  auto ekf = Make<Fusion>("ekf");
+  const auto outs = Drive(ekf.get(), 8, 2, 50, 50, vision);
+  auto ref = Make<Fusion>("ekf");
+  const auto ref_outs =
+      Drive(ref.get(), 8, 2, 50, 50, [&](int k) { return k == 5 ? nullptr : &good; });
+  EXPECT_TRUE(outs[5].vision_rejected);
+  EXPECT_TRUE(outs[4].vision_used);
+  EXPECT_TRUE(outs[6].vision_used);
+  for (size_t k = 0; k < outs.size(); ++k) {
+    EXPECT_TRUE(outs[k].world_from_robot.isApprox(ref_outs[k].world_from_robot, 1e-12)) << k;
+  }
+  EXPECT_NEAR(outs.back().world_from_robot.translation().z(), 0.0, 1e-9);
+  // A smaller lift, within the gate, is taken: the filter does move out of the plane.
+  RobotMotionEstimate lift = good;
+  lift.robot_prev_from_robot_cur.translation().z() = 0.03;
+  auto lifted = Make<Fusion>("ekf");
+  const auto l = Drive(lifted.get(), 8, 2, 50, 50, [&](int k) { return k == 5 ? &lift : &good; });
+  EXPECT_TRUE(l[5].vision_used);
+  EXPECT_GT(l[5].world_from_robot.translation().z(), 0.002);
+
+  auto planar = Make<Fusion>("ekf", EkfParams(true));
+  const auto p = Drive(planar.get(), 8, 2, 50, 50, vision);
+  EXPECT_TRUE(p[5].vision_used);
+  EXPECT_FALSE(p[5].vision_rejected);
+}
+
+// The 6-DoF filter weighs vision with the estimator's full 6x6 covariance (translation in the
+// previous robot frame, then the rotation vector): a 1 cm lift and a 10 mrad roll that the
+// estimator reports as (nearly) exact are taken whole; the same estimate without its covariance
+// (vision_sigma_*) is mostly overruled by the encoders' level prediction; one that reports z as
+// unknown barely moves z, and is not gated although it is 0.5 m off (without it, it is).
+TEST(Ekf, SixDofUsesTheVisionCovariance) {
+  RobotMotionEstimate good;
+  good.valid = true;
+  good.robot_prev_from_robot_cur.translation() = Eigen::Vector3d(100 * MetersPerTick(), 0, 0);
+  RobotMotionEstimate sure = good;
+  sure.robot_prev_from_robot_cur =
+      Motion(Eigen::Vector3d(100 * MetersPerTick(), 0, 0.01), Eigen::Vector3d(0.01, 0, 0));
+  sure.has_covariance = true;
+  sure.covariance = Eigen::Matrix<double, 6, 6>::Identity() * 4e-4;
+  sure.covariance(2, 2) = 1e-10;  // z
+  sure.covariance(3, 3) = 1e-10;  // rotation about x (roll)
+  auto lift = [&](const RobotMotionEstimate* v) {
+    return [v, &good](int k) { return k == 3 ? v : &good; };
+  };
+  auto ekf = Make<Fusion>("ekf");
+  const Eigen::Isometry3d with_cov =
+      Drive(ekf.get(), 4, 2, 50, 50, lift(&sure)).back().world_from_robot;
+  EXPECT_NEAR(with_cov.translation().z(), 0.01, 1e-5);
+  EXPECT_NEAR(std::atan2(with_cov.linear()(2, 1), with_cov.linear()(2, 2)), 0.01, 1e-5);
+  ParamValues no_cov;
+  no_cov.Set("use_vision_covariance", false);
+  auto sigmas = Make<Fusion>("ekf", no_cov);
+  const Eigen::Isometry3d without =
+      Drive(sigmas.get(), 4, 2, 50, 50, lift(&sure)).back().world_from_robot;
+  EXPECT_LT(without.translation().z(), 0.5 * 0.01);
+  EXPECT_LT(std::atan2(without.linear()(2, 1), without.linear()(2, 2)), 0.5 * 0.01);
+
+  RobotMotionEstimate unsure = sure;
+  unsure.robot_prev_from_robot_cur.translation().z() = 0.5;
+  unsure.covariance(2, 2) = 1.0;
+  auto loose = Make<Fusion>("ekf");
+  const auto outs = Drive(loose.get(), 4, 2, 50, 50, lift(&unsure));
+  EXPECT_TRUE(outs[3].vision_used);
+  EXPECT_LT(outs[3].world_from_robot.translation().z(), 0.01);
+  auto gated = Make<Fusion>("ekf", no_cov);
+  EXPECT_TRUE(Drive(gated.get(), 4, 2, 50, 50, lift(&unsure))[3].vision_rejected);
 }
 
 }  // namespace

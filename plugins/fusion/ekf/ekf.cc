@@ -1,6 +1,44 @@
-// Fusion `ekf`: the feature-map paper's extended Kalman filter, a planar robot pose predicted from
-// differential-drive encoder kinematics and corrected with the vision motion estimate.
+// Fusion `ekf`: the feature-map paper's extended Kalman filter, the robot pose predicted from
+// differential-drive encoder kinematics and corrected with the vision motion estimate. Two
+// filters share the plugin:
 //
+// planar: false (default), the 6-DoF filter. State: the robot pose in 3D, s = (x, y, z, roll,
+// pitch, yaw), world_from_robot = [Rz(yaw) Ry(pitch) Rx(roll) | (x, y, z)] (Z-Y-X Euler angles,
+// roll about the robot's x, pitch about its y, yaw about the world z). The chart is singular at
+// pitch = +-90 deg (roll and yaw then turn about the same axis and the Euler-rate Jacobian has
+// 1 / cos(pitch)); a ground robot, and EuRoC's MAV, stay tens of degrees away from it. Yaw is
+// kept so that covariance_xy_theta is the filter's own (x, y, yaw) block; roll and yaw are wrapped
+// to (-pi, pi] after every frame.
+// - Prediction, per encoder sample: the planar differential-drive increment of WheelDelta() (exact
+//   arc: dx, dy, dtheta) applied in the robot's current frame, p += R (dx, dy, 0) and
+//   R <- R Rz(dtheta), so that on a slope the robot moves along its own tilted x axis and climbs,
+//   and on flat ground the mean equals encoder dead reckoning. Wheel travel noise as in the planar
+//   filter, mapped through the midpoint-arc Jacobian in the robot frame and then into the state.
+//   The encoders say nothing about the robot's motion along its own z axis or about changes of
+//   roll and pitch: both are random walks with variance proportional to the distance travelled
+//   (z_var_m2_per_m along the robot's z axis, tilt_var_rad2_per_m on roll and on pitch), so a
+//   standing robot neither sinks nor tilts, and vision fills in what the encoders cannot see.
+// - Prediction without encoders (no RobotModel, or no sample ever): constant velocity, the
+//   previous frame's fused 6-DoF increment (scaled by the ratio of the frame intervals) applied
+//   in the robot frame; identity on the first frame after the start. Process noise per frame:
+//   no_odometry_sigma_m^2 on x, y, z and no_odometry_sigma_rad^2 on roll, pitch, yaw. A
+//   vision-only run then chains the vision increments (the prediction is loose, vision wins)
+//   while the gate still refuses increments metres or radians away from the previous one.
+// - Update on the relative motion with stochastic cloning, as in the planar filter, now 6-DoF:
+//   z = robot_prev_from_robot_cur, h = [R_prev^T (p_cur - p_prev); R_prev^T R_cur], residual
+//   [t_z - t_h; Log(R_z R_h^T)] (rotation vector in the previous robot frame, the convention of
+//   RobotMotionEstimate::covariance). Measurement noise: the estimator's 6x6 covariance when it
+//   has one and use_vision_covariance is set, else diag(vision_sigma_m^2 x3, vision_sigma_rad^2
+//   x3). Gate: Mahalanobis^2 above gate_chi2_6dof (chi^2 6 dof 99%: 16.81) rejects the frame.
+//   The update is iterated (IEKF, at most kMaxIterations relinearisations) so that a large
+//   innovation lands on the measurement despite the Euler chart's curvature.
+// - Jacobians: analytic in the positions and wheel travels, central differences in the six Euler
+//   angles of the clone and the current pose (a few 3x3 rotations per column).
+// state: pose_velocity is refused here: with encoders v and omega are only re-derived from the
+// wheel travel (they feed nothing back into the pose), and without encoders the previous fused
+// 6-DoF increment already is the constant-velocity prediction that the planar v, omega provide.
+//
+// planar: true, the papers' 3-state filter, unchanged:
 // State: x, y, theta (state: pose), or x, y, theta, v, omega (state: pose_velocity).
 //
 // Prediction, per encoder sample: the exact arc of WheelDelta() moves the pose, so that without
@@ -26,19 +64,96 @@
 #include "stereobench/plugin.h"
 
 #include <Eigen/Dense>
+#include <Eigen/Geometry>
 
+#include <algorithm>
 #include <cmath>
 #include <string>
+#include <vector>
 
 namespace stereobench {
 namespace {
 
 double WrapAngle(double a) { return std::atan2(std::sin(a), std::cos(a)); }
 
+using Vector6d = Eigen::Matrix<double, 6, 1>;
+using Matrix6d = Eigen::Matrix<double, 6, 6>;
+using Vector12d = Eigen::Matrix<double, 12, 1>;
+using Matrix12d = Eigen::Matrix<double, 12, 12>;
+
+// Layout of the 6-DoF pose in the state, and of the augmented state [clone; current pose].
+constexpr int kPos = 0;            // x, y, z (m), world frame
+constexpr int kAng = 3;            // roll, pitch, yaw (rad)
+constexpr int kCur = 6;            // offset of the current pose in the augmented state
+constexpr double kStepRad = 1e-6;  // central-difference step of the numeric Jacobians
+constexpr int kMaxIterations = 5;  // of the iterated vision update
+
+// Rz(yaw) Ry(pitch) Rx(roll).
+Eigen::Matrix3d RotationFromRpy(const Eigen::Vector3d& rpy) {
+  const double cr = std::cos(rpy(0)), sr = std::sin(rpy(0));
+  const double cp = std::cos(rpy(1)), sp = std::sin(rpy(1));
+  const double cy = std::cos(rpy(2)), sy = std::sin(rpy(2));
+  Eigen::Matrix3d r;
+  r << cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr,  //
+      sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr,   //
+      -sp, cp * sr, cp * cr;
+  return r;
+}
+
+// The inverse of RotationFromRpy, with pitch in [-pi/2, pi/2]; at the singularity (pitch +-90 deg)
+// roll is set to 0 and the whole turn about the vertical goes to yaw.
+Eigen::Vector3d RpyFromRotation(const Eigen::Matrix3d& r) {
+  const double pitch = std::atan2(-r(2, 0), std::hypot(r(2, 1), r(2, 2)));
+  if (std::hypot(r(0, 0), r(1, 0)) < 1e-12) {
+    return Eigen::Vector3d(0.0, pitch, std::atan2(-r(0, 1), r(1, 1)));
+  }
+  return Eigen::Vector3d(std::atan2(r(2, 1), r(2, 2)), pitch, std::atan2(r(1, 0), r(0, 0)));
+}
+
+// Difference of two Euler triples, roll and yaw wrapped.
+Eigen::Vector3d RpyMinus(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+  return Eigen::Vector3d(WrapAngle(a(0) - b(0)), a(1) - b(1), WrapAngle(a(2) - b(2)));
+}
+
+// Rotation vector of `r` (SO(3) logarithm), accurate for small angles.
+Eigen::Vector3d LogRotation(const Eigen::Matrix3d& r) {
+  Eigen::Quaterniond q(r);
+  if (q.w() < 0) q.coeffs() = -q.coeffs();
+  const double n = q.vec().norm();
+  if (n < 1e-12) return 2.0 * q.vec() / q.w();
+  return q.vec() * (2.0 * std::atan2(n, q.w()) / n);
+}
+
+// `motion` with its rotation angle and translation multiplied by `scale`.
+Eigen::Isometry3d ScaleMotion(const Eigen::Isometry3d& motion, double scale) {
+  const Eigen::AngleAxisd aa(motion.linear());
+  Eigen::Isometry3d out = Eigen::Isometry3d::Identity();
+  out.linear() = Eigen::AngleAxisd(aa.angle() * scale, aa.axis()).toRotationMatrix();
+  out.translation() = motion.translation() * scale;
+  return out;
+}
+
+Eigen::Isometry3d PoseFromState(const Vector6d& s) {
+  Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+  pose.linear() = RotationFromRpy(s.segment<3>(kAng));
+  pose.translation() = s.segment<3>(kPos);
+  return pose;
+}
+
 class Ekf : public Fusion {
  public:
   Ekf(const ParamValues& p, const HostServices& /*host*/) {
+    planar_ = p.GetBool("planar");
     n_ = p.GetString("state") == "pose_velocity" ? 5 : 3;
+    if (!planar_ && n_ == 5) {
+      throw Error(ErrorCode::kConfig,
+                  "ekf: state: pose_velocity (x, y, theta, v, omega) is the planar filter's; set "
+                  "planar: true, or keep state: pose for the 6-DoF filter, whose prediction "
+                  "without encoders is the previous frame's fused increment");
+    }
+    z_var_m2_per_m_ = p.GetDouble("z_var_m2_per_m");
+    tilt_var_rad2_per_m_ = p.GetDouble("tilt_var_rad2_per_m");
+    gate_chi2_6dof_ = p.GetDouble("gate_chi2_6dof");
     k_l_ = p.GetDouble("k_l");
     k_r_ = p.GetDouble("k_r");
     floor_m_ = p.GetDouble("wheel_sigma_floor_m");
@@ -56,6 +171,14 @@ class Ekf : public Fusion {
   }
 
   FusionOutput Update(const FusionInput& input) override {
+    return planar_ ? UpdatePlanar(input) : Update3d(input);
+  }
+
+ private:
+  // ------------------------------------------------------------------------------------------
+  // The papers' planar filter (planar: true).
+
+  FusionOutput UpdatePlanar(const FusionInput& input) {
     FusionOutput out;
     const bool has_samples =
         input.robot != nullptr && input.odometry != nullptr && !input.odometry->empty();
@@ -106,7 +229,6 @@ class Ekf : public Fusion {
     return Output(out);
   }
 
- private:
   FusionOutput& Output(FusionOutput& out) const {
     out.world_from_robot = PlanarPose(x_(0), x_(1), x_(2));
     out.covariance_xy_theta = p_.topLeftCorner(3, 3);
@@ -255,6 +377,233 @@ class Ekf : public Fusion {
     return true;
   }
 
+  // ------------------------------------------------------------------------------------------
+  // The 6-DoF filter (planar: false).
+
+  FusionOutput Update3d(const FusionInput& input) {
+    FusionOutput out;
+    const bool has_samples =
+        input.robot != nullptr && input.odometry != nullptr && !input.odometry->empty();
+    if (input.first_frame) {
+      s_.setZero();
+      ps_.setZero();
+      motion_ = Eigen::Isometry3d::Identity();
+      motion_dt_ = 0.0;
+      if (has_samples) {
+        last_ = input.odometry->back();
+        has_last_ = true;
+      }
+      prev_t_ns_ = input.t_ns;
+      return Output3d(out);
+    }
+    const double dt = std::max(0.0, (input.t_ns - prev_t_ns_) * 1e-9);
+    prev_t_ns_ = input.t_ns;
+    const Eigen::Isometry3d world_from_prev = PoseFromState(s_);
+
+    // Augmented state: [previous pose (clone); current pose].
+    sa_ << s_, s_;
+    pa3_ << ps_, ps_, ps_, ps_;
+
+    if (input.robot != nullptr && (has_samples || has_last_)) {
+      PredictEncoders3d(*input.robot, has_samples ? *input.odometry : no_samples_);
+    } else {
+      PredictConstantVelocity3d(dt);
+    }
+
+    if (input.vision != nullptr && input.vision->valid) {
+      if (UpdateVision3d(*input.vision)) {
+        out.vision_used = true;
+      } else {
+        out.vision_rejected = true;
+      }
+    }
+    s_ = sa_.tail<6>();
+    s_.segment<3>(kAng) = RpyFromRotation(RotationFromRpy(s_.segment<3>(kAng)));
+    ps_ = pa3_.bottomRightCorner<6, 6>();
+    ps_ = 0.5 * (ps_ + ps_.transpose());
+    // The fused increment, for the constant-velocity prediction of a frame without encoders.
+    motion_ = world_from_prev.inverse() * PoseFromState(s_);
+    motion_dt_ = dt;
+    return Output3d(out);
+  }
+
+  FusionOutput& Output3d(FusionOutput& out) const {
+    out.world_from_robot = PoseFromState(s_);
+    const int idx[3] = {kPos + 0, kPos + 1, kAng + 2};  // x, y, yaw
+    for (int i = 0; i < 3; ++i) {
+      for (int j = 0; j < 3; ++j) out.covariance_xy_theta(i, j) = ps_(idx[i], idx[j]);
+    }
+    return out;
+  }
+
+  // Moves the current pose of the augmented state by `motion` (in the robot frame) and returns
+  // the Jacobian of the new augmented state with respect to the old one (identity but for the
+  // current pose's dependence on its own Euler angles, taken by central differences).
+  Matrix12d MoveCurrentPose(const Eigen::Vector3d& t_m, const Eigen::Matrix3d& r) {
+    const Eigen::Vector3d ang = sa_.segment<3>(kCur + kAng);
+    Matrix12d f = Matrix12d::Identity();
+    for (int i = 0; i < 3; ++i) {
+      Eigen::Vector3d plus = ang, minus = ang;
+      plus(i) += kStepRad;
+      minus(i) -= kStepRad;
+      const Eigen::Matrix3d rp = RotationFromRpy(plus), rm = RotationFromRpy(minus);
+      f.block<3, 1>(kCur + kPos, kCur + kAng + i) = (rp - rm) * t_m / (2 * kStepRad);
+      f.block<3, 1>(kCur + kAng, kCur + kAng + i) =
+          RpyMinus(RpyFromRotation(rp * r), RpyFromRotation(rm * r)) / (2 * kStepRad);
+    }
+    const Eigen::Matrix3d world_r = RotationFromRpy(ang);
+    sa_.segment<3>(kCur + kPos) += world_r * t_m;
+    sa_.segment<3>(kCur + kAng) = RpyFromRotation(world_r * r);
+    return f;
+  }
+
+  void PredictEncoders3d(const RobotModel& robot, const std::vector<WheelOdometrySample>& samples) {
+    const double m_per_tick = 2.0 * M_PI * robot.wheel_radius_m / robot.ticks_per_rev;
+    const double b = robot.wheel_base_m;
+    WheelOdometrySample prev = has_last_ ? last_ : samples.front();
+    for (const WheelOdometrySample& s : samples) {
+      const int64_t dl_ticks = s.left_ticks - prev.left_ticks;
+      const int64_t dr_ticks = s.right_ticks - prev.right_ticks;
+      prev = s;
+      const double dl = dl_ticks * m_per_tick, dr = dr_ticks * m_per_tick;
+      const PlanarDelta d = WheelDelta(robot, dl_ticks, dr_ticks);
+      const Eigen::Matrix3d world_r = RotationFromRpy(sa_.segment<3>(kCur + kAng));
+      // Mean: the exact arc in the robot's (tilted) frame.
+      const Matrix12d f = MoveCurrentPose(
+          Eigen::Vector3d(d.dx_m, d.dy_m, 0.0),
+          Eigen::AngleAxisd(d.dtheta_rad, Eigen::Vector3d::UnitZ()).toRotationMatrix());
+      // Wheel travels -> (dx, dy, dtheta) in the robot frame (midpoint arc) -> state.
+      const double ds = 0.5 * (dl + dr);
+      const double half = 0.5 * d.dtheta_rad;
+      const double ch = std::cos(half), sh = std::sin(half), k = ds / (2 * b);
+      Eigen::Matrix<double, 3, 2> w;
+      w << 0.5 * ch + k * sh, 0.5 * ch - k * sh,  //
+          0.5 * sh - k * ch, 0.5 * sh + k * ch,   //
+          -1.0 / b, 1.0 / b;
+      // d(roll, pitch, yaw) / d(rotation about the robot's z axis), at the new attitude.
+      const double roll = sa_(kCur + kAng + 0), pitch = sa_(kCur + kAng + 1);
+      Eigen::Matrix<double, 6, 3> j = Eigen::Matrix<double, 6, 3>::Zero();
+      j.block<3, 1>(kPos, 0) = world_r.col(0);
+      j.block<3, 1>(kPos, 1) = world_r.col(1);
+      j.block<3, 1>(kAng, 2) = Eigen::Vector3d(std::cos(roll) * std::tan(pitch), -std::sin(roll),
+                                               std::cos(roll) / std::cos(pitch));
+      Eigen::Matrix<double, 12, 2> g = Eigen::Matrix<double, 12, 2>::Zero();
+      g.bottomRows<6>() = j * w;
+      Eigen::Matrix2d q = Eigen::Matrix2d::Zero();
+      q(0, 0) = k_l_ * std::abs(dl) + floor_m_ * floor_m_;
+      q(1, 1) = k_r_ * std::abs(dr) + floor_m_ * floor_m_;
+      pa3_ = f * pa3_ * f.transpose() + g * q * g.transpose();
+      // What the encoders cannot see: motion along the robot's z axis, roll and pitch changes.
+      const double travel_m = std::abs(ds);
+      const Eigen::Vector3d up = world_r.col(2);
+      pa3_.block<3, 3>(kCur + kPos, kCur + kPos) +=
+          z_var_m2_per_m_ * travel_m * up * up.transpose();
+      pa3_(kCur + kAng + 0, kCur + kAng + 0) += tilt_var_rad2_per_m_ * travel_m;
+      pa3_(kCur + kAng + 1, kCur + kAng + 1) += tilt_var_rad2_per_m_ * travel_m;
+    }
+    if (!samples.empty()) {
+      last_ = samples.back();
+      has_last_ = true;
+    }
+  }
+
+  void PredictConstantVelocity3d(double dt) {
+    const Eigen::Isometry3d motion =
+        motion_dt_ > 0 && dt > 0 ? ScaleMotion(motion_, dt / motion_dt_) : motion_;
+    const Matrix12d f = MoveCurrentPose(motion.translation(), motion.linear());
+    pa3_ = f * pa3_ * f.transpose();
+    const double q_m = no_odometry_sigma_m_ * no_odometry_sigma_m_;
+    const double q_rad = no_odometry_sigma_rad_ * no_odometry_sigma_rad_;
+    for (int i = 0; i < 3; ++i) {
+      pa3_(kCur + kPos + i, kCur + kPos + i) += q_m;
+      pa3_(kCur + kAng + i, kCur + kAng + i) += q_rad;
+    }
+  }
+
+  // The vision residual z - h(x) at the augmented state `x` (rotation: Log(R_z R_h(x)^T), a
+  // rotation vector in the previous robot frame) and its Jacobian -d(z - h)/dx = dh/dx, the
+  // rotation rows in the chart Log(R_h(x') R_h(x)^T) around x.
+  static void VisionResidual(const Vector12d& x, const Eigen::Isometry3d& z, Vector6d* y,
+                             Eigen::Matrix<double, 6, 12>* hj) {
+    const Eigen::Vector3d p_prev = x.segment<3>(kPos), a_prev = x.segment<3>(kAng);
+    const Eigen::Vector3d a_cur = x.segment<3>(kCur + kAng);
+    const Eigen::Matrix3d r_prev = RotationFromRpy(a_prev), r_cur = RotationFromRpy(a_cur);
+    const Eigen::Vector3d dp = x.segment<3>(kCur + kPos) - p_prev;
+    const Eigen::Matrix3d r_h_t = (r_prev.transpose() * r_cur).transpose();
+    y->head<3>() = z.translation() - r_prev.transpose() * dp;
+    y->tail<3>() = LogRotation(z.linear() * r_h_t);
+    hj->setZero();
+    hj->block<3, 3>(0, kPos) = -r_prev.transpose();
+    hj->block<3, 3>(0, kCur + kPos) = r_prev.transpose();
+    for (int i = 0; i < 3; ++i) {
+      Eigen::Vector3d plus = a_prev, minus = a_prev;
+      plus(i) += kStepRad;
+      minus(i) -= kStepRad;
+      const Eigen::Matrix3d rp = RotationFromRpy(plus), rm = RotationFromRpy(minus);
+      hj->block<3, 1>(0, kAng + i) = (rp - rm).transpose() * dp / (2 * kStepRad);
+      hj->block<3, 1>(3, kAng + i) = (LogRotation(rp.transpose() * r_cur * r_h_t) -
+                                      LogRotation(rm.transpose() * r_cur * r_h_t)) /
+                                     (2 * kStepRad);
+      plus = a_cur;
+      minus = a_cur;
+      plus(i) += kStepRad;
+      minus(i) -= kStepRad;
+      hj->block<3, 1>(3, kCur + kAng + i) =
+          (LogRotation(r_prev.transpose() * RotationFromRpy(plus) * r_h_t) -
+           LogRotation(r_prev.transpose() * RotationFromRpy(minus) * r_h_t)) /
+          (2 * kStepRad);
+    }
+  }
+
+  // Difference a - b of augmented states, roll and yaw wrapped.
+  static Vector12d StateMinus(const Vector12d& a, const Vector12d& b) {
+    Vector12d d = a - b;
+    for (const int o : {kAng, kCur + kAng})
+      d.segment<3>(o) = RpyMinus(a.segment<3>(o), b.segment<3>(o));
+    return d;
+  }
+
+  // Returns false when the innovation is gated out. Iterated EKF (Gauss-Newton on the prior and
+  // this measurement): relinearising at the updated state removes the second-order error of the
+  // Euler chart, which a single step leaves after a large innovation (e.g. the first frame of a
+  // vision-only run, where the prediction is the identity); with encoders it converges at once.
+  bool UpdateVision3d(const RobotMotionEstimate& vision) {
+    Matrix6d r;
+    if (use_vision_covariance_ && vision.has_covariance) {
+      r = vision.covariance + 1e-12 * Matrix6d::Identity();
+    } else {
+      const double vm = vision_sigma_m_ * vision_sigma_m_;
+      const double vr = vision_sigma_rad_ * vision_sigma_rad_;
+      r = (Vector6d() << vm, vm, vm, vr, vr, vr).finished().asDiagonal();
+    }
+    const Vector12d prior = sa_;
+    Vector12d x = prior;
+    Vector6d y;
+    Eigen::Matrix<double, 6, 12> hj;
+    Eigen::Matrix<double, 12, 6> k;
+    for (int iteration = 0; iteration < kMaxIterations; ++iteration) {
+      VisionResidual(x, vision.robot_prev_from_robot_cur, &y, &hj);
+      // The innovation about the prior, linearised at x (= y at the first iteration).
+      const Vector6d nu = y + hj * StateMinus(x, prior);
+      const Eigen::LDLT<Matrix6d> s_ldlt(hj * pa3_ * hj.transpose() + r);
+      if (iteration == 0) {
+        const double d2 = nu.dot(s_ldlt.solve(nu));
+        if (!std::isfinite(d2) || (gate_chi2_6dof_ > 0 && d2 > gate_chi2_6dof_)) return false;
+      }
+      k = pa3_ * hj.transpose() * s_ldlt.solve(Matrix6d::Identity());
+      const Vector12d next = prior + k * nu;
+      const double change = StateMinus(next, x).norm();
+      x = next;
+      if (change < 1e-12) break;
+    }
+    sa_ = x;
+    // Joseph form, as in the planar filter, with the last linearisation.
+    const Matrix12d i_kh = Matrix12d::Identity() - k * hj;
+    pa3_ = i_kh * pa3_ * i_kh.transpose() + k * r * k.transpose();
+    return true;
+  }
+
+  bool planar_;
   int n_;
   double k_l_, k_r_, floor_m_;
   double vision_sigma_m_, vision_sigma_rad_;
@@ -263,8 +612,18 @@ class Ekf : public Fusion {
   double no_odometry_sigma_m_, no_odometry_sigma_rad_;
   double accel_sigma_mps2_, alpha_sigma_radps2_;
   double initial_velocity_sigma_;
+  double z_var_m2_per_m_, tilt_var_rad2_per_m_, gate_chi2_6dof_;
+  // Planar filter: state and covariance, augmented ones during a frame.
   Eigen::VectorXd x_, xa_;
   Eigen::MatrixXd p_, pa_;
+  // 6-DoF filter: state (x, y, z, roll, pitch, yaw) and covariance, the augmented ones during a
+  // frame, and the last fused increment with its frame interval (constant-velocity prediction).
+  Vector6d s_ = Vector6d::Zero();
+  Matrix6d ps_ = Matrix6d::Zero();
+  Vector12d sa_;
+  Matrix12d pa3_;
+  Eigen::Isometry3d motion_ = Eigen::Isometry3d::Identity();
+  double motion_dt_ = 0.0;
   WheelOdometrySample last_;
   bool has_last_ = false;
   int64_t prev_t_ns_ = 0;
@@ -272,7 +631,10 @@ class Ekf : public Fusion {
 };
 
 const StereobenchParamSpec kParams[] = {
-    EnumParam("state", "pose", "pose,pose_velocity", "filter state: x, y, theta [, v, omega]"),
+    BoolParam("planar", false,
+              "the papers' 3-state planar filter (x, y, theta at z = 0) instead of the 6-DoF one"),
+    EnumParam("state", "pose", "pose,pose_velocity",
+              "filter state: the pose, or (planar: true only) x, y, theta, v, omega"),
     DoubleParam("k_l", 0.001, 0, 10, "m",
                 "left wheel travel variance per metre travelled (m^2 / m)"),
     DoubleParam("k_r", 0.001, 0, 10, "m",
@@ -280,29 +642,39 @@ const StereobenchParamSpec kParams[] = {
     DoubleParam("wheel_sigma_floor_m", 0.0001, 0, 10, "m",
                 "wheel travel standard deviation added per encoder sample"),
     DoubleParam("vision_sigma_m", 0.02, 1e-9, 100, "m",
-                "vision increment standard deviation in x and y (without its covariance)"),
+                "vision increment translation standard deviation, x and y (6-DoF: and z), without "
+                "its covariance"),
     DoubleParam("vision_sigma_rad", 0.01, 1e-9, 100, "rad",
-                "vision increment heading standard deviation (without its covariance)"),
+                "vision increment heading (6-DoF: each rotation axis) standard deviation, without "
+                "its covariance"),
     BoolParam("use_vision_covariance", true,
               "use the estimator's covariance when it reports one, instead of vision_sigma_*"),
-    DoubleParam("gate_chi2", 11.34, 0, 1e12, "",
-                "Mahalanobis^2 innovation gate (chi^2 3 dof 99% = 11.34); 0 = no gate"),
+    DoubleParam(
+        "gate_chi2", 11.34, 0, 1e12, "",
+        "planar: true: Mahalanobis^2 innovation gate (chi^2 3 dof 99% = 11.34); 0 = no gate"),
+    DoubleParam(
+        "gate_chi2_6dof", 16.81, 0, 1e12, "",
+        "6-DoF filter: Mahalanobis^2 innovation gate (chi^2 6 dof 99% = 16.81); 0 = no gate"),
+    DoubleParam("z_var_m2_per_m", 0.001, 0, 10, "m^2/m",
+                "6-DoF: variance of the robot's motion along its own z axis per metre travelled"),
+    DoubleParam("tilt_var_rad2_per_m", 0.001, 0, 10, "rad^2/m",
+                "6-DoF: variance of the roll change, and of the pitch change, per metre travelled"),
     DoubleParam("no_odometry_sigma_m", 0.5, 0, 100, "m",
-                "per-frame position noise of a pose-only filter on a sequence without encoders"),
+                "per-frame position noise (per axis) of a pose-only filter without encoders"),
     DoubleParam("no_odometry_sigma_rad", 0.5, 0, 100, "rad",
-                "per-frame heading noise of a pose-only filter on a sequence without encoders"),
+                "per-frame heading (6-DoF: per axis) noise of a pose-only filter without encoders"),
     DoubleParam("accel_sigma_mps2", 1.0, 0, 100, "m/s^2",
-                "pose_velocity without encoders: linear acceleration noise"),
+                "planar pose_velocity without encoders: linear acceleration noise"),
     DoubleParam("alpha_sigma_radps2", 1.0, 0, 100, "rad/s^2",
-                "pose_velocity without encoders: angular acceleration noise"),
+                "planar pose_velocity without encoders: angular acceleration noise"),
     DoubleParam("initial_velocity_sigma", 1.0, 0, 100, "m/s, rad/s",
-                "pose_velocity: initial standard deviation of v and omega"),
+                "planar pose_velocity: initial standard deviation of v and omega"),
 };
 
 }  // namespace
 }  // namespace stereobench
 
 STEREOBENCH_REGISTER_PLUGIN(
-    stereobench::Ekf, "ekf", "1.0.0",
-    "EKF fusing differential-drive encoders with the vision motion estimate", stereobench::kParams,
-    SB_FLAG_NONE)
+    stereobench::Ekf, "ekf", "2.0.0",
+    "EKF fusing differential-drive encoders with the vision motion estimate (6-DoF or planar)",
+    stereobench::kParams, SB_FLAG_NONE)
