@@ -85,4 +85,18 @@ Eigen::Isometry3d RobotMotionFromCamMotion(const Eigen::Isometry3d& robot_from_c
   return robot_from_cam * cam_prev_from_cam_cur * robot_from_cam.inverse();
 }
 
+Eigen::Matrix<double, 6, 6> RobotMotionCovarianceFromCam(
+    const Eigen::Isometry3d& robot_from_cam, const Eigen::Isometry3d& robot_motion,
+    const Eigen::Matrix<double, 6, 6>& cam_covariance) {
+  const Eigen::Matrix3d& r = robot_from_cam.linear();
+  const Eigen::Vector3d v = robot_motion.linear() * robot_from_cam.translation();
+  Eigen::Matrix3d v_cross;
+  v_cross << 0, -v.z(), v.y(), v.z(), 0, -v.x(), -v.y(), v.x(), 0;
+  Eigen::Matrix<double, 6, 6> a = Eigen::Matrix<double, 6, 6>::Zero();
+  a.topLeftCorner<3, 3>() = r;
+  a.topRightCorner<3, 3>() = v_cross * r;
+  a.bottomRightCorner<3, 3>() = r;
+  return a * cam_covariance * a.transpose();
+}
+
 }  // namespace stereobench

@@ -34,21 +34,34 @@ namespace {
 
 double MsSince(int64_t start_ns) { return (SteadyNowNs() - start_ns) * 1e-6; }
 
-// Runs one plugin call; any exception becomes an Error naming the stage, plugin and frame, so a
-// failing plugin stops the run with a clear message instead of taking the host down.
+// " at frame N", or " before the first frame" for calls made while the run starts (the source's
+// Open, frame -1).
+std::string AtFrame(int64_t frame) {
+  return frame < 0 ? std::string(" before the first frame") : " at frame " + std::to_string(frame);
+}
+
+// Runs one plugin call. A stereobench::Error of code kInput (the plugin reports bad data) or
+// kConfig (a bad parameter or location) keeps its code, with the stage, plugin and frame put
+// before its message, so that the command exits 3 or 2 as for the host's own checks. Any other
+// exception becomes Error(kPlugin) naming the stage, plugin and frame, so a failing plugin stops
+// the run with a clear message instead of taking the host down.
 template <class F>
 auto Guarded(const char* stage, const std::string& plugin, int64_t frame, F&& call)
     -> decltype(call()) {
+  const auto failed = [&](const std::string& what) {
+    return Error(ErrorCode::kPlugin, std::string(stage) + " plugin '" + plugin + "' failed" +
+                                         AtFrame(frame) + ": " + what);
+  };
   try {
     return call();
+  } catch (const Error& e) {
+    if (e.code() != ErrorCode::kInput && e.code() != ErrorCode::kConfig) throw failed(e.what());
+    throw Error(e.code(),
+                std::string(stage) + " plugin '" + plugin + "'" + AtFrame(frame) + ": " + e.what());
   } catch (const std::exception& e) {
-    throw Error(ErrorCode::kPlugin, std::string(stage) + " plugin '" + plugin +
-                                        "' failed at frame " + std::to_string(frame) + ": " +
-                                        e.what());
+    throw failed(e.what());
   } catch (...) {
-    throw Error(ErrorCode::kPlugin, std::string(stage) + " plugin '" + plugin +
-                                        "' failed at frame " + std::to_string(frame) +
-                                        ": non-standard exception");
+    throw failed("non-standard exception");
   }
 }
 
@@ -165,17 +178,6 @@ int Replenish(const FeatureSet& detections, int target, float min_distance_px, i
     }
   }
   return static_cast<int>(chosen.size());
-}
-
-// Camera-frame covariance rotated into the robot frame (rotation of both blocks by the mounting
-// rotation; the lever arm's coupling is neglected, as it is second order for the small
-// frame-to-frame motions fused here).
-Eigen::Matrix<double, 6, 6> RotateCovariance(const Eigen::Matrix3d& R,
-                                             const Eigen::Matrix<double, 6, 6>& cov) {
-  Eigen::Matrix<double, 6, 6> A = Eigen::Matrix<double, 6, 6>::Zero();
-  A.topLeftCorner<3, 3>() = R;
-  A.bottomRightCorner<3, 3>() = R;
-  return A * cov * A.transpose();
 }
 
 // Reads frames from the source on a thread of its own, at most `depth` frames ahead, so that
@@ -709,7 +711,8 @@ RunSummary RunPipeline(const PipelineConfig& pipeline, const DatasetSpec& datase
             RobotMotionFromCamMotion(calib.robot_from_cam, est.cam_prev_from_cam_cur);
         vision.has_covariance = est.has_covariance;
         if (est.has_covariance) {
-          vision.covariance = RotateCovariance(calib.robot_from_cam.linear(), est.covariance);
+          vision.covariance = RobotMotionCovarianceFromCam(
+              calib.robot_from_cam, vision.robot_prev_from_robot_cur, est.covariance);
         }
       }
     }
@@ -793,6 +796,7 @@ RunSummary RunPipeline(const PipelineConfig& pipeline, const DatasetSpec& datase
   manifest.info = &info;
   manifest.command_line = options.command_line;
   manifest.git_revision = options.git_revision;
+  manifest.before_manifest = options.before_manifest;
   manifest.skipped = source->Skipped();
   manifest.faults = faults.Describe();
   if (faults.active()) {

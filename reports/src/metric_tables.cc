@@ -22,7 +22,9 @@ Table PaperAxisTable(const std::vector<std::string>& variant_names,
                      int precision) {
   Table t;
   t.title = "Per-axis position error (Kim et al., Table 1 layout)";
-  t.units = "mm; x along the robot's initial heading, y to its left";
+  t.units =
+      "mm; in the robot's ground-plane axes whatever the dataset's file frame: x along the "
+      "robot's initial heading, y to its left";
   t.alignment = "none beyond the common start (each trajectory relative to its first pose)";
   t.averaging =
       "Average is the signed mean and Max the largest |error| over the frames of a run; "

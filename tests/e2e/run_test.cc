@@ -380,15 +380,20 @@ TEST(EndToEnd, FirstSliceOnKitti06) {
 }
 
 // The fast pipeline (issue: ATE <= 0.12 m on these 51 frames) must also beat the encoders it
-// fuses: encoder-only reaches 0.11 m (ticks simulated from the ground truth with noise), the fast
+// fuses: encoder-only reaches 0.11 m (ticks simulated from the ground truth with 1 % noise and
+// no systematic fault: encoder_faults=none, the simulation this bound was set with), the fast
 // pipeline 0.04 m. A fusion that ignored vision would equal encoder-only; a broken vision
-// estimate fused with a wrong covariance drifts well above it (orb-pnp-ekf: 0.16 m).
+// estimate fused with a wrong covariance drifts well above it (orb-pnp-ekf: 0.16 m). With the
+// default, realistic encoders (2 % scale error, turn slip) encoder-only is at 0.39 m and the
+// EKF pipelines stay near it (0.34-0.38 m) while vision alone reaches 0.16-0.30 m: the filter's
+// random-walk wheel model cannot remove a systematic scale error (the README's KITTI table).
 TEST(EndToEnd, FastPipelineBeatsTheEncodersOnKitti06) {
   SB_REQUIRE_KITTI06(seq);
   std::map<std::string, double> rmse;
   for (const char* pipeline : {"encoder-only", "orb-bm-rigid-ekf"}) {
     const std::string out = OutDir(std::string("kitti06-") + pipeline);
-    const Result r = RunPipeline(pipeline, "kitti:" + seq, out);
+    const Result r = RunPipeline(
+        pipeline, "'kitti:" + seq + "?encoder_faults=none&encoder_noise_per_m=0.01'", out);
     ASSERT_EQ(r.exit_code, 0) << r.output;
     const auto gt = ReadTrajectory(out + "/groundtruth.tum");
     const auto est = ReadTrajectory(out + "/trajectory.tum");

@@ -48,6 +48,17 @@ Eigen::Isometry3d CamMotionFromRobotMotion(const Eigen::Isometry3d& robot_from_c
 Eigen::Isometry3d RobotMotionFromCamMotion(const Eigen::Isometry3d& robot_from_cam,
                                            const Eigen::Isometry3d& cam_prev_from_cam_cur);
 
+// The covariance of a camera motion C = cam_prev_from_cam_cur, of [translation; rotation vector]
+// in the previous camera frame with the perturbation t + dt, Exp(dw) R (MotionEstimate's), carried
+// to the robot motion M = robot_from_cam C robot_from_cam^-1 (`robot_motion`) in the same
+// convention: with R_X, t_X the mounting and v = R_M t_X,
+//   dt_robot = R_X dt + [v]x R_X dw,   dw_robot = R_X dw.
+// The lever-arm term matters: a camera 1.65 m above the robot's origin turns a roll error of
+// 0.01 rad into 1.65 cm of sideways robot motion, which a filter fusing in 6-DoF must know.
+Eigen::Matrix<double, 6, 6> RobotMotionCovarianceFromCam(
+    const Eigen::Isometry3d& robot_from_cam, const Eigen::Isometry3d& robot_motion,
+    const Eigen::Matrix<double, 6, 6>& cam_covariance);
+
 }  // namespace stereobench
 
 #endif  // STEREOBENCH_KINEMATICS_H_
