@@ -87,10 +87,22 @@ FramesTable ReadFramesCsv(const std::string& path) {
   return t;
 }
 
+// Where ATE, RPE and drift are computed, for the tables' captions.
+constexpr const char* kFileFrameText =
+    "; on each run's trajectory.tum against its groundtruth.tum, in the dataset's ground-truth "
+    "frame (KITTI: camera 0, as poses/NN.txt; EuRoC: the body), as evo gives on the same files";
+
 struct RunData {
   bool ok = false;
   std::string error;  // why it could not be read
+  // world_from_robot from the identity (trajectory_robot.tum, groundtruth_robot.tum): the per-axis
+  // and thesis tables, the plots.
   std::vector<TimedPose> gt, est;
+  // The files in the dataset's ground-truth frame (trajectory.tum, groundtruth.tum: KITTI's camera
+  // 0, EuRoC's body), on which ATE, RPE and drift are computed, so that they are what evo and the
+  // devkit give on the same files and the official poses (a camera 1.65 m above the robot's
+  // origin has another ATE than the robot's origin).
+  std::vector<TimedPose> gt_file, est_file;
   FramesTable frames;
   std::string odometry_note;
   std::optional<AteResult> ate;
@@ -103,16 +115,21 @@ RunData LoadRun(const std::string& dir) {
   RunData d;
   try {
     d.odometry_note = ReadRunManifest(dir).odometry_note;
-    // The robot-frame files (world_from_robot from the identity), whatever frame the dataset's
-    // own files are in: the per-axis table is in the robot's ground-plane axes, and ATE, RPE and
-    // drift do not depend on the world chosen (runs from before they existed have only the
-    // plain files, then in the robot frame).
+    // Runs from before the robot-frame files existed have only the plain files, then in the
+    // robot frame.
     std::error_code ec;
     const bool robot_files = fs::is_regular_file(dir + "/trajectory_robot.tum", ec);
     const std::string suffix = robot_files ? "_robot.tum" : ".tum";
     d.est = ReadTrajectory(dir + "/trajectory" + suffix, TrajectoryFormat::kTum);
     if (fs::is_regular_file(dir + "/groundtruth" + suffix, ec)) {
       d.gt = ReadTrajectory(dir + "/groundtruth" + suffix, TrajectoryFormat::kTum);
+    }
+    d.est_file =
+        robot_files ? ReadTrajectory(dir + "/trajectory.tum", TrajectoryFormat::kTum) : d.est;
+    if (robot_files && fs::is_regular_file(dir + "/groundtruth.tum", ec)) {
+      d.gt_file = ReadTrajectory(dir + "/groundtruth.tum", TrajectoryFormat::kTum);
+    } else {
+      d.gt_file = d.gt;
     }
     d.frames = ReadFramesCsv(dir + "/frames.csv");
   } catch (const std::exception& e) {
@@ -123,17 +140,17 @@ RunData LoadRun(const std::string& dir) {
   if (!d.gt.empty()) {
     // Each metric on its own: a too-short run may allow one and not another.
     try {
-      d.ate = ComputeAte(d.gt, d.est, AteOptions{});
+      d.ate = ComputeAte(d.gt_file, d.est_file, AteOptions{});
     } catch (const Error&) {
     }
     try {
       AteOptions none;
       none.alignment = Alignment::kNone;
-      d.ate_unaligned = ComputeAte(d.gt, d.est, none);
+      d.ate_unaligned = ComputeAte(d.gt_file, d.est_file, none);
     } catch (const Error&) {
     }
     try {
-      d.rpe = ComputeRpe(d.gt, d.est, RpeOptions{});
+      d.rpe = ComputeRpe(d.gt_file, d.est_file, RpeOptions{});
     } catch (const Error&) {
     }
     try {
@@ -438,6 +455,7 @@ Table ReportBuilder::AteTableOf(bool unaligned) const {
                           : "SE(3) Umeyama (rotation and translation, no scale), per run";
   t.averaging = "statistics over all matched poses of a run" + MeanOverSequencesText() +
                 RepeatAveraging(repeats_);
+  t.averaging += kFileFrameText;
   t.run_count = repeats_;
   if (!unaligned) {
     t.note =
@@ -466,6 +484,7 @@ Table ReportBuilder::RpeTableOf() const {
   t.alignment = "none (relative motions)";
   t.averaging = "statistics over all pose pairs 1 frame apart" + MeanOverSequencesText() +
                 RepeatAveraging(repeats_);
+  t.averaging += kFileFrameText;
   t.run_count = repeats_;
   t.AddColumn("Variant", ColumnAlign::kLeft);
   t.AddColumnGroup("Translation", {"RMSE", "Mean", "Max"});
@@ -529,7 +548,7 @@ Table ReportBuilder::KittiDriftTableOf() const {
       const auto drift = [&](const RunData& d) -> std::optional<KittiDriftResult> {
         if (d.gt.empty()) return std::nullopt;
         try {
-          return ComputeKittiDrift(d.gt, d.est, options);
+          return ComputeKittiDrift(d.gt_file, d.est_file, options);
         } catch (const Error&) {
           return std::nullopt;
         }
