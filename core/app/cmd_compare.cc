@@ -34,8 +34,12 @@ int Usage() {
                "  --frame-timeout S    stop a run when one frame takes longer than S seconds\n"
                "                       (default: none); the report names the frame and plugin\n"
                "  --memory-limit-mb M  address-space limit of each run (default: none)\n"
+               "  DIR is locked while the compare runs (DIR/compare.lock, which names the\n"
+               "  holder): a second compare into the same DIR is refused\n"
                "exit status: 0 all runs ok, 1 some runs failed (the report is written),\n"
-               "             2 bad experiment file or option\n");
+               "             2 bad experiment file or option, or DIR in use by another compare\n"
+               "             (the message names its pid, host, experiment and start time),\n"
+               "             5 an output that cannot be written\n");
   return 2;
 }
 
@@ -140,6 +144,9 @@ int CmdCompare(const Args& args) {
     std::fprintf(stderr, "warning: plugin refused: %s\n", r.c_str());
   }
   const ExperimentConfig experiment = LoadExperiment(experiment_file, registry);
+  // Held until the report is written: runs, renders and report are this sweep's alone.
+  const OutputFolderLock lock(options.out_dir,
+                              "'" + experiment.name + "' (" + experiment_file + ")");
 
   options.git_revision = STEREOBENCH_GIT_REVISION;
   options.executable = SelfExecutable();

@@ -16,6 +16,7 @@
 #include <cstdlib>
 #include <ctime>
 #include <fcntl.h>
+#include <filesystem>
 #include <string>
 #include <unistd.h>
 #include <utility>
@@ -40,6 +41,9 @@ int Usage() {
       "              exposure, max_skew_ms, frame_timeout_s, ...\n"
       "  --detect-threads  2 (default): the right image's detection, for matchers that need\n"
       "              right features, on a thread of its own; 1: none\n"
+      "  --record    a new or empty folder, outside --out\n"
+      "  --out       a new or empty folder or a run folder (default runs/live-DATE-TIME),\n"
+      "              outside --record and the camera's image folders\n"
       "  Ctrl-C ends the run cleanly (outputs and recording are written); twice kills it.\n");
   return 2;
 }
@@ -83,6 +87,26 @@ class StopSignal {
   struct sigaction old_int_ = {};
   struct sigaction old_term_ = {};
 };
+
+// The folders of image files named in a --camera spec ("left=DIR/left_%06d.png,right=..."): the
+// existing parent folder of each value.
+std::vector<InputLocation> CameraFolders(const std::string& camera) {
+  std::vector<InputLocation> folders;
+  size_t begin = 0;
+  while (begin <= camera.size()) {
+    size_t end = camera.find(',', begin);
+    if (end == std::string::npos) end = camera.size();
+    const std::string item = camera.substr(begin, end - begin);
+    const size_t eq = item.find('=');
+    const std::filesystem::path value = item.substr(eq == std::string::npos ? 0 : eq + 1);
+    std::error_code ec;
+    if (value.has_parent_path() && std::filesystem::is_directory(value.parent_path(), ec)) {
+      folders.push_back({"--camera " + item, value.parent_path().string()});
+    }
+    begin = end + 1;
+  }
+  return folders;
+}
 
 std::string DefaultOutDir() {
   const std::time_t now = std::time(nullptr);
@@ -241,6 +265,20 @@ int CmdLive(const Args& args) {
                                         "); build target sb_source_live");
   }
   const PipelineConfig pipeline = LoadPipeline(pipeline_file, registry);
+
+  // Before anything is opened or written: the run folder must not hold the recording or the
+  // camera's image files, nor files that are not a run's; a recording starts in an empty folder.
+  std::vector<InputLocation> inputs = CameraFolders(camera);
+  std::string record_dir;
+  for (const auto& [key, value] : settings) {
+    if (key == "record") record_dir = value;
+  }
+  if (!record_dir.empty()) inputs.push_back({"--record " + record_dir, record_dir});
+  RefuseOutputOverlappingInputs("--out", out_dir, inputs);
+  if (!record_dir.empty()) {
+    RefuseNonEmptyFolder("--record", record_dir, "record into a new or empty folder");
+  }
+  RefuseForeignOutputFolder("--out", out_dir, pipeline_file, "choose a new or empty folder");
 
   // The dataset spec is built directly rather than parsed: odometry specs carry '?' and '&' of
   // their own. Every value is still checked against the plugin's declared parameters.

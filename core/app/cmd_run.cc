@@ -26,12 +26,21 @@ int Usage() {
   std::fprintf(stderr,
                "usage: stereobench run PIPELINE --dataset SPEC --out DIR [--max-frames N]\n"
                "                       [--plugin-path DIR]... [--quiet] [--progress bar|lines]\n"
-               "                       [--frame-timeout S] [--detect-threads 1|2]\n"
+               "                       [--frame-timeout S] [--detect-threads 1|2] [--force]\n"
                "  SPEC: synthetic:NAME?seed=N&key=value, native:DIR, kitti:DIR, euroc:DIR\n"
+               "  --out DIR          new, empty, or a run folder (one with manifest.yaml, or only\n"
+               "                     a run's files); never the dataset's folder, inside it or\n"
+               "                     around it. A previous run's files there are removed first\n"
+               "                     (manifest.yaml first); other files are left alone\n"
+               "  --force            write into a DIR that holds other files too (not a run\n"
+               "                     folder); a run's own files there are replaced\n"
                "  --frame-timeout S  stop with exit code 7 when one frame takes longer than S s\n"
                "                     (a hung plugin); the message names the frame and plugin\n"
                "  --detect-threads 2 the right image's detection on a thread of its own (the\n"
-               "                     default; for matchers that need right features), 1: none\n");
+               "                     default; for matchers that need right features), 1: none\n"
+               "exit status: 0 done, 2 bad pipeline, option, spec or --out folder, 3 bad input\n"
+               "             data, 4 plugin failure, 5 an output that cannot be written (the\n"
+               "             message names it; no manifest.yaml then), 7 --frame-timeout\n");
   return 2;
 }
 
@@ -81,6 +90,16 @@ class FrameWatchdog {
   std::thread thread_;
 };
 
+// The folders a dataset spec reads: the location of a file-based source.
+std::vector<InputLocation> DatasetInputs(const DatasetSpec& dataset) {
+  std::vector<InputLocation> inputs;
+  const std::string& source = dataset.source_plugin;
+  if ((source == "native" || source == "kitti" || source == "euroc") && !dataset.location.empty()) {
+    inputs.push_back({"--dataset " + dataset.text, dataset.location});
+  }
+  return inputs;
+}
+
 }  // namespace
 
 int CmdRun(const Args& args) {
@@ -88,6 +107,7 @@ int CmdRun(const Args& args) {
   std::vector<std::string> plugin_dirs;
   RunOptions options;
   double frame_timeout_s = 0;
+  bool force = false;
   for (size_t i = 0; i < args.size(); ++i) {
     const std::string& a = args[i];
     const bool has_value = i + 1 < args.size();
@@ -103,6 +123,8 @@ int CmdRun(const Args& args) {
       if (!ParseNumberFlag("run", a, args[++i], 0.001, &frame_timeout_s)) return 2;
     } else if (a == "--detect-threads" && has_value) {
       if (!ParseDetectThreadsFlag("run", a, args[++i], &options.right_detection_thread)) return 2;
+    } else if (a == "--force") {
+      force = true;
     } else if (a == "--quiet" || a == "-q") {
       options.progress = ProgressMode::kNone;
     } else if (a == "--progress" && has_value) {
@@ -135,6 +157,26 @@ int CmdRun(const Args& args) {
   }
   const PipelineConfig pipeline = LoadPipeline(pipeline_file, registry);
   const DatasetSpec dataset = ParseDatasetSpec(dataset_text, registry);
+  // Before anything is written: the output folder must not hold the input, nor files that are
+  // not a run's (the pipeline file itself may sit there).
+  RefuseOutputOverlappingInputs("--out", out_dir, DatasetInputs(dataset));
+  if (!force) {
+    RefuseForeignOutputFolder("--out", out_dir, pipeline_file,
+                              "choose a new or empty folder, or pass --force to write the run's "
+                              "files into it");
+  }
+  // The map goes into the folder before the manifest, so that a folder with a manifest is
+  // complete, map included; a map that cannot be written fails the run (exit 5).
+  bool exported = false;
+  options.before_manifest = [&exported](const std::string& dir, size_t map_points) {
+    std::vector<ExtraRunFile> files;
+    if (map_points > 0 && ExportRunMap(dir)) {
+      exported = true;
+      const char* frame = "robot world (as map_points.csv)";
+      files = {{"map.ply", frame}, {"map.pcd", frame}};
+    }
+    return files;
+  };
   RunHeartbeat heartbeat;
   RunSummary summary;
   {
@@ -166,9 +208,6 @@ int CmdRun(const Args& args) {
   } else {
     std::printf("ATE        no ground truth in this dataset\n");
   }
-  bool has_map = false;
-  for (const FrameRecord& r : summary.records) has_map |= r.points > 0;
-  const bool exported = has_map && ExportRunMap(out_dir);
   std::printf(
       "results    %s/ (manifest.yaml, trajectory.tum, trajectory.kitti, trajectory_robot.tum, "
       "frames.csv, map_points.csv%s)\n",

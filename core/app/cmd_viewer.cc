@@ -4,6 +4,9 @@
 #include "stereobench/error.h"
 
 #include <cerrno>
+#include <cstdio>
+#include <cstring>
+#include <fcntl.h>
 #include <filesystem>
 #include <string>
 #include <sys/wait.h>
@@ -28,17 +31,67 @@ std::string ViewerPath() {
 bool ExportRunMap(const std::string& run_dir) {
   const std::string viewer = ViewerPath();
   if (viewer.empty() || ::access(viewer.c_str(), X_OK) != 0) return false;
+  const std::string map = run_dir + "/map.ply";
+  // The viewer's stderr comes back through a pipe: its last line is the error of a failed export.
+  int err[2];
+  if (::pipe2(err, O_CLOEXEC) != 0) {
+    throw Error(ErrorCode::kIo, map + ": cannot export the map: pipe: " + std::strerror(errno));
+  }
+  std::vector<std::string> argv_strings = {viewer, "export", run_dir};
+  std::vector<char*> argv;
+  for (std::string& s : argv_strings) argv.push_back(s.data());
+  argv.push_back(nullptr);
+  std::fflush(stdout);
   const pid_t pid = ::fork();
-  if (pid < 0) return false;
   if (pid == 0) {
-    // The viewer reports its own errors; a failed export must not fail the run.
-    ::execl(viewer.c_str(), viewer.c_str(), "export", run_dir.c_str(), static_cast<char*>(nullptr));
+    ::dup2(err[1], 2);
+    ::execv(viewer.c_str(), argv.data());
     ::_exit(127);
+  }
+  const int fork_errno = errno;
+  ::close(err[1]);
+  std::string messages;
+  if (pid > 0) {
+    char buf[4096];
+    for (;;) {
+      const ssize_t n = ::read(err[0], buf, sizeof(buf));
+      if (n > 0) {
+        messages.append(buf, static_cast<size_t>(n));
+      } else if (n == 0 || errno != EINTR) {
+        break;
+      }
+    }
+  }
+  ::close(err[0]);
+  if (pid < 0) {
+    throw Error(ErrorCode::kIo,
+                map + ": cannot export the map: fork: " + std::strerror(fork_errno));
   }
   int status = 0;
   while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
   }
-  return WIFEXITED(status) && WEXITSTATUS(status) == 0;
+  const bool ok = WIFEXITED(status) && WEXITSTATUS(status) == 0;
+  // "stereobench-viewer export: DIR/map.ply: cannot write PLY: File too large": the last line
+  // becomes this command's one error; what came before it (warnings) is passed on.
+  while (!messages.empty() && (messages.back() == '\n' || messages.back() == ' ')) {
+    messages.pop_back();
+  }
+  std::string passed_on = messages, last;
+  if (!ok) {
+    const size_t newline = messages.rfind('\n');
+    passed_on = newline == std::string::npos ? "" : messages.substr(0, newline);
+    last = newline == std::string::npos ? messages : messages.substr(newline + 1);
+  }
+  if (!passed_on.empty()) std::fprintf(stderr, "%s\n", passed_on.c_str());
+  if (ok) return true;
+  const std::string prefix = "stereobench-viewer export: ";
+  if (last.rfind(prefix, 0) == 0) last = last.substr(prefix.size());
+  if (last.empty()) {
+    last = map + ": not written: " + viewer + " export " +
+           (WIFSIGNALED(status) ? "was killed by signal " + std::to_string(WTERMSIG(status))
+                                : "exited with " + std::to_string(WEXITSTATUS(status)));
+  }
+  throw Error(ErrorCode::kIo, last);
 }
 
 int CmdViewer(const std::string& subcommand, const Args& args) {

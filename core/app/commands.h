@@ -33,8 +33,34 @@ bool ParseNumberFlag(const char* command, const std::string& flag, const std::st
 // it; anything else is refused as ParseIntegerFlag does.
 bool ParseDetectThreadsFlag(const char* command, const std::string& flag, const std::string& text,
                             bool* right_detection_thread);
-// Writes RUN_DIR/map.ply and map.pcd with stereobench-viewer when it is built; false otherwise.
+// Writes RUN_DIR/map.ply and map.pcd with stereobench-viewer (cmd_viewer.cc): true once they are
+// written, false when the viewer is not built. Throws Error(kIo) with the viewer's message
+// ("RUN_DIR/map.ply: cannot write PLY: No space left on device") when it cannot write them.
 bool ExportRunMap(const std::string& run_dir);
+
+// Checks of output folders against what would be lost by writing into them (run, live;
+// cmd_flags.cc). Each throws Error(kConfig), so that the command exits 2 before it writes
+// anything, with a message that names the flag, the folder and what is in the way.
+//
+// A folder or file that a command reads, as the user named it ("--dataset native:/data/s1") and
+// its path.
+struct InputLocation {
+  std::string what;
+  std::string path;
+};
+// Refuses an output folder that is, contains or lies inside one of `inputs` (the paths compared
+// after std::filesystem::weakly_canonical, so that "D", "./D/" and a link to D are one folder).
+void RefuseOutputOverlappingInputs(const std::string& out_flag, const std::string& out_dir,
+                                   const std::vector<InputLocation>& inputs);
+// Refuses an output folder that exists, is not empty and is not a run folder: a run folder holds
+// manifest.yaml, or nothing but the files a run owns (RunFolderFiles() in host/run_outputs.h and
+// their temporaries) and `own_file` (the pipeline file when it sits there; "" for none). The
+// message names the folder and its first entry that is not the run's, then `advice`.
+void RefuseForeignOutputFolder(const std::string& out_flag, const std::string& out_dir,
+                               const std::string& own_file, const std::string& advice);
+// Refuses a folder that exists and is not empty (live --record: a recording starts from nothing).
+void RefuseNonEmptyFolder(const std::string& flag, const std::string& dir,
+                          const std::string& advice);
 
 }  // namespace stereobench
 

@@ -16,6 +16,7 @@
 #include <filesystem>
 #include <fstream>
 #include <memory>
+#include <sys/file.h>
 #include <sys/prctl.h>
 #include <sys/resource.h>
 #include <sys/wait.h>
@@ -284,6 +285,65 @@ RunManifestSummary ReadRunManifest(const std::string& run_dir) {
   return m;
 }
 
+OutputFolderLock::OutputFolderLock(const std::string& dir, const std::string& experiment)
+    : path_(dir + "/compare.lock") {
+  EnsureWritableDir(dir);
+  fd_ = ::open(path_.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+  if (fd_ < 0) {
+    throw Error(ErrorCode::kIo, path_ + ": cannot open the lock file: " + std::strerror(errno));
+  }
+  if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
+    const int lock_errno = errno;
+    // The holder wrote who it is right after taking the lock.
+    std::string holder(4096, '\0');
+    const ssize_t n = ::pread(fd_, holder.data(), holder.size(), 0);
+    holder.resize(n > 0 ? static_cast<size_t>(n) : 0);
+    while (!holder.empty() && (holder.back() == '\n' || holder.back() == ' ')) holder.pop_back();
+    ::close(fd_);
+    fd_ = -1;
+    if (lock_errno != EWOULDBLOCK) {
+      throw Error(ErrorCode::kIo, path_ + ": cannot lock: " + std::strerror(lock_errno));
+    }
+    throw Error(ErrorCode::kConfig,
+                dir + ": in use by another compare (" +
+                    (holder.empty() ? std::string("it has not said who it is yet") : holder) +
+                    "; lock " + path_ + "): wait for it to end, or choose another --out");
+  }
+  char host[256] = "unknown";
+  if (::gethostname(host, sizeof(host)) != 0) std::snprintf(host, sizeof(host), "unknown");
+  host[sizeof(host) - 1] = '\0';
+  char started[64];
+  const std::time_t now = std::time(nullptr);
+  std::tm utc{};
+  ::gmtime_r(&now, &utc);
+  std::strftime(started, sizeof(started), "%Y-%m-%dT%H:%M:%SZ", &utc);
+  const std::string text = "pid " + std::to_string(::getpid()) + " on host " + host +
+                           ", experiment " + experiment + ", started " + started + "\n";
+  const auto fail = [this](const char* what) {
+    const std::string reason = std::strerror(errno);
+    ::close(fd_);
+    fd_ = -1;
+    throw Error(ErrorCode::kIo, path_ + ": cannot " + what + ": " + reason);
+  };
+  if (::ftruncate(fd_, 0) != 0) fail("write the lock file");
+  size_t written = 0;
+  while (written < text.size()) {
+    const ssize_t w =
+        ::pwrite(fd_, text.data() + written, text.size() - written, static_cast<off_t>(written));
+    if (w < 0 && errno == EINTR) continue;
+    if (w == 0) errno = EIO;
+    if (w <= 0) fail("write the lock file");
+    written += static_cast<size_t>(w);
+  }
+}
+
+OutputFolderLock::~OutputFolderLock() {
+  if (fd_ < 0) return;
+  // Emptied while still held: whoever takes it next writes itself in.
+  [[maybe_unused]] const int truncated = ::ftruncate(fd_, 0);
+  ::close(fd_);
+}
+
 const char* ToString(RunState state) {
   switch (state) {
     case RunState::kOk:
@@ -415,8 +475,9 @@ CompareResult RunCompare(const ExperimentConfig& experiment, const CompareOption
       const ExperimentVariant& variant = experiment.variants[run.variant];
       const ExperimentSequence& sequence = experiment.sequences[run.sequence];
       ChildOptions child;
+      // --force: the folder holds the sweep's own log.txt and run_key.txt beside the run's files.
       child.argv = {exe,     "run",   variant.path, "--dataset", sequence.resolved_spec,
-                    "--out", run.dir, "--quiet"};
+                    "--out", run.dir, "--quiet",    "--force"};
       for (const std::string& d : options.plugin_dirs) {
         child.argv.push_back("--plugin-path");
         child.argv.push_back(d);

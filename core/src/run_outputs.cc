@@ -1,5 +1,6 @@
 #include "stereobench/host/run_outputs.h"
 
+#include "stereobench/error.h"
 #include "stereobench/host/atomic_file.h"
 #include "stereobench/host/runner.h"
 #include "stereobench/host/trajectory_io.h"
@@ -8,8 +9,11 @@
 #include <opencv2/core/version.hpp>
 #include <yaml-cpp/yaml.h>
 
+#include <cerrno>
 #include <cstdio>
+#include <cstring>
 #include <ctime>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <thread>
@@ -22,10 +26,68 @@
 namespace stereobench {
 namespace {
 
+namespace fs = std::filesystem;
+
+// The names of a run folder's files: the writer below, the manifest's file list and
+// RunFolderFiles() (the cleanup before a run, `run --out`'s check of the folder) use these.
+constexpr char kManifest[] = "manifest.yaml";
+constexpr char kTrajectoryTum[] = "trajectory.tum";
+constexpr char kTrajectoryKitti[] = "trajectory.kitti";
+constexpr char kTrajectoryRobot[] = "trajectory_robot.tum";
+constexpr char kGroundtruthTum[] = "groundtruth.tum";
+constexpr char kGroundtruthKitti[] = "groundtruth.kitti";
+constexpr char kGroundtruthRobot[] = "groundtruth_robot.tum";
+constexpr char kFramesCsv[] = "frames.csv";
+constexpr char kMapPointsCsv[] = "map_points.csv";
+// Exported by `stereobench run` through RunManifestInputs::before_manifest (the viewer's PCL).
+constexpr char kMapPly[] = "map.ply";
+constexpr char kMapPcd[] = "map.pcd";
+
 std::string Fixed(double v, int digits) {
   char buf[64];
   std::snprintf(buf, sizeof(buf), "%.*f", digits, v);
   return buf;
+}
+
+// `text` with every byte that is not part of a well-formed UTF-8 sequence (a stray continuation
+// byte, a cut sequence, an overlong form, a surrogate, a code point past U+10FFFF) replaced by
+// U+FFFD. yaml-cpp writes plain scalars as they are: a Latin-1 description or a non-UTF-8 path
+// would make manifest.yaml invalid YAML for strict parsers.
+std::string ValidUtf8(const std::string& text) {
+  std::string out;
+  out.reserve(text.size());
+  const size_t n = text.size();
+  for (size_t i = 0; i < n;) {
+    const unsigned char c = static_cast<unsigned char>(text[i]);
+    size_t length = 0;
+    unsigned char lo = 0x80, hi = 0xBF;  // allowed range of the second byte
+    if (c < 0x80) {
+      length = 1;
+    } else if (c >= 0xC2 && c <= 0xDF) {
+      length = 2;
+    } else if (c >= 0xE0 && c <= 0xEF) {
+      length = 3;
+      if (c == 0xE0) lo = 0xA0;  // overlong
+      if (c == 0xED) hi = 0x9F;  // surrogates
+    } else if (c >= 0xF0 && c <= 0xF4) {
+      length = 4;
+      if (c == 0xF0) lo = 0x90;  // overlong
+      if (c == 0xF4) hi = 0x8F;  // past U+10FFFF
+    }
+    bool ok = length > 0 && i + length <= n;
+    for (size_t k = 1; ok && k < length; ++k) {
+      const unsigned char b = static_cast<unsigned char>(text[i + k]);
+      ok = k == 1 ? (b >= lo && b <= hi) : (b >= 0x80 && b <= 0xBF);
+    }
+    if (ok) {
+      out.append(text, i, length);
+      i += length;
+    } else {
+      out += "\xEF\xBF\xBD";  // U+FFFD for the first byte; resynchronise on the next
+      ++i;
+    }
+  }
+  return out;
 }
 
 std::string UtcNow() {
@@ -36,6 +98,47 @@ std::string UtcNow() {
 }
 
 }  // namespace
+
+const std::vector<std::string>& RunFolderFiles() {
+  static const std::vector<std::string> files = {
+      kManifest,         kTrajectoryTum,  kTrajectoryKitti,
+      kTrajectoryRobot,  kGroundtruthTum, kGroundtruthKitti,
+      kGroundtruthRobot, kFramesCsv,      kMapPointsCsv,
+      kMapPly,           kMapPcd};
+  return files;
+}
+
+bool IsRunFolderFile(const std::string& file_name) {
+  for (const std::string& f : RunFolderFiles()) {
+    if (file_name == f) return true;
+    // WriteFileAtomic's and the map export's "<name>.tmp.<pid>".
+    const std::string tmp = f + ".tmp.";
+    if (file_name.size() > tmp.size() && file_name.compare(0, tmp.size(), tmp) == 0) return true;
+  }
+  return false;
+}
+
+void RemoveRunFolderFiles(const std::string& dir) {
+  const auto remove = [&](const fs::path& path) {
+    if (::unlink(path.c_str()) != 0 && errno != ENOENT) {
+      throw Error(ErrorCode::kIo, path.string() + ": cannot remove the previous run's file: " +
+                                      std::strerror(errno));
+    }
+  };
+  // The manifest first: from here on the folder does not read as a complete run.
+  remove(fs::path(dir) / kManifest);
+  std::error_code ec;
+  if (!fs::is_directory(dir, ec)) return;
+  std::vector<fs::path> owned;
+  for (fs::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) {
+    std::error_code type_ec;
+    if (IsRunFolderFile(it->path().filename().string()) && !it->is_directory(type_ec)) {
+      owned.push_back(it->path());
+    }
+  }
+  if (ec) throw Error(ErrorCode::kIo, dir + ": cannot list the folder: " + ec.message());
+  for (const fs::path& path : owned) remove(path);
+}
 
 std::string CpuDescription() {
   std::ifstream in("/proc/cpuinfo");
@@ -127,17 +230,22 @@ std::string FormatFramesCsv(const RunSummary& summary) {
 void WriteRunFolder(const RunSummary& summary, const std::vector<MapPoint>& map,
                     const RunManifestInputs& inputs) {
   const std::string& dir = summary.out_dir;
+  const auto path = [&dir](const char* name) { return dir + "/" + name; };
+  // Nothing of a previous run in this folder may stay beside this one's files: its manifest goes
+  // first, then every file a run writes (a run without ground truth after one with it, a run
+  // without a map after one with it), then the temporaries of a killed writer.
+  RemoveRunFolderFiles(dir);
   const std::vector<TimedPose> estimate = EstimateInFileFrame(summary);
-  WriteFileAtomic(dir + "/trajectory.tum", FormatTum(estimate));
-  WriteFileAtomic(dir + "/trajectory.kitti", FormatKitti(estimate));
-  WriteFileAtomic(dir + "/trajectory_robot.tum", FormatTum(summary.estimate));
+  WriteFileAtomic(path(kTrajectoryTum), FormatTum(estimate));
+  WriteFileAtomic(path(kTrajectoryKitti), FormatKitti(estimate));
+  WriteFileAtomic(path(kTrajectoryRobot), FormatTum(summary.estimate));
   if (!summary.groundtruth.empty()) {
     const std::vector<TimedPose> groundtruth = GroundtruthInFileFrame(summary);
-    WriteFileAtomic(dir + "/groundtruth.tum", FormatTum(groundtruth));
-    WriteFileAtomic(dir + "/groundtruth.kitti", FormatKitti(groundtruth));
-    WriteFileAtomic(dir + "/groundtruth_robot.tum", FormatTum(summary.groundtruth));
+    WriteFileAtomic(path(kGroundtruthTum), FormatTum(groundtruth));
+    WriteFileAtomic(path(kGroundtruthKitti), FormatKitti(groundtruth));
+    WriteFileAtomic(path(kGroundtruthRobot), FormatTum(summary.groundtruth));
   }
-  WriteFileAtomic(dir + "/frames.csv", FormatFramesCsv(summary));
+  WriteFileAtomic(path(kFramesCsv), FormatFramesCsv(summary));
   {
     std::ostringstream os;
     os << "x_m,y_m,z_m,origin,frame\n";
@@ -145,8 +253,12 @@ void WriteRunFolder(const RunSummary& summary, const std::vector<MapPoint>& map,
       os << Fixed(p.world.x(), 4) << ',' << Fixed(p.world.y(), 4) << ',' << Fixed(p.world.z(), 4)
          << ',' << p.origin << ',' << p.frame << '\n';
     }
-    WriteFileAtomic(dir + "/map_points.csv", os.str());
+    WriteFileAtomic(path(kMapPointsCsv), os.str());
   }
+  // What the caller writes beside them (the map export) comes before the manifest too.
+  const std::vector<ExtraRunFile> extra = inputs.before_manifest
+                                              ? inputs.before_manifest(dir, map.size())
+                                              : std::vector<ExtraRunFile>{};
 
   YAML::Emitter y;
   y << YAML::BeginMap;
@@ -204,36 +316,32 @@ void WriteRunFolder(const RunSummary& summary, const std::vector<MapPoint>& map,
   y << YAML::Key << "peak_rss_kb" << YAML::Value << summary.peak_rss_kb;
   y << YAML::Key << "map_points" << YAML::Value << map.size();
   y << YAML::Key << "motion_prior" << YAML::Value << summary.motion_prior;
-  y << YAML::Key << "files" << YAML::Value << YAML::Flow << YAML::BeginSeq << "trajectory.tum"
-    << "trajectory.kitti"
-    << "trajectory_robot.tum"
-    << "frames.csv"
-    << "map_points.csv";
-  if (!summary.groundtruth.empty()) {
-    y << "groundtruth.tum"
-      << "groundtruth.kitti"
-      << "groundtruth_robot.tum";
-  }
+  y << YAML::Key << "files" << YAML::Value << YAML::Flow << YAML::BeginSeq << kTrajectoryTum
+    << kTrajectoryKitti << kTrajectoryRobot << kFramesCsv << kMapPointsCsv;
+  if (!summary.groundtruth.empty()) y << kGroundtruthTum << kGroundtruthKitti << kGroundtruthRobot;
+  for (const ExtraRunFile& f : extra) y << f.name;
   y << YAML::EndSeq;
   // Which frame each file is in.
   const std::string file_frame = summary.convention.frame + ": " + summary.convention.description;
   const std::string robot_frame =
       "robot: world_from_robot (x forward, y left, z up), the world at the first frame's robot";
   y << YAML::Key << "file_frames" << YAML::Value << YAML::BeginMap;
-  y << YAML::Key << "trajectory.tum" << YAML::Value << file_frame;
-  y << YAML::Key << "trajectory.kitti" << YAML::Value << file_frame;
-  y << YAML::Key << "trajectory_robot.tum" << YAML::Value << robot_frame;
+  y << YAML::Key << kTrajectoryTum << YAML::Value << file_frame;
+  y << YAML::Key << kTrajectoryKitti << YAML::Value << file_frame;
+  y << YAML::Key << kTrajectoryRobot << YAML::Value << robot_frame;
   if (!summary.groundtruth.empty()) {
-    y << YAML::Key << "groundtruth.tum" << YAML::Value << file_frame;
-    y << YAML::Key << "groundtruth.kitti" << YAML::Value << file_frame;
-    y << YAML::Key << "groundtruth_robot.tum" << YAML::Value << robot_frame;
+    y << YAML::Key << kGroundtruthTum << YAML::Value << file_frame;
+    y << YAML::Key << kGroundtruthKitti << YAML::Value << file_frame;
+    y << YAML::Key << kGroundtruthRobot << YAML::Value << robot_frame;
   }
-  y << YAML::Key << "frames.csv" << YAML::Value << robot_frame;
-  y << YAML::Key << "map_points.csv" << YAML::Value << "robot world (as trajectory_robot.tum)";
+  y << YAML::Key << kFramesCsv << YAML::Value << robot_frame;
+  y << YAML::Key << kMapPointsCsv << YAML::Value << "robot world (as trajectory_robot.tum)";
+  for (const ExtraRunFile& f : extra) y << YAML::Key << f.name << YAML::Value << f.frame;
   y << YAML::EndMap;
   y << YAML::EndMap;
   y << YAML::EndMap;
-  WriteFileAtomic(dir + "/manifest.yaml", std::string(y.c_str()) + "\n");
+  // Free text (description, command line, paths, metadata) as valid UTF-8.
+  WriteFileAtomic(path(kManifest), ValidUtf8(y.c_str()) + "\n");
 }
 
 }  // namespace stereobench

@@ -8,6 +8,7 @@
 
 #include <array>
 #include <chrono>
+#include <csignal>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -15,6 +16,8 @@
 #include <sstream>
 #include <string>
 #include <sys/wait.h>
+#include <thread>
+#include <unistd.h>
 #include <vector>
 
 namespace stereobench {
@@ -300,6 +303,65 @@ TEST(CompareCommand, RepeatsGiveMeanAndStdAndRendersAreEmbedded) {
   } else {
     EXPECT_NE(md.find("Renders skipped"), std::string::npos);
   }
+}
+
+// Two compares into one --out at once wrote their runs and reports over each other: with two
+// different experiments, report B showed A's numbers. The first holds the folder for the whole
+// sweep (a lock on DIR/compare.lock); a second is refused before it runs anything, exit 2, with a
+// message naming the holder, and has the folder once the holder has ended, however it ended.
+TEST(CompareCommand, SecondCompareIntoABusyFolderIsRefusedAndNamesTheHolder) {
+  const std::string dir = FreshDir("lock");
+  const std::string out = dir + "/out";
+  std::ofstream(dir + "/a.yaml") << "name: lock-a\n"
+                                 << "sequences: [ { spec: \"" << kSeq1 << "\", label: s1 } ]\n"
+                                 << "variants: [ " COMPARE_FIXTURE_DIR "/hang.yaml ]\n"
+                                 << "tables: [ ate ]\n";
+  std::ofstream(dir + "/b.yaml") << "name: lock-b\n"
+                                 << "sequences: [ { spec: \"" << kSeq1 << "\", label: s1 } ]\n"
+                                 << "variants: [ " SB_SOURCE_DIR "/pipelines/encoder-only.yaml ]\n"
+                                 << "tables: [ ate ]\n";
+  // A: its one run hangs in the fusion plugin at frame 3 until A is killed.
+  const std::string a_command =
+      "cd " SB_SOURCE_DIR " && STEREOBENCH_CACHE_DIR=" + BuildDir() +
+      "/cache exec " STEREOBENCH_BINARY " compare " + dir + "/a.yaml --out " + out +
+      " --plugin-path " COMPARE_TEST_PLUGIN_DIR " --run-timeout 120 > " + dir + "/a.log 2>&1";
+  const pid_t a = ::fork();
+  if (a == 0) {
+    ::execl("/bin/sh", "sh", "-c", a_command.c_str(), static_cast<char*>(nullptr));
+    ::_exit(127);
+  }
+  ASSERT_GT(a, 0);
+  // A's run has started once its log exists; A holds the folder from before that.
+  bool started = false;
+  for (int i = 0; i < 600 && !started; ++i) {
+    started = fs::exists(out + "/runs/hang/s1/log.txt");
+    if (!started) std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  const Result b = started ? Stereobench("compare " + dir + "/b.yaml --out " + out) : Result{};
+  ::kill(a, SIGKILL);
+  int status = 0;
+  ::waitpid(a, &status, 0);
+  ASSERT_TRUE(started) << Slurp(dir + "/a.log");
+
+  EXPECT_EQ(b.exit_code, 2) << b.output;
+  char host[256] = "";
+  ::gethostname(host, sizeof(host) - 1);
+  EXPECT_NE(
+      b.output.find(out + ": in use by another compare (pid " + std::to_string(a) + " on host " +
+                    host + ", experiment 'lock-a' (" + dir + "/a.yaml), started 20"),
+      std::string::npos)
+      << b.output;
+  EXPECT_NE(b.output.find("lock " + out + "/compare.lock"), std::string::npos) << b.output;
+  // B ran nothing and wrote no report.
+  EXPECT_FALSE(fs::exists(out + "/runs/encoder-only"));
+  EXPECT_FALSE(fs::exists(out + "/report.md"));
+
+  // A was killed, not ended cleanly: the folder is free all the same.
+  const Result again = Stereobench("compare " + dir + "/b.yaml --out " + out);
+  EXPECT_EQ(again.exit_code, 0) << again.output;
+  EXPECT_NE(again.output.find("runs       1 ok, 0 skipped, 0 failed"), std::string::npos)
+      << again.output;
+  EXPECT_NE(Slurp(out + "/report.md").find("encoder-only"), std::string::npos);
 }
 
 TEST(CompareCommand, ExperimentErrorsExitWith2AndTheirPositions) {

@@ -23,3 +23,16 @@ if(all_plugins)
 endif()
 target_compile_definitions(e2e_conventions_test PRIVATE
   SB_SOURCE_DIR="${PROJECT_SOURCE_DIR}" SB_BINARY_DIR="${CMAKE_BINARY_DIR}")
+# What run, live and export write and where (issue #21): inputs and users' files kept, reruns that
+# never mix two runs, failed writes (the map included) that fail the run, the manifest last.
+stereobench_add_test(e2e_output_safety_test SOURCES output_safety_test.cc LIBS stereobench::core
+  yaml-cpp)
+add_dependencies(e2e_output_safety_test stereobench)
+if(all_plugins)
+  add_dependencies(e2e_output_safety_test ${all_plugins})
+endif()
+if(TARGET stereobench-viewer)
+  add_dependencies(e2e_output_safety_test stereobench-viewer)
+endif()
+target_compile_definitions(e2e_output_safety_test PRIVATE
+  SB_SOURCE_DIR="${PROJECT_SOURCE_DIR}" SB_BINARY_DIR="${CMAKE_BINARY_DIR}")

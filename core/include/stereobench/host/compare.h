@@ -2,6 +2,8 @@
 // child process `stereobench run ... --quiet`, several at a time, with crash isolation.
 //
 // Layout of the output folder:
+//   DIR/compare.lock                         held (flock) by the compare writing into DIR; it
+//                                            says who that is (OutputFolderLock)
 //   DIR/runs/<variant>/<sequence>[/rep-N]/   one run folder (manifest.yaml, trajectory.tum, ...)
 //                                            plus log.txt (the child's stdout and stderr) and
 //                                            run_key.txt (what the run was made from)
@@ -99,6 +101,31 @@ struct RunManifestSummary {
 };
 // Throws Error(kInput) naming the file when it cannot be read or parsed.
 RunManifestSummary ReadRunManifest(const std::string& run_dir);
+
+// ---------------------------------------------------------------------------------------------
+// The output folder's lock.
+
+// One compare at a time in an output folder: two sweeps into one folder would write their runs
+// and reports over each other (report B showing A's numbers). An exclusive flock(2) on
+// DIR/compare.lock, held while the object lives (the system releases it when the process ends,
+// however it ends), with the holder written into the file: "pid 1234 on host lab-pc, experiment
+// 'kim-table1' (pipelines/experiments/kim-table1.yaml), started 2024-05-01T10:00:00Z".
+class OutputFolderLock {
+ public:
+  // Creates `dir` when missing and takes the lock; `experiment` describes the holder's sweep.
+  // Throws Error(kConfig) (exit 2) naming the holder when another process holds it, Error(kIo)
+  // naming the lock file when it cannot be created, locked or written.
+  OutputFolderLock(const std::string& dir, const std::string& experiment);
+  ~OutputFolderLock();  // empties the file and releases the lock
+  OutputFolderLock(const OutputFolderLock&) = delete;
+  OutputFolderLock& operator=(const OutputFolderLock&) = delete;
+
+  const std::string& path() const { return path_; }
+
+ private:
+  std::string path_;
+  int fd_ = -1;
+};
 
 // ---------------------------------------------------------------------------------------------
 // The sweep.

@@ -7,6 +7,7 @@
 #include "stereobench/host/dataset_spec.h"
 #include "stereobench/host/loader.h"
 #include "stereobench/host/pipeline_config.h"
+#include "stereobench/host/run_outputs.h"
 #include "stereobench/types.h"
 
 #include <cstdint>
@@ -65,6 +66,10 @@ struct RunOptions {
   std::function<void(const struct FrameRecord&)> on_frame;
   // Updated as the run goes, when non-null (see RunHeartbeat).
   RunHeartbeat* heartbeat = nullptr;
+  // Passed to WriteRunFolder (RunManifestInputs::before_manifest): files the caller writes into
+  // the run folder before the manifest (`stereobench run`'s map export). May be empty.
+  std::function<std::vector<ExtraRunFile>(const std::string& dir, size_t map_points)>
+      before_manifest;
 };
 
 // Per-frame record; one row of frames.csv.

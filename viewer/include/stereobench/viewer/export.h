@@ -15,9 +15,12 @@ struct ExportResult {
   size_t num_points = 0;
 };
 
-// Writes out_dir/map.ply and out_dir/map.pcd (each to "<name>.tmp.<pid>" then renamed; out_dir
-// is created). Throws Error(kInput) when the run has no map_points.csv or it holds no points (PCL
-// cannot write an empty cloud), Error(kIo) when a file cannot be written.
+// Writes out_dir/map.ply and out_dir/map.pcd (out_dir is created), each to "<name>.tmp.<pid>",
+// flushed to the disk (fsync) and read back as the cloud before it is renamed into place: PCL's
+// PLY writer does not report a short write, so a full disk would otherwise leave a cut file that
+// looks whole. Throws Error(kInput) when the run has no map_points.csv or it holds no points (PCL
+// cannot write an empty cloud), Error(kIo) naming the file and the system's reason ("No space
+// left on device") when a file cannot be written; no temporary is left behind then.
 ExportResult ExportMapCloud(const RunData& run, const std::string& out_dir);
 
 }  // namespace stereobench::viewer
