@@ -14,6 +14,8 @@
 #include <cstdlib>
 #include <optional>
 #include <string>
+#include <tuple>
+#include <utility>
 #include <vector>
 
 namespace stereobench {
@@ -275,6 +277,86 @@ std::vector<TimedPose> KittiFileMatrices(const std::string& path,
   return out;
 }
 
+// The first metric that has data but is not a finite number ("ATE translation [m] rmse = inf"),
+// or "": huge coordinates in a file overflow the sums of squares to inf (and inf - inf to NaN).
+std::string NonFiniteMetric(const AteResult& ate, const RpeResult& rpe,
+                            const std::optional<RpeResult>& rpe_dist, const KittiDriftResult& kitti,
+                            const PaperAxisErrors& axis) {
+  std::string found;
+  const auto check = [&found](const std::string& name, double v) {
+    if (found.empty() && !std::isfinite(v)) found = name + " = " + Num(v, "%g");
+  };
+  const auto stats = [&check](const std::string& name, const ErrorStats& e) {
+    if (e.count == 0) return;  // no data: NaN by definition, printed as n/a
+    for (const auto& [field, v] : {std::pair<const char*, double>{"rmse", e.rmse},
+                                   {"mean", e.mean},
+                                   {"median", e.median},
+                                   {"std", e.std},
+                                   {"min", e.min},
+                                   {"max", e.max}}) {
+      check(name + " " + field, v);
+    }
+  };
+  const auto axis_stats = [&check](const std::string& name, const AxisErrorStats& e) {
+    if (e.count == 0) return;
+    check(name + " average", e.average_mm);
+    check(name + " max |e|", e.max_abs_mm);
+    check(name + " rmse", e.rmse_mm);
+    check(name + " std", e.std_mm);
+  };
+  check("ATE alignment scale", ate.transform.scale);
+  stats("ATE translation [m]", ate.translation_m);
+  stats("ATE rotation [deg]", ate.rotation_deg);
+  stats("RPE translation [m]", rpe.translation_m);
+  stats("RPE rotation [deg]", rpe.rotation_deg);
+  if (rpe_dist) {
+    stats("RPE (distance) translation [m]", rpe_dist->translation_m);
+    stats("RPE (distance) rotation [deg]", rpe_dist->rotation_deg);
+  }
+  if (kitti.has_segments()) {
+    check("KITTI t_err [%]", kitti.t_err_percent);
+    check("KITTI r_err [deg/100 m]", kitti.r_err_deg_per_100m);
+  }
+  axis_stats("per-axis x [mm]", axis.x);
+  axis_stats("per-axis y [mm]", axis.y);
+  return found;
+}
+
+// The pose of both files farthest from its origin: the likely bad input behind a non-finite
+// metric, as "--est FILE: pose 4 of 60 (t = 0.3 s) at (1e+300, 0, 0) m".
+std::string LargestPose(const std::string& gt_path, const std::vector<TimedPose>& gt,
+                        const std::string& est_path, const std::vector<TimedPose>& est) {
+  std::string where;
+  double largest = -1;
+  for (const auto& [flag, path, poses] :
+       {std::make_tuple("--gt", &gt_path, &gt), std::make_tuple("--est", &est_path, &est)}) {
+    for (size_t i = 0; i < poses->size(); ++i) {
+      const Eigen::Vector3d t = (*poses)[i].pose.translation();
+      const double size = t.allFinite() ? t.cwiseAbs().maxCoeff() : HUGE_VAL;
+      if (!(size > largest)) continue;
+      largest = size;
+      char text[160];
+      std::snprintf(text, sizeof(text), "pose %zu of %zu (t = %.9g s) at (%g, %g, %g) m", i + 1,
+                    poses->size(), (*poses)[i].t_ns * 1e-9, t.x(), t.y(), t.z());
+      where = std::string(flag) + " " + *path + ": " + text;
+    }
+  }
+  return where;
+}
+
+// No number is printed when one of them is inf or NaN (`bad` names it): they would all be
+// meaningless. Throws Error(kInput) naming the metric and the likely bad pose.
+void RefuseNonFinite(const EvalArgs& a, const std::vector<TimedPose>& gt,
+                     const std::vector<TimedPose>& est, const std::string& bad) {
+  if (bad.empty()) return;
+  throw Error(ErrorCode::kInput,
+              bad +
+                  ": the metrics are not finite numbers, most likely because of a pose with "
+                  "huge coordinates; the pose farthest from its origin is " +
+                  LargestPose(a.gt_path, gt, a.est_path, est) +
+                  ". Check that file (units, a corrupt or misparsed line)");
+}
+
 std::string LengthsText(const std::vector<double>& lengths) {
   std::string out;
   for (size_t i = 0; i < lengths.size(); ++i) out += (i ? "," : "") + Num(lengths[i], "%g");
@@ -323,6 +405,8 @@ int CmdEval(const Args& args) {
     o.delta = *a.rpe_distance_m;
     rpe_dist = ComputeRpe(gt, est, o);
   }
+  // Before the body-frame check, whose directions such a pose would decide.
+  RefuseNonFinite(a, gt, est, NonFiniteMetric(ate, rpe, rpe_dist, {}, {}));
   // After ATE, which names a failed association; before any number is printed.
   const BodyFrameCheck frames = CheckBodyFrames(gt, est, a.max_dt_ns);
   const bool frame_mismatch = frames.decidable && frames.angle_deg > kBodyFrameMaxAngleDeg;
@@ -372,6 +456,7 @@ int CmdEval(const Args& args) {
       ComputeKittiDrift(gt_file_matrices ? KittiFileMatrices(a.gt_path, gt) : gt,
                         est_file_matrices ? KittiFileMatrices(a.est_path, est) : est, a.kitti);
   const PaperAxisErrors axis = ComputePaperAxisErrors(gt, est, a.max_dt_ns, robot_from_body);
+  RefuseNonFinite(a, gt, est, NonFiniteMetric(ate, rpe, rpe_dist, kitti, axis));
 
   if (a.json) {
     std::string j = "{\n";

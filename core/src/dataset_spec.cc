@@ -4,6 +4,7 @@
 #include "stereobench/host/fault_injection.h"
 #include "stereobench/host/loader.h"
 #include "stereobench/host/pipeline_config.h"
+#include "yaml_diagnostics.h"
 
 #include <algorithm>
 #include <filesystem>
@@ -35,8 +36,10 @@ std::vector<std::string> Split(const std::string& text, char separator) {
 
 }  // namespace
 
+using internal::Shown;
+
 DatasetSpec ParseDatasetSpec(const std::string& text, const PluginCatalog& catalog) {
-  const std::string where = "dataset '" + text + "'";
+  const std::string where = "dataset '" + Shown(text) + "'";
   DatasetSpec spec;
   spec.text = text;
   // The file system stops a path at a NUL byte: "/\0x" would open "/" as a native folder. The
@@ -44,7 +47,7 @@ DatasetSpec ParseDatasetSpec(const std::string& text, const PluginCatalog& catal
   if (text.find('\0') != std::string::npos) {
     std::string shown;
     for (char c : text) shown += c == '\0' ? std::string("\\0") : std::string(1, c);
-    throw Error(ErrorCode::kConfig, "dataset '" + shown + "': contains a NUL byte");
+    throw Error(ErrorCode::kConfig, "dataset '" + Shown(shown) + "': contains a NUL byte");
   }
 
   // NAME ends at the first ':' (or at '?' for a spec with no location: `synthetic?seed=2`).
@@ -75,6 +78,10 @@ DatasetSpec ParseDatasetSpec(const std::string& text, const PluginCatalog& catal
   const StereobenchPluginInfo* info = catalog.Find(SB_KIND_SOURCE, spec.source_plugin);
   std::vector<std::string> names;
   for (const StereobenchPluginInfo* s : catalog.OfKind(SB_KIND_SOURCE)) names.push_back(s->name);
+  if (const std::string too_long = internal::TooLongName(spec.source_plugin); !too_long.empty()) {
+    throw Error(ErrorCode::kConfig, where + ": expected the name of a source plugin (installed: " +
+                                        ListNames(catalog, SB_KIND_SOURCE) + "), got " + too_long);
+  }
   if (info == nullptr) {
     throw Error(ErrorCode::kConfig, where + ": unknown source plugin '" + spec.source_plugin +
                                         "'; installed: " + ListNames(catalog, SB_KIND_SOURCE) +
@@ -89,11 +96,17 @@ DatasetSpec ParseDatasetSpec(const std::string& text, const PluginCatalog& catal
     if (item.empty()) continue;  // "a=1&&b=2", a trailing '&'
     const size_t eq = item.find('=');
     if (eq == std::string::npos || eq == 0) {
-      problems.push_back("query item '" + item + "': expected key=value");
+      problems.push_back("query item '" + Shown(item) + "': expected key=value");
       continue;
     }
     const std::string key = item.substr(0, eq);
     const std::string value = item.substr(eq + 1);
+    const std::string shown_key = Shown(key);
+    const std::string shown_value = Shown(value);
+    if (const std::string too_long = internal::TooLongName(key); !too_long.empty()) {
+      problems.push_back(shown_key + ": expected a parameter, got " + too_long);
+      continue;
+    }
     if (key.rfind("fault.", 0) == 0) {
       // Host-level fault injection, applied to any source.
       const std::string fault = key.substr(6);
@@ -112,7 +125,7 @@ DatasetSpec ParseDatasetSpec(const std::string& text, const PluginCatalog& catal
       } else if (spec.faults.Has(fault_spec->name)) {
         problems.push_back(key + ": given twice");
       } else if (!ParseParamValue(*fault_spec, value, &parsed, &expected)) {
-        problems.push_back(key + ": expected " + expected + ", got '" + value + "'");
+        problems.push_back(key + ": expected " + expected + ", got '" + shown_value + "'");
       } else {
         spec.faults.Set(fault, std::move(parsed));
       }
@@ -135,7 +148,7 @@ DatasetSpec ParseDatasetSpec(const std::string& text, const PluginCatalog& catal
     ParamValue parsed;
     std::string expected;
     if (!ParseParamValue(info->params[it - declared.begin()], value, &parsed, &expected)) {
-      problems.push_back(key + ": expected " + expected + ", got '" + value + "'");
+      problems.push_back(key + ": expected " + expected + ", got '" + shown_value + "'");
       continue;
     }
     spec.params.Set(key, std::move(parsed));

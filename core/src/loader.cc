@@ -4,14 +4,18 @@
 #include "stereobench/plugin.h"
 
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
 #include <dlfcn.h>
+#include <elf.h>
 #include <filesystem>
 #include <fstream>
 #include <set>
+#include <system_error>
 #include <unistd.h>
+#include <vector>
 
 namespace fs = std::filesystem;
 
@@ -97,12 +101,276 @@ namespace {
   throw Error(ErrorCode::kPlugin, path + ": " + what);
 }
 
-bool LooksLikeElf(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  char magic[4] = {0, 0, 0, 0};
-  in.read(magic, 4);
-  return in.gcount() == 4 && magic[0] == 0x7f && magic[1] == 'E' && magic[2] == 'L' &&
-         magic[3] == 'F';
+// Bounded reads of a file: every offset and length is checked against the file's size, so a
+// malformed header cannot make the checks below read past it.
+class FileBytes {
+ public:
+  explicit FileBytes(const std::string& path) : in_(path, std::ios::binary) {
+    if (!in_) return;
+    in_.seekg(0, std::ios::end);
+    const std::streamoff end = in_.tellg();
+    if (end >= 0) size_ = static_cast<uint64_t>(end);
+    open_ = end >= 0;
+  }
+  bool open() const { return open_; }
+  uint64_t size() const { return size_; }
+  bool Read(uint64_t offset, uint64_t length, void* out) {
+    if (offset > size_ || length > size_ - offset) return false;
+    if (length == 0) return true;
+    in_.clear();
+    in_.seekg(static_cast<std::streamoff>(offset));
+    in_.read(static_cast<char*>(out), static_cast<std::streamsize>(length));
+    return in_.gcount() == static_cast<std::streamsize>(length);
+  }
+  bool ReadBlock(uint64_t offset, uint64_t length, std::vector<char>* out) {
+    if (offset > size_ || length > size_ - offset) return false;
+    out->resize(length);
+    return Read(offset, length, out->data());
+  }
+
+ private:
+  std::ifstream in_;
+  uint64_t size_ = 0;
+  bool open_ = false;
+};
+
+#if defined(__x86_64__)
+constexpr uint16_t kHostMachine = EM_X86_64;
+#elif defined(__aarch64__)
+constexpr uint16_t kHostMachine = EM_AARCH64;
+#else
+constexpr uint16_t kHostMachine = EM_NONE;  // not checked
+#endif
+
+// "62 (x86-64)": an ELF e_machine with the name of the common ones.
+std::string MachineName(uint16_t machine) {
+  const char* name = machine == EM_386       ? "i386"
+                     : machine == EM_ARM     ? "32-bit ARM"
+                     : machine == EM_X86_64  ? "x86-64"
+                     : machine == EM_AARCH64 ? "AArch64"
+                     : machine == EM_RISCV   ? "RISC-V"
+                     : machine == EM_PPC64   ? "PowerPC 64"
+                                             : nullptr;
+  return std::to_string(machine) + (name ? std::string(" (") + name + ")" : "");
+}
+
+// The dynamic symbol table of an ELF64 file: the symbols and the string table their names index.
+struct DynamicSymbols {
+  std::vector<Elf64_Sym> symbols;
+  std::vector<char> strings;
+};
+
+// .dynsym and its string table through the section headers. Returns false with `why` set when
+// the headers are malformed; true with no symbols when the file has no section headers (a
+// stripped file: the caller falls back to PT_DYNAMIC) or no .dynsym.
+bool DynsymFromSections(FileBytes& file, const Elf64_Ehdr& eh, DynamicSymbols* out,
+                        std::string* why) {
+  if (eh.e_shoff == 0 || eh.e_shnum == 0) return true;
+  if (eh.e_shentsize != sizeof(Elf64_Shdr)) {
+    *why = "section header entries of " + std::to_string(eh.e_shentsize) + " bytes, expected " +
+           std::to_string(sizeof(Elf64_Shdr));
+    return false;
+  }
+  std::vector<Elf64_Shdr> sections(eh.e_shnum);
+  if (!file.Read(eh.e_shoff, uint64_t{eh.e_shnum} * sizeof(Elf64_Shdr), sections.data())) {
+    *why = "section headers beyond the end of the file (truncated?)";
+    return false;
+  }
+  for (const Elf64_Shdr& sh : sections) {
+    if (sh.sh_type != SHT_DYNSYM) continue;
+    if (sh.sh_entsize != sizeof(Elf64_Sym) || sh.sh_link >= sections.size()) {
+      *why = "malformed .dynsym section header";
+      return false;
+    }
+    const Elf64_Shdr& strtab = sections[sh.sh_link];
+    std::vector<char> raw;
+    if (!file.ReadBlock(sh.sh_offset, sh.sh_size - sh.sh_size % sizeof(Elf64_Sym), &raw) ||
+        !file.ReadBlock(strtab.sh_offset, strtab.sh_size, &out->strings)) {
+      *why = ".dynsym or its string table beyond the end of the file (truncated?)";
+      return false;
+    }
+    out->symbols.resize(raw.size() / sizeof(Elf64_Sym));
+    if (!raw.empty()) std::memcpy(out->symbols.data(), raw.data(), raw.size());
+    return true;
+  }
+  return true;
+}
+
+// The same through the PT_DYNAMIC segment (what the dynamic linker itself reads): DT_SYMTAB,
+// DT_STRTAB and DT_STRSZ, with the symbol count from DT_HASH or DT_GNU_HASH.
+bool DynsymFromDynamic(FileBytes& file, const Elf64_Ehdr& eh, DynamicSymbols* out,
+                       std::string* why) {
+  if (eh.e_phoff == 0 || eh.e_phnum == 0 || eh.e_phentsize != sizeof(Elf64_Phdr)) {
+    *why = "no program headers";
+    return false;
+  }
+  std::vector<Elf64_Phdr> segments(eh.e_phnum);
+  if (!file.Read(eh.e_phoff, uint64_t{eh.e_phnum} * sizeof(Elf64_Phdr), segments.data())) {
+    *why = "program headers beyond the end of the file (truncated?)";
+    return false;
+  }
+  const Elf64_Phdr* dynamic = nullptr;
+  for (const Elf64_Phdr& ph : segments) {
+    if (ph.p_type == PT_DYNAMIC) dynamic = &ph;
+  }
+  if (dynamic == nullptr) {
+    *why = "no PT_DYNAMIC segment (a static executable or object, not a shared library)";
+    return false;
+  }
+  // A virtual address of a loaded segment as a file offset.
+  const auto offset_of = [&](uint64_t address, uint64_t* offset) {
+    for (const Elf64_Phdr& ph : segments) {
+      if (ph.p_type == PT_LOAD && address >= ph.p_vaddr && address - ph.p_vaddr < ph.p_filesz) {
+        *offset = ph.p_offset + (address - ph.p_vaddr);
+        return true;
+      }
+    }
+    return false;
+  };
+  std::vector<Elf64_Dyn> entries(dynamic->p_filesz / sizeof(Elf64_Dyn));
+  if (!file.Read(dynamic->p_offset, entries.size() * sizeof(Elf64_Dyn), entries.data())) {
+    *why = "PT_DYNAMIC beyond the end of the file (truncated?)";
+    return false;
+  }
+  uint64_t symtab = 0, strtab = 0, strsz = 0, hash = 0, gnu_hash = 0;
+  for (const Elf64_Dyn& d : entries) {
+    if (d.d_tag == DT_NULL) break;
+    if (d.d_tag == DT_SYMTAB) symtab = d.d_un.d_ptr;
+    if (d.d_tag == DT_STRTAB) strtab = d.d_un.d_ptr;
+    if (d.d_tag == DT_STRSZ) strsz = d.d_un.d_val;
+    if (d.d_tag == DT_HASH) hash = d.d_un.d_ptr;
+    if (d.d_tag == DT_GNU_HASH) gnu_hash = d.d_un.d_ptr;
+  }
+  uint64_t symtab_offset = 0, strtab_offset = 0, hash_offset = 0;
+  if (symtab == 0 || strtab == 0 || !offset_of(symtab, &symtab_offset) ||
+      !offset_of(strtab, &strtab_offset)) {
+    *why = "no dynamic symbol table (DT_SYMTAB, DT_STRTAB)";
+    return false;
+  }
+  uint64_t count = 0;
+  if (hash != 0 && offset_of(hash, &hash_offset)) {
+    uint32_t header[2];  // nbucket, nchain: one chain entry per symbol
+    if (!file.Read(hash_offset, sizeof(header), header)) {
+      *why = "DT_HASH beyond the end of the file";
+      return false;
+    }
+    count = header[1];
+  } else if (gnu_hash != 0 && offset_of(gnu_hash, &hash_offset)) {
+    uint32_t header[4];  // nbuckets, symoffset, bloom_size, bloom_shift
+    if (!file.Read(hash_offset, sizeof(header), header)) {
+      *why = "DT_GNU_HASH beyond the end of the file";
+      return false;
+    }
+    const uint64_t buckets_offset = hash_offset + sizeof(header) + uint64_t{header[2]} * 8;
+    std::vector<uint32_t> buckets(header[0]);
+    if (!file.Read(buckets_offset, buckets.size() * sizeof(uint32_t), buckets.data())) {
+      *why = "DT_GNU_HASH buckets beyond the end of the file";
+      return false;
+    }
+    uint32_t last = 0;
+    for (uint32_t b : buckets) last = std::max(last, b);
+    count = header[1];
+    if (last >= header[1]) {
+      // Walk the last bucket's chain to its end (the entry with the low bit set).
+      const uint64_t chains_offset = buckets_offset + buckets.size() * sizeof(uint32_t);
+      for (uint32_t i = last;; ++i) {
+        uint32_t value = 0;
+        if (!file.Read(chains_offset + uint64_t{i - header[1]} * 4, 4, &value)) {
+          *why = "DT_GNU_HASH chain beyond the end of the file";
+          return false;
+        }
+        if (value & 1u) {
+          count = uint64_t{i} + 1;
+          break;
+        }
+      }
+    }
+  } else {
+    *why = "no symbol hash table (DT_HASH or DT_GNU_HASH) to size the dynamic symbol table";
+    return false;
+  }
+  if (count > file.size() / sizeof(Elf64_Sym)) {
+    *why = "dynamic symbol table larger than the file";
+    return false;
+  }
+  out->symbols.resize(count);
+  if (!file.Read(symtab_offset, count * sizeof(Elf64_Sym), out->symbols.data()) ||
+      !file.ReadBlock(strtab_offset, std::min(strsz, file.size() - strtab_offset), &out->strings)) {
+    *why = "dynamic symbol table beyond the end of the file (truncated?)";
+    return false;
+  }
+  return true;
+}
+
+// Why `path` cannot be a plugin of this host, read from its ELF headers without loading it (a
+// library's constructors run as soon as dlopen maps it, before any check could refuse it); empty
+// when it is an ELF64 shared object for this machine whose dynamic symbol table defines the entry
+// function STEREOBENCH_PLUGIN_ENTRY_NAME.
+std::string ElfRefusal(const std::string& path) {
+  std::error_code ec;
+  if (!fs::is_regular_file(path, ec)) return "not a regular file";
+  FileBytes file(path);
+  if (!file.open()) return std::string("cannot be read: ") + std::strerror(errno);
+  unsigned char ident[EI_NIDENT] = {0};
+  if (!file.Read(0, 4, ident) || std::memcmp(ident, ELFMAG, SELFMAG) != 0) {
+    return "not a shared library (no ELF header)";
+  }
+  Elf64_Ehdr eh;
+  const std::string truncated = "not a shared library: truncated ELF header (" +
+                                std::to_string(file.size()) + " bytes, the header alone is " +
+                                std::to_string(sizeof(eh)) + ")";
+  if (!file.Read(0, EI_NIDENT, ident)) return truncated;
+  if (ident[EI_CLASS] != ELFCLASS64) {
+    return std::string("not a shared library for this host: a ") +
+           (ident[EI_CLASS] == ELFCLASS32 ? "32-bit" : "unknown-class") +
+           " ELF file, this host loads 64-bit (ELFCLASS64) plugins";
+  }
+  const unsigned char host_data =
+      __BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__ ? ELFDATA2LSB : ELFDATA2MSB;
+  if (ident[EI_DATA] != host_data) {
+    return std::string("not a shared library for this host: ELF data encoding ") +
+           std::to_string(ident[EI_DATA]) + ", this host is " +
+           (host_data == ELFDATA2LSB ? "little-endian" : "big-endian");
+  }
+  if (!file.Read(0, sizeof(eh), &eh)) return truncated;
+  if (eh.e_type != ET_DYN) {
+    const char* what = eh.e_type == ET_EXEC   ? "an executable"
+                       : eh.e_type == ET_REL  ? "a relocatable object (.o)"
+                       : eh.e_type == ET_CORE ? "a core dump"
+                                              : "an ELF file of unknown type";
+    return std::string("not a shared library: ") + what + " (e_type " + std::to_string(eh.e_type) +
+           ", expected ET_DYN)";
+  }
+  if (kHostMachine != EM_NONE && eh.e_machine != kHostMachine) {
+    return "not a shared library for this host: built for ELF machine " +
+           MachineName(eh.e_machine) + ", this host is " + MachineName(kHostMachine);
+  }
+  DynamicSymbols dyn;
+  std::string why;
+  if (!DynsymFromSections(file, eh, &dyn, &why)) return "malformed ELF file: " + why;
+  if (dyn.symbols.empty() && !DynsymFromDynamic(file, eh, &dyn, &why)) {
+    return "malformed ELF file: " + why;
+  }
+  const std::string entry = STEREOBENCH_PLUGIN_ENTRY_NAME;
+  for (const Elf64_Sym& sym : dyn.symbols) {
+    if (sym.st_name >= dyn.strings.size()) continue;
+    const size_t room = dyn.strings.size() - sym.st_name;
+    const char* name = dyn.strings.data() + sym.st_name;
+    if (room <= entry.size() || std::memcmp(name, entry.c_str(), entry.size() + 1) != 0) continue;
+    if (sym.st_shndx == SHN_UNDEF) {
+      return "entry symbol '" + entry +
+             "' is only referenced (undefined), not defined, in its dynamic symbol table: not a "
+             "stereobench plugin (use STEREOBENCH_REGISTER_PLUGIN)";
+    }
+    if (ELF64_ST_TYPE(sym.st_info) != STT_FUNC) {
+      return "entry symbol '" + entry + "' is not a function (symbol type " +
+             std::to_string(ELF64_ST_TYPE(sym.st_info)) + ")";
+    }
+    return "";
+  }
+  return "no entry symbol '" + entry +
+         "' in its dynamic symbol table: not a stereobench plugin, or built for another ABI (use "
+         "STEREOBENCH_REGISTER_PLUGIN); not loaded";
 }
 
 bool ValidIdentifier(const char* s) {
@@ -178,7 +446,9 @@ constexpr int kExtraDlopenFlags = 0;
 
 std::shared_ptr<PluginLibrary> OpenPluginLibrary(const std::string& path) {
   if (!fs::exists(path)) Refuse(path, "no such file");
-  if (!LooksLikeElf(path)) Refuse(path, "not a shared library (no ELF header)");
+  // Checked before dlopen: opening a library runs its constructors.
+  const std::string refusal = ElfRefusal(path);
+  if (!refusal.empty()) Refuse(path, refusal);
   ::dlerror();
   void* handle = ::dlopen(path.c_str(), RTLD_NOW | RTLD_LOCAL | kExtraDlopenFlags);
   if (handle == nullptr) {
@@ -235,11 +505,29 @@ std::shared_ptr<PluginLibrary> OpenPluginLibrary(const std::string& path) {
 
 std::vector<std::string> PluginRegistry::DefaultSearchPath(
     const std::vector<std::string>& extra_dirs) {
-  std::vector<std::string> dirs = extra_dirs;
+  // --plugin-path folders are the command line's own: relative ones are made absolute once, so
+  // that they mean the folder they meant when the command started.
+  std::vector<std::string> dirs;
+  for (const std::string& d : extra_dirs) {
+    std::error_code ec;
+    const fs::path absolute = fs::absolute(d, ec);
+    dirs.push_back(ec ? d : absolute.lexically_normal().string());
+  }
+  // An environment variable outlives the folder it was set in: a relative entry would load
+  // whatever lib*.so lies in the folder a command happens to run in, so it is refused.
   if (const char* env = std::getenv("STEREOBENCH_PLUGIN_PATH")) {
     std::string item;
     for (const char* c = env;; ++c) {
       if (*c == ':' || *c == '\0') {
+        if (!item.empty() && item[0] != '/') {
+          std::error_code ec;
+          const std::string cwd = fs::current_path(ec).string();
+          throw Error(ErrorCode::kConfig,
+                      "STEREOBENCH_PLUGIN_PATH: entry '" + item +
+                          "' is a relative path, which would resolve against the current folder (" +
+                          (ec ? std::string("unknown") : cwd) +
+                          "): expected absolute folders separated by ':'");
+        }
         if (!item.empty()) dirs.push_back(item);
         item.clear();
         if (*c == '\0') break;
@@ -348,9 +636,19 @@ void* PluginRegistry::CreateRaw(const PluginLibrary& lib, const ParamValues& par
   char error[1024] = {0};
   void* object = lib.info().create(&host, &full, error, sizeof(error));
   if (object == nullptr) {
-    throw Error(ErrorCode::kPlugin,
-                std::string(KindName(lib.info().kind)) + " plugin '" + lib.info().name + "' (" +
-                    lib.path() + ") failed to start: " + (error[0] ? error : "no reason given"));
+    // A constructor's stereobench::Error arrives tagged with its code (plugin.h): a bad
+    // parameter (kConfig) or bad data (kInput) keeps it; anything else is the plugin's failure.
+    ErrorCode code = ErrorCode::kPlugin;
+    const char* reason = error;
+    if (error[0] == internal::kErrorCodeTag && error[1] >= '0' && error[1] <= '9') {
+      const int tagged = error[1] - '0';
+      if (tagged == static_cast<int>(ErrorCode::kConfig)) code = ErrorCode::kConfig;
+      if (tagged == static_cast<int>(ErrorCode::kInput)) code = ErrorCode::kInput;
+      reason = error + 2;
+    }
+    throw Error(code, std::string(KindName(lib.info().kind)) + " plugin '" + lib.info().name +
+                          "' (" + lib.path() +
+                          ") failed to start: " + (reason[0] ? reason : "no reason given"));
   }
   return object;
 }

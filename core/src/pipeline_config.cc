@@ -90,28 +90,39 @@ size_t CountDocuments(const std::string& text, size_t limit, YAML::Mark* second)
 }
 
 size_t EditDistance(const std::string& a, const std::string& b) {
-  // Optimal string alignment: a swapped pair of letters ("fusoin") counts as one edit.
-  std::vector<std::vector<size_t>> d(a.size() + 1, std::vector<size_t>(b.size() + 1));
-  for (size_t i = 0; i <= a.size(); ++i) d[i][0] = i;
-  for (size_t j = 0; j <= b.size(); ++j) d[0][j] = j;
+  // Optimal string alignment: a swapped pair of letters ("fusoin") counts as one edit. Three rows
+  // of the table (the swap looks two rows back), not the whole table.
+  std::vector<size_t> before(b.size() + 1), previous(b.size() + 1), row(b.size() + 1);
+  for (size_t j = 0; j <= b.size(); ++j) previous[j] = j;
   for (size_t i = 1; i <= a.size(); ++i) {
+    row[0] = i;
     for (size_t j = 1; j <= b.size(); ++j) {
       const size_t cost = a[i - 1] == b[j - 1] ? 0 : 1;
-      d[i][j] = std::min({d[i - 1][j] + 1, d[i][j - 1] + 1, d[i - 1][j - 1] + cost});
+      row[j] = std::min({previous[j] + 1, row[j - 1] + 1, previous[j - 1] + cost});
       if (i > 1 && j > 1 && a[i - 1] == b[j - 2] && a[i - 2] == b[j - 1]) {
-        d[i][j] = std::min(d[i][j], d[i - 2][j - 2] + 1);
+        row[j] = std::min(row[j], before[j - 2] + 1);
       }
     }
+    std::swap(before, previous);
+    std::swap(previous, row);
   }
-  return d[a.size()][b.size()];
+  return previous[b.size()];
 }
 
 }  // namespace
 
 std::string ClosestName(const std::string& name, const std::vector<std::string>& candidates) {
+  // A long name is no typo of a short one, and its edit distance would cost its length times
+  // each candidate's: no hint.
+  if (name.size() > internal::kMaxSuggestedNameBytes) return "";
   std::string best;
   size_t best_distance = std::max<size_t>(1, name.size() / 3) + 1;
   for (const std::string& c : candidates) {
+    if (c.size() > internal::kMaxSuggestedNameBytes) continue;
+    // The distance is at least the difference in length.
+    const size_t length_gap =
+        c.size() > name.size() ? c.size() - name.size() : name.size() - c.size();
+    if (length_gap >= best_distance) continue;
     const size_t distance = EditDistance(name, c);
     if (distance < best_distance) {
       best = c;
@@ -126,7 +137,11 @@ namespace {
 using internal::DidYouMean;
 using internal::Found;
 using internal::Join;
+using internal::Shown;
 using Diagnostics = std::vector<ConfigDiagnostic>;
+
+// The largest pipeline text parsed (4 MiB).
+constexpr size_t kMaxPipelineBytes = size_t{4} << 20;
 
 constexpr std::array<const char*, 7> kTopLevelKeys = {
     "name", "description", "detector", "stereo", "tracker", "estimator", "fusion"};
@@ -183,6 +198,12 @@ const StereobenchPluginInfo* PipelineParser::ResolvePlugin(const YAML::Node& nam
     return nullptr;
   }
   const std::string& name = name_node.Scalar();
+  if (const std::string too_long = internal::TooLongName(name); !too_long.empty()) {
+    Report(name_node.Mark(), dotted,
+           "expected the name of a " + kind_name +
+               " plugin (installed: " + ListNames(catalog_, kind) + "), got " + too_long);
+    return nullptr;
+  }
   if (const StereobenchPluginInfo* info = catalog_.Find(kind, name)) return info;
   for (uint32_t other = SB_KIND_SOURCE; other <= SB_KIND_FUSION; ++other) {
     if (other != kind && catalog_.Find(other, name) != nullptr) {
@@ -241,12 +262,15 @@ ParsedStage PipelineParser::ParseStage(const YAML::Node& key, const YAML::Node& 
   for (const auto& [param_key, param_value] : entries) {
     const std::string& name = param_key.Scalar();
     if (name == "plugin") continue;
-    const std::string param_dotted = dotted + "." + name;
+    const std::string param_dotted = dotted + "." + Shown(name);
     const auto it = std::find(declared.begin(), declared.end(), name);
     if (it == declared.end()) {
+      const std::string too_long = internal::TooLongName(name);
       const std::string hint = DidYouMean(name, declared);
       Report(param_key.Mark(), param_dotted,
-             "unknown parameter of " + std::string(KindName(kind)) + " plugin '" + info.name + "'" +
+             (too_long.empty() ? std::string("unknown parameter")
+                               : "expected a parameter, got " + too_long) +
+                 " of " + std::string(KindName(kind)) + " plugin '" + info.name + "'" +
                  (!hint.empty()      ? hint
                   : declared.empty() ? " (it has no parameters)"
                                      : " (parameters: " + Join(declared) + ")"));
@@ -317,6 +341,13 @@ void PipelineParser::CheckRequirements(const std::map<std::string, YAML::Node>& 
 }
 
 PipelineConfig PipelineParser::Parse(const std::string& text) {
+  // A pipeline is a few kilobytes; parsing tens of megabytes takes yaml-cpp seconds per pass.
+  if (text.size() > kMaxPipelineBytes) {
+    Report(YAML::Mark::null_mark(), "",
+           "a file of " + std::to_string(text.size()) + " bytes, larger than " +
+               std::to_string(kMaxPipelineBytes) + ": expected a pipeline (a few kilobytes)");
+    throw ConfigError(std::move(diagnostics_));
+  }
   YAML::Node root;
   size_t documents = 0;
   YAML::Mark second_document = YAML::Mark::null_mark();
@@ -360,6 +391,8 @@ PipelineConfig PipelineParser::Parse(const std::string& text) {
       has_name = true;
       if (s.empty() && value.IsScalar()) {
         Report(ValueMark(key, value), k, "expected a non-empty string, got " + Found(value));
+      } else if (const std::string too_long = internal::TooLongName(s); !too_long.empty()) {
+        Report(ValueMark(key, value), k, "expected the pipeline's name, got " + too_long);
       }
       pipeline.name = s;
       continue;
@@ -368,8 +401,10 @@ PipelineConfig PipelineParser::Parse(const std::string& text) {
     if (kind == 0 || kind == SB_KIND_SOURCE) {
       const std::vector<std::string> known(kTopLevelKeys.begin(), kTopLevelKeys.end());
       const std::string hint = DidYouMean(k, known);
-      Report(key.Mark(), k,
-             "unknown key" + (hint.empty() ? " (expected one of " + Join(known) + ")" : hint));
+      const std::string too_long = internal::TooLongName(k);
+      Report(key.Mark(), Shown(k),
+             (too_long.empty() ? "unknown key" : "expected a key, got " + too_long) +
+                 (hint.empty() ? " (expected one of " + Join(known) + ")" : hint));
       continue;
     }
     stage_keys.emplace(k, key);

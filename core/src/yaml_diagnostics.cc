@@ -18,11 +18,26 @@ std::string DidYouMean(const std::string& name, const std::vector<std::string>& 
   return closest.empty() ? "" : "; did you mean '" + closest + "'?";
 }
 
+std::string Shown(const std::string& text, size_t max_bytes) {
+  if (text.size() <= max_bytes) return text;
+  size_t cut = max_bytes;
+  // Back to the first byte of a UTF-8 sequence (continuation bytes are 10xxxxxx).
+  while (cut > 0 && (static_cast<unsigned char>(text[cut]) & 0xC0) == 0x80) --cut;
+  return text.substr(0, cut) + "... (" + std::to_string(text.size()) + " bytes)";
+}
+
+std::string TooLongName(const std::string& name) {
+  if (name.size() <= kMaxNameBytes) return "";
+  return "a name of " + std::to_string(name.size()) + " bytes, longer than " +
+         std::to_string(kMaxNameBytes);
+}
+
 std::string Found(const YAML::Node& node) {
   switch (node.Type()) {
     case YAML::NodeType::Scalar: {
       const std::string& s = node.Scalar();
       if (s.empty()) return "an empty string";
+      if (s.size() > 200) return "'" + Shown(s) + "'";
       char* end = nullptr;
       std::strtod(s.c_str(), &end);
       return *end == '\0' ? s : "'" + s + "'";
@@ -59,7 +74,8 @@ std::vector<std::pair<YAML::Node, YAML::Node>> YamlDiagnosticParser::Entries(
       Report(key.Mark(), prefix, "expected a key name, got " + Found(key));
       continue;
     }
-    const std::string dotted = prefix.empty() ? key.Scalar() : prefix + "." + key.Scalar();
+    const std::string dotted =
+        prefix.empty() ? Shown(key.Scalar()) : prefix + "." + Shown(key.Scalar());
     const int line = Position(key.Mark()).line;
     if (!first_line.emplace(key.Scalar(), line).second) {
       Report(

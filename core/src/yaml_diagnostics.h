@@ -18,8 +18,19 @@ namespace internal {
 std::string Join(const std::vector<std::string>& items);
 // "; did you mean 'x'?" when a candidate is near `name`, else "".
 std::string DidYouMean(const std::string& name, const std::vector<std::string>& candidates);
-// What a node is, for "got ...": numbers bare (as in "got -3"), other text quoted.
+// What a node is, for "got ...": numbers bare (as in "got -3"), other text quoted (Shown).
 std::string Found(const YAML::Node& node);
+
+// The longest name a pipeline, experiment or dataset spec may give (a plugin, a key): longer ones
+// are refused as such, without looking for a near match or echoing them.
+constexpr size_t kMaxNameBytes = 256;
+// Names longer than this get no "did you mean" hint (its edit distance is quadratic).
+constexpr size_t kMaxSuggestedNameBytes = 64;
+// Text echoed in a message: `text` itself up to `max_bytes`, else its first bytes (cut at a
+// UTF-8 character boundary) followed by "... (N bytes)".
+std::string Shown(const std::string& text, size_t max_bytes = 200);
+// "a name of N bytes, longer than 256" when `name` is longer than kMaxNameBytes, else "".
+std::string TooLongName(const std::string& name);
 
 // Collects diagnostics with 1-based positions in one file.
 class YamlDiagnosticParser {

@@ -83,10 +83,13 @@ int Synth(const std::vector<std::string>& args) {
     return 2;
   }
   if (std::filesystem::exists(std::filesystem::path(out_dir) / "frames.csv")) {
+    // NativeWriter's marker (native_format.cc): the generation there did not finish.
+    const bool incomplete = std::filesystem::exists(std::filesystem::path(out_dir) / "INCOMPLETE");
     std::fprintf(stderr,
-                 "stereobench dataset synth: %s holds a sequence already: choose another --out "
-                 "or remove it\n",
-                 out_dir.c_str());
+                 "stereobench dataset synth: %s holds %s already: choose another --out or remove "
+                 "it\n",
+                 out_dir.c_str(),
+                 incomplete ? "an incomplete sequence (an interrupted generation)" : "a sequence");
     return 2;
   }
   const GenerateStats stats = GenerateSequence(options, out_dir);

@@ -1,5 +1,6 @@
 #include "stereobench/datasets/native_format.h"
 
+#include "stereobench/datasets/synthetic.h"
 #include "stereobench/error.h"
 #include "stereobench/host/atomic_file.h"
 #include "stereobench/text_table.h"
@@ -445,6 +446,81 @@ std::map<std::string, std::string> ParseMetadataYaml(const std::string& text,
   return out;
 }
 
+namespace {
+
+// --------------------------------------------------------------------------------------------
+// Completeness. The writer puts kIncompleteMarker into the directory before anything else and
+// removes it as the last step of Close(): a directory that still has it is being written, or its
+// writer was killed. A recording (the live source) replays what it holds, as it always did; a
+// generated sequence is all or nothing, so the reader refuses it.
+
+constexpr char kIncompleteMarker[] = "INCOMPLETE";
+constexpr char kSyntheticGenerator[] = "stereobench-synthetic";
+
+std::string HostName() {
+  char name[256] = {0};
+  if (::gethostname(name, sizeof(name) - 1) != 0) return "unknown";
+  return name;
+}
+
+std::string IncompleteMarkerText(const NativeMetadata& metadata) {
+  std::string generator;
+  for (const auto& [key, value] : metadata.fields) {
+    if (key == "generator") generator = value;
+  }
+  std::string text =
+      "# stereobench native format: this sequence is being written, or its writer was killed\n"
+      "# before it finished. The writer removes this file when it closes the sequence.\n";
+  text += "writer_pid: " + std::to_string(::getpid()) + "\n";
+  text += "writer_host: " + HostName() + "\n";
+  if (!generator.empty()) text += "generator: " + generator + "\n";
+  return text;
+}
+
+// The value of `key: value` in the marker's text, or "".
+std::string MarkerField(const std::string& text, const std::string& key) {
+  std::istringstream in(text);
+  std::string line;
+  while (std::getline(in, line)) {
+    if (line.rfind(key + ": ", 0) == 0) return line.substr(key.size() + 2);
+  }
+  return "";
+}
+
+// The command that generates the sequence `metadata` describes again, into `dir`: the scenario
+// and seed, and every parameter that differs from the scenario's defaults.
+std::string RegenerateCommand(const std::map<std::string, std::string>& metadata,
+                              const std::string& dir) {
+  const auto get = [&](const std::string& key) {
+    const auto it = metadata.find(key);
+    return it == metadata.end() ? std::string() : it->second;
+  };
+  std::string scenario = get("parameters.scenario");
+  if (scenario.empty()) scenario = get("scenario");
+  std::string seed = get("parameters.seed");
+  if (seed.empty()) seed = get("seed");
+  if (scenario.empty()) {
+    return "stereobench dataset synth --scenario NAME --seed N --out " + dir +
+           " with the parameters of its metadata.yaml";
+  }
+  std::string command =
+      "stereobench dataset synth --scenario " + scenario + (seed.empty() ? "" : " --seed " + seed);
+  try {
+    SyntheticOptions probe;
+    if (!seed.empty()) SetSyntheticOption("seed", seed, &probe);
+    for (const auto& [key, value] : SyntheticOptionValues(ScenarioDefaults(scenario, probe.seed))) {
+      if (key == "scenario" || key == "seed") continue;
+      const std::string given = get("parameters." + key);
+      if (!given.empty() && given != value) command += " --" + key + " " + given;
+    }
+  } catch (const Error&) {
+    command += " (and the parameters of its metadata.yaml)";
+  }
+  return command + " --out " + dir;
+}
+
+}  // namespace
+
 // --------------------------------------------------------------------------------------------
 // Writer.
 
@@ -463,6 +539,8 @@ NativeWriter::NativeWriter(const std::string& dir, const StereoCalibration& cali
     throw Error(ErrorCode::kInput,
                 dir + "/frames.csv: exists already: record into an empty directory");
   }
+  // First of all: until Close() removes it, the directory is marked incomplete.
+  WriteFileAtomic(dir + "/" + kIncompleteMarker, IncompleteMarkerText(metadata));
   EnsureWritableDir(dir + "/left");
   EnsureWritableDir(dir + "/right");
   WriteFileAtomic(dir + "/calib.yaml", CalibrationToYaml(calibration));
@@ -578,6 +656,11 @@ void NativeWriter::Close() {
     *f = nullptr;
   }
   if (!ok) throw Error(ErrorCode::kIo, dir_ + ": cannot close: " + std::strerror(errno));
+  // Last: the sequence is complete.
+  const std::string marker = dir_ + "/" + kIncompleteMarker;
+  if (std::remove(marker.c_str()) != 0 && errno != ENOENT) {
+    throw Error(ErrorCode::kIo, marker + ": cannot remove: " + std::strerror(errno));
+  }
 }
 
 // --------------------------------------------------------------------------------------------
@@ -596,6 +679,28 @@ NativeReader::NativeReader(const std::string& dir, const NativeReadOptions& opti
   if (fs::exists(robot_path)) robot_ = ParseRobotYaml(ReadFileOrThrow(robot_path), robot_path);
   const std::string meta_path = dir + "/metadata.yaml";
   if (fs::exists(meta_path)) metadata_ = ParseMetadataYaml(ReadFileOrThrow(meta_path), meta_path);
+
+  // A generated sequence whose writer did not finish.
+  const std::string marker_path = dir + "/" + kIncompleteMarker;
+  if (fs::exists(marker_path)) {
+    std::string generator = MarkerField(ReadFileOrThrow(marker_path), "generator");
+    if (generator.empty() && metadata_.count("generator")) generator = metadata_.at("generator");
+    if (generator == kSyntheticGenerator) {
+      size_t listed = 0;
+      try {
+        listed = ReadCsv(dir + "/frames.csv", "t_ns,left,right").rows.size();
+      } catch (const Error&) {
+        // No readable frames.csv: killed before the first frame.
+      }
+      throw Error(ErrorCode::kInput,
+                  dir + ": incomplete sequence: its generation was interrupted after " +
+                      std::to_string(listed) + " frame" + (listed == 1 ? "" : "s") + " (" +
+                      marker_path +
+                      " is still there; the generator removes it once it has written the last "
+                      "frame). Regenerate it: remove " +
+                      dir + ", then run " + RegenerateCommand(metadata_, dir));
+    }
+  }
 
   // frames.csv
   const std::string frames_path = dir + "/frames.csv";

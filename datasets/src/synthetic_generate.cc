@@ -8,11 +8,15 @@
 #include <cerrno>
 #include <chrono>
 #include <cmath>
+#include <csignal>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <ctime>
 #include <filesystem>
+#include <fstream>
+#include <string>
+#include <sys/types.h>
 #include <unistd.h>
 
 namespace stereobench {
@@ -129,18 +133,79 @@ std::string DefaultSyntheticCacheDir() {
   return "/tmp/stereobench-cache";
 }
 
+namespace {
+
+namespace fs = std::filesystem;
+
+// A generation's temporary folder left by a writer that is gone is removed once it has not been
+// written for this long (or at once when its writer's pid is known dead, on this host).
+constexpr auto kStaleTemporaryAge = std::chrono::hours(1);
+
+std::string ThisHost() {
+  char name[256] = {0};
+  if (::gethostname(name, sizeof(name) - 1) != 0) return "";
+  return name;
+}
+
+// The `key: value` of NativeWriter's INCOMPLETE marker (native_format.cc) inside `dir`, or "".
+std::string MarkerField(const fs::path& dir, const std::string& key) {
+  std::ifstream in(dir / "INCOMPLETE");
+  std::string line;
+  while (std::getline(in, line)) {
+    if (line.rfind(key + ": ", 0) == 0) return line.substr(key.size() + 2);
+  }
+  return "";
+}
+
+bool ProcessGone(const std::string& pid_text) {
+  char* end = nullptr;
+  const long pid = std::strtol(pid_text.c_str(), &end, 10);
+  if (pid_text.empty() || *end != '\0' || pid <= 0) return false;
+  return ::kill(static_cast<pid_t>(pid), 0) != 0 && errno == ESRCH;
+}
+
+// Removes the ".tmp-*" folders of `parent` that killed generations left behind: those whose
+// writer (named by the INCOMPLETE marker the writer puts in first) was a process of this host
+// that no longer exists, and any not written for kStaleTemporaryAge. A generation in progress
+// (its process alive, its frames.csv growing) is left alone.
+void RemoveStaleTemporaries(const fs::path& parent) {
+  std::error_code ec;
+  const std::string host = ThisHost();
+  const auto now = fs::file_time_type::clock::now();
+  for (const fs::directory_entry& e : fs::directory_iterator(parent, ec)) {
+    if (e.path().filename().string().rfind(".tmp-", 0) != 0) continue;
+    std::error_code e_ec;
+    if (!e.is_directory(e_ec)) continue;
+    bool stale = !host.empty() && MarkerField(e.path(), "writer_host") == host &&
+                 ProcessGone(MarkerField(e.path(), "writer_pid"));
+    if (!stale) {
+      auto newest = fs::last_write_time(e.path(), e_ec);
+      if (e_ec) continue;
+      for (const char* file : {"frames.csv", "INCOMPLETE"}) {
+        std::error_code f_ec;
+        const auto t = fs::last_write_time(e.path() / file, f_ec);
+        if (!f_ec && t > newest) newest = t;
+      }
+      stale = now - newest > kStaleTemporaryAge;
+    }
+    if (stale) fs::remove_all(e.path(), e_ec);
+  }
+}
+
+}  // namespace
+
 std::string EnsureSyntheticSequence(const SyntheticOptions& options, const std::string& cache_root,
                                     bool* generated) {
-  namespace fs = std::filesystem;
   ValidateSyntheticOptions(options);
   if (generated != nullptr) *generated = false;
   const fs::path parent = fs::path(cache_root) / "synthetic";
   const std::string leaf = SyntheticSequenceName(options) + "-" + SyntheticCacheKey(options);
   const fs::path final_dir = parent / leaf;
+  RemoveStaleTemporaries(parent);
   if (fs::is_regular_file(final_dir / "frames.csv")) return final_dir.string();
   EnsureWritableDir(parent.string());
   // A unique temporary name per process and call; a killed run leaves only a ".tmp-" directory
-  // that no reader ever opens.
+  // that no reader ever opens, and that a later generation removes (RemoveStaleTemporaries).
   static std::atomic<int> counter{0};
   const fs::path tmp_dir = parent / (".tmp-" + leaf + "-" + std::to_string(::getpid()) + "-" +
                                      std::to_string(counter++));

@@ -6,7 +6,15 @@ namespace {
 
 class ConfigTestFusion : public stereobench::Fusion {
  public:
-  ConfigTestFusion(const stereobench::ParamValues&, const stereobench::HostServices&) {}
+  // gain 0 is inside the declared range but refused by the constructor, as a plugin refuses a
+  // combination of parameters that the schema cannot express.
+  ConfigTestFusion(const stereobench::ParamValues& params, const stereobench::HostServices&) {
+    if (params.GetDouble("gain") == 0.0) {
+      throw stereobench::Error(stereobench::ErrorCode::kConfig,
+                               "config_test_fusion.gain: expected a gain > 0 (the constructor "
+                               "refuses 0), got 0");
+    }
+  }
   stereobench::FusionOutput Update(const stereobench::FusionInput&) override { return {}; }
 };
 

@@ -4,9 +4,12 @@
 
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <cstdio>
+#include <fstream>
 #include <string>
 #include <sys/wait.h>
+#include <unistd.h>
 
 namespace {
 
@@ -46,6 +49,65 @@ TEST(ValidateCommandTest, UnknownOptionAndNoFileGiveExitCode2) {
   r = Validate("");
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.output.find("no pipeline file given"), std::string::npos) << r.output;
+}
+
+// Validates a pipeline written to a temporary file; returns the result and the seconds it took.
+std::pair<Result, double> ValidateText(const std::string& name, const std::string& text) {
+  const std::string path =
+      ::testing::TempDir() + "/sb_validate_" + std::to_string(::getpid()) + "_" + name + ".yaml";
+  std::ofstream(path) << text;
+  const auto start = std::chrono::steady_clock::now();
+  Result r = Validate(kPlugins + path);
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  std::remove(path.c_str());
+  return {r, seconds};
+}
+
+// A megabyte-long plugin name is refused as too long: no edit distance against every installed
+// name (the "did you mean" hint: 84 s and 6 GB for 50 MB), and the name is not echoed back.
+TEST(ValidateCommandTest, HugePluginNameIsRefusedFastWithAShortMessage) {
+  const auto [small, small_s] =
+      ValidateText("small", "name: n\nfusion: { plugin: config_test_fusoin }\n");
+  EXPECT_EQ(small.exit_code, 2) << small.output;
+  EXPECT_NE(small.output.find("did you mean 'config_test_fusion'?"), std::string::npos)
+      << small.output;
+
+  const std::string huge(1 << 20, 'q');
+  const auto [r, seconds] = ValidateText("huge", "name: n\nfusion: { plugin: " + huge + " }\n");
+  EXPECT_EQ(r.exit_code, 2) << r.output.substr(0, 1000);
+  EXPECT_NE(r.output.find("fusion.plugin: expected the name of a fusion plugin (installed: "),
+            std::string::npos)
+      << r.output.substr(0, 1000);
+  EXPECT_NE(r.output.find("got a name of 1048576 bytes, longer than 256"), std::string::npos)
+      << r.output.substr(0, 1000);
+  EXPECT_LT(r.output.size(), 2000u) << r.output.substr(0, 1000);
+  // No suggestion is computed for it (the edit distance was the 84 s): no "did you mean". Its
+  // time is not asserted here (a timed unit test fails on a loaded machine); 0.37 s against 1.12 s
+  // for 1 MB when it was written.
+  EXPECT_EQ(r.output.find("did you mean"), std::string::npos) << r.output.substr(0, 1000);
+  (void)seconds;
+  (void)small_s;
+
+  // The same for a parameter name (YAML keys stop at 1024 characters) and a parameter value:
+  // cut, with their size.
+  const auto [key, key_s] = ValidateText(
+      "key", "name: n\nfusion: { plugin: config_test_fusion, " + huge.substr(0, 1000) + ": 1 }\n");
+  EXPECT_EQ(key.exit_code, 2);
+  EXPECT_NE(key.output.find("expected a parameter, got a name of 1000 bytes, longer than 256"),
+            std::string::npos)
+      << key.output.substr(0, 1000);
+  EXPECT_NE(key.output.find("... (1000 bytes)"), std::string::npos) << key.output.substr(0, 1000);
+  EXPECT_LT(key.output.size(), 2000u) << key.output.substr(0, 1000);
+  const auto [value, value_s] = ValidateText(
+      "value", "name: n\nfusion: { plugin: config_test_fusion, gain: " + huge + " }\n");
+  EXPECT_EQ(value.exit_code, 2);
+  EXPECT_NE(value.output.find("fusion.gain: expected a number in [0, 1], got 'qqqq"),
+            std::string::npos)
+      << value.output.substr(0, 1000);
+  EXPECT_NE(value.output.find("... (1048576 bytes)"), std::string::npos)
+      << value.output.substr(0, 1000);
+  EXPECT_LT(value.output.size(), 2000u) << value.output.substr(0, 1000);
 }
 
 }  // namespace

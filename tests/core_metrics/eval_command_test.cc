@@ -140,6 +140,32 @@ TEST_F(EvalCommand, UsageAndInputErrors) {
   EXPECT_NE(bad.output.find("bad.tum:2: column 4 (z)"), std::string::npos) << bad.output;
 }
 
+// A pose 1e300 m away squares to inf: the metrics were printed as inf with exit 0.
+TEST_F(EvalCommand, RefusesNonFiniteMetricsNamingTheLikelyBadPose) {
+  std::vector<TimedPose> est = gt_;
+  est[30].pose.translation().x() = 1e300;
+  WriteFileAtomic(dir_ + "/huge.tum", FormatTum(est));
+  for (const char* options : {"", " --align none", " --json"}) {
+    const EvalRun r = RunEval("--gt " + dir_ + "/gt.tum --est " + dir_ + "/huge.tum" + options);
+    SCOPED_TRACE(options);
+    EXPECT_EQ(r.exit_code, 3) << r.output;  // ErrorCode::kInput
+    EXPECT_NE(r.output.find("ATE translation [m] rmse = inf: the metrics are not finite numbers"),
+              std::string::npos)
+        << r.output;
+    EXPECT_NE(r.output.find("the pose farthest from its origin is --est " + dir_ +
+                            "/huge.tum: pose 31 of 60 (t = 4 s) at (1e+300, "),
+              std::string::npos)
+        << r.output;
+    EXPECT_EQ(r.output.find("rmse\": "), std::string::npos) << r.output;  // nothing printed
+  }
+  // Large but finite coordinates still evaluate.
+  est = gt_;
+  est[30].pose.translation().x() = 1e6;
+  WriteFileAtomic(dir_ + "/large.tum", FormatTum(est));
+  const EvalRun r = RunEval("--gt " + dir_ + "/gt.tum --est " + dir_ + "/large.tum --json");
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+}
+
 TEST_F(EvalCommand, RefusesRobotFramePosesAgainstKittiCameraPoses) {
   const std::string cam_path = KittiPoses06();
   EVAL_SKIP_WITHOUT(cam_path);

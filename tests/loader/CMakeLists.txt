@@ -22,6 +22,10 @@ loader_test_plugin(sb_test_abi abi SOURCES ${src}/test_raw_info.cc DEFINES SB_TE
 loader_test_plugin(sb_test_kind kind SOURCES ${src}/test_raw_info.cc DEFINES SB_TEST_KIND=42)
 loader_test_plugin(sb_test_interface interface SOURCES ${src}/test_raw_info.cc DEFINES SB_TEST_INTERFACE=7)
 loader_test_plugin(sb_test_no_entry no_entry SOURCES ${src}/test_no_entry.cc)
+loader_test_plugin(sb_test_constructor_no_entry constructor_no_entry
+  SOURCES ${src}/test_constructor_no_entry.cc)
+loader_test_plugin(sb_test_imports_entry imports_entry ALLOW_UNDEFINED
+  SOURCES ${src}/test_imports_entry.cc)
 # A file with a plugin's name that is not a shared library at all.
 file(MAKE_DIRECTORY ${case_root}/not_elf)
 file(WRITE ${case_root}/not_elf/libsb_test_not_elf.so "this is a text file, not an ELF object\n")

@@ -6,7 +6,15 @@
 
 #include <gtest/gtest.h>
 
+#include <cstdlib>
+#include <cstring>
+#include <elf.h>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <string>
+#include <unistd.h>
+#include <vector>
 
 namespace stereobench {
 namespace {
@@ -168,6 +176,162 @@ TEST(Loader, SearchPathOrder) {
   EXPECT_EQ(dirs[1], "/env/a");
   EXPECT_EQ(dirs[2], "/env/b");
   EXPECT_EQ(dirs.back(), STEREOBENCH_PLUGIN_INSTALL_DIR_FOR_TESTS);
+}
+
+// ---------------------------------------------------------------------------------------------
+// The ELF checks made before dlopen.
+
+namespace fs = std::filesystem;
+
+std::vector<char> ReadBytes(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return std::vector<char>(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+}
+
+class LoaderElf : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = ::testing::TempDir() + "/sb_loader_elf_" + std::to_string(::getpid());
+    fs::create_directories(dir_);
+  }
+  void TearDown() override {
+    std::error_code ec;
+    fs::remove_all(dir_, ec);
+  }
+  // Writes `bytes` as DIR/NAME and returns the loader's refusal of it ("" when it loads).
+  std::string RefusalOfBytes(const std::string& name, const std::vector<char>& bytes) {
+    const std::string path = dir_ + "/" + name;
+    std::ofstream(path, std::ios::binary).write(bytes.data(), bytes.size());
+    PluginRegistry registry;
+    if (registry.Add(path)) return "";
+    return registry.refusals().empty() ? "?" : registry.refusals().front();
+  }
+  std::vector<char> GoodPlugin() const { return ReadBytes(CaseFile("good", "libsb_test_good.so")); }
+  static Elf64_Ehdr Header(const std::vector<char>& bytes) {
+    Elf64_Ehdr h;
+    std::memcpy(&h, bytes.data(), sizeof(h));
+    return h;
+  }
+  static void SetHeader(std::vector<char>* bytes, const Elf64_Ehdr& h) {
+    std::memcpy(bytes->data(), &h, sizeof(h));
+  }
+
+  std::string dir_;
+};
+
+// Old loaders dlopen-ed every lib*.so first: its constructors ran before it was refused.
+TEST_F(LoaderElf, RefusesALibraryWithoutEntryWithoutRunningItsConstructors) {
+  ::unsetenv("SB_TEST_CONSTRUCTOR_RAN");
+  const std::string r = RefusalOf("constructor_no_entry");
+  EXPECT_NE(r.find(CaseFile("constructor_no_entry", "libsb_test_constructor_no_entry.so") +
+                   ": no entry symbol 'stereobench_plugin_v1' in its dynamic symbol table"),
+            std::string::npos)
+      << r;
+  EXPECT_EQ(std::getenv("SB_TEST_CONSTRUCTOR_RAN"), nullptr) << "the library was loaded";
+}
+
+TEST_F(LoaderElf, RefusesALibraryThatOnlyReferencesTheEntry) {
+  const std::string r = RefusalOf("imports_entry");
+  EXPECT_NE(r.find("entry symbol 'stereobench_plugin_v1' is only referenced (undefined), not "
+                   "defined"),
+            std::string::npos)
+      << r;
+}
+
+TEST_F(LoaderElf, NamesWhyAFileIsNotASharedLibraryForThisHost) {
+  const std::vector<char> good = GoodPlugin();
+  ASSERT_GT(good.size(), sizeof(Elf64_Ehdr));
+
+  std::vector<char> truncated(good.begin(), good.begin() + 40);
+  EXPECT_NE(RefusalOfBytes("libtruncated.so", truncated)
+                .find("libtruncated.so: not a shared library: truncated ELF header (40 bytes, the "
+                      "header alone is 64)"),
+            std::string::npos);
+
+  std::vector<char> elf32 = good;
+  elf32[EI_CLASS] = ELFCLASS32;
+  EXPECT_NE(RefusalOfBytes("lib32.so", elf32)
+                .find("lib32.so: not a shared library for this host: a 32-bit ELF file, this host "
+                      "loads 64-bit (ELFCLASS64) plugins"),
+            std::string::npos)
+      << RefusalOfBytes("lib32.so", elf32);
+
+  std::vector<char> executable = good;
+  Elf64_Ehdr h = Header(good);
+  h.e_type = ET_EXEC;
+  SetHeader(&executable, h);
+  EXPECT_NE(RefusalOfBytes("libexec.so", executable)
+                .find("not a shared library: an executable (e_type 2, expected ET_DYN)"),
+            std::string::npos)
+      << RefusalOfBytes("libexec.so", executable);
+
+  std::vector<char> foreign = good;
+  h = Header(good);
+  h.e_machine = h.e_machine == EM_ARM ? EM_X86_64 : EM_ARM;
+  SetHeader(&foreign, h);
+  EXPECT_NE(RefusalOfBytes("libarm.so", foreign)
+                .find("not a shared library for this host: built "
+                      "for ELF machine"),
+            std::string::npos)
+      << RefusalOfBytes("libarm.so", foreign);
+
+  // Section headers pointing past the end of the file.
+  std::vector<char> bad_sections = good;
+  h = Header(good);
+  h.e_shoff = good.size() - 10;
+  SetHeader(&bad_sections, h);
+  EXPECT_NE(RefusalOfBytes("libshoff.so", bad_sections)
+                .find("malformed ELF file: section headers beyond the end of the file"),
+            std::string::npos)
+      << RefusalOfBytes("libshoff.so", bad_sections);
+
+  EXPECT_NE(RefusalOfBytes("libempty.so", {}).find("not a shared library (no ELF header)"),
+            std::string::npos);
+}
+
+// Without section headers (a stripped file) the symbols are found through PT_DYNAMIC, as the
+// dynamic linker finds them.
+TEST_F(LoaderElf, FindsTheEntryThroughPtDynamicWithoutSectionHeaders) {
+  for (const char* which : {"good", "no_entry"}) {
+    std::vector<char> bytes =
+        ReadBytes(CaseFile(which, std::string("libsb_test_") + which + ".so"));
+    ASSERT_GT(bytes.size(), sizeof(Elf64_Ehdr));
+    Elf64_Ehdr h = Header(bytes);
+    h.e_shoff = 0;
+    h.e_shnum = 0;
+    h.e_shstrndx = 0;
+    SetHeader(&bytes, h);
+    const std::string r = RefusalOfBytes(std::string("libstripped_") + which + ".so", bytes);
+    if (std::string(which) == "good") {
+      EXPECT_EQ(r, "");
+    } else {
+      EXPECT_NE(r.find("no entry symbol 'stereobench_plugin_v1' in its dynamic symbol table"),
+                std::string::npos)
+          << r;
+    }
+  }
+}
+
+// A relative STEREOBENCH_PLUGIN_PATH entry would load whatever lies in the folder a command runs
+// in; a relative --plugin-path is the command line's own and is made absolute once.
+TEST(Loader, RefusesRelativeEntriesOfStereobenchPluginPath) {
+  ::setenv("STEREOBENCH_PLUGIN_PATH", "/env/a:build/plugins", 1);
+  try {
+    PluginRegistry::DefaultSearchPath({});
+    ::unsetenv("STEREOBENCH_PLUGIN_PATH");
+    FAIL() << "expected an Error";
+  } catch (const Error& e) {
+    ::unsetenv("STEREOBENCH_PLUGIN_PATH");
+    EXPECT_EQ(e.code(), ErrorCode::kConfig);
+    EXPECT_NE(std::string(e.what()).find("STEREOBENCH_PLUGIN_PATH: entry 'build/plugins' is a "
+                                         "relative path, which would resolve against the current "
+                                         "folder (" +
+                                         fs::current_path().string() + ")"),
+              std::string::npos)
+        << e.what();
+  }
+  const std::vector<std::string> dirs = PluginRegistry::DefaultSearchPath({"cli/plugins"});
+  EXPECT_EQ(dirs[0], (fs::current_path() / "cli/plugins").string());
 }
 
 }  // namespace

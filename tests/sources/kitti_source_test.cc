@@ -446,6 +446,90 @@ TEST_F(KittiConstructed, PosesErrors) {
   EXPECT_NE(message.find("poses/00.txt:2: expected 12 columns"), std::string::npos) << message;
 }
 
+// 1e12 s is 1e21 ns: llround overflowed to INT64_MIN and the sequence loaded (exit 0).
+TEST_F(KittiConstructed, TimeOutOfTheNanosecondRangeNamesItsLine) {
+  for (const char* huge : {"1e12", "-9.3e9", "9.2e9"}) {
+    WriteText(seq_ + "/times.txt", std::string(huge) + "\n0.1\n0.2\n");
+    const std::string message = InputErrorOf([&] { Open(); });
+    EXPECT_NE(message.find("times.txt:1: time " + std::string(huge) +
+                           " s is out of range: expected a finite time with |t| < 9.2e9 s"),
+              std::string::npos)
+        << message;
+  }
+  // The largest times that fit still load.
+  WriteText(seq_ + "/times.txt", "9.1e9\n9.1000000001e9\n9.1000000002e9\n");
+  EXPECT_EQ(Open()->Info().num_frames, 3);
+}
+
+// The frame number is the line's position: a skipped blank line shifted every later image to the
+// time of the line before (without poses nothing noticed, and the last image was dropped).
+TEST_F(KittiConstructed, BlankLineInTimesOrPosesNamesItsLine) {
+  std::filesystem::remove(tmp_.path() + "/poses/00.txt");
+  WriteText(seq_ + "/times.txt", "0.0\n\n0.1\n");
+  for (const ParamValues& params : {ParamValues{}, Skip()}) {
+    const std::string message = InputErrorOf([&] { Open(params); });
+    EXPECT_NE(message.find("times.txt:2: blank line (or a comment): expected one time in seconds "
+                           "on every line"),
+              std::string::npos)
+        << message;
+  }
+  WriteText(seq_ + "/times.txt", "\n0.0\n0.1\n0.2\n");
+  EXPECT_NE(InputErrorOf([&] { Open(); }).find("times.txt:1: blank line"), std::string::npos);
+  WriteText(seq_ + "/times.txt", "0.0\n   \n0.1\n0.2\n");
+  EXPECT_NE(InputErrorOf([&] { Open(); }).find("times.txt:2: blank line"), std::string::npos);
+  // Blank lines at the end are no frame's.
+  WriteText(seq_ + "/times.txt", "0.0\n0.1\n0.2\n\n\n");
+  EXPECT_EQ(Open()->Info().num_frames, 3);
+
+  WriteText(tmp_.path() + "/poses/00.txt",
+            "1 0 0 0 0 1 0 0 0 0 1 0\n\n1 0 0 0 0 1 0 0 0 0 1 1\n1 0 0 0 0 1 0 0 0 0 1 2\n");
+  const std::string message = InputErrorOf([&] { Open(); });
+  EXPECT_NE(message.find("poses/00.txt:2: blank line (or a comment): expected one pose"),
+            std::string::npos)
+      << message;
+}
+
+// Finite but absurd numbers ran to garbage (cx = 1e300: exit 0).
+TEST_F(KittiConstructed, AbsurdCalibrationIsRefusedNamingTheLine) {
+  struct Case {
+    const char* calib;
+    const char* expected;
+  };
+  const Case cases[] = {
+      {"P0: 100 0 1e300 0 0 100 4 0 0 0 1 0\nP1: 100 0 8 -50 0 100 4 0 0 0 1 0\n",
+       "calib.txt:1: P0: principal point (cx, cy) = (1e+300, 4) px lies outside the 16x8 images "
+       "of image_0/: expected 0 <= cx <= 16 and 0 <= cy <= 8"},
+      {"P0: 100 0 8 0 0 100 -3 0 0 0 1 0\nP1: 100 0 8 -50 0 100 4 0 0 0 1 0\n",
+       "calib.txt:1: P0: principal point (cx, cy) = (8, -3) px lies outside"},
+      {"P0: 1e6 0 8 0 0 100 4 0 0 0 1 0\nP1: 100 0 8 -50 0 100 4 0 0 0 1 0\n",
+       "calib.txt:1: P0: fx = 1000000 px, expected at most 100 times the image width (1600 px for "
+       "the 16x8 images of image_0/)"},
+      {"P0: 100 0 8 0 0 1e300 4 0 0 0 1 0\nP1: 100 0 8 -50 0 100 4 0 0 0 1 0\n",
+       "calib.txt:1: P0: fy = 1e+300 px, expected at most 100 times the image width"},
+      {"P0: 100 0 8 0 0 100 4 0 0 0 1 0\nP1: 1e5 0 8 -5e4 0 100 4 0 0 0 1 0\n",
+       "calib.txt:2: P1: fx (P1[0][0]) = 100000 px, expected at most 100 times"},
+      {"P0: 100 0 8 0 0 100 4 0 0 0 1 0\nP1: 100 0 8 -1e300 0 100 4 0 0 0 1 0\n",
+       "calib.txt:2: P1: baseline -P1[0][3]/P1[0][0] = 1e+298 m, expected at most 1000 m"},
+      {"P0: 100 0 8 0 0 100 4 0 0 0 1 0\nP1: 1e-300 0 8 -1e300 0 100 4 0 0 0 1 0\n",
+       "calib.txt:2: P1: baseline -P1[0][3]/P1[0][0] = inf m, expected at most 1000 m"},
+  };
+  for (const Case& c : cases) {
+    WriteText(seq_ + "/calib.txt", c.calib);
+    const std::string message = InputErrorOf([&] { Open(Skip()); });  // never skippable
+    EXPECT_NE(message.find(c.expected), std::string::npos) << c.calib << " -> " << message;
+  }
+}
+
+TEST_F(KittiConstructed, AbsurdPoseTranslationIsRefusedNamingTheLine) {
+  WriteText(tmp_.path() + "/poses/00.txt",
+            "1 0 0 0 0 1 0 0 0 0 1 0\n1 0 0 1e300 0 1 0 0 0 0 1 1\n1 0 0 0 0 1 0 0 0 0 1 2\n");
+  const std::string message = InputErrorOf([&] { Open(); });
+  EXPECT_NE(message.find("poses/00.txt:2: translation (1e+300, 0, 1) m, expected each |t| <= "
+                         "1000000 m"),
+            std::string::npos)
+      << message;
+}
+
 TEST_F(KittiConstructed, MissingSequenceDirectory) {
   auto source = MakeSource("kitti", ParamValues{}, host_.services);
   const std::string message = InputErrorOf([&] { source->Open(tmp_.path() + "/nope"); });

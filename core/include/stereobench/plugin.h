@@ -53,6 +53,16 @@ inline void CopyError(const char* message, char* error, size_t error_size) {
   if (error != nullptr && error_size > 0) std::snprintf(error, error_size, "%s", message);
 }
 
+// A constructor's stereobench::Error crosses the C boundary as kErrorCodeTag, the code's digit,
+// then the message, so that the host keeps a bad parameter (kConfig) or bad data (kInput) apart
+// from a plugin failure (PluginRegistry::Create reads and strips the two bytes).
+constexpr char kErrorCodeTag = '\x1e';
+inline void CopyCodedError(const Error& e, char* error, size_t error_size) {
+  if (error != nullptr && error_size > 0) {
+    std::snprintf(error, error_size, "%c%d%s", kErrorCodeTag, e.exit_code() % 10, e.what());
+  }
+}
+
 // Finds the one interface a plugin class derives from.
 template <class T>
 struct InterfaceOf {
@@ -75,6 +85,8 @@ void* CreatePlugin(const void* host, const void* params, char* error, size_t err
     Interface* instance = new PluginClass(*static_cast<const ParamValues*>(params),
                                           *static_cast<const HostServices*>(host));
     return static_cast<Plugin*>(instance);
+  } catch (const Error& e) {
+    CopyCodedError(e, error, error_size);
   } catch (const std::exception& e) {
     CopyError(e.what(), error, error_size);
   } catch (...) {

@@ -30,6 +30,7 @@
 #include <map>
 #include <optional>
 #include <string>
+#include <tuple>
 #include <vector>
 
 namespace stereobench {
@@ -51,6 +52,19 @@ const StereobenchParamSpec kParams[] = {
                 "ground-truth poses file; empty: LOCATION/../../poses/NN.txt when present"),
     STEREOBENCH_SIMULATED_ENCODER_PARAMS(0.3, 1.6),
 };
+
+// Bounds of a sane calibration (calib.txt) and ground truth (poses): beyond them the numbers are
+// a corrupt file or another unit, and a run would only turn them into garbage or inf.
+constexpr double kMaxFocalPerWidth = 100.0;  // focal length, in image widths
+constexpr double kMaxBaselineM = 1000.0;
+constexpr double kMaxPoseTranslationM = 1e6;
+
+// A number for a message: "%g", exact enough to find it in the file.
+std::string Number(double v) {
+  char text[32];
+  std::snprintf(text, sizeof(text), "%.9g", v);
+  return text;
+}
 
 class KittiSource : public Source {
  public:
@@ -117,6 +131,8 @@ class KittiSource : public Source {
     pending_ = std::future<LoadedPair>();
   }
   void ReadCalibration(const std::string& path);
+  // The calibration against the image size, once the first frame is decoded.
+  void CheckCalibrationAgainstImage(const std::string& path, int width, int height) const;
   std::vector<TimedPose> ReadPoses(const std::string& path, size_t expected);
 
   HostServices host_;
@@ -128,6 +144,8 @@ class KittiSource : public Source {
   SimulatedEncoderOptions encoder_options_;
 
   fs::path dir_;
+  int p0_line_ = 0, p1_line_ = 0;  // of calib.txt, for messages
+  double p1_fx_ = 0;               // P1[0][0], the right camera's focal length
   SequenceInfo info_;
   std::vector<Entry> entries_;
   size_t next_entry_ = 0;
@@ -199,6 +217,9 @@ void KittiSource::ReadCalibration(const std::string& path) {
     for (int i = 0; i < 12; ++i) p[cam][i] = ParseDoubleField(path, row, i + 1, key.c_str());
   }
   const int p0_line = by_key["P0:"]->line, p1_line = by_key["P1:"]->line;
+  p0_line_ = p0_line;
+  p1_line_ = p1_line;
+  p1_fx_ = p[1][0];
   PinholeStereo& rect = info_.calibration.rectified;
   rect.fx = p[0][0];
   rect.fy = p[0][5];
@@ -220,12 +241,43 @@ void KittiSource::ReadCalibration(const std::string& path) {
                     ": P1: baseline -P1[0][3]/P1[0][0] = " + std::to_string(rect.baseline_m) +
                     " m, must be > 0 (is image_1 the right camera and P1 its projection?)");
   }
+  if (!std::isfinite(rect.baseline_m) || rect.baseline_m > kMaxBaselineM) {
+    throw Error(ErrorCode::kInput, Where(path, p1_line) + ": P1: baseline -P1[0][3]/P1[0][0] = " +
+                                       Number(rect.baseline_m) + " m, expected at most " +
+                                       Number(kMaxBaselineM) + " m (a stereo rig, not " +
+                                       "a number from another unit or a corrupt file)");
+  }
+}
+
+void KittiSource::CheckCalibrationAgainstImage(const std::string& path, int width,
+                                               int height) const {
+  const PinholeStereo& rect = info_.calibration.rectified;
+  const std::string size = std::to_string(width) + "x" + std::to_string(height);
+  const double max_focal = kMaxFocalPerWidth * width;
+  for (const auto& [name, value, line] :
+       {std::make_tuple("P0: fx", rect.fx, p0_line_), std::make_tuple("P0: fy", rect.fy, p0_line_),
+        std::make_tuple("P1: fx (P1[0][0])", p1_fx_, p1_line_)}) {
+    if (!(value <= max_focal)) {
+      throw Error(ErrorCode::kInput, Where(path, line) + ": " + name + " = " + Number(value) +
+                                         " px, expected at most " + Number(kMaxFocalPerWidth) +
+                                         " times the image width (" + Number(max_focal) +
+                                         " px for the " + size + " images of image_0/)");
+    }
+  }
+  if (!(rect.cx >= 0 && rect.cx <= width) || !(rect.cy >= 0 && rect.cy <= height)) {
+    throw Error(ErrorCode::kInput,
+                Where(path, p0_line_) + ": P0: principal point (cx, cy) = (" + Number(rect.cx) +
+                    ", " + Number(rect.cy) + ") px lies outside the " + size +
+                    " images of image_0/: expected 0 <= cx <= " + std::to_string(width) +
+                    " and 0 <= cy <= " + std::to_string(height));
+  }
 }
 
 std::vector<TimedPose> KittiSource::ReadPoses(const std::string& path, size_t expected) {
   TextTableOptions options;
   options.separator = ' ';
   const std::vector<TextRow> rows = ReadTextTable(path, options);
+  ExpectConsecutiveLines(path, rows, "one pose (12 numbers)");
   if (rows.size() != expected) {
     throw Error(ErrorCode::kInput, path + ": " + std::to_string(rows.size()) + " poses for the " +
                                        std::to_string(expected) +
@@ -236,6 +288,12 @@ std::vector<TimedPose> KittiSource::ReadPoses(const std::string& path, size_t ex
     ExpectColumns(path, rows[i], 12, "r00 r01 r02 tx r10 r11 r12 ty r20 r21 r22 tz");
     Eigen::Matrix<double, 3, 4> m;
     for (int k = 0; k < 12; ++k) m(k / 4, k % 4) = ParseDoubleField(path, rows[i], k, "pose");
+    if (!(m.col(3).cwiseAbs().maxCoeff() <= kMaxPoseTranslationM)) {
+      throw Error(ErrorCode::kInput,
+                  Where(path, rows[i].line) + ": translation (" + Number(m(0, 3)) + ", " +
+                      Number(m(1, 3)) + ", " + Number(m(2, 3)) +
+                      ") m, expected each |t| <= " + Number(kMaxPoseTranslationM) + " m");
+    }
     const Eigen::Matrix3d r = m.leftCols<3>();
     if (!(r.transpose() * r).isApprox(Eigen::Matrix3d::Identity(), 1e-3)) {
       throw Error(ErrorCode::kInput,
@@ -279,13 +337,15 @@ void KittiSource::Open(const std::string& location) {
       sequence + ".txt";
   info_.trajectory.robot_from_body = info_.calibration.robot_from_cam;
 
-  // times.txt: the frame number is the row's position (blank lines aside).
+  // times.txt: the frame number is the row's position.
   TextTableOptions options;
   options.separator = ' ';
   const std::vector<TextRow> rows = ReadTextTable(times_path, options);
   if (rows.empty()) {
     throw Error(ErrorCode::kInput, times_path + ": no frames (empty sequence)");
   }
+  // Not a frame problem that on_error: skip could drop: which frame the rows after it are is lost.
+  ExpectConsecutiveLines(times_path, rows, "one time in seconds");
   entries_.clear();
   std::vector<int64_t> row_t_ns(rows.size(), 0);
   std::vector<bool> row_ok(rows.size(), false);
@@ -293,7 +353,7 @@ void KittiSource::Open(const std::string& location) {
     try {
       ExpectColumns(times_path, rows[i], 1, "time in seconds");
       const double t_s = ParseDoubleField(times_path, rows[i], 0, "time in seconds");
-      const int64_t t_ns = std::llround(t_s * 1e9);
+      const int64_t t_ns = SecondsToNs(t_s, Where(times_path, rows[i].line), rows[i].fields[0]);
       if (!entries_.empty() && t_ns <= entries_.back().t_ns) {
         throw Error(ErrorCode::kInput, Where(times_path, rows[i].line) + ": time " +
                                            rows[i].fields[0] +
@@ -358,6 +418,7 @@ void KittiSource::Open(const std::string& location) {
     throw Error(ErrorCode::kInput, times_path + ": no usable frames (empty sequence; " +
                                        std::to_string(skipped_.size()) + " skipped)");
   }
+  CheckCalibrationAgainstImage(calib_path, first_->left.cols, first_->left.rows);
   info_.calibration.rectified.width = first_->left.cols;
   info_.calibration.rectified.height = first_->left.rows;
   info_.num_frames = static_cast<int64_t>(entries_.size());

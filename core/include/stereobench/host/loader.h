@@ -53,9 +53,12 @@ class PluginInstance {
   std::shared_ptr<T> object_;  // declared after library_: destroyed first
 };
 
-// Opens one file and checks it. Throws Error(kPlugin) naming the file and what was expected and
-// found: not loadable (not a shared library, unresolved symbol), no entry symbol, struct size,
-// ABI version, kind, interface version, build fingerprint, malformed parameter schema.
+// Opens one file and checks it. Before dlopen (which runs the library's constructors) its ELF
+// headers are read: an ELF64 shared object for this machine whose dynamic symbol table defines
+// the entry function, else it is refused unopened. Throws Error(kPlugin) naming the file and what
+// was expected and found: not a shared library (not ELF, 32-bit, another machine, malformed), no
+// entry symbol, not loadable (unresolved symbol), struct size, ABI version, kind, interface
+// version, build fingerprint, malformed parameter schema.
 std::shared_ptr<PluginLibrary> OpenPluginLibrary(const std::string& path);
 
 // The interface version this host expects for a kind.
@@ -63,9 +66,10 @@ uint32_t ExpectedInterfaceVersion(uint32_t kind);
 
 class PluginRegistry : public PluginCatalog {
  public:
-  // The search path, in order: `extra_dirs` (--plugin-path), the directories in
-  // STEREOBENCH_PLUGIN_PATH (colon-separated), the build tree's plugin folder next to the
-  // running executable, and the installed plugin folder.
+  // The search path, in order: `extra_dirs` (--plugin-path, made absolute against the current
+  // folder once, here), the directories in STEREOBENCH_PLUGIN_PATH (colon-separated, absolute:
+  // a relative entry throws Error(kConfig) naming it), the build tree's plugin folder next to
+  // the running executable, and the installed plugin folder.
   static std::vector<std::string> DefaultSearchPath(const std::vector<std::string>& extra_dirs);
 
   // Loads every lib*.so in `dirs` (not recursively). A file that fails the checks is recorded as
@@ -84,7 +88,8 @@ class PluginRegistry : public PluginCatalog {
 
   // Creates an instance of plugin `name` of interface T. Parameters missing from `params` take
   // their defaults. Throws Error(kPlugin) naming the plugin when it is unknown (listing the
-  // installed ones of that kind) or its constructor fails.
+  // installed ones of that kind) or its constructor fails; a constructor's Error of code kConfig
+  // (a bad parameter) or kInput keeps its code.
   template <class T>
   PluginInstance<T> Create(const std::string& name, const ParamValues& params,
                            const HostServices& host) const {
