@@ -3,7 +3,8 @@
 // encoders; the gate rejects a wild measurement; the covariance grows without updates. planar:
 // true reproduces the old plugin's numbers. 6-DoF: encoders alone equal dead reckoning in the
 // plane, the filter follows a ramp the planar one flattens, vision alone chains 6-DoF increments,
-// and the 6-DoF gate rejects an out-of-plane outlier.
+// the 6-DoF gate rejects an out-of-plane outlier, and against encoders that turn where vision
+// does not, both filters follow vision's heading (the 6-DoF one without sideways motion or roll).
 #include "stereobench/kinematics.h"
 #include "test_util.h"
 
@@ -568,6 +569,56 @@ TEST(Ekf, SixDofUsesTheVisionCovariance) {
   EXPECT_LT(outs[3].world_from_robot.translation().z(), 0.01);
   auto gated = Make<Fusion>("ekf", no_cov);
   EXPECT_TRUE(Drive(gated.get(), 4, 2, 50, 50, lift(&unsure))[3].vision_rejected);
+}
+
+// Encoders whose heading change is wrong by a few mrad a frame against exact vision increments
+// with a PnP-like covariance (3 mm, 0.3 mrad), on KITTI 06's scale: 1.2 m a frame, the robot
+// frame climbing 2.4 cm a frame, which the encoders cannot see. The wheels count 2.0 % (left) and
+// 1.7 % (right) short, so dead reckoning turns left by 7.5 mrad a frame. Frame 1 has no vision
+// (as on KITTI 06, where the first estimate is gated): its attitude uncertainty (a few hundredths
+// of a radian) stays for good, since vision only measures increments, and with it that of every
+// later position (that uncertainty times the distance from the start), along the rigid motions
+// of the whole trajectory, which no relative measurement can see. From frame 2 on every fused
+// increment must be vision's: no heading change, no sideways motion, the climb, no roll, as the
+// planar filter does in the plane. (The 6-DoF filter's iterated update used to relinearise its
+// Euler-chart Jacobian where the current pose had moved and the clone had not, which made the
+// relative measurement seem to see those rigid motions: every frame then turned both poses
+// about the start, here by up to 0.2 mrad of heading and 4 mm sideways a frame, 4 mrad of roll
+// and 8 cm sideways after 40 frames; on KITTI 06, 0.1-0.5 m sideways a frame.)
+TEST(Ekf, SixDofFollowsVisionHeadingAgainstScaledEncoders) {
+  const int64_t ticks = 1910;  // 1.2 m a frame
+  const double step_m = ticks * MetersPerTick(), climb_m = 0.024;
+  RobotMotionEstimate truth;
+  truth.valid = true;
+  truth.robot_prev_from_robot_cur.translation() =
+      Eigen::Vector3d(std::sqrt(step_m * step_m - climb_m * climb_m), 0, climb_m);
+  truth.has_covariance = true;
+  truth.covariance.setZero();
+  truth.covariance.diagonal() << 9e-6, 9e-6, 9e-6, 9e-8, 9e-8, 9e-8;
+  const int64_t left = 1872, right = 1878;  // 2.0 % and 1.7 % short
+  ASSERT_NEAR((right - left) * MetersPerTick() / Robot().wheel_base_m, 0.0075, 1e-4);
+  const int frames = 41;
+  auto vision = [&](int k) { return k == 1 ? nullptr : &truth; };
+  for (const bool planar : {true, false}) {
+    SCOPED_TRACE(FilterName(planar));
+    auto ekf = Make<Fusion>("ekf", EkfParams(planar));
+    const auto outs = Drive(ekf.get(), frames, 1, left, right, vision);
+    for (int k = 2; k < frames; ++k) {
+      EXPECT_TRUE(outs[k].vision_used) << k;
+      const Eigen::Isometry3d inc =
+          outs[k - 1].world_from_robot.inverse() * outs[k].world_from_robot;
+      EXPECT_LT(std::abs(inc.translation().y()), 1e-3) << k;
+      EXPECT_LT(std::abs(std::atan2(inc.linear()(1, 0), inc.linear()(0, 0))), 2e-5) << k;
+      if (!planar) {
+        EXPECT_NEAR(inc.translation().z(), climb_m, 1e-3) << k;
+        const Eigen::Matrix3d& r = outs[k].world_from_robot.linear();
+        EXPECT_LT(std::abs(std::atan2(r(2, 1), r(2, 2))), 1e-4) << k;  // roll
+      }
+    }
+    const Eigen::Isometry3d rel = outs[1].world_from_robot.inverse() * outs.back().world_from_robot;
+    EXPECT_LT(std::abs(rel.translation().y()), 0.01);
+    EXPECT_LT(RotationError(outs[1].world_from_robot, outs.back().world_from_robot), 2e-4);
+  }
 }
 
 }  // namespace

@@ -31,7 +31,10 @@
 //   has one and use_vision_covariance is set, else diag(vision_sigma_m^2 x3, vision_sigma_rad^2
 //   x3). Gate: Mahalanobis^2 above gate_chi2_6dof (chi^2 6 dof 99%: 16.81) rejects the frame.
 //   The update is iterated (IEKF, at most kMaxIterations relinearisations) so that a large
-//   innovation lands on the measurement despite the Euler chart's curvature.
+//   innovation lands on the measurement despite the charts' curvature; the relinearisation is
+//   confined to the relative motion (the map from the state to it keeps its Jacobian at the
+//   prior), so that the update never sees a rigid motion of the clone and the current pose
+//   together, which no relative measurement can (see UpdateVision3d).
 // - Jacobians: analytic in the positions and wheel travels, central differences in the six Euler
 //   angles of the clone and the current pose (a few 3x3 rotations per column).
 // state: pose_velocity is refused here: with encoders v and omega are only re-derived from the
@@ -555,18 +558,40 @@ class Ekf : public Fusion {
     }
   }
 
-  // Difference a - b of augmented states, roll and yaw wrapped.
-  static Vector12d StateMinus(const Vector12d& a, const Vector12d& b) {
-    Vector12d d = a - b;
-    for (const int o : {kAng, kCur + kAng})
-      d.segment<3>(o) = RpyMinus(a.segment<3>(o), b.segment<3>(o));
-    return d;
+  // Exp of a rotation vector.
+  static Eigen::Matrix3d ExpRotation(const Eigen::Vector3d& w) {
+    const double angle = w.norm();
+    if (angle == 0.0) return Eigen::Matrix3d::Identity();
+    return Eigen::AngleAxisd(angle, w / angle).toRotationMatrix();
+  }
+
+  // The relative motion `rel0` moved by d = [dt; dw] (t = t0 + dt, R = Exp(dw) R0: the convention
+  // of RobotMotionEstimate::covariance).
+  static Eigen::Isometry3d MoveRelative(const Eigen::Isometry3d& rel0, const Vector6d& d) {
+    Eigen::Isometry3d rel = Eigen::Isometry3d::Identity();
+    rel.linear() = ExpRotation(d.tail<3>()) * rel0.linear();
+    rel.translation() = rel0.translation() + d.head<3>();
+    return rel;
   }
 
   // Returns false when the innovation is gated out. Iterated EKF (Gauss-Newton on the prior and
-  // this measurement): relinearising at the updated state removes the second-order error of the
-  // Euler chart, which a single step leaves after a large innovation (e.g. the first frame of a
-  // vision-only run, where the prediction is the identity); with encoders it converges at once.
+  // this measurement), so that a large innovation (e.g. the first frame of a vision-only run,
+  // where the prediction is the identity) lands on the measurement despite the curvature of the
+  // charts. The relinearisation is confined to the relative motion d = [dt; dw] from the clone to
+  // the current pose, the quantity vision measures: the map from the augmented state to d keeps
+  // its Jacobian at the prior, H0 (first-estimates Jacobian), and only the measurement's
+  // dependence on d, G(d), is relinearised, so the measurement Jacobian G(d) H0 annihilates
+  // exactly what H0 annihilates: a rigid motion of the clone and the current pose together.
+  // Relinearising the whole Euler-chart Jacobian at the iterate instead (the current pose moved,
+  // the clone not yet) broke that invariance: the direction of such a common motion depends on
+  // the poses (a turn about the world's z axis moves a pose by z x p), the prior's variance along
+  // it is huge (vision only measures increments: the attitude uncertainty of the first frames,
+  // a few hundredths of a radian after a gated first estimate, times the distance from the
+  // start), and the iterations drew spurious information from it, swinging both poses about the
+  // start whenever the encoders disagreed with vision (on KITTI 06 with realistic encoders:
+  // 0.1-0.5 m of sideways motion and a steadily growing roll). The mean then lands on the
+  // estimate: the clone moves by its (linear) share of the update, and the current pose is the
+  // updated clone composed with the updated relative motion.
   bool UpdateVision3d(const RobotMotionEstimate& vision) {
     Matrix6d r;
     if (use_vision_covariance_ && vision.has_covariance) {
@@ -576,27 +601,53 @@ class Ekf : public Fusion {
       const double vr = vision_sigma_rad_ * vision_sigma_rad_;
       r = (Vector6d() << vm, vm, vm, vr, vr, vr).finished().asDiagonal();
     }
-    const Vector12d prior = sa_;
-    Vector12d x = prior;
+    const Eigen::Isometry3d& z = vision.robot_prev_from_robot_cur;
     Vector6d y;
-    Eigen::Matrix<double, 6, 12> hj;
-    Eigen::Matrix<double, 12, 6> k;
+    Eigen::Matrix<double, 6, 12> h0;
+    VisionResidual(sa_, z, &y, &h0);
+    const Eigen::Isometry3d rel0 =
+        PoseFromState(sa_.head<6>()).inverse() * PoseFromState(sa_.tail<6>());
+    const Eigen::Matrix<double, 12, 6> pht = pa3_ * h0.transpose();
+    const Matrix6d q = h0 * pht;  // prior covariance of d
+    Vector6d d = Vector6d::Zero(), nu = y;
+    Matrix6d g = Matrix6d::Identity();  // -d(residual)/dd at d, the identity at d = 0
+    Eigen::LDLT<Matrix6d> s_ldlt;
     for (int iteration = 0; iteration < kMaxIterations; ++iteration) {
-      VisionResidual(x, vision.robot_prev_from_robot_cur, &y, &hj);
-      // The innovation about the prior, linearised at x (= y at the first iteration).
-      const Vector6d nu = y + hj * StateMinus(x, prior);
-      const Eigen::LDLT<Matrix6d> s_ldlt(hj * pa3_ * hj.transpose() + r);
+      if (iteration > 0) {
+        // Residual and its Jacobian at d, the rotation rows in the chart Log(R(d') R(d)^T).
+        const Eigen::Isometry3d rel = MoveRelative(rel0, d);
+        y.head<3>() = z.translation() - rel.translation();
+        y.tail<3>() = LogRotation(z.linear() * rel.linear().transpose());
+        const Eigen::Matrix3d r_d_t = ExpRotation(d.tail<3>()).transpose();
+        for (int i = 0; i < 3; ++i) {
+          Eigen::Vector3d plus = d.tail<3>(), minus = d.tail<3>();
+          plus(i) += kStepRad;
+          minus(i) -= kStepRad;
+          g.block<3, 1>(3, 3 + i) =
+              (LogRotation(ExpRotation(plus) * r_d_t) - LogRotation(ExpRotation(minus) * r_d_t)) /
+              (2 * kStepRad);
+        }
+        // The innovation about the prior, linearised at d (at d = 0, the first iteration: y).
+        nu = y + g * d;
+      }
+      s_ldlt.compute(g * q * g.transpose() + r);
       if (iteration == 0) {
         const double d2 = nu.dot(s_ldlt.solve(nu));
         if (!std::isfinite(d2) || (gate_chi2_6dof_ > 0 && d2 > gate_chi2_6dof_)) return false;
       }
-      k = pa3_ * hj.transpose() * s_ldlt.solve(Matrix6d::Identity());
-      const Vector12d next = prior + k * nu;
-      const double change = StateMinus(next, x).norm();
-      x = next;
+      const Vector6d next = q * g.transpose() * s_ldlt.solve(nu);
+      const double change = (next - d).norm();
+      d = next;
       if (change < 1e-12) break;
     }
-    sa_ = x;
+    // The gain of the last linearisation: measurement Jacobian G H0.
+    const Eigen::Matrix<double, 6, 12> hj = g * h0;
+    const Eigen::Matrix<double, 12, 6> k = pht * g.transpose() * s_ldlt.solve(Matrix6d::Identity());
+    const Vector12d dx = k * nu;
+    sa_.head<6>() += dx.head<6>();
+    const Eigen::Isometry3d cur = PoseFromState(sa_.head<6>()) * MoveRelative(rel0, d);
+    sa_.segment<3>(kCur + kPos) = cur.translation();
+    sa_.segment<3>(kCur + kAng) = RpyFromRotation(cur.linear());
     // Joseph form, as in the planar filter, with the last linearisation.
     const Matrix12d i_kh = Matrix12d::Identity() - k * hj;
     pa3_ = i_kh * pa3_ * i_kh.transpose() + k * r * k.transpose();
