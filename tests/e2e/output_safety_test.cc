@@ -15,7 +15,9 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <map>
 #include <string>
+#include <unistd.h>
 #include <vector>
 
 namespace stereobench {
@@ -332,6 +334,72 @@ TEST(OutputSafety, OutFolderWithOtherFilesIsRefusedUnlessForced) {
   const Result with_pipeline =
       Stereobench("run " + own + "/p.yaml --dataset " + kDataset + " --out " + own + " --quiet");
   EXPECT_EQ(with_pipeline.exit_code, 0) << with_pipeline.output;
+}
+
+}  // namespace
+}  // namespace stereobench
+
+namespace stereobench {
+namespace {
+
+// frames.csv without its timing columns (those from decode_ms on), line by line.
+std::string WithoutTimings(const std::string& csv) {
+  std::string out;
+  size_t start = 0;
+  while (start < csv.size()) {
+    size_t end = csv.find('\n', start);
+    if (end == std::string::npos) end = csv.size();
+    const std::string line = csv.substr(start, end - start);
+    size_t cut = 0;
+    for (int field = 0; field < 22 && cut != std::string::npos; ++field) {
+      cut = line.find(',', cut == 0 && field == 0 ? 0 : cut + 1);
+    }
+    out += (cut == std::string::npos ? line : line.substr(0, cut)) + "\n";
+    start = end + 1;
+  }
+  return out;
+}
+
+// A real full disk: the run folder on a tmpfs too small for it (mounted here; needs root, as CI
+// runs; skipped otherwise). The write that finds no space fails the run with exit 5 and one
+// message naming the file and ENOSPC; every file written before it is whole (the same bytes as an
+// unconstrained run's), none is left half-written under its final name or as a temporary, and
+// there is no manifest. At 36 KiB the disk fills at map_points.csv (the small files take a 4 KiB
+// page each, 28 KiB; map_points.csv 23 KiB), at 58 KiB at the map export (map.ply, 11 KiB).
+TEST(OutputSafety, FullDiskOnATmpfsFailsTheRunWithExit5AndLeavesNothingHalfWritten) {
+  if (::geteuid() != 0) GTEST_SKIP() << "mounting a tmpfs needs root";
+  const std::string reference = OutDir("full-disk-reference");
+  const Result ok = RunInto("first-slice", kDataset, reference);
+  ASSERT_EQ(ok.exit_code, 0) << ok.output;
+  for (const int kib : {36, 58}) {
+    const std::string mount = OutDir("full-disk-" + std::to_string(kib));
+    fs::create_directories(mount);
+    const Result m = Shell("mount -t tmpfs -o size=" + std::to_string(kib) + "k tmpfs " + mount);
+    if (m.exit_code != 0) GTEST_SKIP() << "cannot mount a tmpfs here: " << m.output;
+    const std::string out = mount + "/run";
+    const Result r = RunInto("first-slice", kDataset, out);
+    const std::vector<std::string> names = Names(out);
+    std::map<std::string, std::string> contents;
+    for (const std::string& n : names) contents[n] = ReadFile(out + "/" + n);
+    Shell("umount " + mount);
+    EXPECT_EQ(r.exit_code, 5) << kib << " KiB: " << r.output;
+    EXPECT_NE(r.output.find("No space left on device"), std::string::npos) << r.output;
+    EXPECT_EQ(Count(r.output, out + "/"), 1u) << "one message naming the file: " << r.output;
+    const std::string failed = kib == 36 ? "map_points.csv" : "map.ply";
+    EXPECT_NE(r.output.find(out + "/" + failed), std::string::npos) << r.output;
+    EXPECT_EQ(contents.count("manifest.yaml"), 0u) << kib;
+    EXPECT_EQ(contents.count(failed), 0u) << kib;
+    for (const auto& [name, text] : contents) {
+      EXPECT_EQ(name.find(".tmp."), std::string::npos) << name;
+      // frames.csv holds timings: compared without its per-stage milliseconds.
+      const bool timed = name == "frames.csv";
+      EXPECT_EQ(timed ? WithoutTimings(text) : text,
+                timed ? WithoutTimings(ReadFile(reference + "/" + name))
+                      : ReadFile(reference + "/" + name))
+          << kib << " KiB: " << name << " is not whole";
+    }
+    EXPECT_GE(contents.size(), 7u) << "the small files were written before the disk filled";
+  }
 }
 
 }  // namespace
