@@ -41,6 +41,18 @@ void WriteFileAtomic(const std::string& path, const std::string& content) {
     ::unlink(tmp.c_str());
     throw Error(ErrorCode::kIo, path + ": cannot rename into place: " + reason);
   }
+  // The rename itself reaches the disk with the folder: without this a power loss could keep a
+  // later file (the manifest) and lose an earlier rename. File systems that cannot sync a folder
+  // (EINVAL) are left as they are.
+  std::string dir = std::filesystem::path(path).parent_path().string();
+  if (dir.empty()) dir = ".";
+  const int dir_fd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+  if (dir_fd >= 0) {
+    const bool synced = ::fsync(dir_fd) == 0 || errno == EINVAL;
+    const std::string reason = std::strerror(errno);
+    ::close(dir_fd);
+    if (!synced) throw Error(ErrorCode::kIo, dir + ": cannot sync the folder: " + reason);
+  }
 }
 
 void EnsureWritableDir(const std::string& dir) {

@@ -7,7 +7,8 @@
 
 namespace stereobench {
 
-// Writes `content` to `path` atomically (write, fsync, rename). Throws Error(kIo) naming the
+// Writes `content` to `path` atomically (write, fsync, rename, fsync of the folder, so that files
+// reach the disk in the order they were written). Throws Error(kIo) naming the
 // path and the system's reason on failure; the previous file at `path`, if any, is untouched.
 void WriteFileAtomic(const std::string& path, const std::string& content);
 
