@@ -5,7 +5,7 @@
 // refused before their first frame instead of writing garbage.
 #include "stereobench/host/metrics.h"
 #include "stereobench/host/trajectory_io.h"
-#include "tests/common/run_command.h"
+#include "tests/e2e/e2e_support.h"
 
 #include <gtest/gtest.h>
 #include <yaml-cpp/yaml.h>
@@ -21,32 +21,13 @@ namespace {
 
 namespace fs = std::filesystem;
 
-using Result = ::stereobench::test::CommandResult;
+using e2e::DataDir;
+using e2e::RequireData;
+using e2e::Result;
+using e2e::Shell;
+using e2e::Stereobench;
 
-Result Shell(const std::string& script) {
-  return ::stereobench::test::RunCommand(
-      "cd " SB_SOURCE_DIR " && export STEREOBENCH_CACHE_DIR=" SB_BINARY_DIR "/cache && " + script);
-}
-
-Result Stereobench(const std::string& args) {
-  return Shell(SB_BINARY_DIR "/bin/stereobench " + args);
-}
-
-std::string OutDir(const std::string& name) {
-  const std::string dir = std::string(SB_BINARY_DIR) + "/tests/e2e_out/conventions-" + name;
-  fs::remove_all(dir);
-  return dir;
-}
-
-std::string DataDir() {
-  const char* env = std::getenv("STEREOBENCH_DATA");
-  return env != nullptr ? env : std::string(SB_SOURCE_DIR) + "/../shared/data";
-}
-
-bool RequireData() {
-  const char* require = std::getenv("STEREOBENCH_REQUIRE_DATA");
-  return require != nullptr && std::string(require) == "1";
-}
+std::string OutDir(const std::string& name) { return e2e::FreshOutDir("conventions-" + name); }
 
 #define SB_REQUIRE_PATH(path)                                      \
   if (!fs::exists(path)) {                                         \

@@ -5,7 +5,7 @@
 // fails the run with one message naming it, and no file that looks whole is left. The manifest
 // comes last, after the map, so that a folder with a manifest is a complete run.
 #include "stereobench/host/trajectory_io.h"
-#include "tests/common/run_command.h"
+#include "tests/e2e/e2e_support.h"
 
 #include <gtest/gtest.h>
 #include <yaml-cpp/yaml.h>
@@ -25,26 +25,12 @@ namespace {
 
 namespace fs = std::filesystem;
 
-using Result = ::stereobench::test::CommandResult;
-
-// Runs the shell command `script` (bash) in the source tree with the synthetic cache inside the
-// build tree; returns its exit code and its combined output.
-Result Shell(const std::string& script) {
-  return ::stereobench::test::RunCommand(
-      "cd " SB_SOURCE_DIR " && export STEREOBENCH_CACHE_DIR=" SB_BINARY_DIR "/cache && " + script);
-}
-
-// Runs `stereobench ARGS` (see Shell).
-Result Stereobench(const std::string& args) {
-  return Shell(SB_BINARY_DIR "/bin/stereobench " + args);
-}
+using e2e::Result;
+using e2e::Shell;
+using e2e::Stereobench;
 
 // A fresh, missing folder under the build tree.
-std::string OutDir(const std::string& name) {
-  const std::string dir = std::string(SB_BINARY_DIR) + "/tests/e2e_out/safety/" + name;
-  fs::remove_all(dir);
-  return dir;
-}
+std::string OutDir(const std::string& name) { return e2e::FreshOutDir("safety/" + name); }
 
 // The whole file; empty when it cannot be read.
 std::string ReadFile(const std::string& path) {

@@ -2,7 +2,7 @@
 #include "stereobench/host/metrics.h"
 #include "stereobench/host/trajectory_io.h"
 #include "stereobench/text_table.h"
-#include "tests/common/run_command.h"
+#include "tests/e2e/e2e_support.h"
 
 #include <gtest/gtest.h>
 #include <yaml-cpp/yaml.h>
@@ -22,25 +22,13 @@ namespace {
 
 namespace fs = std::filesystem;
 
-using Result = ::stereobench::test::CommandResult;
+using e2e::DataDir;
+using e2e::RequireData;
+using e2e::Result;
+using e2e::Shell;
+using e2e::Stereobench;
 
-// Runs the shell command `script` (bash) in the source tree with the synthetic cache inside the
-// build tree; returns its exit code and its combined output.
-Result Shell(const std::string& script) {
-  return ::stereobench::test::RunCommand(
-      "cd " SB_SOURCE_DIR " && export STEREOBENCH_CACHE_DIR=" SB_BINARY_DIR "/cache && " + script);
-}
-
-// Runs `stereobench ARGS` (see Shell).
-Result Stereobench(const std::string& args) {
-  return Shell(SB_BINARY_DIR "/bin/stereobench " + args);
-}
-
-std::string OutDir(const std::string& name) {
-  const std::string dir = std::string(SB_BINARY_DIR) + "/tests/e2e_out/" + name;
-  fs::remove_all(dir);
-  return dir;
-}
+std::string OutDir(const std::string& name) { return e2e::FreshOutDir(name); }
 
 // `stereobench run pipelines/PIPELINE.yaml --dataset DATASET --out OUT --quiet`.
 Result RunPipeline(const std::string& pipeline, const std::string& dataset,
@@ -340,12 +328,6 @@ TEST(EndToEnd, RightDetectionThreadReportsItsPluginsFailure) {
   }
 }
 
-// The real-data folder: STEREOBENCH_DATA, else shared/data beside the repository.
-std::string DataDir() {
-  const char* env = std::getenv("STEREOBENCH_DATA");
-  return env != nullptr ? env : std::string(SB_SOURCE_DIR) + "/../shared/data";
-}
-
 // KITTI 06 from the shared data, or an empty string when it is absent (the caller skips, or
 // fails when STEREOBENCH_REQUIRE_DATA=1).
 std::string Kitti06() {
@@ -356,8 +338,7 @@ std::string Kitti06() {
 #define SB_REQUIRE_KITTI06(seq)                                                            \
   const std::string seq = Kitti06();                                                       \
   if (seq.empty()) {                                                                       \
-    const char* require = std::getenv("STEREOBENCH_REQUIRE_DATA");                         \
-    if (require != nullptr && std::string(require) == "1") FAIL() << "missing KITTI 06";   \
+    if (RequireData()) FAIL() << "missing KITTI 06";                                       \
     GTEST_SKIP() << "KITTI 06 not found under " << DataDir() << " (set STEREOBENCH_DATA)"; \
   }
 
