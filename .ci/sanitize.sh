@@ -37,9 +37,13 @@ export STEREOBENCH_CACHE_DIR="$(pwd)/$build_dir/cache"
 #   suppression names (fast_unwind_on_malloc=0);
 # - off-screen renders (VTK through Mesa's software GL under Xvfb) leak inside Mesa's driver,
 #   which is unloaded before the report and cannot be named: leak checking off (detect_leaks=0),
-#   memory errors and UB still checked. Their leaks are Mesa's, not ours.
+#   memory errors and UB still checked. Their leaks are Mesa's, not ours. The interactive `view`
+#   under Xvfb goes through the same driver; with leak checking on, LeakSanitizer's tracer crashed
+#   at its exit once in four runs on a loaded machine ("Tracer caught signal 11", "LeakSanitizer
+#   has encountered a fatal error": the sanitizer's own stop-the-world, not a report), so it runs
+#   in that pass too;
 other='^(compare_test\.CompareCommand\.CrashedAndHungRuns|live_io_test\.StereoCapture\.AStreamThatDoesNotOpen)'
-render='^(viewer_test\.Render\.|viewer_test\.Cli\.Render|compare_test\.CompareCommand\.RepeatsGiveMeanAndStdAndRenders)'
+render='^(viewer_test\.Render\.|viewer_test\.Cli\.Render|viewer_test\.Cli\.ViewOpensAWindow|compare_test\.CompareCommand\.RepeatsGiveMeanAndStdAndRenders)'
 # - the `stereobench live` runs: at the exit of the one that plays its camera to the end,
 #   LeakSanitizer's tracer crashed (SIGSEGV) on a bogus dynamic-TLS range of the main thread
 #   (LSAN_OPTIONS=verbosity=1:log_threads=1 shows "DTLS 29 at 0x2594-0x400003696": an entry of
