@@ -1,6 +1,7 @@
 #include "yaml_diagnostics.h"
 
 #include <algorithm>
+#include <cstdint>
 #include <cstdlib>
 #include <map>
 
@@ -26,10 +27,55 @@ std::string Shown(const std::string& text, size_t max_bytes) {
   return text.substr(0, cut) + "... (" + std::to_string(text.size()) + " bytes)";
 }
 
+namespace {
+
+// Whether `text` is well-formed UTF-8 (no stray continuation, cut or overlong sequence,
+// surrogate, or code point above U+10FFFF).
+bool IsValidUtf8(const std::string& text) {
+  size_t i = 0;
+  while (i < text.size()) {
+    const unsigned char c = static_cast<unsigned char>(text[i]);
+    size_t n = 0;
+    uint32_t cp = 0;
+    if (c < 0x80) {
+      ++i;
+      continue;
+    } else if ((c & 0xE0) == 0xC0) {
+      n = 1;
+      cp = c & 0x1F;
+    } else if ((c & 0xF0) == 0xE0) {
+      n = 2;
+      cp = c & 0x0F;
+    } else if ((c & 0xF8) == 0xF0) {
+      n = 3;
+      cp = c & 0x07;
+    } else {
+      return false;
+    }
+    for (size_t k = 1; k <= n; ++k) {
+      if (i + k >= text.size()) return false;
+      const unsigned char d = static_cast<unsigned char>(text[i + k]);
+      if ((d & 0xC0) != 0x80) return false;
+      cp = (cp << 6) | (d & 0x3F);
+    }
+    static const uint32_t kMin[4] = {0, 0x80, 0x800, 0x10000};
+    if (cp < kMin[n] || cp > 0x10FFFF || (cp >= 0xD800 && cp <= 0xDFFF)) return false;
+    i += n + 1;
+  }
+  return true;
+}
+
+}  // namespace
+
 std::string TooLongName(const std::string& name) {
-  if (name.size() <= kMaxNameBytes) return "";
-  return "a name of " + std::to_string(name.size()) + " bytes, longer than " +
-         std::to_string(kMaxNameBytes);
+  if (name.size() > kMaxNameBytes) {
+    return "a name of " + std::to_string(name.size()) + " bytes, longer than " +
+           std::to_string(kMaxNameBytes);
+  }
+  // A name is text: bytes that are not UTF-8 would come back from the YAML emitter as U+FFFD
+  // (three bytes each), another name, perhaps too long.
+  if (!IsValidUtf8(name)) return "a name that is not valid UTF-8 text";
+  return "";
 }
 
 std::string Found(const YAML::Node& node) {

@@ -29,7 +29,8 @@ constexpr size_t kMaxSuggestedNameBytes = 64;
 // Text echoed in a message: `text` itself up to `max_bytes`, else its first bytes (cut at a
 // UTF-8 character boundary) followed by "... (N bytes)".
 std::string Shown(const std::string& text, size_t max_bytes = 200);
-// "a name of N bytes, longer than 256" when `name` is longer than kMaxNameBytes, else "".
+// "a name of N bytes, longer than 256" when `name` is longer than kMaxNameBytes, "a name that is
+// not valid UTF-8 text" when it is not, else "".
 std::string TooLongName(const std::string& name);
 
 // Collects diagnostics with 1-based positions in one file.

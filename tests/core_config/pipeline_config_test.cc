@@ -70,6 +70,25 @@ TEST(DiagnosticTest, ToStringIsCompilerStyle) {
   EXPECT_EQ(MakeDiagnostic("x.yaml", 1, 1, "", "empty").ToString(), "x.yaml:1:1: empty");
 }
 
+// A name that is not UTF-8 text is refused: the YAML emitter would write each stray byte back as
+// U+FFFD (three bytes), so the resolved pipeline of the manifest would name another pipeline, and
+// 120 such bytes would come back longer than the 256 allowed (found by pipeline_fuzz).
+TEST(PipelineErrorTest, NameThatIsNotUtf8IsRefused) {
+  const auto d = DiagnoseText("name: " + std::string(120, '\xff') +
+                              "\nfusion: { plugin: dead_reckoning }\n");
+  std::string all;
+  for (const ConfigDiagnostic& x : d) all += x.ToString() + "\n";
+  EXPECT_NE(all.find("inline.yaml:1:7: name: expected the pipeline's name, got a name that is not "
+                     "valid UTF-8 text"),
+            std::string::npos)
+      << all;
+  // Valid UTF-8 beyond ASCII is a name like any other.
+  const PipelineConfig ok =
+      ParsePipeline("name: kim-\xc3\xa9t\xc3\xa9\nfusion: { plugin: dead_reckoning }\n",
+                    "inline.yaml", FakeCatalog::Get());
+  EXPECT_EQ(ok.name, "kim-\xc3\xa9t\xc3\xa9");
+}
+
 TEST(PipelineErrorTest, UnknownTopLevelKeySuggestsClosest) {
   const auto d = Diagnose("unknown_top_key.yaml");
   ASSERT_EQ(d.size(), 2u);
