@@ -5,6 +5,7 @@
 #include "stereobench/host/runner.h"
 #include "stereobench/host/trajectory_io.h"
 #include "stereobench/plugin.h"
+#include "yaml_diagnostics.h"
 
 #include <opencv2/core/version.hpp>
 #include <yaml-cpp/yaml.h>
@@ -47,47 +48,6 @@ std::string Fixed(double v, int digits) {
   char buf[64];
   std::snprintf(buf, sizeof(buf), "%.*f", digits, v);
   return buf;
-}
-
-// `text` with every byte that is not part of a well-formed UTF-8 sequence (a stray continuation
-// byte, a cut sequence, an overlong form, a surrogate, a code point past U+10FFFF) replaced by
-// U+FFFD. yaml-cpp writes plain scalars as they are: a Latin-1 description or a non-UTF-8 path
-// would make manifest.yaml invalid YAML for strict parsers.
-std::string ValidUtf8(const std::string& text) {
-  std::string out;
-  out.reserve(text.size());
-  const size_t n = text.size();
-  for (size_t i = 0; i < n;) {
-    const unsigned char c = static_cast<unsigned char>(text[i]);
-    size_t length = 0;
-    unsigned char lo = 0x80, hi = 0xBF;  // allowed range of the second byte
-    if (c < 0x80) {
-      length = 1;
-    } else if (c >= 0xC2 && c <= 0xDF) {
-      length = 2;
-    } else if (c >= 0xE0 && c <= 0xEF) {
-      length = 3;
-      if (c == 0xE0) lo = 0xA0;  // overlong
-      if (c == 0xED) hi = 0x9F;  // surrogates
-    } else if (c >= 0xF0 && c <= 0xF4) {
-      length = 4;
-      if (c == 0xF0) lo = 0x90;  // overlong
-      if (c == 0xF4) hi = 0x8F;  // past U+10FFFF
-    }
-    bool ok = length > 0 && i + length <= n;
-    for (size_t k = 1; ok && k < length; ++k) {
-      const unsigned char b = static_cast<unsigned char>(text[i + k]);
-      ok = k == 1 ? (b >= lo && b <= hi) : (b >= 0x80 && b <= 0xBF);
-    }
-    if (ok) {
-      out.append(text, i, length);
-      i += length;
-    } else {
-      out += "\xEF\xBF\xBD";  // U+FFFD for the first byte; resynchronise on the next
-      ++i;
-    }
-  }
-  return out;
 }
 
 std::string UtcNow() {
@@ -341,7 +301,7 @@ void WriteRunFolder(const RunSummary& summary, const std::vector<MapPoint>& map,
   y << YAML::EndMap;
   y << YAML::EndMap;
   // Free text (description, command line, paths, metadata) as valid UTF-8.
-  WriteFileAtomic(path(kManifest), ValidUtf8(y.c_str()) + "\n");
+  WriteFileAtomic(path(kManifest), internal::ValidUtf8(y.c_str()) + "\n");
 }
 
 }  // namespace stereobench

@@ -397,6 +397,28 @@ class MapAccumulator {
 
 }  // namespace
 
+namespace {
+
+// What each created plugin of a pipeline needs: its library's flags and its instance's Needs().
+std::vector<PluginNeeds> CollectNeeds(const PluginInstance<Detector>& detector,
+                                      const std::vector<PluginInstance<StereoMatcher>>& stereo,
+                                      const PluginInstance<Tracker>& tracker,
+                                      const PluginInstance<Estimator>& estimator,
+                                      const PluginInstance<Fusion>& fusion) {
+  std::vector<PluginNeeds> needs;
+  auto add = [&needs](const char* stage, const auto& instance) {
+    needs.push_back({stage, instance.name(), instance.library().info().flags | instance->Needs()});
+  };
+  if (detector) add("detector", detector);
+  for (const auto& s : stereo) add("stereo", s);
+  if (tracker) add("tracker", tracker);
+  if (estimator) add("estimator", estimator);
+  add("fusion", fusion);
+  return needs;
+}
+
+}  // namespace
+
 std::vector<std::string> UnmetNeeds(const std::vector<PluginNeeds>& plugins,
                                     const PipelineConfig& pipeline, const SequenceInfo& info,
                                     const std::string& dataset_text) {
@@ -422,27 +444,27 @@ std::vector<std::string> CheckNeeds(const PipelineConfig& pipeline, const Datase
   PluginInstance<Source> source =
       registry.Create<Source>(dataset.source_plugin, dataset.params, host);
   Guarded("source", dataset.source_plugin, -1, [&] { source->Open(dataset.location); });
-  std::vector<PluginNeeds> needs;
-  auto add = [&](const char* stage, const StageConfig& s, const auto& instance) {
-    needs.push_back({stage, s.plugin, instance.library().info().flags | instance->Needs()});
-  };
+  PluginInstance<Detector> detector;
   if (pipeline.detector) {
-    add("detector", *pipeline.detector,
-        registry.Create<Detector>(pipeline.detector->plugin, pipeline.detector->params, host));
+    detector =
+        registry.Create<Detector>(pipeline.detector->plugin, pipeline.detector->params, host);
   }
+  std::vector<PluginInstance<StereoMatcher>> stereo;
   for (const StageConfig& s : pipeline.stereo) {
-    add("stereo", s, registry.Create<StereoMatcher>(s.plugin, s.params, host));
+    stereo.push_back(registry.Create<StereoMatcher>(s.plugin, s.params, host));
   }
+  PluginInstance<Tracker> tracker;
   if (pipeline.tracker) {
-    add("tracker", *pipeline.tracker,
-        registry.Create<Tracker>(pipeline.tracker->plugin, pipeline.tracker->params, host));
+    tracker = registry.Create<Tracker>(pipeline.tracker->plugin, pipeline.tracker->params, host);
   }
+  PluginInstance<Estimator> estimator;
   if (pipeline.estimator) {
-    add("estimator", *pipeline.estimator,
-        registry.Create<Estimator>(pipeline.estimator->plugin, pipeline.estimator->params, host));
+    estimator =
+        registry.Create<Estimator>(pipeline.estimator->plugin, pipeline.estimator->params, host);
   }
-  add("fusion", pipeline.fusion,
-      registry.Create<Fusion>(pipeline.fusion.plugin, pipeline.fusion.params, host));
+  const PluginInstance<Fusion> fusion =
+      registry.Create<Fusion>(pipeline.fusion.plugin, pipeline.fusion.params, host);
+  const std::vector<PluginNeeds> needs = CollectNeeds(detector, stereo, tracker, estimator, fusion);
   return UnmetNeeds(needs, pipeline, source->Info(), dataset.text);
 }
 
@@ -505,16 +527,8 @@ RunSummary RunPipeline(const PipelineConfig& pipeline, const DatasetSpec& datase
       registry.Create<Fusion>(pipeline.fusion.plugin, pipeline.fusion.params, host);
   {
     // Refuse before the first frame what the sequence cannot feed.
-    std::vector<PluginNeeds> needs;
-    auto add = [&needs](const char* stage, const auto& instance) {
-      needs.push_back(
-          {stage, instance.name(), instance.library().info().flags | instance->Needs()});
-    };
-    if (detector) add("detector", detector);
-    for (const auto& s : stereo) add("stereo", s);
-    if (tracker) add("tracker", tracker);
-    if (estimator) add("estimator", estimator);
-    add("fusion", fusion);
+    const std::vector<PluginNeeds> needs =
+        CollectNeeds(detector, stereo, tracker, estimator, fusion);
     const std::vector<std::string> unmet = UnmetNeeds(needs, pipeline, info, dataset.text);
     if (!unmet.empty()) {
       std::string message;

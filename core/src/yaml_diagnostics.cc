@@ -27,45 +27,46 @@ std::string Shown(const std::string& text, size_t max_bytes) {
   return text.substr(0, cut) + "... (" + std::to_string(text.size()) + " bytes)";
 }
 
-namespace {
-
-// Whether `text` is well-formed UTF-8 (no stray continuation, cut or overlong sequence,
-// surrogate, or code point above U+10FFFF).
-bool IsValidUtf8(const std::string& text) {
-  size_t i = 0;
-  while (i < text.size()) {
+// `text` with every byte that is not part of a well-formed UTF-8 sequence (a stray continuation
+// byte, a cut sequence, an overlong form, a surrogate, a code point past U+10FFFF) replaced by
+// U+FFFD. yaml-cpp writes plain scalars as they are: a Latin-1 description or a non-UTF-8 path
+// would make manifest.yaml invalid YAML for strict parsers.
+std::string ValidUtf8(const std::string& text) {
+  std::string out;
+  out.reserve(text.size());
+  const size_t n = text.size();
+  for (size_t i = 0; i < n;) {
     const unsigned char c = static_cast<unsigned char>(text[i]);
-    size_t n = 0;
-    uint32_t cp = 0;
+    size_t length = 0;
+    unsigned char lo = 0x80, hi = 0xBF;  // allowed range of the second byte
     if (c < 0x80) {
-      ++i;
-      continue;
-    } else if ((c & 0xE0) == 0xC0) {
-      n = 1;
-      cp = c & 0x1F;
-    } else if ((c & 0xF0) == 0xE0) {
-      n = 2;
-      cp = c & 0x0F;
-    } else if ((c & 0xF8) == 0xF0) {
-      n = 3;
-      cp = c & 0x07;
+      length = 1;
+    } else if (c >= 0xC2 && c <= 0xDF) {
+      length = 2;
+    } else if (c >= 0xE0 && c <= 0xEF) {
+      length = 3;
+      if (c == 0xE0) lo = 0xA0;  // overlong
+      if (c == 0xED) hi = 0x9F;  // surrogates
+    } else if (c >= 0xF0 && c <= 0xF4) {
+      length = 4;
+      if (c == 0xF0) lo = 0x90;  // overlong
+      if (c == 0xF4) hi = 0x8F;  // past U+10FFFF
+    }
+    bool ok = length > 0 && i + length <= n;
+    for (size_t k = 1; ok && k < length; ++k) {
+      const unsigned char b = static_cast<unsigned char>(text[i + k]);
+      ok = k == 1 ? (b >= lo && b <= hi) : (b >= 0x80 && b <= 0xBF);
+    }
+    if (ok) {
+      out.append(text, i, length);
+      i += length;
     } else {
-      return false;
+      out += "\xEF\xBF\xBD";  // U+FFFD for the first byte; resynchronise on the next
+      ++i;
     }
-    for (size_t k = 1; k <= n; ++k) {
-      if (i + k >= text.size()) return false;
-      const unsigned char d = static_cast<unsigned char>(text[i + k]);
-      if ((d & 0xC0) != 0x80) return false;
-      cp = (cp << 6) | (d & 0x3F);
-    }
-    static const uint32_t kMin[4] = {0, 0x80, 0x800, 0x10000};
-    if (cp < kMin[n] || cp > 0x10FFFF || (cp >= 0xD800 && cp <= 0xDFFF)) return false;
-    i += n + 1;
   }
-  return true;
+  return out;
 }
-
-}  // namespace
 
 std::string TooLongName(const std::string& name) {
   if (name.size() > kMaxNameBytes) {
@@ -74,7 +75,7 @@ std::string TooLongName(const std::string& name) {
   }
   // A name is text: bytes that are not UTF-8 would come back from the YAML emitter as U+FFFD
   // (three bytes each), another name, perhaps too long.
-  if (!IsValidUtf8(name)) return "a name that is not valid UTF-8 text";
+  if (ValidUtf8(name) != name) return "a name that is not valid UTF-8 text";
   return "";
 }
 

@@ -29,6 +29,10 @@ constexpr size_t kMaxSuggestedNameBytes = 64;
 // Text echoed in a message: `text` itself up to `max_bytes`, else its first bytes (cut at a
 // UTF-8 character boundary) followed by "... (N bytes)".
 std::string Shown(const std::string& text, size_t max_bytes = 200);
+// `text` with every byte that does not start a well-formed UTF-8 sequence (a stray continuation,
+// a cut or overlong sequence, a surrogate, a code point above U+10FFFF) replaced by U+FFFD: what
+// strict YAML readers accept (the manifest's free text).
+std::string ValidUtf8(const std::string& text);
 // "a name of N bytes, longer than 256" when `name` is longer than kMaxNameBytes, "a name that is
 // not valid UTF-8 text" when it is not, else "".
 std::string TooLongName(const std::string& name);
