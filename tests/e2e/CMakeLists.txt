@@ -36,3 +36,11 @@ if(TARGET stereobench-viewer)
 endif()
 target_compile_definitions(e2e_output_safety_test PRIVATE
   SB_SOURCE_DIR="${PROJECT_SOURCE_DIR}" SB_BINARY_DIR="${CMAKE_BINARY_DIR}")
+# The vision-only stereo-vo pipeline and its fused variant on the KITTI 06 clip (issue #16).
+stereobench_add_test(e2e_stereo_vo_test SOURCES stereo_vo_test.cc LIBS stereobench::core yaml-cpp)
+add_dependencies(e2e_stereo_vo_test stereobench)
+if(all_plugins)
+  add_dependencies(e2e_stereo_vo_test ${all_plugins})
+endif()
+target_compile_definitions(e2e_stereo_vo_test PRIVATE
+  SB_SOURCE_DIR="${PROJECT_SOURCE_DIR}" SB_BINARY_DIR="${CMAKE_BINARY_DIR}")

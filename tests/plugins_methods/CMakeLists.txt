@@ -2,9 +2,9 @@
 # estimators), each loaded through the real plugin loader.
 set(methods_test_plugins sb_detector_orb sb_detector_fast sb_detector_akaze sb_detector_sift
   sb_detector_brisk sb_stereo_row_descriptor sb_stereo_epipolar_predicted sb_tracker_descriptor
-  sb_estimator_pnp_ransac sb_stereo_block_matching)
+  sb_estimator_pnp_ransac sb_stereo_block_matching sb_estimator_sliding_window_ba)
 set(methods_test_sources detectors_test.cc stereo_test.cc paper_stereo_test.cc tracker_test.cc
-  pnp_ransac_test.cc)
+  pnp_ransac_test.cc sliding_window_ba_test.cc)
 if(TARGET sb_estimator_icp_map)
   list(APPEND methods_test_plugins sb_estimator_icp_map)
   list(APPEND methods_test_sources icp_map_test.cc)

@@ -1,0 +1,33 @@
+# stereo-vo fused with the wheel encoders: the same front-end and sliding_window_ba estimator,
+# whose motions enter the 6-DoF EKF (ekf) as relative-motion measurements, the encoders driving
+# its prediction and the odometry prior of the tracker and estimator. Without encoders the EKF
+# chains the vision increments (constant-velocity prediction), as stereo-vo does.
+#
+# The vision noise is fixed (use_vision_covariance: false), 5 mm and 0.5 mrad a frame: the order
+# of stereo-vo's per-frame error (RPE 1 frame 9 mm on KITTI 06, less on the synthetic tests). The
+# estimator's own motion-only covariance ignores the landmarks' depth error and is too confident
+# for the filter's gate; scaled up tenfold the fused run's ATE on KITTI 06 was 0.055 m against
+# 0.026 m with these sigmas (same clip: the sigmas are set on it, see docs/stereo-vo.md).
+name: stereo-vo-ekf
+description: fast (bucketed) + block_matching + lk_pyramid + sliding_window_ba + ekf (wheel encoders)
+detector:
+  plugin: fast
+  n_features: 600
+  grid_cols: 8
+  grid_rows: 3
+  candidate_factor: 3
+  threshold: 15
+stereo:
+  - plugin: block_matching
+tracker:
+  plugin: lk_pyramid
+  window_px: 11
+  max_level: 1
+estimator:
+  plugin: sliding_window_ba
+  window_frames: 5
+fusion:
+  plugin: ekf
+  use_vision_covariance: false
+  vision_sigma_m: 0.005
+  vision_sigma_rad: 0.0005
