@@ -17,7 +17,7 @@ void PrintUsage(std::FILE* out) {
                "usage: stereobench dataset synth --scenario NAME --seed N --out DIR [--frames N]\n"
                "                                 [--width W] [--height H] [--key value ...]\n"
                "       stereobench dataset synth --scenario NAME --seed N --list-options\n"
-               "scenarios: straight, lab-wall, loop, corridor\n");
+               "scenarios: straight, lab-wall, loop, corridor, road-bend\n");
 }
 
 int Synth(const std::vector<std::string>& args) {

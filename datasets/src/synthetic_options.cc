@@ -136,7 +136,9 @@ double Rng::Normal() {
   return u * f;
 }
 
-std::vector<std::string> ScenarioNames() { return {"straight", "lab-wall", "loop", "corridor"}; }
+std::vector<std::string> ScenarioNames() {
+  return {"straight", "lab-wall", "loop", "corridor", "road-bend"};
+}
 
 SyntheticOptions ScenarioDefaults(const std::string& scenario, uint64_t seed) {
   SyntheticOptions o;
@@ -176,6 +178,26 @@ SyntheticOptions ScenarioDefaults(const std::string& scenario, uint64_t seed) {
     o.slip_event_rate_hz = 0.05;
   } else if (scenario == "corridor") {
     o.speed_m_per_s = 0.8;
+    o.slip_left = rng.Uniform(0.0, 0.004);
+    o.slip_right = rng.Uniform(0.0, 0.004);
+    o.scale_error = rng.Uniform(-0.02, 0.02);
+    o.tick_noise_sigma = 1.0;
+    o.slip_event_rate_hz = 0.05;
+  } else if (scenario == "road-bend") {
+    // A car-like run at road speed with KITTI-like optics (issue #16): 1241x376, f = 718 px
+    // (horizontal field of view 2 atan(620.5 / 718) = 81.68 deg), baseline 0.54 m, camera 1.65 m
+    // above the road, 10 m/s at 10 Hz (1 m a frame) through a 90-degree left bend of radius
+    // 20 m (2.9 degrees a frame). Textures are coarser than indoors (5 cm texels): the scene is
+    // seen from 5-60 m.
+    o.width = 1241;
+    o.height = 376;
+    o.hfov_deg = 81.68;
+    o.baseline_m = 0.54;
+    o.camera_height_m = 1.65;
+    o.speed_m_per_s = 10.0;
+    o.texel_m = 0.05;
+    o.wheel_radius_m = 0.3;
+    o.wheel_base_m = 1.6;
     o.slip_left = rng.Uniform(0.0, 0.004);
     o.slip_right = rng.Uniform(0.0, 0.004);
     o.scale_error = rng.Uniform(-0.02, 0.02);

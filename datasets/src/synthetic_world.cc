@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace stereobench {
 namespace datasets {
@@ -441,6 +442,38 @@ ScenarioPlan BuildScenario(const SyntheticOptions& o) {
     plan.description =
         "24 m along a corridor with a repetitive wall texture and a low-texture stretch at "
         "12-18 m";
+    RegularFrames(o, &plan);
+  } else if (o.scenario == "road-bend") {
+    // A street at road speed: 30 m along +x, a 90-degree left bend of radius 20 m, 30 m along +y
+    // (start (0, 0), bend from (30, 0) to (50, 20), end (50, 50)). The road is 12 m wide; blocks
+    // of buildings (boxes 3-8 m wide, 3-12 m high) stand 8-24 m from its centre line on both
+    // sides, with gaps, over a textured ground.
+    b.Horizontal(0.0, -20.0, 85.0, -35.0, 85.0, kFloor, 1.0f);
+    auto road_distance = [](double x, double y) {
+      const double d1 = std::hypot(x - std::clamp(x, 0.0, 30.0), y);
+      const double d3 = std::hypot(x - 50.0, y - std::clamp(y, 20.0, 50.0));
+      const double a = std::atan2(y - 20.0, x - 30.0);  // the bend: -90 to 0 degrees
+      const double d2 = (a >= -M_PI / 2 && a <= 0.0)
+                            ? std::abs(std::hypot(x - 30.0, y - 20.0) - 20.0)
+                            : std::numeric_limits<double>::infinity();
+      return std::min({d1, d2, d3});
+    };
+    for (double x = -16.0; x <= 80.0; x += 8.0) {
+      for (double y = -30.0; y <= 80.0; y += 8.0) {
+        const double d = road_distance(x, y);
+        if (d < 10.0 || d > 24.0) continue;
+        const double sx = rng.Uniform(3.0, 7.0), sy = rng.Uniform(3.0, 7.0);
+        const double cx = x + rng.Uniform(-0.5, 0.5), cy = y + rng.Uniform(-0.5, 0.5);
+        b.Box(cx - 0.5 * sx, cx + 0.5 * sx, cy - 0.5 * sy, cy + 0.5 * sy, rng.Uniform(3.0, 12.0),
+              rng.Uniform() < 0.6 ? kMixed : kPoster);
+      }
+    }
+    plan.segments.push_back(Straight(30.0, v));
+    plan.segments.push_back(Arc(M_PI / 2, 20.0, v));
+    plan.segments.push_back(Straight(30.0, v));
+    plan.description =
+        "road at 10 m/s with KITTI-like optics: 30 m straight, a 90-degree left bend of radius "
+        "20 m, 30 m straight, between blocks of buildings";
     RegularFrames(o, &plan);
   }
   return plan;

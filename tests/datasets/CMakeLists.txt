@@ -6,6 +6,7 @@ stereobench_add_test(datasets_test
           ${CMAKE_CURRENT_SOURCE_DIR}/synthetic_test.cc
           ${CMAKE_CURRENT_SOURCE_DIR}/source_plugins_test.cc
           ${CMAKE_CURRENT_SOURCE_DIR}/completeness_test.cc
+          ${CMAKE_CURRENT_SOURCE_DIR}/road_bend_test.cc
   LIBS stereobench_datasets stereobench::core opencv_imgcodecs opencv_imgproc opencv_features2d opencv_video Threads::Threads)
 target_compile_definitions(datasets_test PRIVATE
   STEREOBENCH_TEST_BUILD_DIR="${CMAKE_BINARY_DIR}")

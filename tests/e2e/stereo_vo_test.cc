@@ -10,6 +10,8 @@
 #include <yaml-cpp/yaml.h>
 
 #include <filesystem>
+#include <fstream>
+#include <sstream>
 #include <string>
 
 namespace stereobench {
@@ -72,6 +74,48 @@ TEST(StereoVo, KittiVisionOnlyBeatsLibviso2AndFusionBeatsBoth) {
   EXPECT_LT(fused.rpe_m, vision.rpe_m);
   EXPECT_LT(fused.ate_m, encoders.ate_m);
   EXPECT_LT(fused.rpe_m, encoders.rpe_m);
+}
+
+// Beyond the clip (issue #16: not tuned to it): the synthetic road-bend scenario, KITTI-like optics
+// (1241x376, f 718 px, baseline 0.54 m) at 10 m/s through a 90-degree bend of radius 20 m (2.9
+// degrees a frame), 92 m in 93 frames, against the generator's exact ground truth. The synthetic
+// source always has encoders, so the tracker and the estimator get the odometry prior; the pose
+// is the vision estimate's (dead_reckoning: source auto). Every frame's estimate is valid and the
+// trajectory stays within 0.2 m (measured: ATE 0.108 m, t_err 0.65 %, encoder-only 0.309 m).
+TEST(StereoVo, RoadBendAtRoadSpeed) {
+  const std::string out = e2e::FreshOutDir("stereo-vo-road-bend");
+  const Result r = Stereobench(
+      "run pipelines/stereo-vo.yaml --dataset 'synthetic:road-bend?seed=1'"
+      " --out " +
+      out + " --quiet");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const Result e = Stereobench("eval --json --gt " + out + "/groundtruth.tum --est " + out +
+                               "/trajectory.tum --align se3 --kitti-lengths 5,10,20,30,40,50");
+  ASSERT_EQ(e.exit_code, 0) << e.output;
+  const YAML::Node j = YAML::Load(e.output.substr(e.output.find('{')));
+  EXPECT_LT(j["ate"]["translation_m"]["rmse"].as<double>(), 0.2);
+  EXPECT_LT(j["kitti"]["t_err_percent"].as<double>(), 1.0);
+  std::ifstream frames(out + "/frames.csv");
+  std::string header, line;
+  std::getline(frames, header);
+  int column = 0;
+  {
+    std::stringstream h(header);
+    std::string name;
+    for (int i = 0; std::getline(h, name, ','); ++i) {
+      if (name == "estimate_valid") column = i;
+    }
+  }
+  ASSERT_GT(column, 0) << header;
+  int rows = 0, invalid = 0;
+  while (std::getline(frames, line)) {
+    std::stringstream l(line);
+    std::string cell;
+    for (int i = 0; i <= column; ++i) std::getline(l, cell, ',');
+    if (rows++ > 0 && cell != "1") ++invalid;
+  }
+  EXPECT_EQ(rows, 93);
+  EXPECT_EQ(invalid, 0);
 }
 
 }  // namespace

@@ -59,7 +59,7 @@ class Rng {
 // overridden by name with SetSyntheticOption() (the names are the field names, as on the command
 // line: --hfov_deg 70).
 struct SyntheticOptions {
-  std::string scenario = "straight";  // straight | lab-wall | loop | corridor
+  std::string scenario = "straight";  // straight | lab-wall | loop | corridor | road-bend
   uint64_t seed = 1;                  // selects textures, layout details and encoder errors
   int frames = 0;                     // number of stereo frames; 0 = the whole scenario
 
@@ -94,7 +94,7 @@ struct SyntheticOptions {
   double slip_event_m = 0.02;           // mean extra travel counted by one wheel per event, m
 };
 
-// The scenario names: "straight", "lab-wall", "loop", "corridor".
+// The scenario names: "straight", "lab-wall", "loop", "corridor", "road-bend".
 std::vector<std::string> ScenarioNames();
 
 // The options of `scenario` for `seed`: scenario-specific encoder errors, speeds and frame count.
