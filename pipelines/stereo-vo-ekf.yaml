@@ -4,10 +4,12 @@
 # chains the vision increments (constant-velocity prediction), as stereo-vo does.
 #
 # The vision noise is fixed (use_vision_covariance: false), 5 mm and 0.5 mrad a frame: the order
-# of stereo-vo's per-frame error (RPE 1 frame 9 mm on KITTI 06, less on the synthetic tests). The
-# estimator's own motion-only covariance ignores the landmarks' depth error and is too confident
-# for the filter's gate; scaled up tenfold the fused run's ATE on KITTI 06 was 0.055 m against
-# 0.026 m with these sigmas (same clip: the sigmas are set on it, see docs/stereo-vo.md).
+# of stereo-vo's per-frame error (RPE over 1 frame 9 mm on KITTI 06, 2 cm on the synthetic
+# road-bend). The estimator's own motion-only covariance ignores the landmarks' depth error and is too confident
+# for the filter's gate; scaled up tenfold (covariance_scale: 10) the fused run's ATE on KITTI 06
+# was 0.055 m against 0.026 m with these sigmas (both with ba_iterations: 5). The sigmas are set on
+# that clip: on the synthetic road-bend, whose encoders are better per frame, the fused RPE stays
+# above encoder-only's on one seed of three (see docs/stereo-vo.md).
 name: stereo-vo-ekf
 description: fast (bucketed) + block_matching + lk_pyramid + sliding_window_ba + ekf (wheel encoders)
 detector:
@@ -26,6 +28,7 @@ tracker:
 estimator:
   plugin: sliding_window_ba
   window_frames: 5
+  ba_iterations: 3  # 5 gave the same accuracy (KITTI 06 ATE 0.0409 against 0.0394 m) for more time
 fusion:
   plugin: ekf
   use_vision_covariance: false

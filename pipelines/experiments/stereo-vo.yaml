@@ -18,4 +18,4 @@ variants:
   - ../stereo-vo-ekf.yaml
 tables: [ ate, ate_unaligned, rpe, kitti_drift, runtime ]
 repeats: 1
-render: false
+render: true

@@ -55,8 +55,8 @@ Figures RunAndEval(const std::string& pipeline, bool encoders) {
   return f;
 }
 
-// Measured (this machine, gcc 12, Release): stereo-vo vision only ATE 0.0409 m, RPE 0.0091 m,
-// t_err 0.84 %; stereo-vo-ekf fused 0.0260 m, 0.0083 m; encoder-only 0.392 m, 0.0368 m.
+// Measured (this machine, gcc 12, Release): stereo-vo vision only ATE 0.0394 m, RPE 0.0090 m,
+// t_err 0.83 %; stereo-vo-ekf fused 0.0266 m, 0.0084 m; encoder-only 0.392 m, 0.0368 m.
 TEST(StereoVo, KittiVisionOnlyBeatsLibviso2AndFusionBeatsBoth) {
   const std::string seq = DataDir() + "/kitti-odometry/sequences/06";
   if (!fs::exists(seq + "/calib.txt")) {
@@ -76,12 +76,13 @@ TEST(StereoVo, KittiVisionOnlyBeatsLibviso2AndFusionBeatsBoth) {
   EXPECT_LT(fused.rpe_m, encoders.rpe_m);
 }
 
-// Beyond the clip (issue #16: not tuned to it): the synthetic road-bend scenario, KITTI-like optics
-// (1241x376, f 718 px, baseline 0.54 m) at 10 m/s through a 90-degree bend of radius 20 m (2.9
-// degrees a frame), 92 m in 93 frames, against the generator's exact ground truth. The synthetic
-// source always has encoders, so the tracker and the estimator get the odometry prior; the pose
-// is the vision estimate's (dead_reckoning: source auto). Every frame's estimate is valid and the
-// trajectory stays within 0.2 m (measured: ATE 0.108 m, t_err 0.65 %, encoder-only 0.309 m).
+// Beyond the clip (issue #16: not tuned to it): the synthetic road-bend scenario, KITTI-like
+// optics (1241x376, f 718 px, baseline 0.54 m) at 10 m/s through a 90-degree bend of radius 20 m
+// (2.9 degrees a frame), about 91 m in 93 frames, against the generator's exact ground truth. The
+// synthetic source always has encoders, so the tracker and the estimator get the odometry prior;
+// the pose is the vision estimate's (dead_reckoning: source auto). Every frame's estimate is
+// valid and the trajectory stays within 0.2 m (measured: ATE 0.107 m, t_err 0.60 %; encoder-only
+// 0.309 m, first-slice 0.305 m).
 TEST(StereoVo, RoadBendAtRoadSpeed) {
   const std::string out = e2e::FreshOutDir("stereo-vo-road-bend");
   const Result r = Stereobench(
