@@ -673,7 +673,8 @@ class SlidingWindowBa : public Estimator {
         double r[3];
         Eigen::Matrix3d jproj;
         const int rows = Residual(pc, *b.o, r, &jproj);
-        if (rows == 0) continue;
+        w_obs[i].setZero();
+        if (rows == 0) continue;  // not reached: cost_of refuses such states
         double s = 0;
         for (int a = 0; a < rows; ++a) s += r[a] * r[a];
         double weight;
