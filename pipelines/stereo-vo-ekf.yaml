@@ -9,7 +9,8 @@
 # for the filter's gate; scaled up tenfold (covariance_scale: 10) the fused run's ATE on KITTI 06
 # was 0.055 m against 0.026 m with these sigmas (both with ba_iterations: 5). The sigmas are set on
 # that clip: on the synthetic road-bend, whose encoders are better per frame, the fused RPE stays
-# above encoder-only's on one seed of three (see docs/stereo-vo.md).
+# above encoder-only's on one seed of three, and on the indoor synthetic scenes (4-8 cm a frame)
+# the fused ATE is above stereo-vo's alone (see docs/stereo-vo.md).
 name: stereo-vo-ekf
 description: fast (bucketed) + block_matching + lk_pyramid + sliding_window_ba + ekf (wheel encoders)
 detector:
