@@ -31,6 +31,8 @@ set(CMAKE_INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
 find_package(OpenCV 4.6 REQUIRED COMPONENTS core imgproc imgcodecs features2d video calib3d videoio)
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(yaml-cpp REQUIRED)
+# JSON (metrics.json, the report's results): header-only, Debian nlohmann-json3-dev.
+find_package(nlohmann_json 3.10 REQUIRED)
 find_package(Threads REQUIRED)
 
 add_subdirectory(core)

@@ -11,7 +11,7 @@ target_include_directories(stereobench_core PUBLIC
 # Plugins see Eigen and OpenCV core through the API headers; yaml-cpp stays private.
 target_link_libraries(stereobench_core
   PUBLIC Eigen3::Eigen opencv_core opencv_imgproc
-  PRIVATE yaml-cpp ${CMAKE_DL_LIBS} Threads::Threads opencv_imgcodecs)
+  PRIVATE yaml-cpp nlohmann_json::nlohmann_json ${CMAKE_DL_LIBS} Threads::Threads opencv_imgcodecs)
 target_compile_definitions(stereobench_core PRIVATE
   STEREOBENCH_PLUGIN_INSTALL_DIR="${STEREOBENCH_PLUGIN_INSTALL_DIR}"
   STEREOBENCH_VERSION="${PROJECT_VERSION}")

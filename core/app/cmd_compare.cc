@@ -17,6 +17,8 @@
 #include <string>
 #include <thread>
 #include <unistd.h>
+#include <utility>
+#include <vector>
 
 namespace stereobench {
 namespace {
@@ -27,13 +29,16 @@ int Usage() {
   std::fprintf(stderr,
                "usage: stereobench compare EXPERIMENT.yaml --out DIR [--jobs N] [--repeat N]\n"
                "                           [--plugin-path DIR]... [--run-timeout S]\n"
-               "                           [--frame-timeout S] [--memory-limit-mb M] [--quiet]\n"
+               "                           [--frame-timeout S] [--memory-limit-mb M]\n"
+               "                           [--plot-format png|svg|pdf] [--quiet]\n"
                "  --jobs N             runs at the same time (default: the number of CPUs)\n"
                "  --repeat N           runs of every (variant, sequence) (default: the file's)\n"
                "  --run-timeout S      kill a run after S seconds (default: none)\n"
                "  --frame-timeout S    stop a run when one frame takes longer than S seconds\n"
                "                       (default: none); the report names the frame and plugin\n"
                "  --memory-limit-mb M  address-space limit of each run (default: none)\n"
+               "  --plot-format F      png, svg or pdf: the files in DIR/plots/ (default png;\n"
+               "                       pdf for a paper); report.html embeds PNG either way\n"
                "  DIR is locked while the compare runs (DIR/compare.lock, which names the\n"
                "  holder): a second compare into the same DIR is refused\n"
                "exit status: 0 all runs ok, 1 some runs failed (the report is written),\n"
@@ -50,13 +55,12 @@ bool NewerOrSame(const std::string& a, const std::string& b) {
   return !ec1 && !ec2 && ta >= tb;
 }
 
-// Renders each variant's run on the first sequence with `stereobench render` (which execs the
-// viewer); returns the PNG paths relative to `out_dir` and adds a note for each one missing.
-std::vector<std::string> RenderFirstSequence(const ExperimentConfig& experiment,
-                                             const CompareResult& result, const std::string& exe,
-                                             const std::string& out_dir, bool quiet,
-                                             std::vector<std::string>* notes) {
-  std::vector<std::string> renders(experiment.variants.size());
+// Renders each variant's run on every sequence with `stereobench render` (which execs the
+// viewer); returns (caption, PNG path relative to `out_dir`) and adds a note for each one missing.
+std::vector<std::pair<std::string, std::string>> RenderSequences(
+    const ExperimentConfig& experiment, const CompareResult& result, const std::string& exe,
+    const std::string& out_dir, bool quiet, std::vector<std::string>* notes) {
+  std::vector<std::pair<std::string, std::string>> renders;
   const std::string viewer = (fs::path(exe).parent_path() / "stereobench-viewer").string();
   if (::access(viewer.c_str(), X_OK) != 0) {
     notes->push_back("Renders skipped: " + viewer +
@@ -64,37 +68,43 @@ std::vector<std::string> RenderFirstSequence(const ExperimentConfig& experiment,
     return renders;
   }
   EnsureWritableDir(out_dir + "/renders");
-  for (size_t v = 0; v < experiment.variants.size(); ++v) {
-    const CompareRun* run = nullptr;
-    for (int rep = 0; rep < result.repeats && run == nullptr; ++rep) {
-      const CompareRun* r = result.Find(v, 0, rep);
-      if (r != nullptr && r->has_results()) run = r;
-    }
-    const std::string& label = experiment.variants[v].label;
-    if (run == nullptr) {
-      notes->push_back("No render of " + label + ": its run on the first sequence failed");
-      continue;
-    }
-    const std::string name = "renders/" + experiment.variants[v].dir_name + ".png";
-    const std::string png = out_dir + "/" + name;
-    // A render at least as new as its run's manifest is still the render of that run.
-    if (NewerOrSame(png, run->dir + "/manifest.yaml")) {
-      renders[v] = name;
-      continue;
-    }
-    ChildOptions child;
-    child.argv = {exe, "render", run->dir, "--out", png};
-    child.log_path = out_dir + "/renders/" + experiment.variants[v].dir_name + ".log";
-    child.timeout_s = 300;
-    const ChildResult r = ChildProcess(std::move(child)).Wait();
-    if (r.ok()) {
-      renders[v] = name;
-    } else {
-      notes->push_back("Render of " + label + " failed: " + r.reason);
-    }
-    if (!quiet) {
-      std::printf("render  %-24s %s %6.1f s\n", label.c_str(), r.ok() ? "ok" : "failed", r.seconds);
-      std::fflush(stdout);
+  for (size_t s = 0; s < experiment.sequences.size(); ++s) {
+    for (size_t v = 0; v < experiment.variants.size(); ++v) {
+      const CompareRun* run = nullptr;
+      for (int rep = 0; rep < result.repeats && run == nullptr; ++rep) {
+        const CompareRun* r = result.Find(v, s, rep);
+        if (r != nullptr && r->has_results()) run = r;
+      }
+      const std::string where =
+          experiment.variants[v].label + " on " + experiment.sequences[s].label;
+      if (run == nullptr) {
+        notes->push_back("No render of " + where + ": its run failed");
+        continue;
+      }
+      const std::string stem =
+          experiment.variants[v].dir_name + "-" + experiment.sequences[s].dir_name;
+      const std::string name = "renders/" + stem + ".png";
+      const std::string png = out_dir + "/" + name;
+      // A render at least as new as its run's manifest is still the render of that run.
+      if (NewerOrSame(png, run->dir + "/manifest.yaml")) {
+        renders.emplace_back("Render of " + where, name);
+        continue;
+      }
+      ChildOptions child;
+      child.argv = {exe, "render", run->dir, "--out", png};
+      child.log_path = out_dir + "/renders/" + stem + ".log";
+      child.timeout_s = 300;
+      const ChildResult r = ChildProcess(std::move(child)).Wait();
+      if (r.ok()) {
+        renders.emplace_back("Render of " + where, name);
+      } else {
+        notes->push_back("Render of " + where + " failed: " + r.reason);
+      }
+      if (!quiet) {
+        std::printf("render  %-40s %s %6.1f s\n", where.c_str(), r.ok() ? "ok" : "failed",
+                    r.seconds);
+        std::fflush(stdout);
+      }
     }
   }
   return renders;
@@ -106,6 +116,7 @@ int CmdCompare(const Args& args) {
   std::string experiment_file;
   CompareOptions options;
   bool quiet = false;
+  PlotFormat plot_format = PlotFormat::kPng;
   for (size_t i = 0; i < args.size(); ++i) {
     const std::string& a = args[i];
     const bool has_value = i + 1 < args.size();
@@ -127,6 +138,13 @@ int CmdCompare(const Args& args) {
     } else if (a == "--memory-limit-mb" && has_value) {
       if (!ParseIntegerFlag("compare", a, args[++i], 1, &n)) return 2;
       options.memory_limit_mb = n;
+    } else if (a == "--plot-format" && has_value) {
+      try {
+        plot_format = ParsePlotFormat(args[++i]);
+      } catch (const Error& e) {
+        std::fprintf(stderr, "stereobench compare: --plot-format: %s\n", e.what());
+        return 2;
+      }
     } else if (a == "--quiet" || a == "-q") {
       quiet = true;
     } else if (!a.empty() && a[0] != '-' && experiment_file.empty()) {
@@ -174,9 +192,10 @@ int CmdCompare(const Args& args) {
   for (const std::string& a : args) command_line += " " + a;
   ExperimentReportOptions report_options;
   report_options.command_line = command_line;
+  report_options.plot_format = plot_format;
   if (experiment.render) {
-    report_options.renders = RenderFirstSequence(experiment, result, options.executable,
-                                                 options.out_dir, quiet, &report_options.notes);
+    report_options.renders = RenderSequences(experiment, result, options.executable,
+                                             options.out_dir, quiet, &report_options.notes);
   }
   const ExperimentReport report = BuildExperimentReport(experiment, result, report_options);
   WriteExperimentReport(report, options.out_dir, command_line);
@@ -186,7 +205,7 @@ int CmdCompare(const Args& args) {
     std::printf("runs       %zu ok, %zu skipped, %zu failed in %.1f s\n",
                 result.count(RunState::kOk), result.count(RunState::kSkipped), failed,
                 result.wall_s);
-    std::printf("report     %s/report.md, report.html, tables.csv, tables.tex\n",
+    std::printf("report     %s/report.md, report.html, tables.csv, tables.tex, results.csv\n",
                 options.out_dir.c_str());
   }
   return failed == 0 ? 0 : 1;

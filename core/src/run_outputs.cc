@@ -2,6 +2,7 @@
 
 #include "stereobench/error.h"
 #include "stereobench/host/atomic_file.h"
+#include "stereobench/host/run_metrics.h"
 #include "stereobench/host/runner.h"
 #include "stereobench/host/trajectory_io.h"
 #include "stereobench/plugin.h"
@@ -43,6 +44,8 @@ constexpr char kMapPointsCsv[] = "map_points.csv";
 // Exported by `stereobench run` through RunManifestInputs::before_manifest (the viewer's PCL).
 constexpr char kMapPly[] = "map.ply";
 constexpr char kMapPcd[] = "map.pcd";
+// Every figure `eval` gives for the files above, the counts and timings (run_metrics.h).
+constexpr const char* kMetricsJson = kRunMetricsFile;
 
 std::string Fixed(double v, int digits) {
   char buf[64];
@@ -61,10 +64,9 @@ std::string UtcNow() {
 
 const std::vector<std::string>& RunFolderFiles() {
   static const std::vector<std::string> files = {
-      kManifest,         kTrajectoryTum,  kTrajectoryKitti,
-      kTrajectoryRobot,  kGroundtruthTum, kGroundtruthKitti,
-      kGroundtruthRobot, kFramesCsv,      kMapPointsCsv,
-      kMapPly,           kMapPcd};
+      kManifest,       kTrajectoryTum,    kTrajectoryKitti,  kTrajectoryRobot,
+      kGroundtruthTum, kGroundtruthKitti, kGroundtruthRobot, kFramesCsv,
+      kMapPointsCsv,   kMapPly,           kMapPcd,           kMetricsJson};
   return files;
 }
 
@@ -215,6 +217,8 @@ void WriteRunFolder(const RunSummary& summary, const std::vector<MapPoint>& map,
     }
     WriteFileAtomic(path(kMapPointsCsv), os.str());
   }
+  // Computed from the files just written, so that it holds what `eval` gives on them.
+  WriteFileAtomic(path(kMetricsJson), ComputeRunMetricsJson(dir));
   // What the caller writes beside them (the map export) comes before the manifest too.
   const std::vector<ExtraRunFile> extra = inputs.before_manifest
                                               ? inputs.before_manifest(dir, map.size())
@@ -277,7 +281,7 @@ void WriteRunFolder(const RunSummary& summary, const std::vector<MapPoint>& map,
   y << YAML::Key << "map_points" << YAML::Value << map.size();
   y << YAML::Key << "motion_prior" << YAML::Value << summary.motion_prior;
   y << YAML::Key << "files" << YAML::Value << YAML::Flow << YAML::BeginSeq << kTrajectoryTum
-    << kTrajectoryKitti << kTrajectoryRobot << kFramesCsv << kMapPointsCsv;
+    << kTrajectoryKitti << kTrajectoryRobot << kFramesCsv << kMapPointsCsv << kMetricsJson;
   if (!summary.groundtruth.empty()) y << kGroundtruthTum << kGroundtruthKitti << kGroundtruthRobot;
   for (const ExtraRunFile& f : extra) y << f.name;
   y << YAML::EndSeq;
@@ -296,6 +300,9 @@ void WriteRunFolder(const RunSummary& summary, const std::vector<MapPoint>& map,
   }
   y << YAML::Key << kFramesCsv << YAML::Value << robot_frame;
   y << YAML::Key << kMapPointsCsv << YAML::Value << "robot world (as trajectory_robot.tum)";
+  y << YAML::Key << kMetricsJson << YAML::Value
+    << "ATE, RPE, KITTI drift on trajectory.tum and groundtruth.tum; per-axis errors on the robot "
+       "files";
   for (const ExtraRunFile& f : extra) y << YAML::Key << f.name << YAML::Value << f.frame;
   y << YAML::EndMap;
   y << YAML::EndMap;

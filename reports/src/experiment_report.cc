@@ -7,6 +7,7 @@
 #include "stereobench/reports/html_page.h"
 #include "stereobench/reports/metric_tables.h"
 #include "stereobench/reports/plot.h"
+#include "stereobench/reports/webgl_viewer.h"
 
 #include <algorithm>
 #include <cmath>
@@ -17,6 +18,7 @@
 #include <map>
 #include <optional>
 #include <sstream>
+#include <tuple>
 
 namespace stereobench {
 
@@ -786,7 +788,36 @@ std::optional<Table> ReportBuilder::ThesisStatisticsTable(std::vector<std::strin
   return t;
 }
 
+// A plot in the report's format, and as PNG for report.html.
+template <class P>
+ReportPlot MakePlot(const std::string& title, const std::string& stem, const P& plot,
+                    PlotFormat format) {
+  ReportPlot p;
+  p.title = title;
+  p.file = "plots/" + stem + "." + PlotFormatExtension(format);
+  p.png = plot.Encode(PlotFormat::kPng);
+  p.bytes = format == PlotFormat::kPng ? p.png : plot.Encode(format);
+  return p;
+}
+
 void ReportBuilder::AddPlots(ExperimentReport* report) const {
+  const PlotFormat format = o_.plot_format;
+  // Translation error over time, no alignment beyond the common start (the robot-frame files).
+  struct ErrorSeries {
+    std::vector<double> t_s, error_m, x, y;
+  };
+  const auto errors_of = [](const RunData& d) {
+    ErrorSeries e;
+    const Association a = AssociateByTime(d.gt, d.est);
+    const int64_t t0 = d.gt.front().t_ns;
+    for (const auto& [gi, ei] : a.pairs) {
+      e.t_s.push_back((d.gt[gi].t_ns - t0) * 1e-9);
+      e.error_m.push_back((d.est[ei].pose.translation() - d.gt[gi].pose.translation()).norm());
+      e.x.push_back(d.est[ei].pose.translation().x());
+      e.y.push_back(d.est[ei].pose.translation().y());
+    }
+    return e;
+  };
   for (size_t s = 0; s < e_.sequences.size(); ++s) {
     const std::string& label = e_.sequences[s].label;
     const std::string file_label = e_.sequences[s].dir_name;
@@ -798,14 +829,15 @@ void ReportBuilder::AddPlots(ExperimentReport* report) const {
     o.y_label = "y [m]";
     o.equal_axes = true;
     LinePlot trajectories(o);
+    LineSeries gt_series{"ground truth", {}, {}};
+    gt_series.color = cv::Scalar(0, 0, 0);
+    gt_series.dashed = true;
     if (truth != nullptr) {
-      LineSeries gt{"ground truth", {}, {}};
-      gt.color = cv::Scalar(0, 0, 0);
       for (const TimedPose& p : truth->gt) {
-        gt.x.push_back(p.pose.translation().x());
-        gt.y.push_back(p.pose.translation().y());
+        gt_series.x.push_back(p.pose.translation().x());
+        gt_series.y.push_back(p.pose.translation().y());
       }
-      trajectories.AddSeries(std::move(gt));
+      trajectories.AddSeries(gt_series);
     }
     PlotOptions eo;
     eo.title = "Translation error, " + label + " (no alignment beyond the common start)";
@@ -820,6 +852,7 @@ void ReportBuilder::AddPlots(ExperimentReport* report) const {
     mo.y_from_zero = true;
     LinePlot matched(mo);
     bool any_matched = false;
+    std::vector<ReportPlot> colored;
     for (size_t v = 0; v < e_.variants.size(); ++v) {
       const RunData* d = FirstData(v, s);
       if (d == nullptr) continue;
@@ -831,14 +864,30 @@ void ReportBuilder::AddPlots(ExperimentReport* report) const {
       }
       trajectories.AddSeries(std::move(est));
       if (!d->gt.empty()) {
-        LineSeries err{e_.variants[v].label, {}, {}, color};
-        const Association a = AssociateByTime(d->gt, d->est);
-        const int64_t t0 = d->gt.front().t_ns;
-        for (const auto& [gi, ei] : a.pairs) {
-          err.x.push_back((d->gt[gi].t_ns - t0) * 1e-9);
-          err.y.push_back((d->est[ei].pose.translation() - d->gt[gi].pose.translation()).norm());
+        const ErrorSeries es = errors_of(*d);
+        // evo's APE plot: the error, its mean (dashed), median (dotted) and mean +- std (band).
+        std::vector<double> finite = es.error_m;
+        const double mean = Mean(finite), sd = PopulationStd(finite);
+        const double median = Percentile(finite, 50);
+        if (std::isfinite(mean)) {
+          errors.AddBand({"", mean - sd, mean + sd, color});
+          errors.AddLine({"", mean, color, HorizontalLine::kDashed});
+          errors.AddLine({"", median, color, HorizontalLine::kDotted});
         }
-        errors.AddSeries(std::move(err));
+        errors.AddSeries({e_.variants[v].label, es.t_s, es.error_m, color});
+        // evo's trajectory coloured by the error.
+        PlotOptions co = o;
+        co.title = e_.variants[v].label + " on " + label + ", coloured by the translation error";
+        co.colorbar_label = "error [m]";
+        LinePlot by_error(co);
+        if (truth != nullptr) by_error.AddSeries(gt_series);
+        LineSeries c{e_.variants[v].label, es.x, es.y};
+        c.values = es.error_m;
+        c.thickness_px = 3;
+        by_error.AddSeries(std::move(c));
+        colored.push_back(MakePlot(co.title,
+                                   "trajectory-error-" + e_.variants[v].dir_name + "-" + file_label,
+                                   by_error, format));
       }
       if (HasStereo(v)) {
         if (const std::vector<double>* c = d->frames.Column("matched")) {
@@ -849,13 +898,46 @@ void ReportBuilder::AddPlots(ExperimentReport* report) const {
         }
       }
     }
-    report->plots.push_back(
-        {o.title, "plots/trajectories-" + file_label + ".png", trajectories.Render()});
     if (truth != nullptr) {
-      report->plots.push_back({eo.title, "plots/errors-" + file_label + ".png", errors.Render()});
+      // The key of the lines that carry no name of their own.
+      errors.AddLine({"mean (dashed)", kNaN, cv::Scalar(90, 90, 90), HorizontalLine::kDashed});
+      errors.AddLine({"median (dotted)", kNaN, cv::Scalar(90, 90, 90), HorizontalLine::kDotted});
+      errors.AddBand({"mean +- std", kNaN, kNaN, cv::Scalar(90, 90, 90)});
+    }
+    report->plots.push_back(MakePlot(o.title, "trajectories-" + file_label, trajectories, format));
+    for (ReportPlot& p : colored) report->plots.push_back(std::move(p));
+    if (truth != nullptr) {
+      report->plots.push_back(MakePlot(eo.title, "errors-" + file_label, errors, format));
     }
     if (any_matched) {
-      report->plots.push_back({mo.title, "plots/matched-" + file_label + ".png", matched.Render()});
+      report->plots.push_back(MakePlot(mo.title, "matched-" + file_label, matched, format));
+    }
+  }
+
+  // Box plots over every (sequence, repeat) run of a variant.
+  for (int which = 0; which < 2; ++which) {
+    PlotOptions xo;
+    xo.title = which == 0 ? "ATE translation RMSE over sequences and repeats (SE(3) aligned)"
+                          : "RPE translation RMSE over 1 frame, over sequences and repeats";
+    xo.y_label = which == 0 ? "ATE RMSE [m]" : "RPE RMSE [m]";
+    xo.y_from_zero = true;
+    BoxPlot box(xo);
+    size_t values = 0;
+    for (size_t v = 0; v < e_.variants.size(); ++v) {
+      BoxGroup g{e_.variants[v].label, {}, PlotColor(v)};
+      for (size_t s = 0; s < e_.sequences.size(); ++s) {
+        for (int rep = 0; rep < repeats_; ++rep) {
+          const RunData* d = Data(v, s, rep);
+          if (d == nullptr) continue;
+          if (which == 0 && d->ate) g.values.push_back(d->ate->translation_m.rmse);
+          if (which == 1 && d->rpe) g.values.push_back(d->rpe->translation_m.rmse);
+        }
+      }
+      values += g.values.size();
+      box.AddGroup(std::move(g));
+    }
+    if (values > 0) {
+      report->plots.push_back(MakePlot(xo.title, which == 0 ? "box-ate" : "box-rpe", box, format));
     }
   }
 
@@ -884,7 +966,7 @@ void ReportBuilder::AddPlots(ExperimentReport* report) const {
     }
     bars.AddSeries(std::move(series));
   }
-  report->plots.push_back({bo.title, "plots/time-per-stage.png", bars.Render()});
+  report->plots.push_back(MakePlot(bo.title, "time-per-stage", bars, format));
 }
 
 ExperimentReport ReportBuilder::Build() {
@@ -918,7 +1000,14 @@ ExperimentReport ReportBuilder::Build() {
                       "pitch: a ground robot on a flat floor)");
     }
   }
-  for (size_t i = 0; i < r_.runs.size(); ++i) {
+  // In (sequence, variant, repeat) order, not the order the runs finished in.
+  std::vector<size_t> order(r_.runs.size());
+  for (size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) {
+    const CompareRun &x = r_.runs[a], &y = r_.runs[b];
+    return std::tie(x.sequence, x.variant, x.repeat) < std::tie(y.sequence, y.variant, y.repeat);
+  });
+  for (size_t i : order) {
     const CompareRun& run = r_.runs[i];
     std::string where = e_.variants[run.variant].label + " on " + e_.sequences[run.sequence].label;
     if (repeats_ > 1) where += " (repeat " + std::to_string(run.repeat + 1) + ")";
@@ -963,11 +1052,9 @@ ExperimentReport ReportBuilder::Build() {
     }
   }
   if (o_.plots) AddPlots(&report);
-  for (size_t v = 0; v < o_.renders.size() && v < e_.variants.size(); ++v) {
-    if (o_.renders[v].empty()) continue;
-    report.renders.emplace_back(
-        "Render of " + e_.variants[v].label + " on " + e_.sequences.front().label, o_.renders[v]);
-  }
+  report.renders = o_.renders;
+  report.results = CollectResults(e_, r_, &notes);
+  if (o_.point_clouds) report.point_cloud_html = PointCloudViews(e_, r_);
   notes.insert(notes.end(), o_.notes.begin(), o_.notes.end());
   report.notes = std::move(notes);
   return report;
@@ -997,16 +1084,22 @@ void WriteExperimentReport(const ExperimentReport& report, const std::string& ou
                            const std::string& command_line) {
   EnsureWritableDir(out_dir);
   if (!report.plots.empty()) EnsureWritableDir(out_dir + "/plots");
-  std::vector<std::vector<uint8_t>> pngs;
   for (const ReportPlot& p : report.plots) {
-    pngs.push_back(EncodePng(p.image));
-    WriteFileAtomic(out_dir + "/" + p.file, std::string(pngs.back().begin(), pngs.back().end()));
+    WriteFileAtomic(out_dir + "/" + p.file, p.bytes);
+    // The same plot in another format, from an earlier compare with another --plot-format.
+    const fs::path file(out_dir + "/" + p.file);
+    for (const char* ext : {".png", ".svg", ".pdf"}) {
+      if (file.extension() == ext) continue;
+      std::error_code ec;
+      fs::remove(fs::path(file).replace_extension(ext), ec);
+    }
   }
   const std::string generated = "Generated " + UtcNow() + " by stereobench compare.";
 
   std::string md = "# " + report.title + "\n\n" + generated + "\n\n";
   if (!command_line.empty()) md += "```\n" + command_line + "\n```\n\n";
   HtmlPage html(report.title);
+  html.AddRawHtml(ReportErrorHookHtml());
   html.AddParagraph(generated);
   if (!command_line.empty()) html.AddPreformatted(command_line);
   if (!report.notes.empty()) {
@@ -1036,8 +1129,14 @@ void WriteExperimentReport(const ExperimentReport& report, const std::string& ou
     html.AddSection("Plots");
     for (size_t i = 0; i < report.plots.size(); ++i) {
       md += "![" + report.plots[i].title + "](" + report.plots[i].file + ")\n\n";
-      html.AddPng(pngs[i], report.plots[i].title);
+      const std::string& png = report.plots[i].png;
+      html.AddPng(std::vector<uint8_t>(png.begin(), png.end()), report.plots[i].title);
     }
+  }
+  if (!report.point_cloud_html.empty()) {
+    md += "## Maps\n\nInteractive in report.html (drag to orbit, wheel to zoom).\n\n";
+    html.AddSection("Maps (interactive)");
+    for (const std::string& view : report.point_cloud_html) html.AddRawHtml(view);
   }
   if (!report.renders.empty()) {
     md += "## Renders\n\n";
@@ -1053,8 +1152,10 @@ void WriteExperimentReport(const ExperimentReport& report, const std::string& ou
     }
   }
   WriteFileAtomic(out_dir + "/tables.csv", csv);
+  WriteFileAtomic(out_dir + "/results.csv", FormatResultsCsv(report.results));
   WriteFileAtomic(out_dir + "/tables.tex", tex);
   WriteFileAtomic(out_dir + "/report.md", md);
+  html.AddRawHtml(ReportStatusHtml());
   html.Write(out_dir + "/report.html");
 }
 

@@ -11,7 +11,8 @@ set_target_properties(compare_alloc_helper PROPERTIES RUNTIME_OUTPUT_DIRECTORY
 
 stereobench_add_test(compare_test
   SOURCES experiment_config_test.cc scheduler_test.cc compare_command_test.cc
-  LIBS stereobench::core stereobench::reports)
+          report_outputs_test.cc
+  LIBS stereobench::core stereobench::reports nlohmann_json::nlohmann_json opencv_imgcodecs)
 add_dependencies(compare_test stereobench sb_test_compare_fusion compare_alloc_helper)
 get_property(all_plugins GLOBAL PROPERTY STEREOBENCH_PLUGINS)
 if(all_plugins)

@@ -297,8 +297,8 @@ TEST(CompareCommand, RepeatsGiveMeanAndStdAndRendersAreEmbedded) {
 
   // The render of the first sequence's run, when the viewer is built.
   if (fs::exists(BuildDir() + "/bin/stereobench-viewer")) {
-    EXPECT_TRUE(fs::is_regular_file(out + "/renders/encoder-only.png")) << r.output;
-    EXPECT_NE(md.find("(renders/encoder-only.png)"), std::string::npos);
+    EXPECT_TRUE(fs::is_regular_file(out + "/renders/encoder-only-s1.png")) << r.output;
+    EXPECT_NE(md.find("(renders/encoder-only-s1.png)"), std::string::npos);
     EXPECT_NE(Slurp(out + "/report.html").find("Render of encoder-only on s1"), std::string::npos);
   } else {
     EXPECT_NE(md.find("Renders skipped"), std::string::npos);

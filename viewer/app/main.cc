@@ -25,8 +25,10 @@ void PrintUsage(FILE* out) {
       "\n"
       "commands:\n"
       "  render RUN_DIR --out FILE.png [--view oblique|top|both] [--width W] [--height H]\n"
-      "                 [--point-size N] [--line-width N] [--no-legend]\n"
-      "      off-screen render of the map (coloured by origin) and the trajectories into one\n"
+      "                 [--point-size N] [--line-width N] [--no-legend] [--no-grid]\n"
+      "                 [--color-by source|height]\n"
+      "      off-screen render of the map (coloured by source, or by height) and the\n"
+      "      trajectories over a ground grid (its cell size in the panel label) into one\n"
       "      PNG; --width/--height are per view (default 960x720); `both` (the default) puts\n"
       "      the oblique view left and the top view right in one (2W)xH image. Starts a\n"
       "      private Xvfb when DISPLAY is unset or cannot be opened.\n"
@@ -48,7 +50,7 @@ class Options {
       if (arg.rfind("--", 0) != 0) {
         throw Error(ErrorCode::kConfig, "unexpected argument '" + arg + "'");
       }
-      if (arg == "--no-legend") {
+      if (arg == "--no-legend" || arg == "--no-grid") {
         flags_.push_back(arg);
         continue;
       }
@@ -105,8 +107,8 @@ class Options {
 };
 
 int CmdRender(const std::string& run_dir, const Options& options) {
-  options.Expect(
-      {"--out", "--view", "--width", "--height", "--point-size", "--line-width", "--no-legend"});
+  options.Expect({"--out", "--view", "--width", "--height", "--point-size", "--line-width",
+                  "--no-legend", "--no-grid", "--color-by"});
   const std::string* out = options.Find("--out");
   if (out == nullptr) throw Error(ErrorCode::kConfig, "render: --out FILE.png is required");
   viewer::RenderOptions render;
@@ -118,6 +120,10 @@ int CmdRender(const std::string& run_dir, const Options& options) {
   render.point_size_px = options.Number("--point-size", render.point_size_px);
   render.line_width_px = options.Number("--line-width", render.line_width_px);
   render.legend = !options.Flag("--no-legend");
+  render.grid = !options.Flag("--no-grid");
+  if (const std::string* by = options.Find("--color-by")) {
+    render.coloring = viewer::ParsePointColoring(*by);
+  }
   viewer::ValidateRenderOptions(render);
   const viewer::RunData run = viewer::LoadRunData(run_dir);
   const viewer::RenderResult result = viewer::RenderRunToPng(run, render, *out);

@@ -59,11 +59,13 @@ void CheckRange(const char* field, double value, double lo, double hi) {
   }
 }
 
-std::string PanelLabel(ViewKind view, const SceneBounds& bounds) {
-  if (view == ViewKind::kOblique) return "oblique view";
+std::string PanelLabel(ViewKind view, const SceneBounds& bounds, bool grid) {
+  char cell[64] = "";
+  if (grid) std::snprintf(cell, sizeof(cell), ", grid %g m", GridStepM(bounds));
+  if (view == ViewKind::kOblique) return std::string("oblique view") + cell;
   char buffer[160];
-  std::snprintf(buffer, sizeof(buffer), "top view (x right, y up): %.2f m x %.2f m",
-                bounds.max[0] - bounds.min[0], bounds.max[1] - bounds.min[1]);
+  std::snprintf(buffer, sizeof(buffer), "top view (x right, y up): %.2f m x %.2f m%s",
+                bounds.max[0] - bounds.min[0], bounds.max[1] - bounds.min[1], cell);
   return buffer;
 }
 
@@ -107,10 +109,54 @@ SceneBounds ComputeSceneBounds(const RunData& run) {
     }
     bounds.empty = false;
   };
-  for (const MapPoint& p : run.map_points) add(p.world_p);
+  if (run.map_points.size() >= kRobustMinPoints) {
+    std::array<std::vector<double>, 3> axis;
+    for (const MapPoint& p : run.map_points) {
+      for (int i = 0; i < 3; ++i) {
+        if (std::isfinite(p.world_p[i])) axis[i].push_back(p.world_p[i]);
+      }
+    }
+    std::array<double, 3> lo{}, hi{};
+    bool ok = true;
+    for (int i = 0; i < 3; ++i) {
+      std::vector<double>& v = axis[i];
+      if (v.empty()) {
+        ok = false;
+        break;
+      }
+      const auto at = [&v](double q) {
+        const size_t k = static_cast<size_t>(std::lround(q * static_cast<double>(v.size() - 1)));
+        std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(k), v.end());
+        return v[k];
+      };
+      lo[i] = at(0.02);
+      hi[i] = at(0.98);
+    }
+    if (ok) {
+      add(lo);
+      add(hi);
+    }
+  } else {
+    for (const MapPoint& p : run.map_points) add(p.world_p);
+  }
   for (const TumPose& pose : run.estimated) add(pose.world_t_robot);
   for (const TumPose& pose : run.ground_truth) add(pose.world_t_robot);
   return bounds;
+}
+
+double GridStepM(const SceneBounds& bounds) {
+  const double extent =
+      std::max({bounds.max[0] - bounds.min[0], bounds.max[1] - bounds.min[1], 1e-3});
+  const double raw = extent / 8.0;
+  const double p = std::pow(10.0, std::floor(std::log10(raw)));
+  const double f = raw / p;
+  return (f < 1.5 ? 1.0 : f < 3.5 ? 2.0 : f < 7.5 ? 5.0 : 10.0) * p;
+}
+
+PointColoring ParsePointColoring(const std::string& name) {
+  if (name == "source") return PointColoring::kSource;
+  if (name == "height") return PointColoring::kHeight;
+  throw Error(ErrorCode::kConfig, "--color-by '" + name + "': expected source or height");
 }
 
 ViewCamera FitViewCamera(ViewKind view, const SceneBounds& bounds, double aspect) {
@@ -212,7 +258,8 @@ RenderResult RenderRunToPng(const RunData& run, const RenderOptions& options,
   const Clock::time_point render_start = Clock::now();
   const std::string tmp = out_png + ".tmp." + std::to_string(::getpid());
   {
-    internal::Scene scene(run, options.point_size_px, options.line_width_px);
+    internal::Scene scene(run, options.point_size_px, options.line_width_px, options.coloring,
+                          options.grid);
     vtkNew<vtkRenderWindow> window;
     window->SetOffScreenRendering(1);
     // No multisampling: pixels keep their exact colours (tests and colour keys rely on it).
@@ -225,7 +272,7 @@ RenderResult RenderRunToPng(const RunData& run, const RenderOptions& options,
       result.cameras.push_back(camera);
       scene.AddPanel(window, static_cast<double>(i) / panels.size(),
                      static_cast<double>(i + 1) / panels.size(), camera,
-                     PanelLabel(panels[i], bounds), options.legend && i == 0);
+                     PanelLabel(panels[i], bounds, options.grid), options.legend && i == 0);
     }
     window->Render();
 

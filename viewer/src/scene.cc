@@ -12,6 +12,8 @@
 #include <vtkUnsignedCharArray.h>
 
 #include <algorithm>
+#include <cmath>
+#include <cstdio>
 
 namespace stereobench::viewer::internal {
 namespace {
@@ -74,6 +76,49 @@ vtkSmartPointer<vtkPolyData> BarSymbol() {
   return poly;
 }
 
+// matplotlib's viridis at 0, 0.25, 0.5, 0.75, 1, linearly interpolated.
+std::array<uint8_t, 3> Viridis(double t) {
+  static const double kStops[5][3] = {
+      {68, 1, 84}, {59, 82, 139}, {33, 145, 140}, {94, 201, 98}, {253, 231, 37}};
+  t = std::isfinite(t) ? std::clamp(t, 0.0, 1.0) * 4.0 : 0.0;
+  const int i = std::min(3, static_cast<int>(t));
+  const double u = t - i;
+  std::array<uint8_t, 3> rgb;
+  for (int c = 0; c < 3; ++c) {
+    rgb[c] =
+        static_cast<uint8_t>(std::lround(kStops[i][c] + u * (kStops[i + 1][c] - kStops[i][c])));
+  }
+  return rgb;
+}
+
+// Grid lines every `step` m over the bounds' x-y extent, at the bounds' lowest z.
+vtkSmartPointer<vtkPolyDataMapper> GridMapper(const SceneBounds& b, double step) {
+  if (b.empty || !(step > 0)) return nullptr;
+  vtkNew<vtkPoints> points;
+  vtkNew<vtkCellArray> lines;
+  const double z = b.min[2];
+  const auto segment = [&](double x0, double y0, double x1, double y1) {
+    const vtkIdType a = points->InsertNextPoint(x0, y0, z);
+    const vtkIdType c = points->InsertNextPoint(x1, y1, z);
+    const vtkIdType ids[2] = {a, c};
+    lines->InsertNextCell(2, ids);
+  };
+  const double x0 = std::ceil(b.min[0] / step) * step, y0 = std::ceil(b.min[1] / step) * step;
+  for (double x = x0; x <= b.max[0] + 1e-9 && points->GetNumberOfPoints() < 4000; x += step) {
+    segment(x, b.min[1], x, b.max[1]);
+  }
+  for (double y = y0; y <= b.max[1] + 1e-9 && points->GetNumberOfPoints() < 8000; y += step) {
+    segment(b.min[0], y, b.max[0], y);
+  }
+  vtkNew<vtkPolyData> poly;
+  poly->SetPoints(points);
+  poly->SetLines(lines);
+  auto mapper = vtkSmartPointer<vtkPolyDataMapper>::New();
+  mapper->SetInputData(poly);
+  mapper->ScalarVisibilityOff();
+  return mapper;
+}
+
 std::array<double, 3> ToUnit(const std::array<uint8_t, 3>& rgb) {
   return {rgb[0] / 255.0, rgb[1] / 255.0, rgb[2] / 255.0};
 }
@@ -90,11 +135,22 @@ void SetVtkCamera(const ViewCamera& camera, vtkCamera* vtk_camera) {
   vtk_camera->OrthogonalizeViewUp();
 }
 
-Scene::Scene(const RunData& run, double point_size_px, double line_width_px)
+Scene::Scene(const RunData& run, double point_size_px, double line_width_px, PointColoring coloring,
+             bool grid)
     : run_(run),
       point_size_px_(point_size_px),
       line_width_px_(line_width_px),
-      bounds_(ComputeSceneBounds(run)) {
+      bounds_(ComputeSceneBounds(run)),
+      coloring_(coloring) {
+  if (grid) grid_mapper_ = GridMapper(bounds_, GridStepM(bounds_));
+  if (coloring_ == PointColoring::kHeight && !run.map_points.empty()) {
+    std::vector<double> z;
+    for (const MapPoint& p : run.map_points) z.push_back(p.world_p[2]);
+    std::sort(z.begin(), z.end());
+    z_lo_ = z[static_cast<size_t>(0.02 * static_cast<double>(z.size() - 1))];
+    z_hi_ = z[static_cast<size_t>(0.98 * static_cast<double>(z.size() - 1))];
+    if (!(z_hi_ > z_lo_)) z_hi_ = z_lo_ + 1.0;
+  }
   if (!run.map_points.empty()) {
     vtkNew<vtkPoints> points;
     points->SetDataTypeToDouble();
@@ -118,7 +174,10 @@ Scene::Scene(const RunData& run, double point_size_px, double line_width_px)
       points->SetPoint(id, p.world_p.data());
       const int o = static_cast<int>(p.origin);
       ++origin_counts_[o];
-      colors->SetTypedTuple(id, palette[o].data());
+      const std::array<uint8_t, 3> rgb = coloring_ == PointColoring::kHeight
+                                             ? Viridis((p.world_p[2] - z_lo_) / (z_hi_ - z_lo_))
+                                             : palette[o];
+      colors->SetTypedTuple(id, rgb.data());
       offsets->SetValue(id, id);
       connectivity->SetValue(id, id);
     }
@@ -163,14 +222,32 @@ vtkSmartPointer<vtkActor> Scene::MakeTrajectoryActor(bool estimated) const {
   return actor;
 }
 
-vtkSmartPointer<vtkLegendBoxActor> Scene::MakeLegend() const {
+vtkSmartPointer<vtkActor> Scene::MakeGridActor() const {
+  if (grid_mapper_ == nullptr) return nullptr;
+  auto actor = vtkSmartPointer<vtkActor>::New();
+  actor->SetMapper(grid_mapper_);
+  actor->GetProperty()->SetColor(0.86, 0.86, 0.86);
+  actor->GetProperty()->SetLighting(false);
+  actor->GetProperty()->SetLineWidth(1.0f);
+  return actor;
+}
+
+vtkSmartPointer<vtkLegendBoxActor> Scene::MakeLegend(int panel_width_px,
+                                                     int panel_height_px) const {
   struct Entry {
     vtkSmartPointer<vtkPolyData> symbol;
     std::string text;
     std::array<double, 3> color;
   };
   std::vector<Entry> entries;
-  for (int o = 0; o < kNumPointOrigins; ++o) {
+  if (coloring_ == PointColoring::kHeight && !run_.map_points.empty()) {
+    char low[64], high[64];
+    std::snprintf(low, sizeof(low), "points at z = %.2f m", z_lo_);
+    std::snprintf(high, sizeof(high), "points at z = %.2f m", z_hi_);
+    entries.push_back({SquareSymbol(), low, ToUnit(Viridis(0.0))});
+    entries.push_back({SquareSymbol(), high, ToUnit(Viridis(1.0))});
+  }
+  for (int o = 0; o < kNumPointOrigins && coloring_ == PointColoring::kSource; ++o) {
     const auto origin = static_cast<PointOrigin>(o);
     if (origin_counts_[o] == 0 && run_.has_map_points) continue;
     entries.push_back(
@@ -195,12 +272,18 @@ vtkSmartPointer<vtkLegendBoxActor> Scene::MakeLegend() const {
   legend->GetEntryTextProperty()->BoldOff();
   legend->GetEntryTextProperty()->ItalicOff();
   legend->GetEntryTextProperty()->SetVerticalJustificationToCentered();
-  // Top-left corner of the panel, about 5% of its height per entry.
-  const double height = 0.05 * static_cast<double>(entries.size());
+  // Top-left corner of the panel, 22 px per entry and as wide as its longest text (about 8 px
+  // per character at that size, plus the symbol), so that no entry is cut or shrunk.
+  size_t longest = 0;
+  for (const Entry& e : entries) longest = std::max(longest, e.text.size());
+  const double w_px = panel_width_px > 0 ? panel_width_px : 960.0;
+  const double h_px = panel_height_px > 0 ? panel_height_px : 720.0;
+  const double height = std::min(0.9, 22.0 * static_cast<double>(entries.size()) / h_px);
+  const double width = std::min(0.95, (40.0 + 8.0 * static_cast<double>(longest)) / w_px);
   legend->GetPositionCoordinate()->SetCoordinateSystemToNormalizedViewport();
   legend->GetPositionCoordinate()->SetValue(0.01, 0.99 - height);
   legend->GetPosition2Coordinate()->SetCoordinateSystemToNormalizedViewport();
-  legend->GetPosition2Coordinate()->SetValue(0.36, height);
+  legend->GetPosition2Coordinate()->SetValue(width, height);
   return legend;
 }
 
@@ -229,13 +312,17 @@ vtkRenderer* Scene::AddPanel(vtkRenderWindow* window, double x0, double x1,
   overlay->InteractiveOff();
   overlay->SetActiveCamera(base->GetActiveCamera());
 
+  if (auto grid = MakeGridActor()) base->AddActor(grid);
   if (auto points = MakePointsActor()) base->AddActor(points);
   for (bool estimated : {false, true}) {
     // Ground truth first, so the estimate is drawn over it where they coincide.
     if (auto actor = MakeTrajectoryActor(estimated)) base->AddActor(actor);
     if (auto actor = MakeTrajectoryActor(estimated)) overlay->AddActor(actor);
   }
-  if (with_legend) overlay->AddViewProp(MakeLegend());
+  if (with_legend) {
+    const int* size = window->GetSize();
+    overlay->AddViewProp(MakeLegend(static_cast<int>((x1 - x0) * size[0]), size[1]));
+  }
   if (!label.empty()) {
     vtkNew<vtkTextActor> text;
     text->SetInput(label.c_str());

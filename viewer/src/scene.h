@@ -21,7 +21,8 @@ namespace stereobench::viewer::internal {
 // Geometry built once per run; actors are made per panel from it (sharing the mappers).
 class Scene {
  public:
-  Scene(const RunData& run, double point_size_px, double line_width_px);
+  Scene(const RunData& run, double point_size_px, double line_width_px,
+        PointColoring coloring = PointColoring::kSource, bool grid = true);
 
   // Adds one panel to `window` covering viewport [x0, x1] x [0, 1]: a base renderer (layer 0)
   // holding the map and the trajectories, and an overlay (layer 1) drawing the trajectories
@@ -38,7 +39,9 @@ class Scene {
  private:
   vtkSmartPointer<vtkActor> MakePointsActor() const;
   vtkSmartPointer<vtkActor> MakeTrajectoryActor(bool estimated) const;
-  vtkSmartPointer<vtkLegendBoxActor> MakeLegend() const;
+  // Sized for a panel of that many pixels (0: a 960 x 720 panel).
+  vtkSmartPointer<vtkLegendBoxActor> MakeLegend(int panel_width_px, int panel_height_px) const;
+  vtkSmartPointer<vtkActor> MakeGridActor() const;
 
   const RunData& run_;
   double point_size_px_;
@@ -47,6 +50,9 @@ class Scene {
   vtkSmartPointer<vtkPolyDataMapper> points_mapper_;
   vtkSmartPointer<vtkPolyDataMapper> estimated_mapper_;
   vtkSmartPointer<vtkPolyDataMapper> truth_mapper_;
+  vtkSmartPointer<vtkPolyDataMapper> grid_mapper_;  // null without a grid
+  PointColoring coloring_;
+  double z_lo_ = 0.0, z_hi_ = 1.0;  // the height colour map's range (2nd..98th percentile)
   std::array<size_t, kNumPointOrigins> origin_counts_{};
 };
 

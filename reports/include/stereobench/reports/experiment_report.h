@@ -1,7 +1,8 @@
 // The report of an experiment sweep (host/compare.h): the tables the experiment asks for, built
 // once as reports::Table models from the run folders, and written as report.md, report.html
-// (self-contained, plots and renders embedded), tables.csv and tables.tex, so that every number
-// reads the same in every file. PNG plots go to DIR/plots/.
+// (self-contained: plots, renders and an interactive WebGL view of each sequence's map embedded),
+// tables.csv and tables.tex, so that every number reads the same in every file, and results.csv
+// (results_csv.h: one tidy row per run and figure). Plots go to DIR/plots/ as PNG, SVG or PDF.
 //
 // Cells: a number per (variant, sequence) when the experiment runs once; with repeats, the text
 // "mean (std)" over the repeats that succeeded (std: population), followed by "n=K" when only K
@@ -12,6 +13,8 @@
 
 #include "stereobench/host/compare.h"
 #include "stereobench/host/experiment_config.h"
+#include "stereobench/reports/plot.h"
+#include "stereobench/reports/results_csv.h"
 #include "stereobench/reports/table.h"
 
 #include <opencv2/core.hpp>
@@ -22,19 +25,21 @@
 namespace stereobench {
 
 struct ExperimentReportOptions {
-  // Per variant (ExperimentConfig::variants order): a render of its run on the first sequence,
-  // as a path relative to the output folder ("renders/x.png"); "" where there is none.
-  std::vector<std::string> renders;
+  // Renders of runs: (caption, path relative to the output folder, "renders/x-s1.png").
+  std::vector<std::pair<std::string, std::string>> renders;
   // Notes added to the report's notes (e.g. why renders were skipped).
   std::vector<std::string> notes;
-  std::string command_line;  // echoed at the top of the report
-  bool plots = true;         // draw the PNG plots
+  std::string command_line;                   // echoed at the top of the report
+  bool plots = true;                          // draw the plots
+  PlotFormat plot_format = PlotFormat::kPng;  // of the files in plots/ (report.html embeds PNG)
+  bool point_clouds = true;  // the interactive WebGL view of each sequence's map in report.html
 };
 
 struct ReportPlot {
   std::string title;
-  std::string file;  // relative to the output folder: "plots/trajectories-1.png"
-  cv::Mat image;     // CV_8UC3
+  std::string file;   // relative to the output folder: "plots/trajectories-s1.pdf"
+  std::string bytes;  // the file's contents, in the report's plot format
+  std::string png;    // the same drawing as PNG, for report.html
 };
 
 struct ExperimentReport {
@@ -44,6 +49,8 @@ struct ExperimentReport {
   std::vector<std::string> notes;  // odometry notes, failed runs and their reasons, and others
   std::vector<ReportPlot> plots;
   std::vector<std::pair<std::string, std::string>> renders;  // (caption, relative PNG path)
+  std::vector<ResultRow> results;                            // results.csv
+  std::vector<std::string> point_cloud_html;  // one WebGL viewer (HTML fragment) per sequence
 };
 
 // Reads every run folder that has results (trajectory.tum, groundtruth.tum, frames.csv,
@@ -53,8 +60,8 @@ ExperimentReport BuildExperimentReport(const ExperimentConfig& experiment,
                                        const CompareResult& result,
                                        const ExperimentReportOptions& options);
 
-// Writes report.md, report.html, tables.csv, tables.tex and plots/*.png into `out_dir`, each
-// atomically. Throws Error(kIo) naming the file that cannot be written.
+// Writes report.md, report.html, tables.csv, tables.tex, results.csv and plots/* into `out_dir`,
+// each atomically. Throws Error(kIo) naming the file that cannot be written.
 void WriteExperimentReport(const ExperimentReport& report, const std::string& out_dir,
                            const std::string& command_line = "");
 

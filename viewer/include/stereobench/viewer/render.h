@@ -26,6 +26,13 @@ ViewLayout ParseViewLayout(const std::string& name);
 // The panels of a layout, left to right.
 std::vector<ViewKind> PanelsOf(ViewLayout layout);
 
+// Map points coloured by where they come from (PointOriginColor: descriptor-matched,
+// block-matched, tracked, detected) or by their height z (viridis from the 2nd to the 98th
+// percentile of the map's z).
+enum class PointColoring { kSource, kHeight };
+// "source" or "height"; throws Error(kConfig) otherwise.
+PointColoring ParsePointColoring(const std::string& name);
+
 struct RenderOptions {
   ViewLayout layout = ViewLayout::kBoth;  // which panels the image holds
   int width_px = 960;                     // width of one panel (px, 16..8192)
@@ -33,19 +40,29 @@ struct RenderOptions {
   double point_size_px = 3.0;             // map point size (px, 1..64)
   double line_width_px = 3.0;             // trajectory line width (px, 1..32)
   bool legend = true;                     // legend box in the first panel
-  XvfbOptions xvfb;                       // used only when there is no usable display
+  bool grid = true;                       // a ground grid (its cell size in the panel label)
+  PointColoring coloring = PointColoring::kSource;  // map points by source or by height
+  XvfbOptions xvfb;                                 // used only when there is no usable display
 };
 
 // Throws Error(kConfig) naming the field, its value and the allowed range.
 void ValidateRenderOptions(const RenderOptions& options);
 
-// Axis-aligned bounds of everything a render draws: map points and both trajectories (m).
+// Axis-aligned bounds a render frames: both trajectories whole, and the bulk of the map: with
+// kRobustMinPoints points or more, the 2nd to 98th percentile of the points on each axis (a few
+// far outliers, e.g. points triangulated at the horizon, would otherwise shrink the trajectory to
+// a few pixels), else every point (m).
 struct SceneBounds {
   std::array<double, 3> min{0, 0, 0};
   std::array<double, 3> max{0, 0, 0};
   bool empty = true;
 };
+inline constexpr size_t kRobustMinPoints = 50;
 SceneBounds ComputeSceneBounds(const RunData& run);
+
+// The ground grid's cell size for `bounds`: 1, 2 or 5 times a power of ten, about an eighth of
+// the larger horizontal extent (m).
+double GridStepM(const SceneBounds& bounds);
 
 // A camera in VTK's terms, fitted to the scene. It is the exact camera a render uses, so a test
 // (or a caller placing annotations) can project world points into the image with ProjectToPixel.
