@@ -974,13 +974,16 @@ ExperimentReport ReportBuilder::Build() {
   report.title = "Experiment " + e_.name;
   std::vector<std::string> notes;
 
-  // Odometry notes, once per distinct note.
-  std::map<std::string, std::vector<std::string>> odometry;
+  // Odometry notes, once per distinct note, in the order of their first sequence.
+  std::vector<std::pair<std::string, std::vector<std::string>>> odometry;
   for (size_t s = 0; s < e_.sequences.size(); ++s) {
     for (size_t v = 0; v < e_.variants.size(); ++v) {
       const RunData* d = FirstData(v, s);
       if (d == nullptr || d->odometry_note.empty()) continue;
-      auto& labels = odometry[d->odometry_note];
+      auto it = std::find_if(odometry.begin(), odometry.end(),
+                             [&](const auto& n) { return n.first == d->odometry_note; });
+      if (it == odometry.end()) it = odometry.insert(odometry.end(), {d->odometry_note, {}});
+      auto& labels = it->second;
       if (std::find(labels.begin(), labels.end(), e_.sequences[s].label) == labels.end()) {
         labels.push_back(e_.sequences[s].label);
       }
@@ -1150,6 +1153,15 @@ void WriteExperimentReport(const ExperimentReport& report, const std::string& ou
         html.AddPng(png, caption);
       }
     }
+  }
+  if (!report.plots.empty() && report.plots.front().file.find(".svg") == std::string::npos) {
+    // The figures for a paper, beside tables.tex (pdflatex takes PDF and PNG, not SVG).
+    std::string fig = "% stereobench compare figures; needs \\usepackage{graphicx}\n\n";
+    for (const ReportPlot& p : report.plots) {
+      fig += "\\begin{figure}[tbp]\n  \\centering\n  \\includegraphics[width=\\linewidth]{" +
+             p.file + "}\n  \\caption{" + LatexText(p.title) + "}\n\\end{figure}\n\n";
+    }
+    WriteFileAtomic(out_dir + "/figures.tex", fig);
   }
   WriteFileAtomic(out_dir + "/tables.csv", csv);
   WriteFileAtomic(out_dir + "/results.csv", FormatResultsCsv(report.results));

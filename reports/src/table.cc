@@ -320,4 +320,6 @@ std::string RenderHtml(const Table& t) {
   return out;
 }
 
+std::string LatexText(const std::string& text) { return EscapeLatex(text); }
+
 }  // namespace stereobench

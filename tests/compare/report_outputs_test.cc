@@ -113,19 +113,27 @@ Result Sweep() {
                      " --jobs 2 --plot-format pdf --plugin-path " COMPARE_TEST_PLUGIN_DIR);
 }
 
-// The failed runs' notes come in (sequence, variant, repeat) order, not in the order the runs
-// finished in (two at a time).
+// The notes come in sequence order: the odometry notes (they came in the order of their text,
+// s2 before s1), then the failed runs in (sequence, variant, repeat) order, not in the order the
+// runs finished in (two at a time).
 void NotesAreSortedBySequence() {
   const std::string md = Slurp(Out() + "/report.md");
   size_t last = 0;
   for (const char* note :
-       {"Failed run: throw on s1 (repeat 1)", "Failed run: throw on s1 (repeat 2)",
-        "Failed run: throw on s2 (repeat 1)", "Failed run: throw on s2 (repeat 2)"}) {
+       {"Odometry of s1: ", "Odometry of s2: ", "Failed run: throw on s1 (repeat 1)",
+        "Failed run: throw on s1 (repeat 2)", "Failed run: throw on s2 (repeat 1)",
+        "Failed run: throw on s2 (repeat 2)"}) {
     const size_t at = md.find(note);
     ASSERT_NE(at, std::string::npos) << note << "\n" << md;
     EXPECT_GT(at, last) << note;
     last = at;
   }
+}
+
+size_t Count(const std::string& text, const std::string& what) {
+  size_t n = 0;
+  for (size_t p = text.find(what); p != std::string::npos; p = text.find(what, p + 1)) ++n;
+  return n;
 }
 
 void ExpectSame(const json& ours, const json& eval, const std::string& what) {
@@ -283,6 +291,10 @@ void PlotsComeInTheAskedFormatAndThePageEmbedsPng() {
   }
   const std::string md = Slurp(Out() + "/report.md");
   EXPECT_NE(md.find("(plots/errors-s1.pdf)"), std::string::npos);
+  // figures.tex includes every PDF, for a paper beside tables.tex.
+  const std::string fig = Slurp(Out() + "/figures.tex");
+  EXPECT_EQ(Count(fig, "\\includegraphics[width=\\linewidth]{plots/"), pdfs);
+  EXPECT_NE(fig.find("{plots/box-ate.pdf}"), std::string::npos);
   const std::string html = Slurp(Out() + "/report.html");
   EXPECT_NE(html.find("data:image/png;base64,"), std::string::npos);
   EXPECT_EQ(html.find("src=\"http"), std::string::npos);  // one self-contained file
@@ -297,12 +309,6 @@ std::string Chromium() {
     if (r.exit_code == 0 && !r.output.empty()) return r.output.substr(0, r.output.find('\n'));
   }
   return "";
-}
-
-size_t Count(const std::string& text, const std::string& what) {
-  size_t n = 0;
-  for (size_t p = text.find(what); p != std::string::npos; p = text.find(what, p + 1)) ++n;
-  return n;
 }
 
 void HtmlReportRendersInHeadlessChromium() {

@@ -206,8 +206,8 @@ TEST(OutputSafety, RerunRemovesEveryFileOfThePreviousRunAndNothingElse) {
   const Result r = RunInto("encoder-only", "native:" + data, out);
   ASSERT_EQ(r.exit_code, 0) << r.output;
   EXPECT_EQ(Names(out), (std::vector<std::string>{"frames.csv", "manifest.yaml", "map_points.csv",
-                                                  "notes.txt", "trajectory.kitti", "trajectory.tum",
-                                                  "trajectory_robot.tum"}));
+                                                  "metrics.json", "notes.txt", "trajectory.kitti",
+                                                  "trajectory.tum", "trajectory_robot.tum"}));
   EXPECT_EQ(ReadFile(out + "/notes.txt"), "mine\n");
   const YAML::Node m = YAML::LoadFile(out + "/manifest.yaml");
   EXPECT_EQ(m["pipeline"]["name"].as<std::string>(), "encoder-only");
@@ -219,8 +219,9 @@ TEST(OutputSafety, RerunRemovesEveryFileOfThePreviousRunAndNothingElse) {
 // new run's trajectories (a folder that reads as complete, with two runs in it). A write that
 // fails halfway through the files stops the run where a kill would: the file-size limit of 2 KiB
 // (`ulimit -f 4` in /bin/sh, dash's 512-byte blocks) lets every file of this run through but the
-// manifest (4.4 KB; frames.csv, the next largest, is 1 KB). The folder then holds no manifest,
-// and nothing of the previous run.
+// last two, metrics.json (about 4 KB, written just before the manifest) and the manifest (4.4 KB;
+// frames.csv, the next largest, is 1 KB): the write of metrics.json fails. The folder then holds
+// no manifest, and nothing of the previous run.
 TEST(OutputSafety, RerunStoppedWhileWritingLeavesNoManifestOfThePreviousRun) {
   const std::string dir = OutDir("rerun-stopped");
   const std::string out = dir + "/run";
@@ -230,7 +231,7 @@ TEST(OutputSafety, RerunStoppedWhileWritingLeavesNoManifestOfThePreviousRun) {
                          "pipelines/encoder-only.yaml --dataset " +
                          std::string(kDataset) + " --out " + out + " --quiet");
   EXPECT_EQ(r.exit_code, 5) << r.output;
-  EXPECT_NE(r.output.find(out + "/manifest.yaml: cannot write: File too large"), std::string::npos)
+  EXPECT_NE(r.output.find(out + "/metrics.json: cannot write: File too large"), std::string::npos)
       << r.output;
   EXPECT_FALSE(fs::exists(out + "/manifest.yaml"));
   EXPECT_FALSE(fs::exists(out + "/map.ply"));  // first-slice's map
@@ -346,6 +347,12 @@ std::string WithoutTimings(const std::string& csv) {
   return out;
 }
 
+// metrics.json without its "timings_ms" section (the last one; the file must be whole up to it).
+std::string WithoutMetricTimings(const std::string& json) {
+  const size_t at = json.find("\"timings_ms\"");
+  return at == std::string::npos ? "no timings_ms in:\n" + json : json.substr(0, at);
+}
+
 // A real full disk: the run folder on a tmpfs too small for it (mounted here; needs root, as CI
 // runs; skipped otherwise). The write that finds no space fails the run with exit 5 and one
 // message naming the file and ENOSPC; every file written before it is whole (the same bytes as an
@@ -377,11 +384,15 @@ TEST(OutputSafety, FullDiskOnATmpfsFailsTheRunWithExit5AndLeavesNothingHalfWritt
     EXPECT_EQ(contents.count(failed), 0u) << kib;
     for (const auto& [name, text] : contents) {
       EXPECT_EQ(name.find(".tmp."), std::string::npos) << name;
-      // frames.csv holds timings: compared without its per-stage milliseconds.
+      // frames.csv and metrics.json hold timings: compared without the milliseconds.
+      const std::string ref = ReadFile(reference + "/" + name);
+      if (name == "metrics.json") {
+        EXPECT_EQ(WithoutMetricTimings(text), WithoutMetricTimings(ref))
+            << kib << " KiB: " << name << " is not whole";
+        continue;
+      }
       const bool timed = name == "frames.csv";
-      EXPECT_EQ(timed ? WithoutTimings(text) : text,
-                timed ? WithoutTimings(ReadFile(reference + "/" + name))
-                      : ReadFile(reference + "/" + name))
+      EXPECT_EQ(timed ? WithoutTimings(text) : text, timed ? WithoutTimings(ref) : ref)
           << kib << " KiB: " << name << " is not whole";
     }
     EXPECT_GE(contents.size(), 7u) << "the small files were written before the disk filled";

@@ -10,7 +10,7 @@ find_package(PCL 1.13 REQUIRED COMPONENTS common io)
 
 stereobench_add_test(viewer_test
   SOURCES run_data_test.cc camera_test.cc display_test.cc render_test.cc export_test.cc
-          cli_test.cc
+          cli_test.cc framing_test.cc
   LIBS stereobench_viewer stereobench::core opencv_imgcodecs pcl_common pcl_io)
 target_include_directories(viewer_test SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
 target_compile_definitions(viewer_test PRIVATE

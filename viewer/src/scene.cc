@@ -147,8 +147,8 @@ Scene::Scene(const RunData& run, double point_size_px, double line_width_px, Poi
     std::vector<double> z;
     for (const MapPoint& p : run.map_points) z.push_back(p.world_p[2]);
     std::sort(z.begin(), z.end());
-    z_lo_ = z[static_cast<size_t>(0.02 * static_cast<double>(z.size() - 1))];
-    z_hi_ = z[static_cast<size_t>(0.98 * static_cast<double>(z.size() - 1))];
+    z_lo_ = z[static_cast<size_t>(std::lround(0.02 * static_cast<double>(z.size() - 1)))];
+    z_hi_ = z[static_cast<size_t>(std::lround(0.98 * static_cast<double>(z.size() - 1)))];
     if (!(z_hi_ > z_lo_)) z_hi_ = z_lo_ + 1.0;
   }
   if (!run.map_points.empty()) {

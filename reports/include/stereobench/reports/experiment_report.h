@@ -1,8 +1,9 @@
 // The report of an experiment sweep (host/compare.h): the tables the experiment asks for, built
 // once as reports::Table models from the run folders, and written as report.md, report.html
 // (self-contained: plots, renders and an interactive WebGL view of each sequence's map embedded),
-// tables.csv and tables.tex, so that every number reads the same in every file, and results.csv
-// (results_csv.h: one tidy row per run and figure). Plots go to DIR/plots/ as PNG, SVG or PDF.
+// tables.csv and tables.tex (and figures.tex for PDF or PNG plots), so that every number reads the
+// same in every file, and results.csv (results_csv.h: one tidy row per run and figure). Plots go
+// to DIR/plots/ as PNG, SVG or PDF.
 //
 // Cells: a number per (variant, sequence) when the experiment runs once; with repeats, the text
 // "mean (std)" over the repeats that succeeded (std: population), followed by "n=K" when only K

@@ -105,6 +105,8 @@ std::string RenderLatex(const Table& table);
 // An HTML <table> with <caption>, a two-row <thead> when columns are grouped (colspan), and a
 // full-width row per row group. Text is escaped.
 std::string RenderHtml(const Table& table);
+// Text with LaTeX's special characters escaped, as RenderLatex writes cells and captions.
+std::string LatexText(const std::string& text);
 
 }  // namespace stereobench
 
