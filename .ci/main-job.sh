@@ -9,5 +9,6 @@ build/bin/stereobench run pipelines/first-slice.yaml \
   --dataset "synthetic:straight?seed=1" --out results/first-slice
 build/bin/stereobench compare pipelines/experiments/kim-table1.yaml --out results/kim-table1
 echo
-echo "report:  $(pwd)/results/kim-table1/report.md (and report.html, tables.csv, tables.tex)"
+echo "report:  $(pwd)/results/kim-table1/report.md (and report.html, tables.csv, tables.tex,"
+echo "         results.csv, figures.tex, plots/; metrics.json in every run folder)"
 echo "renders: $(pwd)/results/kim-table1/renders/"

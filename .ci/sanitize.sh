@@ -19,6 +19,9 @@ cat > "$build_dir/lsan.supp" <<'SUPP'
 # OpenCV's videoio probes USB cameras through libusb and libgphoto2 and keeps what they found.
 leak:libusb_get_device_list
 leak:libgphoto2
+# cairo's text (the report's plots) goes through fontconfig, which keeps its pattern cache to the
+# end (a 20-line cairo program that draws one string leaks 645 bytes in libfontconfig under LSan).
+leak:libfontconfig
 SUPP
 
 # Leaks are errors; the first ASan or UBSan report aborts the test that caused it.
@@ -43,7 +46,7 @@ export STEREOBENCH_CACHE_DIR="$(pwd)/$build_dir/cache"
 #   has encountered a fatal error": the sanitizer's own stop-the-world, not a report), so it runs
 #   in that pass too;
 other='^(compare_test\.CompareCommand\.CrashedAndHungRuns|live_io_test\.StereoCapture\.AStreamThatDoesNotOpen)'
-render='^(viewer_test\.Render\.|viewer_test\.Cli\.Render|viewer_test\.Cli\.ViewOpensAWindow|compare_test\.CompareCommand\.RepeatsGiveMeanAndStdAndRenders)'
+render='^(viewer_test\.Render\.|viewer_test\.FramingRender\.|viewer_test\.Cli\.Render|viewer_test\.Cli\.ViewOpensAWindow|compare_test\.CompareCommand\.RepeatsGiveMeanAndStdAndRenders|compare_test\.ReportOutputs\.)'
 # - the `stereobench live` runs: at the exit of the one that plays its camera to the end,
 #   LeakSanitizer's tracer crashed (SIGSEGV) on a bogus dynamic-TLS range of the main thread
 #   (LSAN_OPTIONS=verbosity=1:log_threads=1 shows "DTLS 29 at 0x2594-0x400003696": an entry of
