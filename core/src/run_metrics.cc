@@ -117,9 +117,17 @@ std::string ComputeRunMetricsJson(const std::string& dir) {
       "figures of this run folder: evaluation = stereobench eval on its files (the commands "
       "below, eval's defaults), counts and timings_ms = statistics over the rows of frames.csv";
 
+  // A run without a single pose ("no poses") has metrics of its frames, not of a trajectory.
+  std::vector<TimedPose> gt, est;
   if (exists("groundtruth.tum") && exists("trajectory.tum")) {
-    const std::vector<TimedPose> gt = ReadTrajectory(dir + "/groundtruth.tum");
-    const std::vector<TimedPose> est = ReadTrajectory(dir + "/trajectory.tum");
+    try {
+      gt = ReadTrajectory(dir + "/groundtruth.tum");
+      est = ReadTrajectory(dir + "/trajectory.tum");
+    } catch (const Error& e) {
+      j["evaluation"] = {{"error", e.what()}};
+    }
+  }
+  if (!j.contains("evaluation") && !gt.empty() && !est.empty()) {
     ordered_json e;
     e["command"] = "stereobench eval --gt groundtruth.tum --est trajectory.tum";
     e["gt"] = {{"path", "groundtruth.tum"}, {"format", "tum"}, {"poses", gt.size()}};
@@ -173,7 +181,7 @@ std::string ComputeRunMetricsJson(const std::string& dir) {
               {"y", Axis(p.y)}};
     });
     j["evaluation"] = std::move(e);
-  } else {
+  } else if (!j.contains("evaluation")) {
     j["evaluation"] = nullptr;
   }
 

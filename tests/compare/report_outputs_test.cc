@@ -356,6 +356,14 @@ void HtmlReportRendersInHeadlessChromium() {
   EXPECT_GT(sd[0], 10.0);
 }
 
+TEST(ReportOutputs, UnknownPlotFormatIsAUsageError) {
+  const Result r = Stereobench("compare e.yaml --out /nonexistent --plot-format jpeg");
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("--plot-format: plot format 'jpeg': expected png, svg or pdf"),
+            std::string::npos)
+      << r.output;
+}
+
 TEST(ReportOutputs, MetricsJsonResultsCsvPlotFormatAndTheReportInABrowser) {
   const Result sweep = Sweep();
   ASSERT_EQ(sweep.exit_code, 1) << sweep.output;  // the throw variant's runs failed
