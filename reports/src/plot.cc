@@ -162,7 +162,11 @@ void Place(const PlotOptions& o, cv::Size legend, bool colorbar, PlotFrame* f) {
   // A legend wider than half the figure wraps nothing: it is clipped at the edge instead of
   // squeezing the data to nothing (long names should be shortened by the caller).
   right = std::min(right, o.width_px / 2);
-  f->area = cv::Rect(kLeftMargin, top, std::max(10, o.width_px - kLeftMargin - right),
+  // The y label, then tick labels of up to "-0.0000".
+  const int left = std::max(
+      kLeftMargin,
+      static_cast<int>(std::ceil(12 + 1.6 * TickFont(o) + TextWidth("-0.0000", TickFont(o)))));
+  f->area = cv::Rect(left, top, std::max(10, o.width_px - left - right),
                      std::max(10, o.height_px - top - bottom));
   int x = f->area.br().x + kLegendGap;
   f->colorbar = cv::Rect();

@@ -30,7 +30,7 @@ enum class PlotFormat { kPng, kSvg, kPdf };
 PlotFormat ParsePlotFormat(const std::string& name);
 const char* PlotFormatExtension(PlotFormat format);  // "png", "svg", "pdf"
 // Vector output (SVG, PDF) is this many points per pixel of PlotOptions' size: 800 x 500 px is
-// 480 x 300 pt (6.7 x 4.2 in), tick labels 7.8 pt, to be placed at about that size in a paper.
+// 480 x 300 pt (6.7 x 4.2 in), tick labels 9.9 pt at that size.
 inline constexpr double kPointsPerPixel = 0.6;
 
 struct PlotOptions {
@@ -43,7 +43,9 @@ struct PlotOptions {
   bool equal_axes = false;
   bool legend = true;        // a legend to the right of the plot area, outside the data
   bool y_from_zero = false;  // the y axis starts at 0 (counts, errors; data below 0 widens it)
-  double font_scale = 0.45;  // tick label size: 30 px per unit (13.5 px); labels 1.1x, title 1.2x
+  // Tick label size: 30 px per unit (16.5 px); labels 1.1x, title 1.2x. At 800 px wide, placed
+  // in a paper at \linewidth (345 pt), tick labels read 7.1 pt.
+  double font_scale = 0.55;
   cv::Scalar background{255, 255, 255};  // BGR
   // Series with per-point values (LineSeries::values) are coloured by them (viridis), with a
   // colour bar labelled this to the right of the plot area.
