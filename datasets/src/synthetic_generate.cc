@@ -44,7 +44,10 @@ std::string OdometryNote(const SyntheticOptions& o) {
                 o.slip_event_rate_hz, o.slip_event_m);
   std::string note = buf;
   if (o.scenario == "lab-wall") {
-    note += "; plus the per-step errors of the thesis's Table 2 (forward scale and heading drift)";
+    note +=
+        "; plus the per-step errors of the thesis's Table 2 (forward scale, heading drift and a "
+        "sideways drift: dead reckoning reads x = 7/18/34/59 cm at locations 1-4 against the true "
+        "0/6.5/12/18 cm)";
   }
   return note;
 }

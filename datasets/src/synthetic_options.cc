@@ -21,6 +21,21 @@ uint64_t SplitMix64(uint64_t* state) {
 
 uint64_t Rotl(uint64_t x, int k) { return (x << k) | (x >> (64 - k)); }
 
+// The thesis's camera model (its section on the stereo match): Fku = 1939.53 px for the
+// 752-pixel-wide camera frame; features are detected in the 384x288 images saved to disk.
+constexpr double kThesisFkuPx = 1939.53;
+constexpr double kThesisCameraWidthPx = 752.0;
+constexpr int kThesisImageWidthPx = 384;
+constexpr int kThesisImageHeightPx = 288;
+constexpr double kThesisBaselineM = 0.252;   // Ii = 25.2 cm
+constexpr double kThesisHeadHeightM = 0.79;  // Hh = 79 cm
+
+// The horizontal field of view that gives f = Fku * 384 / 752 = 990.4 px at 384 px.
+double ThesisHfovDeg() {
+  const double f_px = kThesisFkuPx * kThesisImageWidthPx / kThesisCameraWidthPx;
+  return 2.0 * std::atan(0.5 * kThesisImageWidthPx / f_px) * 180.0 / M_PI;
+}
+
 // One option field: its name, where it lives, its range and doc (for messages).
 struct Field {
   const char* name;
@@ -165,8 +180,18 @@ SyntheticOptions ScenarioDefaults(const std::string& scenario, uint64_t seed) {
     // The thesis's lab experiment: the encoder errors are scripted per step from its Table 2
     // (see BuildScenario), so only counting noise remains here.
     o.speed_m_per_s = 0.25;
-    o.camera_height_m = 1.0;
     o.tick_noise_sigma = 0.1;
+    // The thesis's optics and mounting, on a fixed rig in place of its active head (pan, tilt and
+    // vergence held at zero, optical axes parallel and horizontal): features are found in the
+    // 384x288 images it stores (its 752x582 camera frames reduced), with its calibration
+    // Fku = 1939.53 px at 752 px, i.e. f = 1939.53 * 384 / 752 = 990.4 px and a horizontal field of
+    // view of 2 atan(192 / 990.4) = 21.9 deg; inter-ocular separation Ii = 25.2 cm; head centre
+    // Hh = 79 cm above the ground.
+    o.width = kThesisImageWidthPx;
+    o.height = kThesisImageHeightPx;
+    o.hfov_deg = ThesisHfovDeg();
+    o.baseline_m = kThesisBaselineM;
+    o.camera_height_m = kThesisHeadHeightM;
   } else if (scenario == "loop") {
     o.speed_m_per_s = 0.5;
     o.slip_left = rng.Uniform(0.0, 0.004);

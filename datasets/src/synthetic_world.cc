@@ -311,6 +311,43 @@ double PlanDuration(const ScenarioPlan& plan) {
 
 int64_t SecondsToNs(double s) { return static_cast<int64_t>(std::llround(s * 1e9)); }
 
+// The encoder script of one straight step whose dead reckoning must move by (forward_m, left_m)
+// in the odometry's world frame while its heading goes from `heading_rad` by `dtheta_rad`
+// linearly plus a half sine of amplitude wiggle_rad: the counted travel and that amplitude.
+struct OdometryStep {
+  double travel_m = 0.0;
+  double wiggle_rad = 0.0;
+};
+
+OdometryStep SolveOdometryStep(double heading_rad, double dtheta_rad, double forward_m,
+                               double left_m) {
+  // Mean direction cosines of the counted path over the step for a given amplitude (midpoint
+  // rule; the heading is smooth).
+  constexpr int kSamples = 4000;
+  const auto means = [&](double wiggle, double* c, double* s) {
+    *c = *s = 0.0;
+    for (int k = 0; k < kSamples; ++k) {
+      const double u = (k + 0.5) / kSamples;
+      const double phi = heading_rad + dtheta_rad * u + wiggle * std::sin(M_PI * u);
+      *c += std::cos(phi) / kSamples;
+      *s += std::sin(phi) / kSamples;
+    }
+  };
+  // The direction of the step grows with the amplitude: bisection on it.
+  const double target = std::atan2(left_m, forward_m);
+  double lo = -1.0, hi = 1.0, c = 0, s = 0;
+  for (int it = 0; it < 100; ++it) {
+    const double mid = 0.5 * (lo + hi);
+    means(mid, &c, &s);
+    (std::atan2(s, c) < target ? lo : hi) = mid;
+  }
+  OdometryStep step;
+  step.wiggle_rad = 0.5 * (lo + hi);
+  means(step.wiggle_rad, &c, &s);
+  step.travel_m = std::hypot(forward_m, left_m) / std::hypot(c, s);
+  return step;
+}
+
 void RegularFrames(const SyntheticOptions& o, ScenarioPlan* plan) {
   const int count = o.frames > 0
                         ? o.frames
@@ -363,8 +400,11 @@ ScenarioPlan BuildScenario(const SyntheticOptions& o) {
     // The thesis's experiment: the robot starts 721.5 cm from a textured lab wall, 257.5 cm from
     // its left edge, with a side wall to the right, and moves toward it about 100 cm per step,
     // stopping for each snapshot. True steps are its Table 1 (dz forward, dx to the right); the
-    // encoders count its Table 2 (forward 98.4/98.3/98.2/103.4 cm, heading -0.53/-0.31/-0.36/
-    // -0.32 deg per step) -- repeated for steps past the fourth.
+    // encoders count its Table 2: dead reckoning from the ticks reads, at locations 1-4,
+    // x = 7/18/34/59 cm to the right, z = 98.4/196.7/294.9/398.3 cm forward and a heading of
+    // -0.53/-0.84/-1.20/-1.52 deg (359.47/359.16/358.80/358.48), against the true x = 0/6.5/12/18
+    // cm: an input condition, the odometry's error as the thesis's robot had it. Past the fourth
+    // step the fourth is repeated.
     const double wall_x = 7.215;
     b.Room(-2.0, wall_x, -3.4, 2.575, 3.0, kMixed);
     // The front wall itself (drawn slightly in front of the room's wall) carries posters.
@@ -373,8 +413,11 @@ ScenarioPlan BuildScenario(const SyntheticOptions& o) {
     b.Box(1.0, 2.2, -3.3, -2.6, 1.2, kPoster);  // a cabinet on the right
     const double true_forward[4] = {1.00, 0.99, 0.99, 1.02};
     const double true_right[4] = {0.0, 0.065, 0.055, 0.060};
-    const double odo_forward[4] = {0.984, 0.983, 0.982, 1.034};
+    // Table 2's odometry steps: dz forward, dx to the right (cm), heading change (deg).
+    const double odo_dz[4] = {0.984, 0.983, 0.982, 1.034};
+    const double odo_dx[4] = {0.07, 0.11, 0.16, 0.25};
     const double odo_dtheta_deg[4] = {-0.53, -0.31, -0.36, -0.32};
+    double odo_heading = 0.0;  // of the dead reckoning at the start of the step, rad
     const int locations = o.frames > 0 ? o.frames : 5;
     if (locations > 6) {
       throw Error(ErrorCode::kConfig, "frames = " + std::to_string(o.frames) +
@@ -389,8 +432,14 @@ ScenarioPlan BuildScenario(const SyntheticOptions& o) {
       const int i = (k - 1) % 4;
       MotionSegment s = Straight(true_forward[i], v);
       s.lateral_m_per_s = -true_right[i] / s.duration_s;  // to the right = robot -y
-      s.encoder_scale = odo_forward[i] / true_forward[i];
       s.encoder_extra_dtheta_rad = odo_dtheta_deg[i] * M_PI / 180.0;
+      // The counted travel and the half-sine heading error that make the dead-reckoned step
+      // (odometry world frame: x forward, y left) come out as Table 2's.
+      const OdometryStep step =
+          SolveOdometryStep(odo_heading, s.encoder_extra_dtheta_rad, odo_dz[i], -odo_dx[i]);
+      s.encoder_scale = step.travel_m / true_forward[i];
+      s.encoder_wiggle_rad = step.wiggle_rad;
+      odo_heading += s.encoder_extra_dtheta_rad;
       plan.segments.push_back(s);
       plan.segments.push_back(Stop(stop_s));
       t += s.duration_s + stop_s;
@@ -398,7 +447,13 @@ ScenarioPlan BuildScenario(const SyntheticOptions& o) {
     }
     plan.description =
         "thesis lab-wall experiment: stationary snapshots about 100 cm apart toward a textured "
-        "wall from 7.2 m, odometry errors from the thesis's Table 2";
+        "wall from 7.2 m; a fixed stereo rig replaces the thesis's active head (pan, tilt and "
+        "vergence at zero, parallel horizontal optical axes) with its optics and mounting "
+        "(384x288 px, f = 990.4 px, 21.9 deg field of view, baseline 25.2 cm, 79 cm above the "
+        "floor); the encoders are scripted so that dead reckoning reads the thesis's Table 2 "
+        "odometry (x = 7/18/34/59 cm, z = 98.4/196.7/294.9/398.3 cm, heading -0.53/-0.84/-1.20/"
+        "-1.52 deg at locations 1-4) while the robot moves as its Table 1 (x = 0/6.5/12/18 cm): "
+        "the odometry's x error of 7/11.5/22/41 cm is an input condition";
   } else if (o.scenario == "loop") {
     // A 10 m x 8 m room with an island of boxes; the robot drives a 6 m x 4 m rounded rectangle
     // counter-clockwise and comes back to its start.
@@ -490,7 +545,13 @@ std::vector<WheelOdometrySample> SimulateEncoders(const ScenarioPlan& plan,
       const double dt = hi - lo;
       const double l = (s.v_m_per_s - s.omega_rad_per_s * half_base) * dt * s.encoder_scale;
       const double r = (s.v_m_per_s + s.omega_rad_per_s * half_base) * dt * s.encoder_scale;
-      const double extra = s.encoder_extra_dtheta_rad * half_base * dt / s.duration_s;
+      // The encoders' scripted heading error at segment time tau: linear plus a half sine.
+      const auto heading_error = [&s](double tau) {
+        const double u = tau / s.duration_s;
+        return s.encoder_extra_dtheta_rad * u + s.encoder_wiggle_rad * std::sin(M_PI * u);
+      };
+      const double extra =
+          half_base * (heading_error(hi - starts[i]) - heading_error(lo - starts[i]));
       *left += l - extra;
       *right += r + extra;
     }

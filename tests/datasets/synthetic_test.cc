@@ -283,6 +283,7 @@ TEST(SyntheticEncoders, ExactTicksIntegrateToGroundTruth) {
     for (datasets::MotionSegment& s : plan.segments) {  // lab-wall's scripted errors too
       s.encoder_scale = 1.0;
       s.encoder_extra_dtheta_rad = 0.0;
+      s.encoder_wiggle_rad = 0.0;
       s.lateral_m_per_s = 0.0;
     }
     const auto samples = datasets::SimulateEncoders(plan, o, plan.frame_t_ns.back());
@@ -351,9 +352,11 @@ TEST(SyntheticScenarios, LabWallFollowsTheThesisTables) {
   ASSERT_EQ(plan.frame_t_ns.size(), 5u);
   const auto samples = datasets::SimulateEncoders(plan, o, plan.frame_t_ns.back());
   const RobotModel robot = datasets::SyntheticRobot(o);
-  // Thesis Table 1 (true dz, dx in cm) and Table 2 (odometry heading in deg, dz in cm).
+  // Thesis Table 1 (true dz, dx in cm) and Table 2 (odometry heading in deg; x to the right and
+  // z forward in cm, from its start reading z = 0.1).
   const double true_dz[4] = {100, 99, 99, 102}, true_dx[4] = {0, 6.5, 5.5, 6.0};
-  const double odo_heading[4] = {-0.53, -0.84, -1.20, -1.52}, odo_dz[4] = {98.4, 98.3, 98.2, 103.4};
+  const double odo_heading[4] = {-0.53, -0.84, -1.20, -1.52};
+  const double odo_x[4] = {7, 18, 34, 59}, odo_z[4] = {98.4, 196.7, 294.9, 398.3};
   Eigen::Isometry3d odo = Eigen::Isometry3d::Identity();
   WheelOdometrySample last = samples.front();
   size_t next = 1;
@@ -372,8 +375,22 @@ TEST(SyntheticScenarios, LabWallFollowsTheThesisTables) {
     double x, y, th;
     PlanarFromPose(odo, &x, &y, &th);
     EXPECT_NEAR(th * 180 / M_PI, odo_heading[k - 1], 0.03) << "location " << k;
-    EXPECT_NEAR(step.translation().norm() * 100, odo_dz[k - 1], 0.3) << "location " << k;
+    // The odometry's sideways drift (7/18/34/59 cm against the true 0/6.5/12/18) and its
+    // forward reading, as the thesis's robot reported them.
+    EXPECT_NEAR(-y * 100, odo_x[k - 1], 0.3) << "location " << k;
+    EXPECT_NEAR(x * 100, odo_z[k - 1], 0.3) << "location " << k;
   }
+  // The thesis's optics and mounting on the fixed rig: 384x288 px, f = 1939.53 * 384 / 752 =
+  // 990.4 px, baseline 25.2 cm, 79 cm above the floor.
+  const StereoCalibration calib = datasets::SyntheticCalibration(o);
+  EXPECT_EQ(calib.rectified.width, 384);
+  EXPECT_EQ(calib.rectified.height, 288);
+  EXPECT_NEAR(calib.rectified.fx, 990.4, 0.05);
+  EXPECT_EQ(calib.rectified.baseline_m, 0.252);
+  EXPECT_NEAR(calib.robot_from_cam.translation().z(), 0.79, 1e-12);
+  EXPECT_NE(plan.description.find("fixed stereo rig replaces the thesis's active head"),
+            std::string::npos)
+      << plan.description;
   // The robot starts 721.5 cm from the wall.
   EXPECT_NEAR(plan.world.quads[6].position - datasets::PlanPoseAt(plan, 0).translation().x(),
               7.215 - 0.002, 1e-9);

@@ -63,6 +63,7 @@ class SyntheticSource : public stereobench::Source {
       if (k == "seed") ds::SetSyntheticOption("seed", v, &probe);
     }
     ds::SyntheticOptions options = ds::ScenarioDefaults(scenario, probe.seed);
+    // 0 and -1 leave the scenario's value (lab-wall has the thesis's optics).
     for (const char* name : {"frames", "width", "height"}) {
       const int64_t v = params_.GetInt(name);
       if (v > 0) ds::SetSyntheticOption(name, std::to_string(v), &options);
@@ -96,10 +97,32 @@ class SyntheticSource : public stereobench::Source {
     info->metadata["seed"] = std::to_string(options.seed);
     info->metadata["generator_version"] = std::to_string(ds::kSyntheticGeneratorVersion);
     info->metadata["cache_key"] = ds::SyntheticCacheKey(options);
+    if (params_.GetBool("groundtruth_depth")) {
+      // The true depth of every left image, rendered from the same world and poses as the
+      // sequence (the generator's plan is deterministic in the options).
+      plan_ = std::make_unique<ds::ScenarioPlan>(ds::BuildScenario(options));
+      const stereobench::StereoCalibration calib = ds::SyntheticCalibration(options);
+      robot_from_cam_ = calib.robot_from_cam;
+      renderer_ = std::make_unique<ds::SyntheticRenderer>(calib.rectified, options);
+      info->metadata["groundtruth_depth"] =
+          "rendered from the scenario's world at each frame's "
+          "true pose (left camera z-depth)";
+    }
   }
 
   const stereobench::SequenceInfo& Info() const override { return Player().Info(); }
-  bool Next(stereobench::SourceFrame* out) override { return Player().Next(out); }
+  bool Next(stereobench::SourceFrame* out) override {
+    if (!Player().Next(out)) return false;
+    out->left_depth_gt.release();
+    if (renderer_) {
+      const Eigen::Isometry3d world_from_cam =
+          ds::PlanPoseAt(*plan_, out->frame.t_ns) * robot_from_cam_;
+      cv::Mat depth;
+      renderer_->Render(plan_->world, world_from_cam, 1.0, 0, &scratch_, &depth);
+      out->left_depth_gt = depth;
+    }
+    return true;
+  }
 
  private:
   static std::string FormatDouble(double v) {
@@ -116,17 +139,28 @@ class SyntheticSource : public stereobench::Source {
   stereobench::ParamValues params_;
   stereobench::HostServices host_;
   std::unique_ptr<ds::NativePlayer> player_;
+  // With groundtruth_depth: the scenario and a renderer for the true depth.
+  std::unique_ptr<ds::ScenarioPlan> plan_;
+  std::unique_ptr<ds::SyntheticRenderer> renderer_;
+  Eigen::Isometry3d robot_from_cam_ = Eigen::Isometry3d::Identity();
+  cv::Mat scratch_;
 };
 
 const StereobenchParamSpec kParams[] = {
     stereobench::IntParam("seed", 1, 0, 2147483647, "",
                           "scenario seed: textures, layout details and encoder errors"),
     stereobench::IntParam("frames", 0, 0, 10000000, "", "number of frames; 0 = whole scenario"),
-    stereobench::IntParam("width", 640, 16, 16384, "px", "image width"),
-    stereobench::IntParam("height", 480, 16, 16384, "px", "image height"),
-    stereobench::DoubleParam("fps", 10, 0.1, 1000, "Hz", "camera rate"),
-    stereobench::DoubleParam("baseline_m", 0.12, 0.001, 10, "m", "stereo baseline"),
-    stereobench::DoubleParam("hfov_deg", 60, 1, 170, "deg", "horizontal field of view"),
+    stereobench::IntParam("width", 0, 0, 16384, "px",
+                          "image width; 0 = scenario default (640; lab-wall 384)"),
+    stereobench::IntParam("height", 0, 0, 16384, "px",
+                          "image height; 0 = scenario default (480; lab-wall 288)"),
+    stereobench::DoubleParam("fps", kScenarioDefault, -1, 1000, "Hz",
+                             "camera rate; -1 = scenario default (10)"),
+    stereobench::DoubleParam("baseline_m", kScenarioDefault, -1, 10, "m",
+                             "stereo baseline; -1 = scenario default (0.12; lab-wall 0.252)"),
+    stereobench::DoubleParam("hfov_deg", kScenarioDefault, -1, 170, "deg",
+                             "horizontal field of view; -1 = scenario default (60; lab-wall "
+                             "21.9)"),
     stereobench::DoubleParam("image_noise_sigma", kScenarioDefault, -1, 100, "gray levels",
                              "additive image noise; -1 = scenario default (1)"),
     stereobench::DoubleParam("blur_sigma_px", kScenarioDefault, -1, 20, "px",
@@ -151,6 +185,9 @@ const StereobenchParamSpec kParams[] = {
     stereobench::StringParam("options", "",
                              "any other generator option as key=value[,key=value] (see "
                              "`stereobench dataset synth --list-options`)"),
+    stereobench::BoolParam("groundtruth_depth", false,
+                           "render each left image's true depth too, so that a run writes its "
+                           "features' true 3D positions (feature_truth.csv)"),
     stereobench::StringParam("cache_dir", "",
                              "cache root; empty = $STEREOBENCH_CACHE_DIR, $XDG_CACHE_HOME/"
                              "stereobench or ~/.cache/stereobench"),

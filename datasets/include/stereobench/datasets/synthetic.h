@@ -31,7 +31,7 @@ namespace datasets {
 
 // Bumped whenever a change makes the generator write different files for the same options; it is
 // part of the cache key of the `synthetic` source.
-constexpr int kSyntheticGeneratorVersion = 1;
+constexpr int kSyntheticGeneratorVersion = 2;
 
 // xoshiro256** seeded through splitmix64, with its own uniform and normal samplers, so that the
 // sequences do not depend on the standard library's distributions (which differ across
@@ -149,6 +149,11 @@ struct MotionSegment {
   double lateral_m_per_s = 0.0;           // sideways skid (to the left), unseen by the encoders
   double encoder_scale = 1.0;             // scripted factor on the counted travel of both wheels
   double encoder_extra_dtheta_rad = 0.0;  // scripted heading error the encoders add over it
+  // Scripted heading error the encoders count as a half sine over the segment, back to zero at
+  // its end (amplitude, rad): a sideways drift of the integrated odometry without a lasting
+  // heading error (the thesis's odometry, Table 2, drifts 7-25 cm sideways per 1 m step while
+  // its heading changes by 0.3-0.5 deg).
+  double encoder_wiggle_rad = 0.0;
 };
 
 // A scenario fully laid out: the world, the robot's path and the frame times.
