@@ -5,6 +5,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <utility>
+#include <vector>
 
 namespace stereobench {
 namespace {
@@ -127,6 +129,87 @@ TEST(LkPyramid, OdometryPriorPredictsLargeMotion) {
   const int without_prior = count_correct(false);
   EXPECT_GE(with_prior, static_cast<int>(0.9 * before.size()));
   EXPECT_LT(without_prior, static_cast<int>(0.3 * before.size()));
+}
+
+// The thesis's KLT parameters. max_residue: a window whose final residue (mean absolute
+// difference per pixel) exceeds it is lost. The same 3 px shift tracks with a residue near 0;
+// with Gaussian noise of sigma 40 gray levels on the current image every residue is about 30, so
+// max_residue 10 loses them all, while without the check (0, the default) they are kept.
+TEST(LkPyramid, MaxResidueDropsWindowsThatDoNotMatch) {
+  const cv::Mat prev = test::MultiScaleTexture(320, 240, 6, 2.0);
+  const cv::Mat cur = test::Shifted(prev, 3.0, 0.0);
+  cv::Mat noise(cur.size(), CV_16S);
+  cv::RNG rng(7);
+  rng.fill(noise, cv::RNG::NORMAL, 0, 40);
+  cv::Mat noisy16, noisy;
+  cur.convertTo(noisy16, CV_16S);
+  noisy16 += noise;
+  noisy16.convertTo(noisy, CV_8U);
+  FeatureSet before = Grid(40, 280, 40, 200, 20);
+  const auto tracked = [&](const cv::Mat& image, double max_residue) {
+    ParamValues p;
+    p.Set("window_px", int64_t{7});
+    p.Set("max_residue", max_residue);
+    p.Set("fb_max_px", 0.0);
+    auto lk = Make<Tracker>("lk_pyramid", p);
+    TrackInput in;
+    in.prev_image = &prev;
+    in.image = &image;
+    in.prev = &before;
+    FeatureSet after;
+    lk->Track(in, &after);
+    return static_cast<int>(after.size());
+  };
+  const int n = static_cast<int>(before.size());
+  EXPECT_GE(tracked(cur, 10.0), n * 9 / 10);
+  EXPECT_EQ(tracked(noisy, 10.0), 0);
+  EXPECT_GE(tracked(noisy, 0.0), n * 9 / 10);
+}
+
+// search_range_px sets the pyramid as KLT's KLTChangeTCPyramid does, replacing max_level: with
+// the thesis's window 7 a range of 15 px gives two levels 4x apart (OpenCV max_level 2), 3 px
+// (below the half window) one level (max_level 0), 40 px three levels 8x apart (max_level 6).
+// The tracked positions are exactly those of that max_level, and the 15 px pyramid reaches a
+// 10 px motion that one level does not.
+TEST(LkPyramid, SearchRangeSetsThePyramidAsKltDoes) {
+  const cv::Mat prev = test::MultiScaleTexture(320, 240, 7, 2.0);
+  const double flow = 10.0;
+  const cv::Mat cur = test::Shifted(prev, flow, 0.0);
+  FeatureSet before = Grid(40, 260, 40, 200, 20);
+  const auto track = [&](double search_range_px, int64_t max_level) {
+    ParamValues p;
+    p.Set("window_px", int64_t{7});
+    p.Set("search_range_px", search_range_px);
+    p.Set("max_level", max_level);
+    p.Set("fb_max_px", 0.0);
+    p.Set("epsilon_px", 0.1);
+    auto lk = Make<Tracker>("lk_pyramid", p);
+    TrackInput in;
+    in.prev_image = &prev;
+    in.image = &cur;
+    in.prev = &before;
+    FeatureSet after;
+    lk->Track(in, &after);
+    std::vector<std::pair<int64_t, cv::Point2f>> out;
+    for (const Feature& a : after.features) out.emplace_back(a.id, a.left);
+    return out;
+  };
+  const auto correct = [&](const std::vector<std::pair<int64_t, cv::Point2f>>& tracked) {
+    int ok = 0;
+    for (const auto& [id, p] : tracked) {
+      const Feature& b = before.features[id - 100];
+      if (std::hypot(p.x - b.left.x - flow, p.y - b.left.y) < 0.3) ++ok;
+    }
+    return ok;
+  };
+  const auto range15 = track(15.0, 5), range3 = track(3.0, 5), range40 = track(40.0, 0);
+  EXPECT_EQ(range15, track(0.0, 2));
+  EXPECT_EQ(range3, track(0.0, 0));
+  EXPECT_EQ(range40, track(0.0, 6));
+  EXPECT_NE(range15, track(0.0, 5));
+  const int n = static_cast<int>(before.size());
+  EXPECT_GE(correct(range15), n * 8 / 10);
+  EXPECT_LT(correct(range3), correct(range15) / 2);
 }
 
 }  // namespace

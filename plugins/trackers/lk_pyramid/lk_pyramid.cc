@@ -1,24 +1,39 @@
 // Tracker `lk_pyramid`: the thesis's KLT tracking of the previous left features into the new left
 // image, with OpenCV's pyramidal Lucas-Kanade (cv::calcOpticalFlowPyrLK).
 //
-// Defaults and the thesis's KLT table: max_iterations 10 is the thesis's value. Its window_size 7
-// is kept available (window_px: 7) but the default is 21: a 7x7 window holds 49 gradient samples,
-// which makes pyramidal LK noisy and prone to lock onto a neighbouring structure, and the coarse
-// pyramid levels shrink it below any useful support; 21 is OpenCV's default and tracks the motions
-// of a driving robot reliably. The thesis's min_displacement 0.1 px is a stopping rule; OpenCV's
-// epsilon is the same quantity (the step length in px), default 0.01 here because the tracked
-// position becomes the stereo feature whose 3D shift is the motion estimate, and 0.1 px of
-// unconverged flow is a visible share of a 1-2 px disparity at range. Its search_range 15 px
-// corresponds to 2-3 pyramid levels at window 7; max_level 3 covers about 8x the window.
+// The thesis's KLT table (pipelines/thesis-klt.yaml sets it): window_size 7 (window_px),
+// max_iterations 10, min_displacement 0.1 (epsilon_px: OpenCV's stopping rule is the same
+// quantity, the length of the last update in px), max_residue 10 (max_residue: KLT's residue is
+// the mean absolute intensity difference per pixel between the two windows, gray levels, which is
+// OpenCV's L1 error), search_range 15 (search_range_px: KLT's KLTChangeTCPyramid turns it into
+// pyramid levels, subsampling = search_range / half window = 15 / 3.5 = 4.3 -> 2 levels 4x apart,
+// here max_level 2: a top level at 1/4 scale), min_eigenvalue 1 (min_eigenvalue: KLT's is the
+// smaller eigenvalue of the window's summed gradient products in gray levels per px; OpenCV's
+// minEigThreshold divides by the window's pixels and its Scharr derivatives are 32x a central
+// difference, scaled by 2^-20 in the products: 1 / (49 * 1024) = 2.0e-5 at 7x7). KLT tracks
+// without a forward-backward check and from the previous position (no prior), and so does the
+// thesis's pipeline: fb_max_px 0, use_prior false. Departures that remain: KLT also drops a
+// feature whose iterations run out (OpenCV keeps the last position) and smooths the images first
+// (smooth_sigma_fact 0.1 x the window); OpenCV's pyramid halves each level (KLT's subsampling 4 is
+// two of them).
 //
-// Lost features are dropped: LK status 0, an end point outside the image, a forward-backward
-// disagreement above fb_max_px, or an eigenvalue below min_eigenvalue.
+// The defaults are a stronger tracker (pipelines/thesis-klt-strong.yaml and the other pipelines):
+// window 21 (a 7x7 window holds 49 gradient samples, which makes pyramidal LK noisy and prone to
+// lock onto a neighbouring structure), a 1 px forward-backward check, epsilon 0.01 px (the tracked
+// position becomes the stereo feature whose 3D shift is the motion estimate, and 0.1 px of
+// unconverged flow is a visible share of a 1-2 px disparity at range), max_level 3 and the flow
+// started at the previous 3D point projected through the odometry prior; no residue check.
+//
+// Lost features are dropped: LK status 0, an end point outside the image, a residue above
+// max_residue (when > 0), a forward-backward disagreement above fb_max_px (when > 0), or an
+// eigenvalue below min_eigenvalue.
 #include "stereobench/error.h"
 #include "stereobench/plugin.h"
 
 #include <opencv2/core.hpp>
 #include <opencv2/video/tracking.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <string>
@@ -35,6 +50,9 @@ class LkPyramid : public Tracker {
     max_iterations_ = static_cast<int>(p.GetInt("max_iterations"));
     epsilon_px_ = p.GetDouble("epsilon_px");
     fb_max_px_ = p.GetDouble("fb_max_px");
+    max_residue_ = p.GetDouble("max_residue");
+    const double search_range_px = p.GetDouble("search_range_px");
+    if (search_range_px > 0) max_level_ = KltMaxLevel(window_px_, search_range_px);
     min_eigenvalue_ = p.GetDouble("min_eigenvalue");
     use_prior_ = p.GetBool("use_prior");
     border_px_ = p.GetDouble("border_px");
@@ -96,9 +114,9 @@ class LkPyramid : public Tracker {
     if (fb) {
       // Backward flow from the forward end points, started at the original positions.
       back_pts_ = prev_pts_;
-      cv::calcOpticalFlowPyrLK(pyramid_, last_pyramid_, cur_pts_, back_pts_, back_status_, error_,
-                               window, max_level_, criteria, cv::OPTFLOW_USE_INITIAL_FLOW,
-                               min_eigenvalue_);
+      cv::calcOpticalFlowPyrLK(pyramid_, last_pyramid_, cur_pts_, back_pts_, back_status_,
+                               back_error_, window, max_level_, criteria,
+                               cv::OPTFLOW_USE_INITIAL_FLOW, min_eigenvalue_);
     }
     image.copyTo(last_image_);
     std::swap(last_pyramid_, pyramid_);
@@ -111,6 +129,7 @@ class LkPyramid : public Tracker {
       if (!status_[i]) continue;
       const cv::Point2f& p = cur_pts_[i];
       if (!(p.x >= lo && p.y >= lo && p.x <= x_max && p.y <= y_max)) continue;
+      if (max_residue_ > 0 && !(error_[i] <= max_residue_)) continue;
       if (fb) {
         if (!back_status_[i]) continue;
         const cv::Point2f d = back_pts_[i] - prev_pts_[i];
@@ -129,6 +148,20 @@ class LkPyramid : public Tracker {
     }
   }
 
+ public:
+  // The highest pyramid level OpenCV needs to cover KLT's search range: KLT's KLTChangeTCPyramid
+  // (subsampling = search range / half window; < 1: one level; <= 3, 5, 9: two levels 2, 4 or 8x
+  // apart; beyond: levels of 8x up to the range) as the power of two of its coarsest level.
+  static int KltMaxLevel(int window_px, double search_range_px) {
+    const double subsampling = search_range_px / (0.5 * window_px);
+    if (subsampling < 1.0) return 0;
+    if (subsampling <= 3.0) return 1;
+    if (subsampling <= 5.0) return 2;
+    if (subsampling <= 9.0) return 3;
+    const int levels = static_cast<int>(std::log(7.0 * subsampling + 1.0) / std::log(8.0) + 0.99);
+    return std::min(8, 3 * (levels - 1));
+  }
+
  private:
   static bool SameContent(const cv::Mat& a, const cv::Mat& b) {
     for (int y = 0; y < a.rows; ++y) {
@@ -142,12 +175,13 @@ class LkPyramid : public Tracker {
   int max_iterations_;
   double epsilon_px_;
   double fb_max_px_;
+  double max_residue_;
   double min_eigenvalue_;
   bool use_prior_;
   double border_px_;
   std::vector<cv::Point2f> prev_pts_, cur_pts_, back_pts_;
   std::vector<uint8_t> status_, back_status_;
-  std::vector<float> error_;
+  std::vector<float> error_, back_error_;
   cv::Mat last_image_;  // the image of the last call's current frame
   std::vector<cv::Mat> last_pyramid_, pyramid_;
 };
@@ -155,17 +189,26 @@ class LkPyramid : public Tracker {
 const StereobenchParamSpec kParams[] = {
     IntParam("window_px", 21, 3, 101, "px",
              "side of the LK integration window (thesis KLT window_size: 7; see the .cc why 21)"),
-    IntParam("max_level", 3, 0, 8, "", "pyramid levels above the image (0 = no pyramid)"),
+    IntParam("max_level", 3, 0, 8, "",
+             "pyramid levels above the image (0 = no pyramid); replaced by search_range_px > 0"),
+    DoubleParam("search_range_px", 0, 0, 10000, "px",
+                "KLT's search_range: the pyramid levels as KLT derives them from it and the "
+                "window (thesis: 15, i.e. max_level 2 at window 7); 0 = use max_level"),
     IntParam("max_iterations", 10, 1, 1000, "", "LK iterations per level (thesis: 10)"),
     DoubleParam("epsilon_px", 0.01, 0, 10, "px",
                 "stop iterating when the update is shorter (thesis min_displacement: 0.1)"),
+    DoubleParam("max_residue", 0, 0, 255, "gray levels",
+                "drop features whose final residue (mean absolute difference per window pixel) "
+                "is larger (thesis KLT max_residue: 10); 0 = no check"),
     DoubleParam("fb_max_px", 1, 0, 100, "px",
-                "drop features whose forward-backward round trip misses by more; 0 = no check"),
+                "drop features whose forward-backward round trip misses by more; 0 = no check "
+                "(thesis KLT: none)"),
     DoubleParam("min_eigenvalue", 1e-4, 0, 1, "",
                 "OpenCV minEigThreshold (min eigenvalue / window pixels, Scharr units); "
-                "thesis KLT 1 at 7x7 = 2e-5"),
+                "thesis KLT 1 at 7x7 = 1 / (49 * 1024) = 2.0e-5"),
     BoolParam("use_prior", true,
-              "start the flow at the previous 3D point projected through the odometry prior"),
+              "start the flow at the previous 3D point projected through the odometry prior "
+              "(thesis KLT: no, from the previous position)"),
     DoubleParam("border_px", 0, 0, 1000, "px", "drop features ending closer to the image edge"),
 };
 
