@@ -40,6 +40,8 @@ constexpr char kGroundtruthKitti[] = "groundtruth.kitti";
 constexpr char kGroundtruthRobot[] = "groundtruth_robot.tum";
 constexpr char kFramesCsv[] = "frames.csv";
 constexpr char kMapPointsCsv[] = "map_points.csv";
+// Only when the source knows the true depth (RunSummary::feature_truth).
+constexpr char kFeatureTruthCsv[] = "feature_truth.csv";
 // Exported by `stereobench run` through RunManifestInputs::before_manifest (the viewer's PCL).
 constexpr char kMapPly[] = "map.ply";
 constexpr char kMapPcd[] = "map.pcd";
@@ -61,10 +63,9 @@ std::string UtcNow() {
 
 const std::vector<std::string>& RunFolderFiles() {
   static const std::vector<std::string> files = {
-      kManifest,         kTrajectoryTum,  kTrajectoryKitti,
-      kTrajectoryRobot,  kGroundtruthTum, kGroundtruthKitti,
-      kGroundtruthRobot, kFramesCsv,      kMapPointsCsv,
-      kMapPly,           kMapPcd};
+      kManifest,       kTrajectoryTum,    kTrajectoryKitti,  kTrajectoryRobot,
+      kGroundtruthTum, kGroundtruthKitti, kGroundtruthRobot, kFramesCsv,
+      kMapPointsCsv,   kMapPly,           kMapPcd,           kFeatureTruthCsv};
   return files;
 }
 
@@ -166,7 +167,7 @@ std::string FormatFramesCsv(const RunSummary& summary) {
         "detect_ms,track_ms,"
         "stereo_ms,estimate_"
         "ms,"
-        "fusion_ms,total_ms\n";
+        "fusion_ms,total_ms,detected_right\n";
   for (const FrameRecord& r : summary.records) {
     os << r.index << ',' << r.t_ns << ',' << r.detected << ',' << r.tracked << ',' << r.replaced
        << ',' << r.matched;
@@ -182,7 +183,7 @@ std::string FormatFramesCsv(const RunSummary& summary) {
        << Fixed(r.yaw_rad, 6) << ',' << Fixed(r.decode_ms, 3) << ',' << Fixed(r.wait_ms, 3) << ','
        << Fixed(r.detect_ms, 3) << ',' << Fixed(r.track_ms, 3) << ',' << Fixed(r.stereo_ms, 3)
        << ',' << Fixed(r.estimate_ms, 3) << ',' << Fixed(r.fusion_ms, 3) << ','
-       << Fixed(r.total_ms, 3) << '\n';
+       << Fixed(r.total_ms, 3) << ',' << r.detected_right << '\n';
   }
   return os.str();
 }
@@ -214,6 +215,18 @@ void WriteRunFolder(const RunSummary& summary, const std::vector<MapPoint>& map,
          << ',' << p.origin << ',' << p.frame << '\n';
     }
     WriteFileAtomic(path(kMapPointsCsv), os.str());
+  }
+  if (!summary.feature_truth.empty()) {
+    std::ostringstream os;
+    os << "frame,id,u_px,v_px,x_m,y_m,z_m,true_x_m,true_y_m,true_z_m\n";
+    for (const FeatureTruth& t : summary.feature_truth) {
+      os << t.frame << ',' << t.id << ',' << Fixed(t.u_px, 2) << ',' << Fixed(t.v_px, 2);
+      for (const Eigen::Vector3d* p : {&t.measured, &t.truth}) {
+        for (int i = 0; i < 3; ++i) os << ',' << Fixed((*p)[i], 4);
+      }
+      os << '\n';
+    }
+    WriteFileAtomic(path(kFeatureTruthCsv), os.str());
   }
   // What the caller writes beside them (the map export) comes before the manifest too.
   const std::vector<ExtraRunFile> extra = inputs.before_manifest
@@ -279,6 +292,7 @@ void WriteRunFolder(const RunSummary& summary, const std::vector<MapPoint>& map,
   y << YAML::Key << "files" << YAML::Value << YAML::Flow << YAML::BeginSeq << kTrajectoryTum
     << kTrajectoryKitti << kTrajectoryRobot << kFramesCsv << kMapPointsCsv;
   if (!summary.groundtruth.empty()) y << kGroundtruthTum << kGroundtruthKitti << kGroundtruthRobot;
+  if (!summary.feature_truth.empty()) y << kFeatureTruthCsv;
   for (const ExtraRunFile& f : extra) y << f.name;
   y << YAML::EndSeq;
   // Which frame each file is in.
@@ -296,6 +310,11 @@ void WriteRunFolder(const RunSummary& summary, const std::vector<MapPoint>& map,
   }
   y << YAML::Key << kFramesCsv << YAML::Value << robot_frame;
   y << YAML::Key << kMapPointsCsv << YAML::Value << "robot world (as trajectory_robot.tum)";
+  if (!summary.feature_truth.empty()) {
+    y << YAML::Key << kFeatureTruthCsv << YAML::Value
+      << "robot frame of each row's frame (x forward, y left, z up): measured (x_m..z_m) and the "
+         "source's ground-truth depth at the feature's left pixel (true_x_m..true_z_m)";
+  }
   for (const ExtraRunFile& f : extra) y << YAML::Key << f.name << YAML::Value << f.frame;
   y << YAML::EndMap;
   y << YAML::EndMap;

@@ -660,6 +660,7 @@ RunSummary RunPipeline(const PipelineConfig& pipeline, const DatasetSpec& datase
         t0 = SteadyNowNs();
         beat("detector", detector.name());
         right_detection->Finish(&right_features);
+        rec.detected_right = static_cast<int>(right_features.size());
         rec.detect_ms += MsSince(t0);
       }
 
@@ -667,6 +668,7 @@ RunSummary RunPipeline(const PipelineConfig& pipeline, const DatasetSpec& datase
       StereoInput stereo_in;
       stereo_in.frame = &frame;
       stereo_in.right_features = needs_right_features ? &right_features : nullptr;
+      stereo_in.cam_prev_from_cam_cur_prior = cam_prior;
       rec.matched_by_stage.assign(stereo.size(), 0);
       for (size_t s = 0; s < stereo.size(); ++s) {
         beat("stereo", stereo[s].name());
@@ -690,6 +692,28 @@ RunSummary RunPipeline(const PipelineConfig& pipeline, const DatasetSpec& datase
       }
       for (const Feature& f : features.features) rec.points += f.has_point ? 1 : 0;
       rec.stereo_ms = MsSince(t0);
+      // The true position of what each triangulated feature's left pixel sees, when the source
+      // knows the depth (nearest pixel of the ground-truth depth image).
+      const cv::Mat& depth = item.left_depth_gt;
+      if (!depth.empty() && depth.type() == CV_32FC1) {
+        for (const Feature& f : features.features) {
+          if (!f.has_point) continue;
+          const int u = static_cast<int>(std::lround(f.left.x));
+          const int v = static_cast<int>(std::lround(f.left.y));
+          if (u < 0 || v < 0 || u >= depth.cols || v >= depth.rows) continue;
+          const double z = depth.at<float>(v, u);
+          if (!(z > 0)) continue;
+          FeatureTruth t;
+          t.frame = frame.index;
+          t.id = f.id;
+          t.u_px = f.left.x;
+          t.v_px = f.left.y;
+          t.measured = calib.robot_from_cam * f.cam_point;
+          t.truth = calib.robot_from_cam *
+                    Eigen::Vector3d((f.left.x - r.cx) * z / r.fx, (f.left.y - r.cy) * z / r.fy, z);
+          summary.feature_truth.push_back(t);
+        }
+      }
     }
 
     RobotMotionEstimate vision;

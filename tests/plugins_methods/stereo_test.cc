@@ -11,6 +11,7 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <optional>
 #include <random>
 #include <string>
 #include <vector>
@@ -547,6 +548,77 @@ TEST(EpipolarPredicted, WindowAndPriorDepth) {
   RunEpipolar(p, calib, Points({{295, 200}, {279, 200}, {260, 200}}), &near);
   ASSERT_TRUE(near.features[0].has_right);
   EXPECT_FLOAT_EQ(near.features[0].disparity_px, 40.0f);
+}
+
+// The thesis's prediction for features without their own: the scene depth reduced by the
+// distance the odometry moved. Starting 5 m from the scene (fx * b = 50 px m: d = 10), the robot
+// moves 1.5 m and then 1.0 m forward: Z = 3.5 m (d = 14.3) and 2.5 m (d = 20). The candidates at
+// d = 10, 14, 20 are chosen in turn; a matcher that ignored the odometry would stay at d = 10,
+// and one told nothing of the motion (no prior) does.
+TEST(EpipolarPredicted, SceneDepthShrinksByTheDistanceMoved) {
+  const StereoCalibration calib = RectifiedCalibration();
+  ParamValues p;
+  p.Set("prior_depth_m", 5.0);
+  auto matcher = Create<StereoMatcher>("epipolar_predicted", p);
+  auto still = Create<StereoMatcher>("epipolar_predicted", p);
+  StereoFrame frame;
+  frame.calibration = &calib;
+  const FeatureSet right = Points({{290, 200}, {286, 200}, {280, 200}});
+  const auto forward = [](double z) {
+    Eigen::Isometry3d m = Eigen::Isometry3d::Identity();
+    m.translation() = Eigen::Vector3d(0.02, 0.0, z);  // a little sideways too: only z counts
+    return m;
+  };
+  const std::vector<std::optional<Eigen::Isometry3d>> priors = {std::nullopt, forward(1.5),
+                                                                forward(1.0)};
+  const float expected[3] = {10.0f, 14.0f, 20.0f};
+  for (int k = 0; k < 3; ++k) {
+    StereoInput in;
+    in.frame = &frame;
+    in.right_features = &right;
+    in.cam_prev_from_cam_cur_prior = priors[k];
+    FeatureSet left = Points({{300, 200}});
+    matcher->Match(in, &left);
+    ASSERT_TRUE(left.features[0].has_right) << "frame " << k;
+    EXPECT_FLOAT_EQ(left.features[0].disparity_px, expected[k]) << "frame " << k;
+    in.cam_prev_from_cam_cur_prior.reset();
+    FeatureSet unmoved = Points({{300, 200}});
+    still->Match(in, &unmoved);
+    ASSERT_TRUE(unmoved.features[0].has_right);
+    EXPECT_FLOAT_EQ(unmoved.features[0].disparity_px, 10.0f) << "frame " << k;
+  }
+}
+
+// With scene_depth: last_matches the distance moved is taken from the previous frame's measured
+// depth (median of its matches) instead of the start prior: a scene at 2 m (d = 25) seen first,
+// then 0.5 m forward, predicts Z = 1.5 m (d = 33.3) although the prior said 10 m.
+TEST(EpipolarPredicted, SceneDepthFromTheLastMatches) {
+  const StereoCalibration calib = RectifiedCalibration();
+  ParamValues p;
+  p.Set("prior_depth_m", 10.0);
+  p.Set("scene_depth", std::string("last_matches"));
+  auto matcher = Create<StereoMatcher>("epipolar_predicted", p);
+  StereoFrame frame;
+  frame.calibration = &calib;
+  StereoInput in;
+  in.frame = &frame;
+  // Frame 1: three features with their own predictions at d = 25 (depth 2 m).
+  FeatureSet first = Points({{300, 200}, {320, 220}, {340, 240}});
+  for (Feature& f : first.features) f.predicted_disparity_px = 25;
+  const FeatureSet right1 = Points({{275, 200}, {295, 220}, {315, 240}});
+  in.right_features = &right1;
+  matcher->Match(in, &first);
+  for (const Feature& f : first.features) ASSERT_TRUE(f.has_right);
+  // Frame 2: 0.5 m forward; a new feature chooses d = 33 over 5 (the 10 m prior) and 25.
+  Eigen::Isometry3d m = Eigen::Isometry3d::Identity();
+  m.translation().z() = 0.5;
+  in.cam_prev_from_cam_cur_prior = m;
+  const FeatureSet right2 = Points({{295, 200}, {275, 200}, {267, 200}});
+  in.right_features = &right2;
+  FeatureSet second = Points({{300, 200}});
+  matcher->Match(in, &second);
+  ASSERT_TRUE(second.features[0].has_right);
+  EXPECT_FLOAT_EQ(second.features[0].disparity_px, 33.0f);
 }
 
 TEST(EpipolarPredicted, RemovesDuplicatesKeepingTheCloserPrediction) {

@@ -76,6 +76,11 @@ struct SourceFrame {
   std::vector<WheelOdometrySample> odometry;
   // Ground-truth pose of the robot at frame time, when known.
   std::optional<Eigen::Isometry3d> world_from_robot_gt;
+  // Ground-truth depth of the left (rectified) image, when known (a synthetic world): CV_32FC1,
+  // the z-depth in the camera frame in m per pixel, 0 where nothing was hit; empty otherwise. The
+  // host then writes each triangulated feature's true 3D position beside the measured one
+  // (feature_truth.csv).
+  cv::Mat left_depth_gt;
 };
 
 class Source : public Plugin {
@@ -119,6 +124,9 @@ struct StereoInput {
   // Features detected in the right image; non-null when the plugin declares
   // SB_FLAG_NEEDS_RIGHT_FEATURES.
   const FeatureSet* right_features = nullptr;
+  // Camera motion since the previous frame predicted from wheel odometry, when the sequence has
+  // it (the same prior the tracker and the estimator get).
+  std::optional<Eigen::Isometry3d> cam_prev_from_cam_cur_prior;
 };
 
 class StereoMatcher : public Plugin {

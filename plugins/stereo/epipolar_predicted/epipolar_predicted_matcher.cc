@@ -2,10 +2,17 @@
 // landmarks"): features are detected in both images; for each left feature the right features
 // within max_epipolar_dist_px (thesis: 20) of its epipolar line are candidates, and the one whose
 // disparity is closest to the predicted disparity wins, if it lies within a window around it.
-// The prediction is the feature's own (Feature::predicted_disparity_px, from odometry and its
-// previous 3D point) when known, else the thesis's d = f·B / Z from an approximate scene depth
-// Z (prior_depth_m). Afterwards duplicates are removed: when two left features chose one right
-// feature, the one whose disparity is closer to its prediction keeps it.
+// The prediction comes from the odometry, as the thesis's does ("determined with the distance
+// moved by the robot ... obtained from the robot's odometry"): a tracked feature's own
+// (Feature::predicted_disparity_px: the host moves its previous 3D point by the odometry), else
+// the thesis's d = f·B / Z with Z the scene depth reduced by the distance moved: the scene depth
+// starts at prior_depth_m on the first frame (the thesis's robot starts about 7 m from the wall,
+// 721.5 cm in its Table 2) and every frame loses the forward (optical-axis) distance the
+// odometry moved since the previous frame (StereoInput::cam_prev_from_cam_cur_prior), never below
+// min_scene_depth_m. With scene_depth: last_matches the depth the distance is taken from is the
+// median depth of the previous frame's matches instead (the prior only until a frame matched),
+// for scenes that are not one wall ahead. Afterwards duplicates are removed: when two left
+// features chose one right feature, the one whose disparity is closer to its prediction keeps it.
 //
 // Needs (declared): wheel odometry, as the thesis predicts each disparity from the robot's
 // odometry, so the pipeline is refused on a sequence without it; a depth prior (a tracker stage,
@@ -54,7 +61,14 @@ class EpipolarPredictedMatcher : public StereoMatcher {
         prior_depth_m_(p.GetDouble("prior_depth_m")),
         prior_disparity_window_px_(p.GetDouble("prior_disparity_window_px")),
         min_disparity_px_(p.GetDouble("min_disparity_px")),
-        use_raw_(p.GetString("geometry") == "raw") {}
+        min_scene_depth_m_(p.GetDouble("min_scene_depth_m")),
+        from_last_matches_(p.GetString("scene_depth") == "last_matches"),
+        use_raw_(p.GetString("geometry") == "raw"),
+        scene_depth_m_(prior_depth_m_) {}
+
+  // The scene depth the last Match predicted the features without their own prediction from
+  // (m): prior_depth_m reduced by the distances moved.
+  double SceneDepth() const { return scene_depth_m_; }
 
   void Match(const StereoInput& input, FeatureSet* left) override {
     if (input.right_features == nullptr) {
@@ -78,10 +92,16 @@ class EpipolarPredictedMatcher : public StereoMatcher {
     const FeatureSet& right = *input.right_features;
     const size_t n_left = left->features.size();
     const size_t n_right = right.features.size();
+    // The scene depth, reduced by the forward distance the odometry moved since the last frame.
+    if (input.cam_prev_from_cam_cur_prior) {
+      scene_depth_m_ =
+          std::max(min_scene_depth_m_,
+                   scene_depth_m_ - input.cam_prev_from_cam_cur_prior->translation().z());
+    }
     if (n_left == 0 || n_right == 0) return;
 
     // The thesis's prediction for features without their own: d = f·B / Z.
-    const double prior_disparity_px = rect.fx * rect.baseline_m / prior_depth_m_;
+    const double prior_disparity_px = rect.fx * rect.baseline_m / scene_depth_m_;
     // The disparity window bounds x_right whatever F is, so right features sorted by x give each
     // left feature its few candidates by binary search; the epipolar distance is checked on those.
     by_x_.clear();
@@ -146,6 +166,21 @@ class EpipolarPredictedMatcher : public StereoMatcher {
       fl.disparity_px = fl.left.x - fl.right.x;
       fl.origin = FeatureOrigin::kStereoMatched;
     }
+    if (from_last_matches_) {
+      // The median depth of this frame's matches becomes the scene depth the next frame's
+      // distance moved is taken from.
+      depths_.clear();
+      for (size_t i = 0; i < n_left; ++i) {
+        const int j = choice_[i];
+        if (j < 0 || owner_[j] != static_cast<int>(i)) continue;
+        const double d = left->features[i].disparity_px;
+        if (d > 0) depths_.push_back(rect.fx * rect.baseline_m / d);
+      }
+      if (!depths_.empty()) {
+        std::nth_element(depths_.begin(), depths_.begin() + depths_.size() / 2, depths_.end());
+        scene_depth_m_ = std::max(min_scene_depth_m_, depths_[depths_.size() / 2]);
+      }
+    }
   }
 
  private:
@@ -174,7 +209,11 @@ class EpipolarPredictedMatcher : public StereoMatcher {
   double prior_depth_m_;
   double prior_disparity_window_px_;
   double min_disparity_px_;
+  double min_scene_depth_m_;
+  bool from_last_matches_;
   bool use_raw_;
+  double scene_depth_m_;  // Z of the thesis's d = f·B / Z for this frame
+  std::vector<double> depths_;
   // Per-frame scratch.
   std::vector<std::pair<float, int>> by_x_;
   std::vector<int> choice_, owner_;
@@ -187,10 +226,17 @@ const StereobenchParamSpec kParams[] = {
     DoubleParam("disparity_window_px", 10.0, 0.0, 10000.0, "px",
                 "|d - predicted| bound when the feature has its own prediction (odometry)"),
     DoubleParam("prior_depth_m", 7.0, 0.01, 1e6, "m",
-                "approximate scene depth Z for features without a prediction: d = fx*b/Z "
-                "(thesis: the robot starts about 7 m from the lab wall, 721.5 cm in its Table 2)"),
+                "approximate scene depth Z on the first frame, reduced every frame by the "
+                "forward distance the odometry moved; features without their own prediction "
+                "get d = fx*b/Z (thesis: the robot starts about 7 m from the lab wall, 721.5 cm "
+                "in its Table 2)"),
+    DoubleParam("min_scene_depth_m", 0.5, 0.01, 1e6, "m",
+                "the scene depth never drops below this (a robot that drove past it)"),
+    EnumParam("scene_depth", "start", "start,last_matches",
+              "what the distance moved is taken from: the first frame's prior_depth_m (start, "
+              "the thesis) or the median depth of the previous frame's matches (last_matches)"),
     DoubleParam("prior_disparity_window_px", 64.0, 0.0, 10000.0, "px",
-                "|d - fx*b/Z| bound for features predicted from prior_depth_m only"),
+                "|d - fx*b/Z| bound for features predicted from the scene depth"),
     DoubleParam("min_disparity_px", 1.0, -10000.0, 10000.0, "px",
                 "smallest disparity x_left - x_right kept (> 0 to triangulate)"),
     EnumParam("geometry", "rectified", "rectified,raw",

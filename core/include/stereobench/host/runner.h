@@ -76,9 +76,10 @@ struct RunOptions {
 struct FrameRecord {
   int64_t index = 0;
   int64_t t_ns = 0;
-  int detected = 0;  // detections in the left image
-  int tracked = 0;   // features carried over by the tracker
-  int replaced = 0;  // new detections added to keep the target count (frame 0: all kept ones)
+  int detected = 0;        // detections in the left image
+  int detected_right = 0;  // detections in the right image (stereo stages that need them)
+  int tracked = 0;         // features carried over by the tracker
+  int replaced = 0;        // new detections added to keep the target count (frame 0: all kept ones)
   std::vector<int> matched_by_stage;  // per stereo-chain plugin
   int matched = 0;                    // total with a right correspondence
   int points = 0;                     // triangulated 3D points
@@ -98,6 +99,17 @@ struct FrameRecord {
   // whole frame on the processing thread (wait included).
   double decode_ms = 0, wait_ms = 0, detect_ms = 0, track_ms = 0, stereo_ms = 0, estimate_ms = 0,
          fusion_ms = 0, total_ms = 0;
+};
+
+// A triangulated feature of a frame whose source knows the true depth (SourceFrame::
+// left_depth_gt): its measured position and the true position of the surface its left pixel sees,
+// both in that frame's robot frame (x forward, y left, z up; origin on the ground).
+struct FeatureTruth {
+  int64_t frame = 0;
+  int64_t id = -1;
+  float u_px = 0, v_px = 0;  // left image
+  Eigen::Vector3d measured = Eigen::Vector3d::Zero();
+  Eigen::Vector3d truth = Eigen::Vector3d::Zero();
 };
 
 struct RunSummary {
@@ -122,6 +134,8 @@ struct RunSummary {
   std::vector<std::string> stage_names;  // stereo-chain plugin names, for the matched columns
   std::string odometry_note;             // non-empty when encoders were simulated
   int64_t peak_rss_kb = 0;
+  // Per frame with a ground-truth depth image: its triangulated features, measured and true.
+  std::vector<FeatureTruth> feature_truth;
 };
 
 // What one plugin of a pipeline needs: its library's SB_FLAG_NEEDS_* flags and its instance's
