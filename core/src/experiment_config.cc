@@ -19,12 +19,19 @@ namespace {
 
 namespace fs = std::filesystem;
 
-constexpr std::array<const char*, 9> kTableNames = {
-    "paper_axis_errors", "feature_counts",    "ate",          "rpe", "kitti_drift", "runtime",
-    "thesis_locations",  "thesis_statistics", "ate_unaligned"};
+constexpr std::array<const char*, 10> kTableNames = {"paper_axis_errors",
+                                                     "feature_counts",
+                                                     "ate",
+                                                     "rpe",
+                                                     "kitti_drift",
+                                                     "runtime",
+                                                     "thesis_locations",
+                                                     "thesis_statistics",
+                                                     "ate_unaligned",
+                                                     "thesis_features"};
 
-constexpr std::array<const char*, 7> kTopLevelKeys = {
-    "name", "description", "sequences", "variants", "tables", "repeats", "render"};
+constexpr std::array<const char*, 8> kTopLevelKeys = {
+    "name", "description", "sequences", "variants", "tables", "repeats", "render", "paper_values"};
 
 using internal::DidYouMean;
 using internal::Found;
@@ -74,6 +81,7 @@ class ExperimentParser : public internal::YamlDiagnosticParser {
   void ParseSequences(const YAML::Node& key, const YAML::Node& value, ExperimentConfig* config);
   void ParseVariants(const YAML::Node& key, const YAML::Node& value, ExperimentConfig* config);
   void ParseTables(const YAML::Node& key, const YAML::Node& value, ExperimentConfig* config);
+  void ParsePaperValues(const YAML::Node& key, const YAML::Node& value, ExperimentConfig* config);
   // Reports labels (or their folder names) given twice.
   template <class T>
   void CheckUnique(const std::vector<T>& items, const char* list);
@@ -84,6 +92,7 @@ class ExperimentParser : public internal::YamlDiagnosticParser {
   // Per accepted entry: where it is and its dotted key, for the label checks.
   std::vector<YAML::Mark> sequence_marks_, variant_marks_;
   std::vector<std::string> sequence_keys_, variant_keys_;
+  std::map<ExperimentTable, YAML::Mark> paper_marks_;  // where each table's paper values are
 };
 
 std::optional<std::string> ExperimentParser::NonEmptyString(const YAML::Mark& mark,
@@ -259,6 +268,129 @@ void ExperimentParser::ParseTables(const YAML::Node& key, const YAML::Node& valu
   }
 }
 
+void ExperimentParser::ParsePaperValues(const YAML::Node& key, const YAML::Node& value,
+                                        ExperimentConfig* config) {
+  const std::vector<std::string> names = ExperimentTableNames();
+  if (!value.IsMap()) {
+    Report(ValueMark(key, value), "paper_values",
+           "expected a mapping of table names to a paper's figures, got " + Found(value));
+    return;
+  }
+  for (const auto& [table_key, table] : Entries(value, "paper_values")) {
+    const std::string name = table_key.Scalar();
+    const std::string dotted = "paper_values." + name;
+    const auto it = std::find(names.begin(), names.end(), name);
+    if (it == names.end()) {
+      const std::string hint = DidYouMean(name, names);
+      Report(table_key.Mark(), dotted,
+             "unknown table '" + name + "'" +
+                 (hint.empty() ? " (expected one of " + Join(names) + ")" : hint));
+      continue;
+    }
+    if (!table.IsMap()) {
+      Report(ValueMark(table_key, table), dotted,
+             "expected a mapping with source, columns and rows, got " + Found(table));
+      continue;
+    }
+    PaperValues pv;
+    pv.where = Position(ValueMark(table_key, table));
+    bool has_source = false, has_columns = false, has_rows = false, ok = true;
+    YAML::Node rows_node;
+    YAML::Mark rows_mark;
+    for (const auto& [k, v] : Entries(table, dotted)) {
+      const std::string field = k.Scalar();
+      const std::string at = dotted + "." + field;
+      if (field == "source" || field == "note") {
+        if (!v.IsScalar() || (field == "source" && v.Scalar().empty())) {
+          Report(ValueMark(k, v), at, "expected a non-empty string, got " + Found(v));
+          ok = false;
+        } else {
+          (field == "source" ? pv.source : pv.note) = v.Scalar();
+          has_source = has_source || field == "source";
+        }
+      } else if (field == "columns") {
+        has_columns = true;
+        if (!v.IsSequence() || v.size() == 0) {
+          Report(ValueMark(k, v), at,
+                 "expected a non-empty list of column headers, got " + Found(v));
+          ok = false;
+          continue;
+        }
+        for (size_t i = 0; i < v.size(); ++i) {
+          if (!v[i].IsScalar()) {
+            Report(v[i].Mark(), at + "[" + std::to_string(i) + "]",
+                   "expected a column header, got " + Found(v[i]));
+            ok = false;
+          } else {
+            pv.columns.push_back(v[i].Scalar());
+          }
+        }
+      } else if (field == "rows") {
+        has_rows = true;
+        rows_node = v;
+        rows_mark = ValueMark(k, v);
+      } else {
+        const std::vector<std::string> known = {"source", "columns", "rows", "note"};
+        const std::string hint = DidYouMean(field, known);
+        Report(k.Mark(), at,
+               "unknown key" + (hint.empty() ? " (expected one of " + Join(known) + ")" : hint));
+        ok = false;
+      }
+    }
+    if (has_rows) {
+      if (!rows_node.IsSequence()) {
+        Report(rows_mark, dotted + ".rows",
+               "expected a list of rows (lists of cells), got " + Found(rows_node));
+        ok = false;
+      } else {
+        for (size_t r = 0; r < rows_node.size(); ++r) {
+          const YAML::Node& row = rows_node[r];
+          const std::string at = dotted + ".rows[" + std::to_string(r) + "]";
+          if (!row.IsSequence()) {
+            Report(row.Mark(), at, "expected a list of cells, got " + Found(row));
+            ok = false;
+            continue;
+          }
+          if (has_columns && row.size() != pv.columns.size()) {
+            Report(row.Mark(), at,
+                   "expected " + std::to_string(pv.columns.size()) +
+                       " cells (one per column), "
+                       "got " +
+                       std::to_string(row.size()));
+            ok = false;
+            continue;
+          }
+          std::vector<std::string> cells;
+          for (size_t c = 0; c < row.size(); ++c) {
+            if (!row[c].IsScalar() && !row[c].IsNull()) {
+              Report(row[c].Mark(), at + "[" + std::to_string(c) + "]",
+                     "expected a number or text, got " + Found(row[c]));
+              ok = false;
+            }
+            cells.push_back(row[c].IsScalar() ? row[c].Scalar() : "");
+          }
+          pv.rows.push_back(std::move(cells));
+        }
+      }
+    }
+    const std::pair<bool, const char*> required[] = {
+        {has_source, "source"}, {has_columns, "columns"}, {has_rows, "rows"}};
+    for (const auto& [present, what] : required) {
+      if (!present) {
+        Report(table.Mark(), dotted + "." + what,
+               std::string("missing required key: expected the paper's ") +
+                   (std::string(what) == "source" ? "name and table ('thesis, Table 4')" : what));
+        ok = false;
+      }
+    }
+    const ExperimentTable t = static_cast<ExperimentTable>(it - names.begin());
+    if (ok) {
+      config->paper_values[t] = std::move(pv);
+      paper_marks_[t] = table_key.Mark();
+    }
+  }
+}
+
 template <class T>
 void ExperimentParser::CheckUnique(const std::vector<T>& items, const char* list) {
   const bool sequences = std::string(list) == "sequences";
@@ -326,6 +458,8 @@ ExperimentConfig ExperimentParser::Parse(const std::string& text) {
       } else {
         config.repeats = static_cast<int>(n);
       }
+    } else if (k == "paper_values") {
+      ParsePaperValues(key, value, &config);
     } else if (k == "render") {
       bool b = false;
       if (!value.IsScalar() || !YAML::convert<bool>::decode(value, b)) {
@@ -353,6 +487,13 @@ ExperimentConfig ExperimentParser::Parse(const std::string& text) {
   }
   CheckUnique(config.sequences, "sequences");
   CheckUnique(config.variants, "variants");
+  for (const auto& [table, values] : config.paper_values) {
+    if (std::find(config.tables.begin(), config.tables.end(), table) == config.tables.end()) {
+      Report(paper_marks_[table], std::string("paper_values.") + ToString(table),
+             std::string("paper values for table '") + ToString(table) +
+                 "', which the experiment's tables do not list");
+    }
+  }
   if (!diagnostics_.empty()) throw ConfigError(SortedDiagnostics());
   return config;
 }

@@ -104,6 +104,8 @@ struct RunData {
   // origin has another ATE than the robot's origin).
   std::vector<TimedPose> gt_file, est_file;
   FramesTable frames;
+  // feature_truth.csv (measured against true 3D positions), when the run has one.
+  FramesTable feature_truth;
   std::string odometry_note;
   std::optional<AteResult> ate;
   std::optional<AteResult> ate_unaligned;  // no alignment: both start at the identity
@@ -132,6 +134,9 @@ RunData LoadRun(const std::string& dir) {
       d.gt_file = d.gt;
     }
     d.frames = ReadFramesCsv(dir + "/frames.csv");
+    if (fs::is_regular_file(dir + "/feature_truth.csv", ec)) {
+      d.feature_truth = ReadFramesCsv(dir + "/feature_truth.csv");
+    }
   } catch (const std::exception& e) {
     d.error = e.what();
     return d;
@@ -328,6 +333,12 @@ class ReportBuilder {
   Table RuntimeTable() const;
   Table ThesisLocationsTable() const;
   std::optional<Table> ThesisStatisticsTable(std::vector<std::string>* notes) const;
+  std::vector<Table> ThesisFeaturesTables(std::vector<std::string>* notes) const;
+  // The paper's own values of `table` (the experiment's paper_values), or null.
+  const PaperValues* Paper(ExperimentTable table) const {
+    const auto it = e_.paper_values.find(table);
+    return it == e_.paper_values.end() ? nullptr : &it->second;
+  }
   std::vector<size_t> Locations(size_t frames, std::string* note) const;
   void AddPlots(ExperimentReport* report) const;
 
@@ -672,6 +683,29 @@ const Eigen::Isometry3d* PoseAt(const std::vector<TimedPose>& trajectory, int64_
   return it != trajectory.end() && it->t_ns == t_ns ? &it->pose : nullptr;
 }
 
+// The paper's values as a column group of a per-location table: "<source>" over its columns.
+void AddPaperColumns(Table* t, const PaperValues* paper) {
+  if (paper != nullptr) t->AddColumnGroup(paper->source, paper->columns);
+}
+
+// Row `row` of the paper's values (empty cells past its rows).
+void AddPaperCells(const PaperValues* paper, size_t row, std::vector<Cell>* cells) {
+  if (paper == nullptr) return;
+  for (size_t c = 0; c < paper->columns.size(); ++c) {
+    const bool have = row < paper->rows.size() && c < paper->rows[row].size();
+    cells->push_back(have && !paper->rows[row][c].empty() ? Cell::Text(paper->rows[row][c])
+                                                          : Cell::Empty());
+  }
+}
+
+std::string PaperCaption(const PaperValues* paper) {
+  if (paper == nullptr) return "";
+  return "; the columns under \"" + paper->source +
+         "\" are the thesis's own figures as printed there (from the "
+         "experiment file's paper_values), not results of this workbench" +
+         (paper->note.empty() ? "" : " (" + paper->note + ")");
+}
+
 Table ReportBuilder::ThesisLocationsTable() const {
   Table t;
   t.title = "Robot locations (thesis Tables 1 and 2 layout)";
@@ -684,7 +718,10 @@ Table ReportBuilder::ThesisLocationsTable() const {
       "planar distance to the true location" +
       RepeatAveraging(repeats_);
   t.run_count = repeats_;
+  const PaperValues* paper = Paper(ExperimentTable::kThesisLocations);
+  t.averaging += PaperCaption(paper);
   t.AddColumn("Location");
+  AddPaperColumns(&t, paper);
   t.AddColumnGroup("True", {"x", "z", "dx", "dz"});
   for (const ExperimentVariant& v : e_.variants) {
     t.AddColumnGroup(v.label, {"theta", "x", "z", "dx", "dz", "Error"});
@@ -706,6 +743,7 @@ Table ReportBuilder::ThesisLocationsTable() const {
       const size_t prev = li > 0 ? locations[li - 1] : k;
       const ThesisPose g = ToThesis(gt[k].pose), gp = ToThesis(gt[prev].pose);
       std::vector<Cell> cells = {Cell::Integer(static_cast<int64_t>(li))};
+      AddPaperCells(paper, li, &cells);
       cells.push_back(Cell::Number(g.x_cm, 1));
       cells.push_back(Cell::Number(g.z_cm, 1));
       cells.push_back(li > 0 ? Cell::Number(g.x_cm - gp.x_cm, 1) : Cell::Empty());
@@ -745,18 +783,23 @@ std::optional<Table> ReportBuilder::ThesisStatisticsTable(std::vector<std::strin
   t.title = "Feature statistics per location (thesis Table 4 layout)";
   t.units = "features";
   t.alignment = "not applicable";
+  const PaperValues* paper = Paper(ExperimentTable::kThesisStatistics);
   t.averaging =
-      "one frame per location: Found = detections in the left image, Replaced = new features "
-      "added to keep the target count, Matched = stereo-matched, Tracked = carried over by the "
-      "tracker, Used = used by the estimator" +
-      RepeatAveraging(repeats_);
+      "one frame per location: Found = left, right: the left image's features (found at "
+      "location 0; tracked plus replaced after it, the tracker's survivors topped up with new "
+      "detections to the target count) and the right image's detections; Matched = "
+      "stereo-matched; Tracked = carried over by the tracker; Used = shifts that entered the "
+      "position estimate after the estimator's outlier gate (the thesis's 40 cm), '-' where no "
+      "estimate was made (too few tracked features with 3D points before or after the gate)" +
+      RepeatAveraging(repeats_) + PaperCaption(paper);
   t.run_count = repeats_;
   t.AddColumn("Location");
+  AddPaperColumns(&t, paper);
   std::vector<size_t> variants;
   for (size_t v = 0; v < e_.variants.size(); ++v) {
     if (!HasDetector(v)) continue;
     variants.push_back(v);
-    t.AddColumnGroup(e_.variants[v].label, {"Found", "Replaced", "Matched", "Tracked", "Used"});
+    t.AddColumnGroup(e_.variants[v].label, {"Found", "Matched", "Tracked", "Used"});
   }
   if (variants.empty()) {
     notes->push_back("thesis_statistics: no variant has a detector; the table is left out");
@@ -773,17 +816,131 @@ std::optional<Table> ReportBuilder::ThesisStatisticsTable(std::vector<std::strin
     for (size_t li = 0; li < locations.size(); ++li) {
       const size_t k = locations[li];
       std::vector<Cell> cells = {Cell::Integer(static_cast<int64_t>(li))};
+      AddPaperCells(paper, li, &cells);
       for (size_t v : variants) {
-        for (const char* column : {"detected", "replaced", "matched", "tracked", "estimate_used"}) {
-          cells.push_back(
-              Aggregate(v, s, 0, [&](const RunData& d) { return d.frames.At(column, k); }));
+        const Cell left = Aggregate(v, s, 0, [&](const RunData& d) {
+          return d.frames.At("tracked", k) + d.frames.At("replaced", k);
+        });
+        const Cell right =
+            Aggregate(v, s, 0, [&](const RunData& d) { return d.frames.At("detected_right", k); });
+        cells.push_back(Cell::Text(left.text() + "," + right.text()));  // as the thesis prints
+        cells.push_back(
+            Aggregate(v, s, 0, [&](const RunData& d) { return d.frames.At("matched", k); }));
+        if (li == 0) {
+          cells.push_back(Cell::Empty());  // nothing to track from at the first location
+          cells.push_back(Cell::Empty());
+          continue;
         }
+        cells.push_back(
+            Aggregate(v, s, 0, [&](const RunData& d) { return d.frames.At("tracked", k); }));
+        // The gate's survivors where an estimate was made; "-" where none of the repeats made
+        // one.
+        bool any_estimate = false;
+        for (int rep = 0; rep < repeats_; ++rep) {
+          if (const RunData* d = Data(v, s, rep)) {
+            any_estimate = any_estimate || d->frames.At("estimate_valid", k) == 1;
+          }
+        }
+        cells.push_back(any_estimate ? Aggregate(v, s, 0,
+                                                 [&](const RunData& d) {
+                                                   return d.frames.At("estimate_valid", k) == 1
+                                                              ? d.frames.At("estimate_inliers", k)
+                                                              : kNaN;
+                                                 })
+                                     : Cell::Text("-"));
       }
       t.AddRow(std::move(cells));
     }
   }
   if (!note.empty()) t.note = note;
   return t;
+}
+
+// Thesis Table 3: each feature matched at the first location, its measured 3D position against
+// the true one (feature_truth.csv: the synthetic world's depth at the feature's left pixel), in
+// the thesis's axes (x to the right, y up, z forward; cm). Then the thesis's own table.
+std::vector<Table> ReportBuilder::ThesisFeaturesTables(std::vector<std::string>* notes) const {
+  std::vector<Table> out;
+  Table t;
+  t.title =
+      "Measured and true 3D positions of the features matched at location 0 (thesis "
+      "Table 3 layout)";
+  t.units =
+      "cm; x to the right, y up (height above the floor), z forward, in the robot frame at "
+      "location 0 (the thesis's x, y are on the wall, from its bottom-left corner)";
+  t.alignment = "none: both in the robot frame of the first location (the true pose)";
+  t.averaging =
+      "one row per stereo-matched feature of the first frame of each variant's first repeat; "
+      "True: where the left pixel's ray meets the synthetic world (its ground-truth depth "
+      "image, nearest pixel); dx, dy, dz = measured - true; Mean: over the features";
+  t.run_count = 1;
+  t.AddColumn("Feature");
+  t.AddColumnGroup("Measured", {"x", "y", "z"});
+  t.AddColumnGroup("True", {"x", "y", "z"});
+  t.AddColumn("dx");
+  t.AddColumn("dy");
+  t.AddColumn("dz");
+  bool any = false;
+  for (size_t s = 0; s < e_.sequences.size(); ++s) {
+    for (size_t v = 0; v < e_.variants.size(); ++v) {
+      if (!HasDetector(v)) continue;
+      const RunData* d = FirstData(v, s);
+      const std::string group = e_.sequences[s].label + ", " + e_.variants[v].label;
+      if (d == nullptr || d->feature_truth.rows() == 0) {
+        notes->push_back("thesis_features: " + group +
+                         ": no feature_truth.csv (the source gives no ground-truth depth; "
+                         "synthetic sources need groundtruth_depth=true)");
+        continue;
+      }
+      const FramesTable& f = d->feature_truth;
+      const double first_frame = f.At("frame", 0);
+      t.AddRowGroup(group);
+      double sum[3] = {0, 0, 0};
+      int n = 0;
+      for (size_t r = 0; r < f.rows() && f.At("frame", r) == first_frame; ++r) {
+        // Robot frame (x forward, y left, z up) to the thesis's (x right, y up, z forward).
+        const double m[3] = {-f.At("y_m", r) * 100, f.At("z_m", r) * 100, f.At("x_m", r) * 100};
+        const double g[3] = {-f.At("true_y_m", r) * 100, f.At("true_z_m", r) * 100,
+                             f.At("true_x_m", r) * 100};
+        std::vector<Cell> cells = {Cell::Integer(static_cast<int64_t>(f.At("id", r)))};
+        for (double x : m) cells.push_back(Cell::Number(x, 1));
+        for (double x : g) cells.push_back(Cell::Number(x, 1));
+        for (int i = 0; i < 3; ++i) {
+          cells.push_back(Cell::Number(m[i] - g[i], 1));
+          sum[i] += m[i] - g[i];
+        }
+        ++n;
+        t.AddRow(std::move(cells));
+      }
+      if (n > 0) {
+        std::vector<Cell> cells = {Cell::Text("Mean")};
+        for (int i = 0; i < 6; ++i) cells.push_back(Cell::Empty());
+        for (double x : sum) cells.push_back(Cell::Number(x / n, 1));
+        t.AddRow(std::move(cells));
+        any = true;
+      }
+    }
+  }
+  if (any) out.push_back(std::move(t));
+  if (const PaperValues* paper = Paper(ExperimentTable::kThesisFeatures)) {
+    Table p;
+    p.title = paper->source + " (beside the table above)";
+    p.units = "cm, as printed in the thesis";
+    p.alignment = "as in the thesis";
+    p.averaging =
+        "the thesis's own figures (from the experiment file's paper_values), not "
+        "results of this workbench" +
+        (paper->note.empty() ? std::string() : "; " + paper->note);
+    p.run_count = 1;
+    for (const std::string& c : paper->columns) p.AddColumn(c);
+    for (const std::vector<std::string>& row : paper->rows) {
+      std::vector<Cell> cells;
+      for (const std::string& c : row) cells.push_back(c.empty() ? Cell::Empty() : Cell::Text(c));
+      p.AddRow(std::move(cells));
+    }
+    out.push_back(std::move(p));
+  }
+  return out;
 }
 
 void ReportBuilder::AddPlots(ExperimentReport* report) const {
@@ -959,6 +1116,9 @@ ExperimentReport ReportBuilder::Build() {
         break;
       case ExperimentTable::kThesisStatistics:
         if (auto t = ThesisStatisticsTable(&notes)) report.tables.push_back(std::move(*t));
+        break;
+      case ExperimentTable::kThesisFeatures:
+        for (Table& t : ThesisFeaturesTables(&notes)) report.tables.push_back(std::move(t));
         break;
     }
   }

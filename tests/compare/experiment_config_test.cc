@@ -76,7 +76,7 @@ TEST(ExperimentConfig, TablesRepeatsAndRender) {
   EXPECT_EQ(e.tables[2], ExperimentTable::kKittiDrift);
   EXPECT_EQ(e.repeats, 3);
   EXPECT_TRUE(e.render);
-  EXPECT_EQ(ExperimentTableNames().size(), 9u);
+  EXPECT_EQ(ExperimentTableNames().size(), 10u);  // thesis_features added
   EXPECT_STREQ(ToString(ExperimentTable::kAteUnaligned), "ate_unaligned");
   EXPECT_STREQ(ToString(ExperimentTable::kThesisLocations), "thesis_locations");
 }
@@ -197,6 +197,71 @@ TEST(ExperimentConfig, RelativeDatasetPathsResolveAgainstTheExperimentFolder) {
       std::filesystem::path(std::string(SB_SOURCE_DIR) + "/../shared").lexically_normal().string();
   EXPECT_EQ(e.sequences[0].resolved_spec, "kitti:" + shared + "/data/kitti-odometry/sequences/06");
   EXPECT_EQ(e.sequences[0].label, "06");
+}
+
+// paper_values: a paper's own figures per table, kept as written; each row has one cell per
+// column, the table must be one the experiment lists, and the source is required.
+TEST(ExperimentConfig, PaperValues) {
+  const std::string file = kFixtures + "/paper.yaml";
+  const std::string head =
+      "name: p\n"
+      "sequences: [ synthetic:lab-wall ]\n"
+      "variants: [ ../../../pipelines/encoder-only.yaml ]\n"
+      "tables: [ thesis_statistics, thesis_features ]\n";
+  const ExperimentConfig e =
+      ParseExperiment(head +
+                          "paper_values:\n"
+                          "  thesis_statistics:\n"
+                          "    source: \"Thesis, Table 4\"\n"
+                          "    columns: [Found, Used]\n"
+                          "    rows: [[\"22,25\", \"\"], [\"25,08\", \"-\"]]\n",
+                      file, Registry());
+  ASSERT_EQ(e.paper_values.size(), 1u);
+  const PaperValues& pv = e.paper_values.at(ExperimentTable::kThesisStatistics);
+  EXPECT_EQ(pv.source, "Thesis, Table 4");
+  EXPECT_EQ(pv.columns, (std::vector<std::string>{"Found", "Used"}));
+  ASSERT_EQ(pv.rows.size(), 2u);
+  EXPECT_EQ(pv.rows[0], (std::vector<std::string>{"22,25", ""}));
+  EXPECT_EQ(pv.rows[1], (std::vector<std::string>{"25,08", "-"}));
+  EXPECT_STREQ(ToString(ExperimentTable::kThesisFeatures), "thesis_features");
+
+  std::vector<std::string> got;
+  try {
+    ParseExperiment(head +
+                        "paper_values:\n"
+                        "  thesis_statistics: { source: T4, columns: [a, b], rows: [[1, 2, 3]] }\n"
+                        "  thesis_location: { source: T1, columns: [a], rows: [] }\n"
+                        "  ate: { columns: [a], rows: [[1]] }\n"
+                        "  thesis_features: { source: T3, columns: [a], rows: [[1]], nte: x }\n",
+                    file, Registry());
+    FAIL() << "expected a ConfigError";
+  } catch (const ConfigError& e) {
+    for (const ConfigDiagnostic& d : e.diagnostics()) got.push_back(d.ToString());
+  }
+  const std::string f = file + ":";
+  const std::vector<std::string> expected = {
+      f + "6:60: paper_values.thesis_statistics.rows[0]: expected 2 cells (one per column), got 3",
+      f + "7:3: paper_values.thesis_location: unknown table 'thesis_location'; did you mean "
+          "'thesis_locations'?",
+      f + "8:8: paper_values.ate.source: missing required key: expected the paper's name and "
+          "table ('thesis, Table 4')",
+      f + "9:61: paper_values.thesis_features.nte: unknown key; did you mean 'note'?",
+  };
+  EXPECT_EQ(got, expected);
+
+  // Paper values for a table the experiment does not show are refused.
+  try {
+    ParseExperiment(head +
+                        "paper_values:\n"
+                        "  thesis_locations: { source: T1, columns: [a], rows: [[1]] }\n",
+                    file, Registry());
+    FAIL() << "expected a ConfigError";
+  } catch (const ConfigError& e) {
+    ASSERT_EQ(e.diagnostics().size(), 1u);
+    EXPECT_EQ(e.diagnostics()[0].ToString(),
+              f + "6:3: paper_values.thesis_locations: paper values for table 'thesis_locations', "
+                  "which the experiment's tables do not list");
+  }
 }
 
 TEST(ExperimentConfig, SafeFolderNames) {

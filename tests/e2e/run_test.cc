@@ -14,6 +14,7 @@
 #include <fstream>
 #include <iterator>
 #include <map>
+#include <sstream>
 #include <string>
 #include <sys/wait.h>
 
@@ -385,11 +386,10 @@ TEST(EndToEnd, FastPipelineBeatsTheEncodersOnKitti06) {
   EXPECT_LT(rmse["orb-bm-rigid-ekf"], 0.8 * rmse["encoder-only"]);
 }
 
-// The thesis's experiment on the synthetic lab wall: the robot starts about 7 m from the wall and
-// drives toward it in 1 m steps. KLT stereo with the thesis's parameters is within 12 cm of the
-// true location at every stop (measured 3.7, 5.8, 5.7, 11.5 cm) and its first step is right
-// (0.975 m of 1.000). With a prior scene depth of 2.5 m instead of the thesis's 7 m the first
-// frame's stereo matches are wrong and the first step measured 0.56 m: every stop off by 43-48 cm.
+// The thesis's experiment on the synthetic lab wall (its optics on a fixed rig, its Table 2
+// odometry): the robot starts about 7 m from the wall and drives toward it in 1 m steps. KLT
+// stereo with the thesis's parameters is within 15 cm of the true location at every stop
+// (measured 0.9, 7.4, 12.4, 14.0 cm) and its first step is right (1.009 m of 1.000).
 TEST(EndToEnd, ThesisKltOnTheLabWall) {
   const std::string out = OutDir("thesis-lab-wall");
   const Result r = RunPipeline("thesis-klt", "synthetic:lab-wall", out);
@@ -402,6 +402,115 @@ TEST(EndToEnd, ThesisKltOnTheLabWall) {
   const AteResult ate = ComputeAte(gt, est, first);
   EXPECT_LT(ate.translation_m.max, 0.15);
   EXPECT_NEAR((est[1].pose.translation() - est[0].pose.translation()).norm(), 1.0, 0.05);
+}
+
+// The cells of the markdown table under "## <title>" in report.md: one vector per row (row-group
+// rows, "**...**", left out), the header first.
+std::vector<std::vector<std::string>> MarkdownTable(const std::string& md,
+                                                    const std::string& title) {
+  std::vector<std::vector<std::string>> rows;
+  const size_t at = md.find("## " + title + "\n");
+  if (at == std::string::npos) return rows;
+  std::istringstream in(md.substr(at));
+  std::string line;
+  std::getline(in, line);
+  while (std::getline(in, line)) {
+    if (line.empty()) {
+      if (rows.empty()) continue;
+      break;
+    }
+    if (line[0] != '|' || line.find("---") != std::string::npos || line.find("| **") == 0) continue;
+    std::vector<std::string> cells;
+    std::istringstream ls(line.substr(1));
+    for (std::string cell; std::getline(ls, cell, '|');) {
+      const size_t b = cell.find_first_not_of(' '), e = cell.find_last_not_of(' ');
+      cells.push_back(b == std::string::npos ? "" : cell.substr(b, e - b + 1));
+    }
+    rows.push_back(cells);
+  }
+  return rows;
+}
+
+// `stereobench compare pipelines/experiments/thesis-lab-wall.yaml` prints the thesis's tables in
+// its layouts beside its own values, for the faithful KLT and the stronger tracker, and the
+// thesis's relations are checked on them:
+//  - input condition: the odometry is off the true location by the thesis's own odometry errors
+//    (Table 2 against Table 1: 7.2, 11.7, 22.2, 41.0 cm), within 1 cm;
+//  - the thesis's claim, "localization performance improves on that achieved using odometry
+//    alone": the faithful KLT's error is below the odometry's at every location (measured 0.9,
+//    7.4, 12.4, 14.0 cm against 7.2, 11.7, 22.2, 40.8);
+//  - Table 4 is frames.csv's: Found = tracked + replaced, right detections; Used = the gate's
+//    survivors, "-" where no estimate was made; Table 3 lists the first frame's features of
+//    feature_truth.csv.
+TEST(EndToEnd, ThesisLabWallTablesBesideTheThesis) {
+  const std::string dir = OutDir("thesis-compare");
+  // The shipped experiment without its renders (seconds of CI time), pipelines made absolute.
+  std::string yaml = ReadFile(SB_SOURCE_DIR "/pipelines/experiments/thesis-lab-wall.yaml");
+  for (size_t at; (at = yaml.find("../")) != std::string::npos;) {
+    yaml.replace(at, 3, SB_SOURCE_DIR "/pipelines/");
+  }
+  ASSERT_NE(yaml.find("render: true"), std::string::npos);
+  yaml.replace(yaml.find("render: true"), 12, "render: false");
+  fs::create_directories(dir);
+  std::ofstream(dir + "/thesis-lab-wall.yaml") << yaml;
+  const Result r =
+      Stereobench("compare " + dir + "/thesis-lab-wall.yaml --out " + dir + "/out --quiet");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const std::string md = ReadFile(dir + "/out/report.md");
+
+  const auto locations = MarkdownTable(md, "Robot locations (thesis Tables 1 and 2 layout)");
+  ASSERT_EQ(locations.size(), 6u) << md;  // header + 5 locations
+  // Location | 8 thesis columns | True x z dx dz | per variant theta x z dx dz Error.
+  ASSERT_EQ(locations[0].size(), 1u + 8 + 4 + 3 * 6);
+  EXPECT_EQ(locations[0][1], "The thesis's values (Tables 1, 2; vision): T1 x");
+  EXPECT_EQ(locations[2][1], "257.5");  // the thesis's Table 1, location 1
+  EXPECT_EQ(locations[2][4], "7");      // its Table 2 odometry x at location 1
+  const size_t odometry_error = 13 + 5, klt_error = 19 + 5;
+  EXPECT_EQ(locations[0][odometry_error], "Odometry: Error");
+  EXPECT_EQ(locations[0][klt_error], "KLT stereo: Error");
+  const double thesis_odometry_error[4] = {7.2, 11.7, 22.2, 41.0};
+  for (int k = 1; k <= 4; ++k) {
+    const double odometry = std::stod(locations[k + 1][odometry_error]);
+    const double klt = std::stod(locations[k + 1][klt_error]);
+    EXPECT_NEAR(odometry, thesis_odometry_error[k - 1], 1.0) << "location " << k;
+    EXPECT_LT(klt, odometry) << "location " << k;
+  }
+
+  const auto stats = MarkdownTable(md, "Feature statistics per location (thesis Table 4 layout)");
+  ASSERT_EQ(stats.size(), 6u) << md;
+  ASSERT_EQ(stats[0].size(), 1u + 4 + 2 * 4);
+  EXPECT_EQ(stats[1][1], "22,25");  // the thesis's Found at location 0
+  EXPECT_EQ(stats[4][4], "-");      // the thesis made no estimate at location 3
+  const std::string frames = dir + "/out/runs/KLT-stereo/lab-wall/frames.csv";
+  const auto tracked = ReadCsvColumn(frames, "tracked"),
+             replaced = ReadCsvColumn(frames, "replaced");
+  const auto right = ReadCsvColumn(frames, "detected_right"),
+             valid = ReadCsvColumn(frames, "estimate_valid");
+  const auto inliers = ReadCsvColumn(frames, "estimate_inliers");
+  ASSERT_EQ(tracked.size(), 5u);
+  for (size_t k = 0; k < 5; ++k) {
+    const auto& row = stats[k + 1];
+    EXPECT_EQ(row[5], std::to_string(static_cast<int>(tracked[k] + replaced[k])) + "," +
+                          std::to_string(static_cast<int>(right[k])))
+        << "location " << k;
+    if (k == 0) continue;
+    EXPECT_EQ(row[8], valid[k] == 1 ? std::to_string(static_cast<int>(inliers[k])) : "-")
+        << "location " << k;
+  }
+
+  const auto features = MarkdownTable(
+      md,
+      "Measured and true 3D positions of the features matched at location 0 (thesis Table 3 "
+      "layout)");
+  const auto truth =
+      ReadCsvColumn(dir + "/out/runs/KLT-stereo/lab-wall/feature_truth.csv", "frame");
+  size_t first_frame = 0;
+  while (first_frame < truth.size() && truth[first_frame] == truth[0]) ++first_frame;
+  ASSERT_GT(first_frame, 5u);
+  // header + per variant (two with a detector): its features and a Mean row.
+  EXPECT_EQ(features.size(), 1 + 2 * (first_frame + 1));
+  EXPECT_NE(md.find("## The thesis's values (Table 3) (beside the table above)"),
+            std::string::npos);
 }
 
 // The feature-map paper's relations on real images. Table 2: block matching recovers the

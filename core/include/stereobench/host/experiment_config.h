@@ -12,6 +12,7 @@
 //   tables: [ paper_axis_errors, feature_counts, ate, rpe, runtime ]   # see ExperimentTable
 //   repeats: 1                        # runs of every (variant, sequence), >= 1
 //   render: true                      # off-screen renders of the first sequence's runs
+//   paper_values: { thesis_statistics: {source: ..., columns: [...], rows: [[...]]} }  # below
 //
 // Errors are collected like pipeline errors (host/pipeline_config.h): every diagnostic names
 // file:line:column and the dotted key ("sequences[2].label"); the errors of a variant's pipeline
@@ -23,6 +24,7 @@
 #include "stereobench/host/dataset_spec.h"
 #include "stereobench/host/pipeline_config.h"
 
+#include <map>
 #include <string>
 #include <vector>
 
@@ -39,6 +41,7 @@ enum class ExperimentTable {
   kThesisLocations,   // "thesis_locations": thesis Tables 1/2 (true, odometry, estimate)
   kThesisStatistics,  // "thesis_statistics": thesis Table 4 (found, matched, tracked, used)
   kAteUnaligned,      // "ate_unaligned": absolute trajectory error from the common start
+  kThesisFeatures,    // "thesis_features": thesis Table 3 (measured against true 3D positions)
 };
 
 // The YAML name of a table ("paper_axis_errors", ...).
@@ -64,6 +67,24 @@ struct ExperimentVariant {
   SourcePosition where;
 };
 
+// A paper's own figures for one of the experiment's tables, as written in the experiment file
+// (paper_values), printed beside the workbench's: never computed, never compared automatically.
+//
+//   paper_values:
+//     thesis_statistics:
+//       source: "thesis, Table 4"       # whose figures these are (required)
+//       columns: [Found, Matched, Tracked, Used]
+//       rows:                           # one list per row, as many cells as columns
+//         - ["22,25", 16, "", ""]       # text as printed; "" for an empty cell
+//       note: "..."                     # optional
+struct PaperValues {
+  std::string source;
+  std::vector<std::string> columns;
+  std::vector<std::vector<std::string>> rows;
+  std::string note;
+  SourcePosition where;
+};
+
 struct ExperimentConfig {
   std::string file;
   std::string name;
@@ -74,6 +95,9 @@ struct ExperimentConfig {
   std::vector<ExperimentTable> tables;
   int repeats = 1;      // >= 1
   bool render = false;  // render the first sequence's runs
+  // The papers' own figures per table (key paper_values; each table at most once, and only for
+  // a table the experiment lists).
+  std::map<ExperimentTable, PaperValues> paper_values;
 };
 
 // Parses and validates `path`: top-level keys name (string, required), description (string),
