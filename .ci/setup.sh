@@ -8,7 +8,7 @@ shift || true
 
 bash .ci/install-packages.sh setup cmake g++ make pkg-config \
   libopencv-dev libeigen3-dev libceres-dev libpcl-dev libvtk9-dev libopenmpi-dev \
-  libyaml-cpp-dev libgtest-dev libbenchmark-dev xvfb xauth
+  libyaml-cpp-dev libgtest-dev libbenchmark-dev xvfb xauth slurm-wlm munge
 
 jobs="$(nproc 2>/dev/null || echo 2)"
 cmake -S . -B "$build_dir" -DCMAKE_BUILD_TYPE=Release "$@"

@@ -3,4 +3,14 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash .ci/setup.sh build
+# A one-node Slurm cluster on this machine for `compare --executor slurm`
+# (tests/compare/slurm_executor_test.cc), stopped when the tests end. Those tests fail, rather
+# than skip, when it cannot start; STEREOBENCH_REQUIRE_SLURM=0 lets them skip instead.
+export STEREOBENCH_REQUIRE_SLURM="${STEREOBENCH_REQUIRE_SLURM:-1}"
+if slurm_env="$(bash .ci/slurm-cluster.sh start)"; then
+  eval "$slurm_env"
+  trap 'bash .ci/slurm-cluster.sh stop' EXIT
+else
+  echo "test.sh: the Slurm cluster did not start; the Slurm tests will say why" >&2
+fi
 ctest --test-dir build --output-on-failure -j "$(nproc 2>/dev/null || echo 2)"

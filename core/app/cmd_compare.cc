@@ -8,12 +8,14 @@
 #include "stereobench/host/compare.h"
 #include "stereobench/host/experiment_config.h"
 #include "stereobench/host/loader.h"
+#include "stereobench/host/slurm_executor.h"
 #include "stereobench/reports/experiment_report.h"
 
 #include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <thread>
 #include <unistd.h>
@@ -34,6 +36,15 @@ int Usage() {
                "  --frame-timeout S    stop a run when one frame takes longer than S seconds\n"
                "                       (default: none); the report names the frame and plugin\n"
                "  --memory-limit-mb M  address-space limit of each run (default: none)\n"
+               "  --executor local|slurm  where the runs run (default: the file's, else local);\n"
+               "                       slurm: one `sbatch --array` job, --run-timeout and\n"
+               "                       --memory-limit-mb become --time and --mem, --jobs the\n"
+               "                       array's throttle (docs/cluster.md)\n"
+               "  --no-wait            (slurm) submit, print the job id and return\n"
+               "  --dry-run            (slurm) print the sbatch script, submit nothing\n"
+               "  stereobench compare --collect DIR [--no-wait]\n"
+               "                       (slurm) wait for DIR's runs still queued, report the\n"
+               "                       others with their Slurm state, write the report\n"
                "  DIR is locked while the compare runs (DIR/compare.lock, which names the\n"
                "  holder): a second compare into the same DIR is refused\n"
                "exit status: 0 all runs ok, 1 some runs failed (the report is written),\n"
@@ -102,7 +113,12 @@ std::vector<std::string> RenderFirstSequence(const ExperimentConfig& experiment,
 
 }  // namespace
 
-int CmdCompare(const Args& args) {
+int CmdCompare(const Args& raw_args) {
+  if (raw_args.size() == 2 && raw_args[0] == "--slurm-task") return RunSlurmArrayTask(raw_args[1]);
+  Args args = raw_args;
+  SlurmCompareOptions slurm;
+  slurm.collect = ExpandCollectArgs(&args);
+  std::optional<ExperimentExecutor> executor;
   std::string experiment_file;
   CompareOptions options;
   bool quiet = false;
@@ -129,6 +145,13 @@ int CmdCompare(const Args& args) {
       options.memory_limit_mb = n;
     } else if (a == "--quiet" || a == "-q") {
       quiet = true;
+    } else if (a == "--executor" && has_value &&
+               (args[i + 1] == "local" || args[i + 1] == "slurm")) {
+      executor = args[++i] == "slurm" ? ExperimentExecutor::kSlurm : ExperimentExecutor::kLocal;
+    } else if (a == "--no-wait") {
+      slurm.wait = false;
+    } else if (a == "--dry-run") {
+      slurm.dry_run = true;
     } else if (!a.empty() && a[0] != '-' && experiment_file.empty()) {
       experiment_file = a;
     } else {
@@ -144,19 +167,32 @@ int CmdCompare(const Args& args) {
     std::fprintf(stderr, "warning: plugin refused: %s\n", r.c_str());
   }
   const ExperimentConfig experiment = LoadExperiment(experiment_file, registry);
+  if (!executor) executor = experiment.executor;
+  if (*executor == ExperimentExecutor::kLocal && (slurm.collect || !slurm.wait || slurm.dry_run)) {
+    std::fprintf(stderr,
+                 "stereobench compare: --collect, --no-wait and --dry-run are for the "
+                 "Slurm executor (--executor slurm, or executor: slurm in %s)\n",
+                 experiment_file.c_str());
+    return 2;
+  }
   // Held until the report is written: runs, renders and report are this sweep's alone.
-  const OutputFolderLock lock(options.out_dir,
-                              "'" + experiment.name + "' (" + experiment_file + ")");
+  std::optional<OutputFolderLock> lock;
+  if (!slurm.dry_run) {
+    lock.emplace(options.out_dir, "'" + experiment.name + "' (" + experiment_file + ")");
+  }
 
   options.git_revision = STEREOBENCH_GIT_REVISION;
   options.executable = SelfExecutable();
   const int repeats = options.repeats > 0 ? options.repeats : experiment.repeats;
   const size_t jobs = options.jobs > 0 ? static_cast<size_t>(options.jobs)
                                        : std::max(1u, std::thread::hardware_concurrency());
-  if (!quiet) {
-    std::printf("experiment %s: %zu variants x %zu sequences x %d repeat(s), %zu at a time\n",
+  if (!quiet && !slurm.dry_run) {
+    const std::string where = *executor == ExperimentExecutor::kSlurm
+                                  ? std::string("in a Slurm job array")
+                                  : std::to_string(jobs) + " at a time";
+    std::printf("experiment %s: %zu variants x %zu sequences x %d repeat(s), %s\n",
                 experiment.name.c_str(), experiment.variants.size(), experiment.sequences.size(),
-                repeats, jobs);
+                repeats, where.c_str());
     std::fflush(stdout);
   }
   options.on_finished = [&](const CompareRun& run, size_t done, size_t total) {
@@ -168,7 +204,21 @@ int CmdCompare(const Args& args) {
                 run.seconds, run.reason.empty() ? "" : "  ", run.reason.c_str());
     std::fflush(stdout);
   };
-  const CompareResult result = RunCompare(experiment, options);
+  CompareResult result;
+  if (*executor == ExperimentExecutor::kSlurm) {
+    slurm.slurm = experiment.slurm;
+    slurm.quiet = quiet;
+    slurm.progress_bar = !quiet && ::isatty(STDOUT_FILENO) != 0;
+    if (const char* poll = std::getenv("STEREOBENCH_SLURM_POLL_S")) {
+      slurm.poll_s = std::max(0.1, std::atof(poll));
+    }
+    for (const std::string& a : args) {
+      if (a != "--no-wait" && a != "--dry-run") slurm.command_args.push_back(a);
+    }
+    if (!RunCompareSlurm(experiment, options, slurm, &result)) return 0;
+  } else {
+    result = RunCompare(experiment, options);
+  }
 
   std::string command_line = "stereobench compare";
   for (const std::string& a : args) command_line += " " + a;

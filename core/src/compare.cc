@@ -28,7 +28,8 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// The last `max_bytes` of a file (the end of a log, where the error is).
+}  // namespace
+
 std::string FileTail(const std::string& path, size_t max_bytes) {
   std::ifstream in(path, std::ios::binary | std::ios::ate);
   if (!in) return "";
@@ -51,6 +52,8 @@ std::string LastLine(const std::string& text) {
   if (line.size() > 300) line = line.substr(0, 297) + "...";
   return line;
 }
+
+namespace {
 
 // What a process that ran out of address space leaves in its log: C++ (std::bad_alloc, also
 // through std::terminate), OpenCV's and GDAL's allocators, glibc, the dynamic loader (a library
@@ -85,6 +88,8 @@ uint64_t Fnv1a(const std::string& text, uint64_t hash = 14695981039346656037ull)
   return hash;
 }
 
+}  // namespace
+
 bool RunIsComplete(const CompareRun& run) {
   std::error_code ec;
   if (!fs::is_regular_file(run.dir + "/manifest.yaml", ec)) return false;
@@ -93,7 +98,44 @@ bool RunIsComplete(const CompareRun& run) {
   return static_cast<bool>(in >> key) && key == run.key;
 }
 
-}  // namespace
+void PrepareRunFolder(const CompareRun& run) {
+  EnsureWritableDir(run.dir);
+  // The old manifest goes first, so that a half-done run is never taken for a complete one.
+  std::error_code ec;
+  fs::remove(run.dir + "/manifest.yaml", ec);
+  WriteFileAtomic(run.dir + "/run_key.txt", run.key + "\n");
+}
+
+ChildOptions RunChildOptions(const ExperimentConfig& experiment, const CompareRun& run,
+                             const CompareOptions& options, const std::string& exe,
+                             bool single_thread) {
+  const ExperimentVariant& variant = experiment.variants[run.variant];
+  const ExperimentSequence& sequence = experiment.sequences[run.sequence];
+  ChildOptions child;
+  // --force: the folder holds the sweep's own log.txt and run_key.txt beside the run's files.
+  child.argv = {exe,     "run",   variant.path, "--dataset", sequence.resolved_spec,
+                "--out", run.dir, "--quiet",    "--force"};
+  for (const std::string& d : options.plugin_dirs) {
+    child.argv.push_back("--plugin-path");
+    child.argv.push_back(d);
+  }
+  if (single_thread) {
+    // Several runs already share the cores; a thread of each run's own for the right image's
+    // detection would only contend with them (kim-table1 with 2 jobs on 2 cores: proposed
+    // 24-28 against 22 ms a frame).
+    child.argv.push_back("--detect-threads");
+    child.argv.push_back("1");
+  }
+  child.log_path = run.dir + "/log.txt";
+  if (options.frame_timeout_s > 0) {
+    child.argv.push_back("--frame-timeout");
+    child.argv.push_back(FormatSeconds(options.frame_timeout_s));
+    child.frame_timeout = true;
+  }
+  child.timeout_s = options.run_timeout_s;
+  child.memory_limit_mb = options.memory_limit_mb;
+  return child;
+}
 
 std::string SignalName(int signal) {
   switch (signal) {
@@ -467,36 +509,8 @@ CompareResult RunCompare(const ExperimentConfig& experiment, const CompareOption
       const size_t i = *next;
       pending.erase(next);
       CompareRun& run = result.runs[i];
-      EnsureWritableDir(run.dir);
-      // The old manifest goes first, so that a half-done run is never taken for a complete one.
-      std::error_code ec;
-      fs::remove(run.dir + "/manifest.yaml", ec);
-      WriteFileAtomic(run.dir + "/run_key.txt", run.key + "\n");
-      const ExperimentVariant& variant = experiment.variants[run.variant];
-      const ExperimentSequence& sequence = experiment.sequences[run.sequence];
-      ChildOptions child;
-      // --force: the folder holds the sweep's own log.txt and run_key.txt beside the run's files.
-      child.argv = {exe,     "run",   variant.path, "--dataset", sequence.resolved_spec,
-                    "--out", run.dir, "--quiet",    "--force"};
-      for (const std::string& d : options.plugin_dirs) {
-        child.argv.push_back("--plugin-path");
-        child.argv.push_back(d);
-      }
-      if (jobs > 1) {
-        // Several runs already share the cores; a thread of each run's own for the right image's
-        // detection would only contend with them (kim-table1 with 2 jobs on 2 cores: proposed
-        // 24-28 against 22 ms a frame).
-        child.argv.push_back("--detect-threads");
-        child.argv.push_back("1");
-      }
-      child.log_path = run.dir + "/log.txt";
-      if (options.frame_timeout_s > 0) {
-        child.argv.push_back("--frame-timeout");
-        child.argv.push_back(FormatSeconds(options.frame_timeout_s));
-        child.frame_timeout = true;
-      }
-      child.timeout_s = options.run_timeout_s;
-      child.memory_limit_mb = options.memory_limit_mb;
+      PrepareRunFolder(run);
+      ChildOptions child = RunChildOptions(experiment, run, options, exe, jobs > 1);
       running.push_back({i, std::make_unique<ChildProcess>(std::move(child))});
       ++sequence_running[run.sequence];
     }

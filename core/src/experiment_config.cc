@@ -23,8 +23,13 @@ constexpr std::array<const char*, 9> kTableNames = {
     "paper_axis_errors", "feature_counts",    "ate",          "rpe", "kitti_drift", "runtime",
     "thesis_locations",  "thesis_statistics", "ate_unaligned"};
 
-constexpr std::array<const char*, 7> kTopLevelKeys = {
-    "name", "description", "sequences", "variants", "tables", "repeats", "render"};
+constexpr std::array<const char*, 9> kTopLevelKeys = {"name",     "description", "sequences",
+                                                      "variants", "tables",      "repeats",
+                                                      "render",   "executor",    "slurm"};
+
+constexpr std::array<const char*, 7> kSlurmKeys = {"partition",   "account",       "time_limit_s",
+                                                   "memory_mb",   "cpus_per_task", "max_running",
+                                                   "sbatch_flags"};
 
 using internal::DidYouMean;
 using internal::Found;
@@ -74,6 +79,7 @@ class ExperimentParser : public internal::YamlDiagnosticParser {
   void ParseSequences(const YAML::Node& key, const YAML::Node& value, ExperimentConfig* config);
   void ParseVariants(const YAML::Node& key, const YAML::Node& value, ExperimentConfig* config);
   void ParseTables(const YAML::Node& key, const YAML::Node& value, ExperimentConfig* config);
+  void ParseSlurm(const YAML::Node& key, const YAML::Node& value, SlurmExecutorOptions* slurm);
   // Reports labels (or their folder names) given twice.
   template <class T>
   void CheckUnique(const std::vector<T>& items, const char* list);
@@ -259,6 +265,101 @@ void ExperimentParser::ParseTables(const YAML::Node& key, const YAML::Node& valu
   }
 }
 
+void ExperimentParser::ParseSlurm(const YAML::Node& key, const YAML::Node& value,
+                                  SlurmExecutorOptions* slurm) {
+  const std::vector<std::string> known(kSlurmKeys.begin(), kSlurmKeys.end());
+  if (!value.IsMap()) {
+    Report(ValueMark(key, value), "slurm",
+           "expected a mapping of Slurm options (" + Join(known) + "), got " + Found(value));
+    return;
+  }
+  // A word that goes into an sbatch option as it is: no spaces, quotes or control characters.
+  const auto word = [&](const YAML::Mark& mark, const YAML::Node& v, const std::string& dotted,
+                        std::string* out) {
+    const auto s = NonEmptyString(mark, v, dotted);
+    if (!s) return false;
+    for (unsigned char c : *s) {
+      if (c <= ' ' || c == '"' || c == '\'' || c == '\\' || c == 0x7f) {
+        Report(mark, dotted,
+               "expected a word without spaces, quotes or control characters, got " + Found(v));
+        return false;
+      }
+    }
+    *out = *s;
+    return true;
+  };
+  const auto integer = [&](const YAML::Mark& mark, const YAML::Node& v, const std::string& dotted,
+                           int64_t max, int64_t* out) {
+    char* end = nullptr;
+    const std::string s = v.IsScalar() ? v.Scalar() : "";
+    const long long n = std::strtoll(s.c_str(), &end, 10);
+    if (s.empty() || *end != '\0' || n < 1 || n > max) {
+      Report(mark, dotted,
+             "expected an integer in [1, " + std::to_string(max) + "], got " + Found(v));
+      return false;
+    }
+    *out = n;
+    return true;
+  };
+  for (const auto& [k, v] : Entries(value, "slurm")) {
+    const std::string& name = k.Scalar();
+    const std::string dotted = "slurm." + name;
+    const YAML::Mark mark = ValueMark(k, v);
+    int64_t n = 0;
+    if (name == "partition") {
+      word(mark, v, dotted, &slurm->partition);
+    } else if (name == "account") {
+      word(mark, v, dotted, &slurm->account);
+    } else if (name == "time_limit_s") {
+      char* end = nullptr;
+      const std::string s = v.IsScalar() ? v.Scalar() : "";
+      const double t = std::strtod(s.c_str(), &end);
+      if (s.empty() || *end != '\0' || !(t > 0) || t > 365.0 * 86400) {
+        Report(mark, dotted, "expected a number of seconds in (0, 31536000], got " + Found(v));
+      } else {
+        slurm->time_limit_s = t;
+      }
+    } else if (name == "memory_mb") {
+      if (integer(mark, v, dotted, int64_t{1} << 40, &n)) slurm->memory_mb = n;
+    } else if (name == "cpus_per_task") {
+      if (integer(mark, v, dotted, 4096, &n)) slurm->cpus_per_task = static_cast<int>(n);
+    } else if (name == "max_running") {
+      if (integer(mark, v, dotted, 1000000, &n)) slurm->max_running = static_cast<int>(n);
+    } else if (name == "sbatch_flags") {
+      if (!v.IsSequence()) {
+        Report(mark, dotted,
+               "expected a list of sbatch options (\"--qos=normal\"), got " + Found(v));
+        continue;
+      }
+      for (size_t i = 0; i < v.size(); ++i) {
+        const std::string item_key = dotted + "[" + std::to_string(i) + "]";
+        std::string flag;
+        if (!word(v[i].Mark(), v[i], item_key, &flag)) continue;
+        if (flag.rfind("--", 0) != 0 || flag.size() < 3) {
+          Report(
+              v[i].Mark(), item_key,
+              "expected a long sbatch option \"--name\" or \"--name=value\", got " + Found(v[i]));
+          continue;
+        }
+        static const char* kOwn[] = {"--array", "--output", "--error", "--parsable", "--wrap"};
+        const std::string flag_name = flag.substr(0, flag.find('='));
+        if (std::find(std::begin(kOwn), std::end(kOwn), flag_name) != std::end(kOwn)) {
+          Report(v[i].Mark(), item_key,
+                 "'" + flag_name +
+                     "' is set by compare itself (one array task per run, its log "
+                     "in the run folder); remove it");
+          continue;
+        }
+        slurm->sbatch_flags.push_back(flag);
+      }
+    } else {
+      const std::string hint = DidYouMean(name, known);
+      Report(k.Mark(), dotted,
+             "unknown key" + (hint.empty() ? " (expected one of " + Join(known) + ")" : hint));
+    }
+  }
+}
+
 template <class T>
 void ExperimentParser::CheckUnique(const std::vector<T>& items, const char* list) {
   const bool sequences = std::string(list) == "sequences";
@@ -333,6 +434,17 @@ ExperimentConfig ExperimentParser::Parse(const std::string& text) {
       } else {
         config.render = b;
       }
+    } else if (k == "executor") {
+      const std::string s = value.IsScalar() ? value.Scalar() : "";
+      if (s == "local") {
+        config.executor = ExperimentExecutor::kLocal;
+      } else if (s == "slurm") {
+        config.executor = ExperimentExecutor::kSlurm;
+      } else {
+        Report(mark, k, "expected local or slurm, got " + Found(value));
+      }
+    } else if (k == "slurm") {
+      ParseSlurm(key, value, &config.slurm);
     } else {
       const std::string hint = DidYouMean(k, known);
       Report(key.Mark(), k,
@@ -358,6 +470,10 @@ ExperimentConfig ExperimentParser::Parse(const std::string& text) {
 }
 
 }  // namespace
+
+const char* ToString(ExperimentExecutor executor) {
+  return executor == ExperimentExecutor::kSlurm ? "slurm" : "local";
+}
 
 const char* ToString(ExperimentTable table) {
   const size_t i = static_cast<size_t>(table);

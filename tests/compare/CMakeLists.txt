@@ -24,3 +24,18 @@ target_compile_definitions(compare_test PRIVATE
   COMPARE_TEST_PLUGIN_DIR="${compare_test_plugin_dir}"
   COMPARE_ALLOC_HELPER="$<TARGET_FILE:compare_alloc_helper>"
   STEREOBENCH_BINARY="$<TARGET_FILE:stereobench>")
+
+# `compare --executor slurm`: unit tests, and end to end on the one-node cluster of
+# .ci/slurm-cluster.sh (skipped without one, failed when STEREOBENCH_REQUIRE_SLURM=1).
+stereobench_add_test(slurm_test
+  SOURCES slurm_executor_test.cc
+  LIBS stereobench::core)
+add_dependencies(slurm_test stereobench sb_test_compare_fusion)
+if(all_plugins)
+  add_dependencies(slurm_test ${all_plugins})
+endif()
+target_compile_definitions(slurm_test PRIVATE
+  SB_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  SB_BINARY_DIR="${CMAKE_BINARY_DIR}"
+  COMPARE_TEST_PLUGIN_DIR="${compare_test_plugin_dir}"
+  STEREOBENCH_BINARY="$<TARGET_FILE:stereobench>")

@@ -143,6 +143,68 @@ TEST(ExperimentConfig, MissingKeysAndWrongShapes) {
   EXPECT_EQ(got, expected);
 }
 
+TEST(ExperimentConfig, ExecutorAndSlurmOptions) {
+  const std::string base =
+      "name: s\n"
+      "sequences: [ synthetic:straight ]\n"
+      "variants: [ ../../../pipelines/encoder-only.yaml ]\n";
+  const ExperimentConfig local = ParseExperiment(base, kFixtures + "/s.yaml", Registry());
+  EXPECT_EQ(local.executor, ExperimentExecutor::kLocal);
+  EXPECT_TRUE(local.slurm.partition.empty());
+  const ExperimentConfig e =
+      ParseExperiment(base +
+                          "executor: slurm\n"
+                          "slurm:\n"
+                          "  partition: short\n"
+                          "  account: lab\n"
+                          "  time_limit_s: 90.5\n"
+                          "  memory_mb: 4096\n"
+                          "  cpus_per_task: 2\n"
+                          "  max_running: 8\n"
+                          "  sbatch_flags: [ \"--qos=normal\", \"--requeue\" ]\n",
+                      kFixtures + "/s.yaml", Registry());
+  EXPECT_EQ(e.executor, ExperimentExecutor::kSlurm);
+  EXPECT_STREQ(ToString(e.executor), "slurm");
+  EXPECT_EQ(e.slurm.partition, "short");
+  EXPECT_EQ(e.slurm.account, "lab");
+  EXPECT_DOUBLE_EQ(e.slurm.time_limit_s, 90.5);
+  EXPECT_EQ(e.slurm.memory_mb, 4096);
+  EXPECT_EQ(e.slurm.cpus_per_task, 2);
+  EXPECT_EQ(e.slurm.max_running, 8);
+  EXPECT_EQ(e.slurm.sbatch_flags, (std::vector<std::string>{"--qos=normal", "--requeue"}));
+
+  const std::string file = kFixtures + "/bad-slurm.yaml";
+  std::vector<std::string> got;
+  try {
+    ParseExperiment(base +
+                        "executor: cluster\n"
+                        "slurm:\n"
+                        "  partition: \"a b\"\n"
+                        "  time_limit_s: -5\n"
+                        "  memory_mb: 1.5\n"
+                        "  cpus_per_tsk: 2\n"
+                        "  sbatch_flags: [ \"-q\", \"--array=0-3\", \"--qos=x\" ]\n",
+                    file, Registry());
+    FAIL() << "expected a ConfigError";
+  } catch (const ConfigError& err) {
+    for (const ConfigDiagnostic& d : err.diagnostics()) got.push_back(d.ToString());
+  }
+  const std::string f = file + ":";
+  const std::vector<std::string> expected = {
+      f + "4:11: executor: expected local or slurm, got 'cluster'",
+      f + "6:14: slurm.partition: expected a word without spaces, quotes or control characters, "
+          "got 'a b'",
+      f + "7:17: slurm.time_limit_s: expected a number of seconds in (0, 31536000], got -5",
+      f + "8:14: slurm.memory_mb: expected an integer in [1, 1099511627776], got 1.5",
+      f + "9:3: slurm.cpus_per_tsk: unknown key; did you mean 'cpus_per_task'?",
+      f + "10:19: slurm.sbatch_flags[0]: expected a long sbatch option \"--name\" or "
+          "\"--name=value\", got '-q'",
+      f + "10:25: slurm.sbatch_flags[1]: '--array' is set by compare itself (one array task per "
+          "run, its log in the run folder); remove it",
+  };
+  EXPECT_EQ(got, expected);
+}
+
 TEST(ExperimentConfig, LabelsThatCollideAsFolderNamesAreErrors) {
   const std::string file = kFixtures + "/labels.yaml";
   try {

@@ -186,6 +186,26 @@ std::vector<CompareRun> PlanCompareRuns(const ExperimentConfig& experiment, int 
 // `jobs` runs use different sequences where there are enough of them. Indices into `runs`.
 std::vector<size_t> StartOrder(const std::vector<CompareRun>& runs, size_t num_sequences);
 
+// The run folder holds manifest.yaml and a run_key.txt equal to run.key: its results are whole.
+bool RunIsComplete(const CompareRun& run);
+
+// Readies a run's folder for its child: creates it, removes an old manifest.yaml first (so that
+// a half-done run never reads as complete) and writes run_key.txt.
+void PrepareRunFolder(const CompareRun& run);
+
+// The child of one run, as every executor starts it: `EXE run PIPELINE --dataset SPEC --out DIR
+// --quiet --force [--plugin-path D]... [--detect-threads 1] [--frame-timeout S]`, its log
+// DIR/log.txt, with options.run_timeout_s and options.memory_limit_mb. `single_thread` adds
+// --detect-threads 1 (the run shares its cores with other runs).
+ChildOptions RunChildOptions(const ExperimentConfig& experiment, const CompareRun& run,
+                             const CompareOptions& options, const std::string& exe,
+                             bool single_thread);
+
+// The last `max_bytes` of a file ("" when it cannot be read), and the last non-empty line of a
+// text (cut to 300 bytes).
+std::string FileTail(const std::string& path, size_t max_bytes);
+std::string LastLine(const std::string& text);
+
 // Runs every planned run that is not already complete, up to options.jobs at a time. A run starts
 // only when no other run of its sequence is running, unless a run of that sequence has already
 // finished (so each synthetic sequence is generated once, by the first run that needs it).

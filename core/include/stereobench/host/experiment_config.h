@@ -12,6 +12,15 @@
 //   tables: [ paper_axis_errors, feature_counts, ate, rpe, runtime ]   # see ExperimentTable
 //   repeats: 1                        # runs of every (variant, sequence), >= 1
 //   render: true                      # off-screen renders of the first sequence's runs
+//   executor: slurm                   # local (default) or slurm: where the runs run
+//   slurm:                            # options of the Slurm executor (all optional)
+//     partition: short                #   sbatch --partition
+//     account: lab-robotics           #   sbatch --account
+//     time_limit_s: 1800              #   per run: sbatch --time (whole minutes, rounded up)
+//     memory_mb: 4096                 #   per run: sbatch --mem
+//     cpus_per_task: 2                #   sbatch --cpus-per-task
+//     max_running: 50                 #   runs at the same time (sbatch --array=...%50)
+//     sbatch_flags: [ "--qos=normal" ]   # more sbatch options, each "--name" or "--name=value"
 //
 // Errors are collected like pipeline errors (host/pipeline_config.h): every diagnostic names
 // file:line:column and the dotted key ("sequences[2].label"); the errors of a variant's pipeline
@@ -64,6 +73,21 @@ struct ExperimentVariant {
   SourcePosition where;
 };
 
+// Where the runs of an experiment run (host/compare.h, host/slurm_executor.h).
+enum class ExperimentExecutor { kLocal, kSlurm };
+const char* ToString(ExperimentExecutor executor);  // "local", "slurm"
+
+// The `slurm:` block of an experiment file; 0 / "" = not given (Slurm's defaults).
+struct SlurmExecutorOptions {
+  std::string partition;
+  std::string account;
+  double time_limit_s = 0.0;
+  int64_t memory_mb = 0;
+  int cpus_per_task = 0;
+  int max_running = 0;
+  std::vector<std::string> sbatch_flags;
+};
+
 struct ExperimentConfig {
   std::string file;
   std::string name;
@@ -74,11 +98,15 @@ struct ExperimentConfig {
   std::vector<ExperimentTable> tables;
   int repeats = 1;      // >= 1
   bool render = false;  // render the first sequence's runs
+  ExperimentExecutor executor = ExperimentExecutor::kLocal;
+  SlurmExecutorOptions slurm;
 };
 
 // Parses and validates `path`: top-level keys name (string, required), description (string),
 // sequences and variants (required, non-empty sequences), tables (a sequence of table names,
-// each once), repeats (integer >= 1), render (bool); unknown keys are errors. Every pipeline is
+// each once), repeats (integer >= 1), render (bool), executor (local or slurm), slurm (a mapping
+// of the keys above: strings without spaces, positive numbers, a list of "--flag[=value]");
+// unknown keys are errors. Every pipeline is
 // loaded (LoadPipeline) and every dataset spec parsed (ParseDatasetSpec) against `catalog`; their
 // errors are reported at the entry's position. Labels must be unique, also as folder names.
 // Throws ConfigError with every diagnostic, or Error(kConfig) when the file cannot be read.
