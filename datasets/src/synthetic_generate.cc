@@ -13,9 +13,11 @@
 #include <cstdlib>
 #include <cstring>
 #include <ctime>
+#include <fcntl.h>
 #include <filesystem>
 #include <fstream>
 #include <string>
+#include <sys/file.h>
 #include <sys/types.h>
 #include <unistd.h>
 
@@ -192,6 +194,34 @@ void RemoveStaleTemporaries(const fs::path& parent) {
   }
 }
 
+// An exclusive flock(2) on <cache>/locks/<leaf>.lock while it lives; none (and no error) where
+// the lock file cannot be made or locked.
+class GenerationLock {
+ public:
+  GenerationLock(const fs::path& dir, const std::string& leaf) {
+    std::error_code ec;
+    fs::create_directories(dir, ec);
+    fd_ = ::open((dir / (leaf + ".lock")).c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+    if (fd_ < 0) return;
+    int r;
+    do {
+      r = ::flock(fd_, LOCK_EX);
+    } while (r != 0 && errno == EINTR);
+    if (r != 0) {
+      ::close(fd_);
+      fd_ = -1;
+    }
+  }
+  ~GenerationLock() {
+    if (fd_ >= 0) ::close(fd_);
+  }
+  GenerationLock(const GenerationLock&) = delete;
+  GenerationLock& operator=(const GenerationLock&) = delete;
+
+ private:
+  int fd_ = -1;
+};
+
 }  // namespace
 
 std::string EnsureSyntheticSequence(const SyntheticOptions& options, const std::string& cache_root,
@@ -201,9 +231,15 @@ std::string EnsureSyntheticSequence(const SyntheticOptions& options, const std::
   const fs::path parent = fs::path(cache_root) / "synthetic";
   const std::string leaf = SyntheticSequenceName(options) + "-" + SyntheticCacheKey(options);
   const fs::path final_dir = parent / leaf;
-  RemoveStaleTemporaries(parent);
   if (fs::is_regular_file(final_dir / "frames.csv")) return final_dir.string();
   EnsureWritableDir(parent.string());
+  // One generation at a time per sequence: a second process (a parallel run, an array task on
+  // another node of a shared cache) waits for the first and then uses its sequence instead of
+  // rendering it again. The lock is advisory and released by the system however its holder ends;
+  // where the file system has no locks the atomic rename below still keeps readers safe.
+  const GenerationLock lock(fs::path(cache_root) / "locks", leaf);
+  if (fs::is_regular_file(final_dir / "frames.csv")) return final_dir.string();
+  RemoveStaleTemporaries(parent);
   // A unique temporary name per process and call; a killed run leaves only a ".tmp-" directory
   // that no reader ever opens, and that a later generation removes (RemoveStaleTemporaries).
   static std::atomic<int> counter{0};

@@ -157,7 +157,8 @@ TEST(SyntheticCache, ConcurrentAndKilledRunsNeverSeeHalfASequence) {
   b.join();
   EXPECT_EQ(paths[0], paths[1]);
   EXPECT_EQ(fs::path(paths[0]).filename().string(), leaf);
-  EXPECT_TRUE(generated[0] || generated[1]);
+  // The generation lock: one of the two rendered it, the other waited and used it.
+  EXPECT_NE(generated[0], generated[1]);
   datasets::NativeReader reader(paths[0]);
   EXPECT_EQ(reader.frames().size(), 3u);
   EXPECT_TRUE(reader.skipped().empty());

@@ -219,8 +219,12 @@ std::string DefaultSyntheticCacheDir();
 // The directory of the sequence of `options` under `cache_root`
 // (<cache_root>/synthetic/<name>-<cache key>), generating it first when it is not there. The
 // sequence is generated into a temporary sibling directory and renamed into place when complete,
-// so concurrent or killed runs never see half a sequence; when another process wins the race its
-// result is used. `generated` (optional) tells whether this call rendered it.
+// so concurrent or killed runs never see half a sequence. Generations of one sequence are also
+// serialized by a lock (<cache_root>/locks/<name>-<cache key>.lock, flock(2)): a process that
+// finds another generating it waits and uses the result, so each sequence is rendered once even
+// when several processes or Slurm array tasks want it at once (and where locks are unavailable
+// the rename still decides: the loser uses the winner's result). `generated` (optional) tells
+// whether this call rendered it.
 std::string EnsureSyntheticSequence(const SyntheticOptions& options, const std::string& cache_root,
                                     bool* generated = nullptr);
 
