@@ -11,9 +11,11 @@
 # The folder is $STEREOBENCH_SLURM_DIR, else /tmp/stereobench-slurm; the ports are
 # $STEREOBENCH_SLURM_PORT (slurmctld) and the one after it (slurmd), else 16817 and 16818.
 #
-# Choices for a container: proctrack/linuxproc and task/none (no cgroup needed);
-# jobacct_gather/linux polling every second with OverMemoryKill, so that a step over its --mem is
-# killed by Slurm and its job ends OUT_OF_MEMORY; no slurmdbd (sacct then has no data and compare
+# Choices for a container: proctrack/linuxproc (no cgroup needed); select/cons_tres;
+# memory through a cgroup (task/cgroup) where one can be made, so that a task over its --mem is
+# killed by the kernel and Slurm records OUT_OF_MEMORY, else jobacct_gather/linux polling every
+# second with OverMemoryKill (the task is killed, the job recorded FAILED, the task log says why;
+# STEREOBENCH_SLURM_MEMORY=poll|cgroup forces one); no slurmdbd (sacct then has no data and compare
 # falls back to `scontrol show job`, which keeps finished jobs for MinJobAge = 1 h here).
 # Exit status of start: 0 running, 1 it could not be started (the reason is printed).
 set -euo pipefail

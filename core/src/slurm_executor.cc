@@ -179,8 +179,9 @@ std::vector<std::string> TailLines(const std::string& path, size_t lines) {
 }
 
 // The outcome of a run whose task has ended, or that never ran in Slurm.
-void Conclude(CompareRun* run, const std::string& job, const SlurmTaskState* state,
-              const SlurmCompareOptions& slurm, const CompareOptions& options) {
+void Conclude(CompareRun* run, const std::string& job, const std::string& task_log,
+              const SlurmTaskState* state, const SlurmCompareOptions& slurm,
+              const CompareOptions& options) {
   std::error_code ec;
   if (RunIsComplete(*run)) {
     run->state = RunState::kOk;
@@ -193,8 +194,20 @@ void Conclude(CompareRun* run, const std::string& job, const SlurmTaskState* sta
       return it != task.end() && task.at("job") == job ? it->second : std::string();
     };
     const std::string task_reason = task.count("job") != 0 ? field("reason") : "";
-    const std::string name = state == nullptr || state->state.empty() ? "UNKNOWN" : state->state;
+    std::string name = state == nullptr || state->state.empty() ? "UNKNOWN" : state->state;
     std::string detail = "Slurm job " + job;
+    // Where memory is enforced by polling (JobAcctGatherParams=OverMemoryKill, no cgroup),
+    // slurmstepd kills the task but Slurm records it FAILED or CANCELLED; its log says why.
+    if (name == "FAILED" || name == "CANCELLED") {
+      std::string log = FileTail(task_log, 16384);
+      std::transform(log.begin(), log.end(), log.begin(),
+                     [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+      if (log.find("exceeded job memory limit") != std::string::npos ||
+          log.find("exceeded memory limit") != std::string::npos) {
+        detail += ", Slurm state " + name + ", its log: exceeded memory limit";
+        name = "OUT_OF_MEMORY";
+      }
+    }
     if (name == "TIMEOUT" && options.run_timeout_s + slurm.slurm.time_limit_s > 0) {
       detail += ", --time=" + SlurmTimeLimit(options.run_timeout_s > 0 ? options.run_timeout_s
                                                                        : slurm.slurm.time_limit_s);
@@ -418,12 +431,13 @@ bool RunCompareSlurm(const ExperimentConfig& experiment, const CompareOptions& o
     if (state != nullptr && SlurmStateIsActive(state->state) && !slurm.dry_run) {
       waiting.push_back(i);
     } else if (slurm.collect) {
-      Conclude(&run, p == past.end() ? "" : p->second.job, state, slurm, options);
+      Conclude(&run, p == past.end() ? "" : p->second.job, p == past.end() ? "" : p->second.log,
+               state, slurm, options);
       finished(run, tail_of(run, p == past.end() ? PastTask{} : p->second));
     } else {
       if (p != past.end() && !slurm.quiet && !slurm.dry_run) {
         CompareRun before = run;
-        Conclude(&before, p->second.job, state, slurm, options);
+        Conclude(&before, p->second.job, p->second.log, state, slurm, options);
         std::printf("rerun   %s (before: %s)\n", run.dir.c_str(), before.reason.c_str());
       }
       to_submit.push_back(i);
@@ -511,7 +525,7 @@ bool RunCompareSlurm(const ExperimentConfig& experiment, const CompareOptions& o
     for (size_t i : waiting) {
       CompareRun& run = result->runs[i];
       const PastTask& task = past[run.dir];
-      Conclude(&run, task.job, state_of(task.job), slurm, options);
+      Conclude(&run, task.job, task.log, state_of(task.job), slurm, options);
       finished(run, {});
     }
     waiting.clear();
@@ -534,7 +548,7 @@ bool RunCompareSlurm(const ExperimentConfig& experiment, const CompareOptions& o
         ++it;
         continue;
       }
-      Conclude(&run, task.job, state, slurm, options);
+      Conclude(&run, task.job, task.log, state, slurm, options);
       finished(run, tail_of(run, task));
       it = waiting.erase(it);
     }

@@ -368,13 +368,10 @@ TEST(SlurmCompare, ACancelledTaskIsReportedCancelledAndRerunByTheNextInvocation)
 
 TEST(SlurmCompare, ATaskOverItsMemoryIsReportedOutOfMemory) {
   REQUIRE_SLURM_CLUSTER();
-  // Slurm reports OUT_OF_MEMORY when the kernel killed in the job's memory cgroup; a cluster that
-  // only polls memory (OverMemoryKill, no cgroup) ends such a job FAILED.
-  if (Slurp(SlurmConf()).find("TaskPlugin=task/cgroup") == std::string::npos) {
-    GTEST_SKIP() << "Slurm cluster does not enforce memory through cgroups (TaskPlugin is not "
-                    "task/cgroup in "
-                 << SlurmConf() << "): OUT_OF_MEMORY cannot be tested here";
-  }
+  // With a memory cgroup per job (task/cgroup) the kernel kills the task and Slurm says
+  // OUT_OF_MEMORY; where memory is only polled (OverMemoryKill) slurmstepd kills it, Slurm says
+  // FAILED, and compare reads the reason from the task's log.
+  const bool cgroup = Slurp(SlurmConf()).find("TaskPlugin=task/cgroup") != std::string::npos;
   const std::string dir = FreshDir("memory");
   const std::string out = dir + "/out";
   std::ofstream(dir + "/alloc.yaml")
@@ -391,7 +388,8 @@ TEST(SlurmCompare, ATaskOverItsMemoryIsReportedOutOfMemory) {
   EXPECT_NE(r.output.find("OUT_OF_MEMORY (Slurm job "), std::string::npos) << r.output;
   EXPECT_NE(r.output.find(", --mem=400M)"), std::string::npos) << r.output;
   // The task's own log, shown under the failed run, has slurmstepd's word for it.
-  EXPECT_NE(r.output.find("oom-kill"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find(cgroup ? "oom-kill" : "xceeded job memory limit"), std::string::npos)
+      << r.output;
   EXPECT_NE(Slurp(out + "/report.md").find("OUT_OF_MEMORY"), std::string::npos);
   EXPECT_FALSE(fs::exists(out + "/runs/alloc/s1/manifest.yaml"));
 }
