@@ -474,6 +474,24 @@ bool RunCompareSlurm(const ExperimentConfig& experiment, const CompareOptions& o
         std::fflush(stdout);
         return false;
       }
+      // Array indices run from 0 to MaxArraySize - 1: sbatch alone would only say "Invalid job
+      // array specification".
+      const CommandOutput config = Shell("scontrol show config", false);
+      const size_t at = config.out.find("MaxArraySize");
+      if (config.exit_code == 0 && at != std::string::npos) {
+        const size_t eq = config.out.find('=', at);
+        const long max_array =
+            eq == std::string::npos ? 0 : std::strtol(config.out.c_str() + eq + 1, nullptr, 10);
+        if (max_array > 0 && to_submit.size() > static_cast<size_t>(max_array)) {
+          throw Error(ErrorCode::kConfig,
+                      std::to_string(to_submit.size()) +
+                          " runs to submit, but this cluster's MaxArraySize is " +
+                          std::to_string(max_array) + " (array indices 0-" +
+                          std::to_string(max_array - 1) +
+                          "): split the experiment or ask for a larger MaxArraySize "
+                          "(docs/cluster.md)");
+        }
+      }
       WriteFileAtomic(sub.task_file, sub.tasks);
       WriteFileAtomic(sub.script_file, sub.script);
       const CommandOutput r = Shell("sbatch --parsable " + ShellQuote(sub.script_file), true);
