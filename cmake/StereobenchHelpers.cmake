@@ -57,10 +57,11 @@ function(stereobench_add_plugin name)
   endif()
 endfunction()
 
-# stereobench_add_test(NAME SOURCES a.cc ... [LIBS libs])
+# stereobench_add_test(NAME SOURCES a.cc ... [LIBS libs] [TEST_PROPERTIES prop value ...])
 # One GoogleTest executable, its cases registered with ctest one by one.
 function(stereobench_add_test name)
-  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
+  # TEST_PROPERTIES: more ctest properties of every test of the executable (RUN_SERIAL TRUE, ...).
+  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS;TEST_PROPERTIES" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
   stereobench_target_defaults(${name})
   # Header-only helpers shared by tests (tests/common/), included as "tests/common/...".
@@ -68,6 +69,6 @@ function(stereobench_add_test name)
   target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest GTest::gtest_main)
   set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests/bin)
   gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST
-    PROPERTIES ENVIRONMENT "STEREOBENCH_BUILD_DIR=${CMAKE_BINARY_DIR}"
+    PROPERTIES ENVIRONMENT "STEREOBENCH_BUILD_DIR=${CMAKE_BINARY_DIR}" ${ARG_TEST_PROPERTIES}
     TEST_PREFIX "${name}.")
 endfunction()

@@ -27,9 +27,12 @@ target_compile_definitions(compare_test PRIVATE
 
 # `compare --executor slurm`: unit tests, and end to end on the one-node cluster of
 # .ci/slurm-cluster.sh (skipped without one, failed when STEREOBENCH_REQUIRE_SLURM=1).
+# Serial: the cluster's tasks take CPUs that ctest -j does not count, and the other tests' time
+# limits (the crash runs' 6 s) were missed on the loaded 2-core machine beside them.
 stereobench_add_test(slurm_test
   SOURCES slurm_executor_test.cc
-  LIBS stereobench::core)
+  LIBS stereobench::core
+  TEST_PROPERTIES RUN_SERIAL TRUE)
 add_dependencies(slurm_test stereobench sb_test_compare_fusion)
 if(all_plugins)
   add_dependencies(slurm_test ${all_plugins})
