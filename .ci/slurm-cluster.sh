@@ -38,6 +38,8 @@ stop() {
     fi
     rm -f "$pidfile"
   done
+  # Clients (the tests) then see no cluster at once instead of retrying a dead controller.
+  if [[ -f "$conf" ]]; then mv -f "$conf" "$conf.stopped"; fi
 }
 
 fail() {

@@ -68,7 +68,8 @@ std::string ClusterProblem() {
     return "no cluster configuration at " + SlurmConf() +
            " (start one with `bash .ci/slurm-cluster.sh start`)";
   }
-  const Result r = ::stereobench::test::RunCommand(SlurmEnv() + "sinfo -h -N -o %T");
+  // sinfo retries a controller that does not answer for about 20 s: 10 s is enough here.
+  const Result r = ::stereobench::test::RunCommand(SlurmEnv() + "timeout 10 sinfo -h -N -o %T");
   if (r.exit_code != 0) return "sinfo failed with " + SlurmConf() + ": " + r.output;
   if (r.output.find("idle") == std::string::npos && r.output.find("mix") == std::string::npos &&
       r.output.find("alloc") == std::string::npos) {
@@ -340,8 +341,9 @@ TEST(SlurmCompare, ACancelledTaskIsReportedCancelledAndRerunByTheNextInvocation)
 
   const Result collected = Stereobench("compare --collect " + out);
   EXPECT_EQ(collected.exit_code, 1) << collected.output;
-  // encoder-only completed in the array: --collect finds it complete (skipped).
-  EXPECT_NE(collected.output.find("runs       0 ok, 1 skipped, 1 failed"), std::string::npos)
+  // encoder-only: complete already (skipped), or still running, and then waited for (ok).
+  EXPECT_TRUE(collected.output.find("runs       0 ok, 1 skipped, 1 failed") != std::string::npos ||
+              collected.output.find("runs       1 ok, 0 skipped, 1 failed") != std::string::npos)
       << collected.output;
   EXPECT_NE(collected.output.find("CANCELLED (Slurm job " + task + ")"), std::string::npos)
       << collected.output;
