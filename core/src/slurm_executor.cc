@@ -550,7 +550,11 @@ bool RunCompareSlurm(const ExperimentConfig& experiment, const CompareOptions& o
   }
   std::fflush(stdout);
 
-  // Wait: one line per run as its task ends.
+  // Wait: one line per run as its task ends. A task that no query knows (the controller busy
+  // for a moment, or the job forgotten) is given up on after kMisses polls in a row, unless its
+  // run is complete.
+  constexpr int kMisses = 5;
+  std::map<size_t, int> misses;
   while (!waiting.empty()) {
     const timespec pause{static_cast<time_t>(slurm.poll_s),
                          static_cast<long>(std::fmod(slurm.poll_s, 1.0) * 1e9)};
@@ -563,6 +567,10 @@ bool RunCompareSlurm(const ExperimentConfig& experiment, const CompareOptions& o
       const SlurmTaskState* state = state_of(task.job);
       if (state != nullptr && SlurmStateIsActive(state->state)) {
         if (state->state == "RUNNING") ++running;
+        ++it;
+        continue;
+      }
+      if (state == nullptr && !RunIsComplete(run) && ++misses[*it] < kMisses) {
         ++it;
         continue;
       }
