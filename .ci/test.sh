@@ -5,4 +5,14 @@ cd "$(dirname "$0")/.."
 bash .ci/setup.sh build
 # CI installs chromium (.ci/setup.sh): the report's browser test must run, not skip.
 export STEREOBENCH_REQUIRE_BROWSER=1
+# A one-node Slurm cluster on this machine for `compare --executor slurm`
+# (tests/compare/slurm_executor_test.cc), stopped when the tests end. Those tests fail, rather
+# than skip, when it cannot start; STEREOBENCH_REQUIRE_SLURM=0 lets them skip instead.
+export STEREOBENCH_REQUIRE_SLURM="${STEREOBENCH_REQUIRE_SLURM:-1}"
+if slurm_env="$(bash .ci/slurm-cluster.sh start)"; then
+  eval "$slurm_env"
+  trap 'bash .ci/slurm-cluster.sh stop' EXIT
+else
+  echo "test.sh: the Slurm cluster did not start; the Slurm tests will say why" >&2
+fi
 ctest --test-dir build --output-on-failure -j "$(nproc 2>/dev/null || echo 2)"

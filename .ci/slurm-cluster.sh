@@ -1,0 +1,190 @@
+#!/usr/bin/env bash
+# A one-node Slurm cluster on localhost for the tests of `compare --executor slurm`: munged,
+# slurmctld and slurmd from Debian's slurm-wlm and munge, with a generated slurm.conf (this
+# machine's CPUs and memory from `slurmd -C`), a fresh munge key and every state folder under one
+# temporary folder. Nothing under /etc is touched: clients find the cluster through SLURM_CONF.
+#
+#   bash .ci/slurm-cluster.sh start    # prints "export SLURM_CONF=..." on its last line
+#   bash .ci/slurm-cluster.sh stop
+#   bash .ci/slurm-cluster.sh status
+#
+# The folder is $STEREOBENCH_SLURM_DIR, else /tmp/stereobench-slurm; the ports are
+# $STEREOBENCH_SLURM_PORT (slurmctld) and the one after it (slurmd), else 16817 and 16818.
+#
+# Choices for a container: proctrack/linuxproc (no cgroup needed); select/cons_tres;
+# memory through a cgroup (task/cgroup) where one can be made, so that a task over its --mem is
+# killed by the kernel and Slurm records OUT_OF_MEMORY, else jobacct_gather/linux polling every
+# second with OverMemoryKill (the task is killed, the job recorded FAILED, the task log says why;
+# STEREOBENCH_SLURM_MEMORY=poll|cgroup forces one); no slurmdbd (sacct then has no data and compare
+# falls back to `scontrol show job`, which keeps finished jobs for MinJobAge = 1 h here).
+# Exit status of start: 0 running, 1 it could not be started (the reason is printed).
+set -euo pipefail
+
+dir="${STEREOBENCH_SLURM_DIR:-/tmp/stereobench-slurm}"
+port="${STEREOBENCH_SLURM_PORT:-16817}"
+conf="$dir/etc/slurm.conf"
+
+pid_alive() { [[ -f "$1" ]] && kill -0 "$(cat "$1")" 2>/dev/null; }
+
+stop() {
+  for name in slurmd slurmctld munged; do
+    local pidfile="$dir/run/$name.pid"
+    if pid_alive "$pidfile"; then
+      local pid
+      pid="$(cat "$pidfile")"
+      kill "$pid" 2>/dev/null || true
+      for _ in $(seq 50); do kill -0 "$pid" 2>/dev/null || break; sleep 0.1; done
+      kill -9 "$pid" 2>/dev/null || true
+    fi
+    rm -f "$pidfile"
+  done
+  # Clients (the tests) then see no cluster at once instead of retrying a dead controller.
+  if [[ -f "$conf" ]]; then mv -f "$conf" "$conf.stopped"; fi
+}
+
+fail() {
+  echo "slurm-cluster: cannot start: $*" >&2
+  for log in "$dir"/log/*.log; do
+    [[ -s "$log" ]] && { echo "--- $log (tail)" >&2; tail -n 15 "$log" >&2; }
+  done
+  stop
+  exit 1
+}
+
+start() {
+  for program in munged mungekey slurmctld slurmd sbatch scontrol sinfo; do
+    command -v "$program" >/dev/null ||
+      fail "$program not found (install slurm-wlm and munge: bash .ci/setup.sh)"
+  done
+  [[ "$(id -u)" == 0 ]] || fail "slurmd must run as root to start jobs (running as $(id -un))"
+  stop
+  rm -rf "$dir"
+  mkdir -p "$dir"/{etc,run,log,spool/ctld,spool/d,munge}
+  chmod 711 "$dir/munge"
+
+  mungekey --create --keyfile="$dir/munge/munge.key" --force >/dev/null 2>&1 ||
+    fail "mungekey could not create a key"
+  chmod 400 "$dir/munge/munge.key"
+  munged --force --socket="$dir/munge/munge.socket" --key-file="$dir/munge/munge.key" \
+    --pid-file="$dir/run/munged.pid" --log-file="$dir/log/munged.log" \
+    --seed-file="$dir/munge/munge.seed" >/dev/null 2>&1 || fail "munged did not start"
+
+  # This machine as slurmd sees it: "NodeName=vm CPUs=2 ... RealMemory=24104".
+  local node_line host cpus sockets cores threads memory
+  node_line="$(slurmd -C | head -n 1)" || fail "slurmd -C failed"
+  host="$(hostname -s)"
+  cpus="$(sed -n 's/.*CPUs=\([0-9]*\).*/\1/p' <<<"$node_line")"
+  sockets="$(sed -n 's/.*SocketsPerBoard=\([0-9]*\).*/\1/p' <<<"$node_line")"
+  cores="$(sed -n 's/.*CoresPerSocket=\([0-9]*\).*/\1/p' <<<"$node_line")"
+  threads="$(sed -n 's/.*ThreadsPerCore=\([0-9]*\).*/\1/p' <<<"$node_line")"
+  memory="$(sed -n 's/.*RealMemory=\([0-9]*\).*/\1/p' <<<"$node_line")"
+  [[ -n "$cpus" && -n "$memory" ]] || fail "cannot read CPUs and memory from: $node_line"
+  # Memory enforcement: the kernel's, through a cgroup (v1 memory controller) per job when this
+  # machine lets us make one (Slurm then reads the cgroup's OOM count: OUT_OF_MEMORY); else
+  # slurmstepd's RSS polling (OverMemoryKill), which kills the step but ends the job FAILED.
+  local task_plugin="task/none" gather_params="JobAcctGatherParams=OverMemoryKill" memory_mode="${STEREOBENCH_SLURM_MEMORY:-auto}"
+  if [[ "$memory_mode" == auto ]]; then
+    memory_mode=poll
+    local probe="/sys/fs/cgroup/memory/stereobench-probe-$$"
+    if [[ -d /sys/fs/cgroup/memory ]] && mkdir "$probe" 2>/dev/null; then
+      rmdir "$probe"
+      memory_mode=cgroup
+    fi
+  fi
+  if [[ "$memory_mode" == cgroup ]]; then
+    task_plugin="task/cgroup"
+    gather_params="# JobAcctGatherParams: the cgroup enforces --mem"
+    cat >"$dir/etc/cgroup.conf" <<EOF
+CgroupPlugin=cgroup/v1
+CgroupMountpoint=/sys/fs/cgroup
+ConstrainRAMSpace=yes
+ConstrainSwapSpace=no
+ConstrainCores=no
+ConstrainDevices=no
+EOF
+  fi
+  # Some memory stays with the system (and keeps RealMemory below what slurmd measures later).
+  memory=$((memory * 9 / 10))
+
+  cat >"$conf" <<EOF
+# Generated by .ci/slurm-cluster.sh for the tests (one node: this machine).
+ClusterName=stereobench-test
+SlurmctldHost=$host(127.0.0.1)
+SlurmctldPort=$port
+SlurmdPort=$((port + 1))
+SlurmUser=root
+SlurmdUser=root
+AuthType=auth/munge
+CredType=cred/munge
+AuthInfo=socket=$dir/munge/munge.socket
+StateSaveLocation=$dir/spool/ctld
+SlurmdSpoolDir=$dir/spool/d
+SlurmctldPidFile=$dir/run/slurmctld.pid
+SlurmdPidFile=$dir/run/slurmd.pid
+SlurmctldLogFile=$dir/log/slurmctld.log
+SlurmdLogFile=$dir/log/slurmd.log
+SlurmctldDebug=info
+SlurmdDebug=info
+ProctrackType=proctrack/linuxproc
+TaskPlugin=$task_plugin
+SchedulerType=sched/backfill
+SelectType=select/cons_tres
+SelectTypeParameters=CR_Core_Memory
+DefMemPerCPU=$((memory / cpus / 4))
+JobAcctGatherType=jobacct_gather/linux
+JobAcctGatherFrequency=task=1
+$gather_params
+AccountingStorageType=accounting_storage/none
+JobCompType=jobcomp/filetxt
+JobCompLoc=$dir/log/jobcomp.txt
+MinJobAge=3600
+MaxArraySize=1001
+ReturnToService=2
+SchedulerParameters=sched_interval=1
+MessageTimeout=20
+KillWait=5
+InactiveLimit=0
+MpiDefault=none
+PlugStackConfig=$dir/etc/plugstack.conf
+NodeName=$host NodeAddr=127.0.0.1 CPUs=$cpus SocketsPerBoard=${sockets:-1} CoresPerSocket=${cores:-$cpus} ThreadsPerCore=${threads:-1} RealMemory=$memory State=UNKNOWN
+PartitionName=debug Nodes=$host Default=YES MaxTime=INFINITE State=UP OverSubscribe=NO
+EOF
+  : >"$dir/etc/plugstack.conf"
+  export SLURM_CONF="$conf"
+
+  slurmctld -f "$conf" >"$dir/log/slurmctld.out" 2>&1 || fail "slurmctld did not start"
+  slurmd -f "$conf" >"$dir/log/slurmd.out" 2>&1 || fail "slurmd did not start"
+
+  # Up when the node reads idle (or mixed/allocated); 30 s at most.
+  local state=""
+  for _ in $(seq 60); do
+    state="$(sinfo -h -N -o '%T' 2>/dev/null | head -n 1 || true)"
+    [[ "$state" == idle* || "$state" == mixed* || "$state" == allocated* ]] && break
+    if [[ "$state" == down* || "$state" == drain* ]]; then
+      scontrol update NodeName="$host" State=RESUME >/dev/null 2>&1 || true
+    fi
+    sleep 0.5
+  done
+  [[ "$state" == idle* || "$state" == mixed* || "$state" == allocated* ]] ||
+    fail "the node did not come up (state '${state:-none}')"
+  echo "slurm-cluster: up: node $host, $cpus CPUs, $memory MB, memory enforced by" \
+    "$memory_mode ($task_plugin), in $dir" >&2
+  echo "export SLURM_CONF=$conf"
+}
+
+case "${1:-}" in
+  start) start ;;
+  stop) stop; echo "slurm-cluster: stopped ($dir)" >&2 ;;
+  status)
+    if pid_alive "$dir/run/slurmctld.pid" && pid_alive "$dir/run/slurmd.pid"; then
+      SLURM_CONF="$conf" sinfo
+    else
+      echo "slurm-cluster: not running ($dir)"
+      exit 1
+    fi
+    ;;
+  *)
+    echo "usage: bash .ci/slurm-cluster.sh start|stop|status" >&2
+    exit 2
+    ;;
+esac
