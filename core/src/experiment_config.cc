@@ -393,6 +393,10 @@ void ExperimentParser::ParsePaperValues(const YAML::Node& key, const YAML::Node&
     if (ok) {
       config->paper_values[t] = std::move(pv);
       paper_marks_[t] = table_key.Mark();
+    }
+  }
+}
+
 void ExperimentParser::ParseSlurm(const YAML::Node& key, const YAML::Node& value,
                                   SlurmExecutorOptions* slurm) {
   const std::vector<std::string> known(kSlurmKeys.begin(), kSlurmKeys.end());
