@@ -21,10 +21,12 @@ namespace stereobench {
 // Refines `*disparity_px` (x_left - x_right, rectified) of the feature at `left_px` by SAD over a
 // (2 half_window_px + 1)^2 window, searching +-radius_px around the given disparity. Leaves it
 // unchanged and returns false when the windows leave the images, the cost has no unique interior
-// minimum (flat or repetitive texture), or the refined value moves by more than 1 px.
+// minimum (flat or repetitive texture), or the refined value moves by more than max_change_px.
+// Two keypoints of ORB's level k sit on a 1.2^k px grid (3.6 px at level 7), so their disparity
+// can be off by more than a pixel: the search and the change allowed must cover that.
 inline bool RefineDisparitySubpixel(const cv::Mat& left, const cv::Mat& right, cv::Point2f left_px,
-                                    float* disparity_px, int half_window_px = 4,
-                                    int radius_px = 2) {
+                                    float* disparity_px, int half_window_px = 4, int radius_px = 2,
+                                    double max_change_px = 1.0) {
   if (left.empty() || right.empty() || left.type() != CV_8UC1 || right.type() != CV_8UC1 ||
       left.size() != right.size()) {
     return false;
@@ -38,9 +40,9 @@ inline bool RefineDisparitySubpixel(const cv::Mat& left, const cv::Mat& right, c
   if (y - h < 0 || y + h >= left.rows || xl - h < 0 || xl + h >= left.cols) return false;
   if (xl - d_hi - h < 0 || xl - d_lo + h >= right.cols) return false;
 
-  int costs[16];
+  int costs[32];
   const int n = d_hi - d_lo + 1;
-  if (n > 16) return false;
+  if (n > 32) return false;
   for (int k = 0; k < n; ++k) {
     const int xr = xl - (d_lo + k);
     int sum = 0;
@@ -61,7 +63,7 @@ inline bool RefineDisparitySubpixel(const cv::Mat& left, const cv::Mat& right, c
   const double delta = 0.5 * (cp - cn) / static_cast<double>(std::max(cp, cn) - cb);
   const double refined = (d_lo + best) + delta;
   // The refined disparity of the feature's own x equals that of xl (same right-image shift).
-  if (std::abs(refined - *disparity_px) > 1.0 || !std::isfinite(refined)) return false;
+  if (std::abs(refined - *disparity_px) > max_change_px || !std::isfinite(refined)) return false;
   *disparity_px = static_cast<float>(refined);
   return true;
 }

@@ -37,15 +37,18 @@ namespace stereobench {
 namespace {
 
 struct RowDescriptorOptions {
-  bool global = true;                  // search: global (paper) or row (band-restricted)
-  double max_row_diff_px = 1.0;        // |y_left - y_right| bound, px, >= 0
-  double min_disparity_px = 1.0;       // smallest accepted x_left - x_right, px
-  double max_disparity_px = 128.0;     // largest accepted x_left - x_right, px
-  bool subpixel = true;                // refine disparities by SAD along the row
-  double ratio = 0.8;                  // best / second-best distance must be below it, (0, 1]
-  bool cross_check = true;             // the right feature's best left match must be this one
-  double max_hamming_fraction = 0.25;  // binary: gate as a fraction of the bits, 0 = none
-  double max_l2_distance = 0;          // float: L2 gate, 0 = none
+  bool global = true;                   // search: global (paper) or row (band-restricted)
+  double max_row_diff_px = 1.0;         // |y_left - y_right| bound, px, >= 0
+  double min_disparity_px = 1.0;        // smallest accepted x_left - x_right, px
+  double max_disparity_px = 128.0;      // largest accepted x_left - x_right, px
+  bool subpixel = true;                 // refine disparities by SAD along the row
+  int subpixel_radius_px = 5;           // refinement search, +- px around the keypoints' disparity
+  double max_subpixel_change_px = 3.0;  // largest refinement accepted, px
+  bool keep_unrefined = false;          // keep a pair whose refinement failed (quantised)
+  double ratio = 0.8;                   // best / second-best distance must be below it, (0, 1]
+  bool cross_check = true;              // the right feature's best left match must be this one
+  double max_hamming_fraction = 0.25;   // binary: gate as a fraction of the bits, 0 = none
+  double max_l2_distance = 0;           // float: L2 gate, 0 = none
 };
 
 class RowDescriptorMatcher : public StereoMatcher {
@@ -56,6 +59,9 @@ class RowDescriptorMatcher : public StereoMatcher {
     o_.min_disparity_px = p.GetDouble("min_disparity_px");
     o_.max_disparity_px = p.GetDouble("max_disparity_px");
     o_.subpixel = p.GetBool("subpixel");
+    o_.subpixel_radius_px = static_cast<int>(p.GetInt("subpixel_radius_px"));
+    o_.max_subpixel_change_px = p.GetDouble("max_subpixel_change_px");
+    o_.keep_unrefined = p.GetBool("keep_unrefined");
     o_.ratio = p.GetDouble("ratio");
     o_.cross_check = p.GetBool("cross_check");
     o_.max_hamming_fraction = p.GetDouble("max_hamming_fraction");
@@ -111,16 +117,31 @@ class RowDescriptorMatcher : public StereoMatcher {
       const int j = best_right_[i];
       if (j < 0 || best_left_[j] != static_cast<int>(i)) continue;
       Feature& f = left->features[i];
+      const FeatureOrigin origin_before = f.origin;
       f.right = right.features[j].left;
       f.has_right = true;
       f.disparity_px = f.left.x - f.right.x;
       f.origin = FeatureOrigin::kStereoMatched;
       // Keypoint positions are quantised to their pyramid level's grid; refine pairs on the same
       // row (within a pixel) to sub-pixel disparity, keeping right.x = left.x - disparity.
-      if (o_.subpixel && input.frame != nullptr && std::abs(f.right.y - f.left.y) <= 1.0f &&
-          RefineDisparitySubpixel(input.frame->left, input.frame->right, f.left, &f.disparity_px)) {
+      if (!o_.subpixel || input.frame == nullptr) continue;
+      const bool refined =
+          std::abs(f.right.y - f.left.y) <= 1.0f &&
+          RefineDisparitySubpixel(input.frame->left, input.frame->right, f.left, &f.disparity_px,
+                                  /*half_window_px=*/4, o_.subpixel_radius_px,
+                                  o_.max_subpixel_change_px);
+      if (refined) {
         f.right.x = f.left.x - f.disparity_px;
         f.disparity_px = f.left.x - f.right.x;  // exactly, after float rounding
+      } else if (!o_.keep_unrefined) {
+        // A pair left at the keypoints' quantised disparity keeps a far point at one depth while
+        // the camera approaches it: such points look as if they travelled with the camera and
+        // drag a registration against the map toward "no motion" (ICP alone ended at 3.15 m of
+        // the 4 m synthetic straight run, seed 1, with them; 3.9 m without). Left unmatched, the
+        // feature goes to the next stereo stage (the paper's block matching) or is dropped.
+        f.has_right = false;
+        f.disparity_px = 0;
+        f.origin = origin_before;
       }
     }
   }
@@ -309,6 +330,13 @@ const StereobenchParamSpec kParams[] = {
     BoolParam("subpixel", true,
               "refine each same-row pair's disparity to sub-pixel by SAD along the row (keypoints "
               "sit on their pyramid level's grid)"),
+    IntParam("subpixel_radius_px", 5, 1, 14, "px",
+             "refinement search around the keypoints' disparity (ORB's level 7 grid: 3.6 px)"),
+    DoubleParam("max_subpixel_change_px", 3.0, 0.0, 14.0, "px",
+                "largest change of a keypoint pair's disparity the refinement may make"),
+    BoolParam("keep_unrefined", false,
+              "keep a pair whose refinement failed at its quantised keypoint disparity (drags "
+              "ICP toward no motion); false: left unmatched for the next stage"),
     DoubleParam("max_hamming_fraction", 0.25, 0.0, 1.0, "",
                 "binary descriptors: largest Hamming distance as a fraction of the bits (0.25 = "
                 "64 of ORB's 256), 0 = none"),
