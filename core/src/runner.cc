@@ -701,6 +701,10 @@ RunSummary RunPipeline(const PipelineConfig& pipeline, const DatasetSpec& datase
       in.prev = &prev_features;
       in.cur = &features;
       in.cam_prev_from_cam_cur_prior = cam_prior;
+      if (!first) {
+        in.cam_first_from_cam_prev_fused =
+            calib.robot_from_cam.inverse() * last_pose * calib.robot_from_cam;
+      }
       beat("estimator", estimator.name());
       const MotionEstimate est =
           Guarded("estimator", estimator.name(), n, [&] { return estimator->Estimate(in); });

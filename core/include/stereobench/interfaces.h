@@ -168,6 +168,12 @@ struct EstimatorInput {
   const FeatureSet* cur = nullptr;   // current features: tracked ones share ids with prev
   // Camera motion predicted from wheel odometry, when the sequence has it.
   std::optional<Eigen::Isometry3d> cam_prev_from_cam_cur_prior;
+  // The previous frame's fused pose (the fusion plugin's output) as the left camera's pose in
+  // the first left camera's frame: cam_from_robot * world_from_robot_prev * robot_from_cam (the
+  // world is the first robot frame). Absent on the first frame. An estimator that keeps its own
+  // map may anchor the next registration there (icp_map's anchor: fused, the feature-map paper's
+  // "the compensated position is updated as the position of the current frame").
+  std::optional<Eigen::Isometry3d> cam_first_from_cam_prev_fused;
 };
 
 class Estimator : public Plugin {

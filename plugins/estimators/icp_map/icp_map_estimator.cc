@@ -11,6 +11,14 @@
 // capped at max_points (the points farthest from the current camera go first), so the map stays
 // bounded however long the sequence.
 //
+// anchor: where the frame's registration starts and its increment is measured from. estimate
+// (default): the estimator's own previous pose in the map, a chain of its increments, which the
+// fusion composes as relative motions. fused: the previous frame's fused pose (the host's
+// EstimatorInput::cam_first_from_cam_prev_fused), the paper's loop: "the compensated position is
+// updated as the position of the current frame". ICP then registers the frame against the map
+// from fused pose x odometry, and the increment it reports, composed with the fused pose, is the
+// camera's absolute pose in the map's frame: the measurement of the ekf's vision_model: absolute.
+//
 // ICP is local: it converges from a guess within about max_correspondence_m of the truth. The
 // paper's guess is the encoders' prediction, so by default (prior: odometry) the plugin needs
 // wheel odometry and a pipeline with it is refused on a sequence without: with the host's
@@ -169,6 +177,7 @@ class IcpMapEstimator : public Estimator {
         reciprocal_(p.GetBool("reciprocal")),
         max_invalid_frames_(static_cast<int>(p.GetInt("max_invalid_frames"))),
         needs_odometry_(p.GetString("prior") == "odometry"),
+        anchor_fused_(p.GetString("anchor") == "fused"),
         map_(new Cloud),
         target_(new Cloud),
         box_target_(new Cloud),
@@ -204,6 +213,11 @@ class IcpMapEstimator : public Estimator {
       return out;
     }
 
+    // anchor: fused: the previous pose is the fused one (the map stays in the first camera's
+    // frame, which is the fused trajectory's origin too).
+    if (anchor_fused_ && input.cam_first_from_cam_prev_fused) {
+      first_from_prev_ = *input.cam_first_from_cam_prev_fused;
+    }
     const Eigen::Isometry3d prior =
         input.cam_prev_from_cam_cur_prior.value_or(Eigen::Isometry3d::Identity());
     const Eigen::Isometry3d first_from_guess = first_from_prev_ * prior;
@@ -433,8 +447,9 @@ class IcpMapEstimator : public Estimator {
   double max_fitness_m2_;
   double max_depth_m_;
   bool reciprocal_;
-  bool needs_odometry_;
   int max_invalid_frames_;
+  bool needs_odometry_;
+  bool anchor_fused_;
   int invalid_streak_ = 0;
 
   bool initialised_ = false;
@@ -452,6 +467,11 @@ const StereobenchParamSpec kParams[] = {
         "the ICP's initial guess: the wheel odometry's prediction (the paper; the pipeline is "
         "refused without it), or any prior the host has (without odometry: constant "
         "velocity)"),
+    EnumParam("anchor", "estimate", "estimate,fused",
+              "where each registration starts and its increment is measured from: the "
+              "estimator's own previous pose (a chain of increments), or the previous fused pose "
+              "(the paper: the compensated position becomes the current frame's; with the ekf's "
+              "vision_model: absolute)"),
     DoubleParam("max_correspondence_m", 0.5, 0.001, 100.0, "m",
                 "ICP pairs farther apart are ignored"),
     IntParam("max_iterations", 50, 1, 10000, "", "ICP iteration cap"),

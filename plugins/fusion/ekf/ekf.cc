@@ -37,6 +37,21 @@
 //   together, which no relative measurement can (see UpdateVision3d).
 // - Jacobians: analytic in the positions and wheel travels, central differences in the six Euler
 //   angles of the clone and the current pose (a few 3x3 rotations per column).
+// - vision_model: absolute (the feature-map paper's): "the position calculated by stereo images
+//   is used for compensating the position calculated by kinematics. The compensated position is
+//   updated as the position of the current frame". The vision increment is taken as measured
+//   from the previous fused pose (icp_map's anchor: fused registers each frame against the map
+//   from there), so z = world_from_robot_prev_fused * robot_prev_from_robot_cur is the robot's
+//   absolute pose in the map's (first frame's) frame, and the update is on the current pose
+//   alone: residual [t_z - p; Log(R_z R^T)] (rotation vector in the world frame), noise
+//   diag(vision_sigma_m^2 x3, vision_sigma_rad^2 x3) (or the estimator's covariance, which is
+//   about the increment's frame and so only approximately the absolute one's), gated at
+//   gate_chi2_6dof on the innovation covariance P + R. The clone is not used. The prediction's
+//   covariance now grows with the distance driven until vision bounds it: the map, not the last
+//   frame, is the reference. With an estimator that chains its own increments instead (anchor:
+//   estimate), z is that chain re-based on the fused pose: a relative measurement treated as an
+//   absolute one (no cross-correlation with the previous pose); use vision_model: increment there.
+//   vision_model: increment (default) is the update below.
 // state: pose_velocity is refused here: with encoders v and omega are only re-derived from the
 // wheel travel (they feed nothing back into the pose), and without encoders the previous fused
 // 6-DoF increment already is the constant-velocity prediction that the planar v, omega provide.
@@ -51,6 +66,10 @@
 // frame from the same wheel travel divided by the frame interval (so they share its noise);
 // without encoders they follow a constant-velocity model with random-walk accelerations, and a
 // pose-only filter without encoders grows its covariance by no_odometry_sigma_* per frame.
+//
+// vision_model: absolute, planar: z = (x, y, theta) of world_from_robot_prev_fused *
+// increment, h = the current pose (x, y, theta), noise diag(vision_sigma_m^2, vision_sigma_m^2,
+// vision_sigma_rad^2) (or the covariance's tx, ty, rz block), gate gate_chi2.
 //
 // Update, formulated on the relative motion (stochastic cloning): the vision estimate measures the
 // increment z = (dx, dy, dtheta) from the previous frame's pose to the current one, in the
@@ -163,6 +182,7 @@ class Ekf : public Fusion {
     vision_sigma_m_ = p.GetDouble("vision_sigma_m");
     vision_sigma_rad_ = p.GetDouble("vision_sigma_rad");
     use_vision_covariance_ = p.GetBool("use_vision_covariance");
+    absolute_ = p.GetString("vision_model") == "absolute";
     gate_chi2_ = p.GetDouble("gate_chi2");
     no_odometry_sigma_m_ = p.GetDouble("no_odometry_sigma_m");
     no_odometry_sigma_rad_ = p.GetDouble("no_odometry_sigma_rad");
@@ -219,7 +239,7 @@ class Ekf : public Fusion {
     }
 
     if (input.vision != nullptr && input.vision->valid) {
-      if (UpdateVision(*input.vision)) {
+      if (absolute_ ? UpdateVisionAbsolute(*input.vision) : UpdateVision(*input.vision)) {
         out.vision_used = true;
       } else {
         out.vision_rejected = true;
@@ -380,6 +400,40 @@ class Ekf : public Fusion {
     return true;
   }
 
+  // vision_model: absolute, planar filter. Returns false when the innovation is gated out.
+  bool UpdateVisionAbsolute(const RobotMotionEstimate& vision) {
+    const int o = 3;
+    const int m = 3 + n_;
+    // The previous fused pose is the clone (xa_.head<3>()), the increment is measured from it.
+    double zx, zy, zt;
+    PlanarFromPose(PlanarPose(xa_(0), xa_(1), xa_(2)) * vision.robot_prev_from_robot_cur, &zx, &zy,
+                   &zt);
+    Eigen::Matrix3d r;
+    if (use_vision_covariance_ && vision.has_covariance) {
+      const int idx[3] = {0, 1, 5};  // tx, ty, rotation about z
+      for (int i = 0; i < 3; ++i) {
+        for (int j = 0; j < 3; ++j) r(i, j) = vision.covariance(idx[i], idx[j]);
+      }
+      r += 1e-12 * Eigen::Matrix3d::Identity();
+    } else {
+      r = Eigen::Vector3d(vision_sigma_m_ * vision_sigma_m_, vision_sigma_m_ * vision_sigma_m_,
+                          vision_sigma_rad_ * vision_sigma_rad_)
+              .asDiagonal();
+    }
+    Eigen::Vector3d y(zx - xa_(o + 0), zy - xa_(o + 1), WrapAngle(zt - xa_(o + 2)));
+    Eigen::MatrixXd hj = Eigen::MatrixXd::Zero(3, m);
+    hj(0, o + 0) = hj(1, o + 1) = hj(2, o + 2) = 1.0;
+    const Eigen::Matrix3d s = hj * pa_ * hj.transpose() + r;
+    const Eigen::LDLT<Eigen::Matrix3d> s_ldlt(s);
+    const double d2 = y.dot(s_ldlt.solve(y));
+    if (!std::isfinite(d2) || (gate_chi2_ > 0 && d2 > gate_chi2_)) return false;
+    const Eigen::MatrixXd k = pa_ * hj.transpose() * s_ldlt.solve(Eigen::Matrix3d::Identity());
+    xa_ += k * y;
+    const Eigen::MatrixXd i_kh = Eigen::MatrixXd::Identity(m, m) - k * hj;
+    pa_ = i_kh * pa_ * i_kh.transpose() + k * r * k.transpose();
+    return true;
+  }
+
   // ------------------------------------------------------------------------------------------
   // The 6-DoF filter (planar: false).
 
@@ -414,7 +468,8 @@ class Ekf : public Fusion {
     }
 
     if (input.vision != nullptr && input.vision->valid) {
-      if (UpdateVision3d(*input.vision)) {
+      if (absolute_ ? UpdateVisionAbsolute3d(*input.vision, world_from_prev)
+                    : UpdateVision3d(*input.vision)) {
         out.vision_used = true;
       } else {
         out.vision_rejected = true;
@@ -654,7 +709,69 @@ class Ekf : public Fusion {
     return true;
   }
 
+  // The absolute residual [t_z - p; Log(R_z R(ang)^T)] of the current pose (p, ang).
+  static Vector6d AbsoluteResidual(const Eigen::Isometry3d& z, const Eigen::Vector3d& p,
+                                   const Eigen::Vector3d& ang) {
+    Vector6d y;
+    y.head<3>() = z.translation() - p;
+    y.tail<3>() = LogRotation(z.linear() * RotationFromRpy(ang).transpose());
+    return y;
+  }
+
+  // vision_model: absolute, 6-DoF filter: z = world_from_prev (the previous fused pose) *
+  // increment measures the current pose. Iterated like UpdateVision3d (at most kMaxIterations
+  // relinearisations of the rotation chart), on the current pose's six entries only. Returns
+  // false when the innovation is gated out.
+  bool UpdateVisionAbsolute3d(const RobotMotionEstimate& vision,
+                              const Eigen::Isometry3d& world_from_prev) {
+    Matrix6d r;
+    if (use_vision_covariance_ && vision.has_covariance) {
+      r = vision.covariance + 1e-12 * Matrix6d::Identity();
+    } else {
+      const double vm = vision_sigma_m_ * vision_sigma_m_;
+      const double vr = vision_sigma_rad_ * vision_sigma_rad_;
+      r = (Vector6d() << vm, vm, vm, vr, vr, vr).finished().asDiagonal();
+    }
+    const Eigen::Isometry3d z = world_from_prev * vision.robot_prev_from_robot_cur;
+    const Vector12d prior = sa_;
+    Vector12d x = sa_;
+    Eigen::Matrix<double, 6, 12> hj;
+    Eigen::Matrix<double, 12, 6> k;
+    for (int iteration = 0; iteration < kMaxIterations; ++iteration) {
+      const Eigen::Vector3d p = x.segment<3>(kCur + kPos), ang = x.segment<3>(kCur + kAng);
+      const Vector6d y = AbsoluteResidual(z, p, ang);
+      // hj = -d(residual)/dx: the positions analytic, the angles by central differences.
+      hj.setZero();
+      hj.block<3, 3>(0, kCur + kPos) = Eigen::Matrix3d::Identity();
+      for (int i = 0; i < 3; ++i) {
+        Eigen::Vector3d plus = ang, minus = ang;
+        plus(i) += kStepRad;
+        minus(i) -= kStepRad;
+        hj.block<3, 1>(3, kCur + kAng + i) =
+            -(AbsoluteResidual(z, p, plus) - AbsoluteResidual(z, p, minus)).tail<3>() /
+            (2 * kStepRad);
+      }
+      // Gauss-Newton on prior and measurement: the innovation about the prior at x.
+      const Vector6d nu = y + hj * (x - prior);
+      const Eigen::LDLT<Matrix6d> s_ldlt(hj * pa3_ * hj.transpose() + r);
+      if (iteration == 0) {
+        const double d2 = nu.dot(s_ldlt.solve(nu));
+        if (!std::isfinite(d2) || (gate_chi2_6dof_ > 0 && d2 > gate_chi2_6dof_)) return false;
+      }
+      k = pa3_ * hj.transpose() * s_ldlt.solve(Matrix6d::Identity());
+      const Vector12d next = prior + k * nu;
+      const double change = (next - x).norm();
+      x = next;
+      if (change < 1e-12) break;
+    }
+    sa_ = x;
+    const Matrix12d i_kh = Matrix12d::Identity() - k * hj;
+    pa3_ = i_kh * pa3_ * i_kh.transpose() + k * r * k.transpose();
+    return true;
+  }
+
   bool planar_;
+  bool absolute_ = false;
   int n_;
   double k_l_, k_r_, floor_m_;
   double vision_sigma_m_, vision_sigma_rad_;
@@ -698,6 +815,10 @@ const StereobenchParamSpec kParams[] = {
     DoubleParam("vision_sigma_rad", 0.01, 1e-9, 100, "rad",
                 "vision increment heading (6-DoF: each rotation axis) standard deviation, without "
                 "its covariance"),
+    EnumParam("vision_model", "increment", "increment,absolute",
+              "the vision measurement: the relative motion since the previous frame (stochastic "
+              "cloning), or the feature-map paper's absolute pose against the map (the previous "
+              "fused pose x the increment; with icp_map's anchor: fused)"),
     BoolParam("use_vision_covariance", true,
               "use the estimator's covariance when it reports one, instead of vision_sigma_*"),
     DoubleParam(
