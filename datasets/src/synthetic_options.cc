@@ -146,21 +146,27 @@ SyntheticOptions ScenarioDefaults(const std::string& scenario, uint64_t seed) {
   // texture generation changes.
   Rng rng(seed * 0x2545F4914F6CDD1DULL + 17);
   if (scenario == "straight") {
-    // The feature-map paper's five straight runs: ~4 m in 100 frames, one wheel slipping a few
-    // percent (heading drift, hence lateral error) and a wheel-radius error (forward error).
+    // The feature-map paper's five straight runs: ~4 m in 100 frames. The encoders' faults follow
+    // the paper's Encoder column (Table 1): hundreds of mm along the travel, a few mm across.
+    // Seeds 1-5 are its experiments 1-5: both wheels over-count by the experiment's Max along
+    // the travel (903, 617, 652, 1434, 548 mm) over the 4 m run, so the encoder track ends that
+    // far ahead; other seeds draw a scale error in the same range. Across, a 0.03 % differential
+    // (the left wheel counting more) turns the track right by about 6 mm over the run: the
+    // paper's -2/-3 mm average and 0-2 mm maximum. No slip events (one would throw the heading,
+    // hence the lateral error, centimetres off).
     o.speed_m_per_s = 0.4;
-    const double big = rng.Uniform(0.01, 0.03);
-    const double small = rng.Uniform(0.0, 0.004);
-    const bool left_slips = rng.Uniform() < 0.5;
-    o.slip_left = left_slips ? big : small;
-    o.slip_right = left_slips ? small : big;
-    // The forward error (wheel radius plus the mean slip) is 1.5-4% of either sign, so that the
-    // encoder-only track drifts visibly along x as well as across.
-    const double forward_error = (rng.Uniform() < 0.5 ? -1.0 : 1.0) * rng.Uniform(0.015, 0.04);
-    o.scale_error = forward_error - 0.5 * (o.slip_left + o.slip_right);
-    o.tick_noise_sigma = 1.0;
-    o.slip_event_rate_hz = 0.1;
-    o.slip_event_m = 0.02;
+    const double kPaperEncoderMaxM[5] = {0.903, 0.617, 0.652, 1.434, 0.548};
+    const double kRunM = 4.0;
+    const double forward_error = seed >= 1 && seed <= 5 ? kPaperEncoderMaxM[seed - 1] / kRunM
+                                                        : rng.Uniform(0.548, 1.434) / kRunM;
+    o.scale_error = forward_error;
+    o.slip_left = 0.00015;
+    o.slip_right = -0.00015;
+    // Counting noise 0.1 tick a sample: at 1 tick the heading's random walk alone moved the track
+    // 2-4 cm sideways over the run, ten times the paper's lateral error.
+    o.tick_noise_sigma = 0.1;
+    o.slip_event_rate_hz = 0.0;
+    o.slip_event_m = 0.0;
   } else if (scenario == "lab-wall") {
     // The thesis's lab experiment: the encoder errors are scripted per step from its Table 2
     // (see BuildScenario), so only counting noise remains here.

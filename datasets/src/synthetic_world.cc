@@ -357,7 +357,11 @@ ScenarioPlan BuildScenario(const SyntheticOptions& o) {
     }
     b.RandomBox(8.5, 0.0, 0.5, 0.5, 1.0);
     plan.segments.push_back(Straight(4.0, v));
-    plan.description = "straight run of 4 m along a hall with boxes on both sides";
+    plan.description =
+        "straight run of 4 m along a hall with boxes on both sides; encoders with the feature-map "
+        "paper's faults (Table 1, Encoder): both wheels over-count by 14-36 % (seeds 1-5: the "
+        "paper's experiments' Max, 903/617/652/1434/548 mm over the run), a 0.03 % differential "
+        "turns the track about 6 mm right, no slip events";
     RegularFrames(o, &plan);
   } else if (o.scenario == "lab-wall") {
     // The thesis's experiment: the robot starts 721.5 cm from a textured lab wall, 257.5 cm from
