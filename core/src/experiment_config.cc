@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <array>
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <map>
@@ -23,8 +24,8 @@ constexpr std::array<const char*, 9> kTableNames = {
     "paper_axis_errors", "feature_counts",    "ate",          "rpe", "kitti_drift", "runtime",
     "thesis_locations",  "thesis_statistics", "ate_unaligned"};
 
-constexpr std::array<const char*, 7> kTopLevelKeys = {
-    "name", "description", "sequences", "variants", "tables", "repeats", "render"};
+constexpr std::array<const char*, 8> kTopLevelKeys = {
+    "name", "description", "sequences", "variants", "tables", "repeats", "render", "paper_figures"};
 
 using internal::DidYouMean;
 using internal::Found;
@@ -74,6 +75,9 @@ class ExperimentParser : public internal::YamlDiagnosticParser {
   void ParseSequences(const YAML::Node& key, const YAML::Node& value, ExperimentConfig* config);
   void ParseVariants(const YAML::Node& key, const YAML::Node& value, ExperimentConfig* config);
   void ParseTables(const YAML::Node& key, const YAML::Node& value, ExperimentConfig* config);
+  void ParsePaperFigures(const YAML::Node& key, const YAML::Node& value, ExperimentConfig* config);
+  // After sequences and variants: every paper figure names labels of this experiment.
+  void CheckPaperFigureLabels(const ExperimentConfig& config);
   // Reports labels (or their folder names) given twice.
   template <class T>
   void CheckUnique(const std::vector<T>& items, const char* list);
@@ -84,6 +88,9 @@ class ExperimentParser : public internal::YamlDiagnosticParser {
   // Per accepted entry: where it is and its dotted key, for the label checks.
   std::vector<YAML::Mark> sequence_marks_, variant_marks_;
   std::vector<std::string> sequence_keys_, variant_keys_;
+  // Per paper figure: where its sequence and variant labels are, and its dotted key.
+  std::vector<YAML::Mark> figure_sequence_marks_, figure_variant_marks_;
+  std::vector<std::string> figure_keys_;
 };
 
 std::optional<std::string> ExperimentParser::NonEmptyString(const YAML::Mark& mark,
@@ -259,6 +266,153 @@ void ExperimentParser::ParseTables(const YAML::Node& key, const YAML::Node& valu
   }
 }
 
+void ExperimentParser::ParsePaperFigures(const YAML::Node& key, const YAML::Node& value,
+                                         ExperimentConfig* config) {
+  if (!value.IsMap()) {
+    Report(ValueMark(key, value), "paper_figures",
+           "expected a mapping {source: ..., values: [...]}, got " + Found(value));
+    return;
+  }
+  bool has_source = false, has_values = false;
+  for (const auto& [k, v] : Entries(value, "paper_figures")) {
+    const std::string& name = k.Scalar();
+    const std::string dotted = "paper_figures." + name;
+    if (name == "source") {
+      has_source = true;
+      config->paper_figures.source = NonEmptyString(ValueMark(k, v), v, dotted).value_or("");
+    } else if (name == "values") {
+      has_values = true;
+      if (!v.IsSequence()) {
+        Report(ValueMark(k, v), dotted, "expected a list of figure entries, got " + Found(v));
+        continue;
+      }
+      for (size_t i = 0; i < v.size(); ++i) {
+        const std::string entry_key = dotted + "[" + std::to_string(i) + "]";
+        const YAML::Node& item = v[i];
+        if (!item.IsMap()) {
+          Report(item.Mark(), entry_key,
+                 "expected a mapping {table: ..., sequence: ..., variant: ..., <figure>: <number>"
+                 "}, got " +
+                     Found(item));
+          continue;
+        }
+        PaperFigure f;
+        f.where = Position(item.Mark());
+        bool ok = true, has_table = false;
+        YAML::Mark sequence_mark = item.Mark(), variant_mark = item.Mark();
+        std::vector<std::pair<YAML::Node, YAML::Node>> numbers;
+        for (const auto& [ik, iv] : Entries(item, entry_key)) {
+          const std::string& field = ik.Scalar();
+          const std::string sub = entry_key + "." + field;
+          if (field == "table") {
+            has_table = true;
+            std::string t = iv.IsScalar() ? iv.Scalar() : "";
+            std::transform(t.begin(), t.end(), t.begin(),
+                           [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+            const auto it = std::find(kTableNames.begin(), kTableNames.end(), t);
+            if (it == kTableNames.end() ||
+                PaperFigureKeys(static_cast<ExperimentTable>(it - kTableNames.begin())).empty()) {
+              Report(ValueMark(ik, iv), sub,
+                     "expected a table that shows paper figures (paper_axis_errors, "
+                     "feature_counts), got " +
+                         Found(iv));
+              ok = false;
+            } else {
+              f.table = static_cast<ExperimentTable>(it - kTableNames.begin());
+            }
+          } else if (field == "sequence" || field == "variant") {
+            const auto label = NonEmptyString(ValueMark(ik, iv), iv, sub);
+            ok &= label.has_value();
+            (field == "sequence" ? f.sequence : f.variant) = label.value_or("");
+            (field == "sequence" ? sequence_mark : variant_mark) = ValueMark(ik, iv);
+          } else {
+            numbers.emplace_back(ik, iv);
+          }
+        }
+        if (!has_table) {
+          Report(item.Mark(), entry_key, "missing key 'table'");
+          ok = false;
+        }
+        if (f.sequence.empty() && ok) {
+          Report(item.Mark(), entry_key, "missing key 'sequence' (a sequence label)");
+          ok = false;
+        }
+        if (f.variant.empty() && ok) {
+          Report(item.Mark(), entry_key, "missing key 'variant' (a variant label)");
+          ok = false;
+        }
+        if (!ok) continue;
+        const std::vector<std::string> allowed = PaperFigureKeys(f.table);
+        for (const auto& [nk, nv] : numbers) {
+          const std::string& field = nk.Scalar();
+          const std::string sub = entry_key + "." + field;
+          if (std::find(allowed.begin(), allowed.end(), field) == allowed.end()) {
+            const std::string hint = DidYouMean(field, allowed);
+            Report(nk.Mark(), sub,
+                   "unknown figure for table " + std::string(ToString(f.table)) +
+                       (hint.empty() ? " (expected " + Join(allowed) + ")" : hint));
+            ok = false;
+            continue;
+          }
+          char* end = nullptr;
+          const std::string text = nv.IsScalar() ? nv.Scalar() : "";
+          const double number = std::strtod(text.c_str(), &end);
+          if (text.empty() || *end != '\0' || !std::isfinite(number)) {
+            Report(ValueMark(nk, nv), sub, "expected a number, got " + Found(nv));
+            ok = false;
+            continue;
+          }
+          f.values[field] = number;
+        }
+        if (!ok) continue;
+        if (f.values.empty()) {
+          Report(item.Mark(), entry_key, "no figures: expected some of " + Join(allowed));
+          continue;
+        }
+        if (const PaperFigure* twice = config->paper_figures.Find(f.table, f.sequence, f.variant)) {
+          Report(item.Mark(), entry_key,
+                 "table " + std::string(ToString(f.table)) + ", sequence '" + f.sequence +
+                     "', variant '" + f.variant + "' has figures on line " +
+                     std::to_string(twice->where.line) + " already");
+          continue;
+        }
+        config->paper_figures.values.push_back(std::move(f));
+        figure_sequence_marks_.push_back(sequence_mark);
+        figure_variant_marks_.push_back(variant_mark);
+        figure_keys_.push_back(entry_key);
+      }
+    } else {
+      const std::vector<std::string> known = {"source", "values"};
+      const std::string hint = DidYouMean(name, known);
+      Report(k.Mark(), dotted,
+             "unknown key" + (hint.empty() ? " (expected " + Join(known) + ")" : hint));
+    }
+  }
+  if (has_values && !has_source) {
+    Report(value.Mark(), "paper_figures.source",
+           "missing key: say which paper and table the figures come from");
+  }
+}
+
+void ExperimentParser::CheckPaperFigureLabels(const ExperimentConfig& config) {
+  const std::vector<PaperFigure>& figures = config.paper_figures.values;
+  for (size_t i = 0; i < figures.size(); ++i) {
+    std::vector<std::string> sequences, variants;
+    for (const ExperimentSequence& s : config.sequences) sequences.push_back(s.label);
+    for (const ExperimentVariant& v : config.variants) variants.push_back(v.label);
+    if (std::find(sequences.begin(), sequences.end(), figures[i].sequence) == sequences.end()) {
+      Report(figure_sequence_marks_[i], figure_keys_[i] + ".sequence",
+             "no sequence is labelled '" + figures[i].sequence + "' (labels: " + Join(sequences) +
+                 ")");
+    }
+    if (std::find(variants.begin(), variants.end(), figures[i].variant) == variants.end()) {
+      Report(
+          figure_variant_marks_[i], figure_keys_[i] + ".variant",
+          "no variant is labelled '" + figures[i].variant + "' (labels: " + Join(variants) + ")");
+    }
+  }
+}
+
 template <class T>
 void ExperimentParser::CheckUnique(const std::vector<T>& items, const char* list) {
   const bool sequences = std::string(list) == "sequences";
@@ -326,6 +480,8 @@ ExperimentConfig ExperimentParser::Parse(const std::string& text) {
       } else {
         config.repeats = static_cast<int>(n);
       }
+    } else if (k == "paper_figures") {
+      ParsePaperFigures(key, value, &config);
     } else if (k == "render") {
       bool b = false;
       if (!value.IsScalar() || !YAML::convert<bool>::decode(value, b)) {
@@ -353,6 +509,7 @@ ExperimentConfig ExperimentParser::Parse(const std::string& text) {
   }
   CheckUnique(config.sequences, "sequences");
   CheckUnique(config.variants, "variants");
+  CheckPaperFigureLabels(config);
   if (!diagnostics_.empty()) throw ConfigError(SortedDiagnostics());
   return config;
 }
@@ -362,6 +519,25 @@ ExperimentConfig ExperimentParser::Parse(const std::string& text) {
 const char* ToString(ExperimentTable table) {
   const size_t i = static_cast<size_t>(table);
   return i < kTableNames.size() ? kTableNames[i] : "unknown";
+}
+
+std::vector<std::string> PaperFigureKeys(ExperimentTable table) {
+  switch (table) {
+    case ExperimentTable::kPaperAxisErrors:
+      return {"x_average", "x_max", "x_rmse", "y_average", "y_max", "y_rmse"};
+    case ExperimentTable::kFeatureCounts:
+      return {"points_per_frame"};
+    default:
+      return {};
+  }
+}
+
+const PaperFigure* PaperFigures::Find(ExperimentTable table, const std::string& sequence,
+                                      const std::string& variant) const {
+  for (const PaperFigure& f : values) {
+    if (f.table == table && f.sequence == sequence && f.variant == variant) return &f;
+  }
+  return nullptr;
 }
 
 std::vector<std::string> ExperimentTableNames() {

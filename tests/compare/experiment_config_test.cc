@@ -116,6 +116,85 @@ TEST(ExperimentConfig, ReportsEveryErrorAtItsPosition) {
   EXPECT_EQ(got, expected);
 }
 
+TEST(ExperimentConfig, PaperFiguresAreReadAndFoundByTableSequenceAndVariant) {
+  const std::string text =
+      "name: p\n"
+      "sequences: [ { spec: synthetic:straight, label: Experiment 1 } ]\n"
+      "variants: [ { pipeline: ../../../pipelines/encoder-only.yaml, label: Encoder } ]\n"
+      "tables: [ paper_axis_errors, feature_counts ]\n"
+      "paper_figures:\n"
+      "  source: Kim & Kim, Table 1\n"
+      "  values:\n"
+      "    - { table: paper_axis_errors, sequence: Experiment 1, variant: Encoder, x_average: 669,"
+      " x_max: 903, y_average: -3, y_max: 1 }\n"
+      "    - { table: Feature_Counts, sequence: Experiment 1, variant: Encoder,"
+      " points_per_frame: 480 }\n";
+  const ExperimentConfig e = ParseExperiment(text, kFixtures + "/p.yaml", Registry());
+  EXPECT_EQ(e.paper_figures.source, "Kim & Kim, Table 1");
+  ASSERT_EQ(e.paper_figures.values.size(), 2u);
+  const PaperFigure* axis =
+      e.paper_figures.Find(ExperimentTable::kPaperAxisErrors, "Experiment 1", "Encoder");
+  ASSERT_NE(axis, nullptr);
+  EXPECT_EQ(axis->values.at("x_max"), 903);
+  EXPECT_EQ(axis->values.at("y_average"), -3);
+  EXPECT_EQ(axis->values.count("x_rmse"), 0u);  // not given: the report prints "-"
+  EXPECT_EQ(axis->where.line, 8);
+  const PaperFigure* counts =
+      e.paper_figures.Find(ExperimentTable::kFeatureCounts, "Experiment 1", "Encoder");
+  ASSERT_NE(counts, nullptr);
+  EXPECT_EQ(counts->values.at("points_per_frame"), 480);
+  EXPECT_EQ(e.paper_figures.Find(ExperimentTable::kFeatureCounts, "Experiment 2", "Encoder"),
+            nullptr);
+  // Absent: no figures.
+  const ExperimentConfig none = ParseExperiment(
+      "name: n\nsequences: [ synthetic:straight ]\n"
+      "variants: [ ../../../pipelines/encoder-only.yaml ]\n",
+      kFixtures + "/n.yaml", Registry());
+  EXPECT_TRUE(none.paper_figures.values.empty());
+}
+
+TEST(ExperimentConfig, PaperFigureErrorsNameTheKey) {
+  const std::string file = kFixtures + "/figures.yaml";
+  std::vector<std::string> got;
+  try {
+    ParseExperiment(
+        "name: p\n"
+        "sequences: [ { spec: synthetic:straight, label: Experiment 1 } ]\n"
+        "variants: [ { pipeline: ../../../pipelines/encoder-only.yaml, label: Encoder } ]\n"
+        "paper_figures:\n"
+        "  values:\n"
+        "    - { table: ate, sequence: Experiment 1, variant: Encoder, x_max: 1 }\n"
+        "    - { table: paper_axis_errors, sequence: Experiment 2, variant: Encoder, x_max: 1 }\n"
+        "    - { table: paper_axis_errors, sequence: Experiment 1, variant: Enc, x_maxx: 1 }\n"
+        "    - { table: paper_axis_errors, sequence: Experiment 1, variant: Encoder, x_max: a }\n"
+        "    - { table: feature_counts, sequence: Experiment 1, variant: Encoder,"
+        " points_per_frame: 3 }\n"
+        "    - { table: feature_counts, sequence: Experiment 1, variant: Encoder,"
+        " points_per_frame: 4 }\n"
+        "  sourse: x\n",
+        file, Registry());
+    FAIL() << "expected a ConfigError";
+  } catch (const ConfigError& e) {
+    for (const ConfigDiagnostic& d : e.diagnostics()) got.push_back(d.ToString());
+  }
+  const std::string f = file + ":";
+  const std::vector<std::string> expected = {
+      f + "5:3: paper_figures.source: missing key: say which paper and table the figures come "
+          "from",
+      f + "6:16: paper_figures.values[0].table: expected a table that shows paper figures "
+          "(paper_axis_errors, feature_counts), got 'ate'",
+      f + "7:45: paper_figures.values[1].sequence: no sequence is labelled 'Experiment 2' "
+          "(labels: Experiment 1)",
+      f + "8:73: paper_figures.values[2].x_maxx: unknown figure for table paper_axis_errors; did "
+          "you mean 'x_max'?",
+      f + "9:84: paper_figures.values[3].x_max: expected a number, got 'a'",
+      f + "11:7: paper_figures.values[5]: table feature_counts, sequence 'Experiment 1', variant "
+          "'Encoder' has figures on line 10 already",
+      f + "12:3: paper_figures.sourse: unknown key; did you mean 'source'?",
+  };
+  EXPECT_EQ(got, expected);
+}
+
 TEST(ExperimentConfig, MissingKeysAndWrongShapes) {
   const std::string file = kFixtures + "/shapes.yaml";
   std::vector<std::string> got;
@@ -222,8 +301,24 @@ TEST(ExperimentConfig, ShippedExperimentsValidate) {
   for (int i = 0; i < 5; ++i) {
     EXPECT_EQ(kim.sequences[i].dataset.params.GetInt("seed"), i + 1);
   }
-  ASSERT_EQ(kim.variants.size(), 3u);
+  // Encoder, the paper's two methods, and the same two with the relative-increment EKF.
+  ASSERT_EQ(kim.variants.size(), 5u);
   EXPECT_EQ(kim.variants[2].pipeline.stereo.size(), 2u);  // row_descriptor + block_matching
+  EXPECT_EQ(kim.variants[4].pipeline.stereo.size(), 2u);
+  // The paper's own Table 1 and Table 2 figures for its three methods on all five experiments.
+  EXPECT_FALSE(kim.paper_figures.source.empty());
+  for (const ExperimentSequence& s : kim.sequences) {
+    for (const char* v : {"Encoder", "Feature Matching", "Proposed"}) {
+      const PaperFigure* f = kim.paper_figures.Find(ExperimentTable::kPaperAxisErrors, s.label, v);
+      ASSERT_NE(f, nullptr) << s.label << " " << v;
+      EXPECT_EQ(f->values.size(), 6u) << s.label << " " << v;
+    }
+    EXPECT_NE(kim.paper_figures.Find(ExperimentTable::kFeatureCounts, s.label, "Proposed"),
+              nullptr);
+  }
+  EXPECT_EQ(kim.paper_figures.Find(ExperimentTable::kPaperAxisErrors, "Experiment 1", "Encoder")
+                ->values.at("x_max"),
+            903);
 }
 
 }  // namespace

@@ -12,6 +12,11 @@
 //   tables: [ paper_axis_errors, feature_counts, ate, rpe, runtime ]   # see ExperimentTable
 //   repeats: 1                        # runs of every (variant, sequence), >= 1
 //   render: true                      # off-screen renders of the first sequence's runs
+//   paper_figures:                    # optional: a paper's own published figures, printed
+//     source: "Kim & Kim, Table 1"    #   beside ours in the paper's tables (never measured)
+//     values:                         #   one entry per (table, sequence, variant)
+//       - { table: paper_axis_errors, sequence: "Experiment 1", variant: Encoder,
+//           x_average: 669, x_max: 903, x_rmse: 200, y_average: -3, y_max: 1, y_rmse: 1 }
 //
 // Errors are collected like pipeline errors (host/pipeline_config.h): every diagnostic names
 // file:line:column and the dotted key ("sequences[2].label"); the errors of a variant's pipeline
@@ -23,6 +28,7 @@
 #include "stereobench/host/dataset_spec.h"
 #include "stereobench/host/pipeline_config.h"
 
+#include <map>
 #include <string>
 #include <vector>
 
@@ -64,6 +70,29 @@ struct ExperimentVariant {
   SourcePosition where;
 };
 
+// One entry of paper_figures.values: the figures a paper prints for one (table, sequence,
+// variant) cell group. The keys a table takes are PaperFigureKeys(table).
+struct PaperFigure {
+  ExperimentTable table = ExperimentTable::kPaperAxisErrors;
+  std::string sequence;  // a sequence label of the experiment
+  std::string variant;   // a variant label of the experiment
+  std::map<std::string, double> values;
+  SourcePosition where;
+};
+
+struct PaperFigures {
+  std::string source;  // which paper and table(s) they come from (required with values)
+  std::vector<PaperFigure> values;
+  // The entry for (table, sequence label, variant label), or null.
+  const PaperFigure* Find(ExperimentTable table, const std::string& sequence,
+                          const std::string& variant) const;
+};
+
+// The value keys paper_figures accepts for `table`: paper_axis_errors: x_average, x_max,
+// x_rmse, y_average, y_max, y_rmse (mm, the paper's Table 1: Max is the signed maximum);
+// feature_counts: points_per_frame. Empty for a table that shows no paper figures.
+std::vector<std::string> PaperFigureKeys(ExperimentTable table);
+
 struct ExperimentConfig {
   std::string file;
   std::string name;
@@ -72,13 +101,16 @@ struct ExperimentConfig {
   std::vector<ExperimentVariant> variants;    // at least one
   // Default when the key is absent: ate, rpe, runtime.
   std::vector<ExperimentTable> tables;
-  int repeats = 1;      // >= 1
-  bool render = false;  // render the first sequence's runs
+  int repeats = 1;             // >= 1
+  bool render = false;         // render the first sequence's runs
+  PaperFigures paper_figures;  // a paper's own figures, for its tables; empty when absent
 };
 
 // Parses and validates `path`: top-level keys name (string, required), description (string),
 // sequences and variants (required, non-empty sequences), tables (a sequence of table names,
-// each once), repeats (integer >= 1), render (bool); unknown keys are errors. Every pipeline is
+// each once), repeats (integer >= 1), render (bool), paper_figures (source: string, values: a
+// list of {table, sequence, variant, <PaperFigureKeys(table)>: number}, each (table, sequence,
+// variant) once, labels of this experiment); unknown keys are errors. Every pipeline is
 // loaded (LoadPipeline) and every dataset spec parsed (ParseDatasetSpec) against `catalog`; their
 // errors are reported at the entry's position. Labels must be unique, also as folder names.
 // Throws ConfigError with every diagnostic, or Error(kConfig) when the file cannot be read.
