@@ -329,17 +329,26 @@ void EncoderEnd(const SyntheticOptions& o, double* x, double* y, double* th, dou
   *gy = gt.translation().y();
 }
 
-TEST(SyntheticScenarios, StraightExperimentsDriftInXAndY) {
+TEST(SyntheticScenarios, StraightExperimentsHaveThePapersEncoderFaults) {
+  // Kim & Kim, Table 1, Encoder column: the experiments' Max along the travel (mm) and a few mm
+  // across; seeds 1-5 are experiments 1-5.
+  const double paper_max_m[5] = {0.903, 0.617, 0.652, 1.434, 0.548};
   for (uint64_t seed = 1; seed <= 5; ++seed) {
     const SyntheticOptions o = datasets::ScenarioDefaults("straight", seed);
     double x, y, th, gx, gy;
     EncoderEnd(o, &x, &y, &th, &gx, &gy);
     EXPECT_NEAR(gx, 4.0, 1e-9);  // ~4 m straight ahead
     EXPECT_NEAR(gy, 0.0, 1e-9);
-    // Forward error 1.5-4% of 4 m, and a heading drift from 1-3% differential slip.
-    EXPECT_GT(std::abs(x - gx), 0.03) << "seed " << seed;
-    EXPECT_GT(std::abs(y - gy), 0.05) << "seed " << seed;
-    EXPECT_GT(std::abs(th), 1.0 * M_PI / 180) << "seed " << seed;
+    // The encoder track ends the paper's Max ahead (within the counting noise), a few mm across.
+    EXPECT_NEAR(x - gx, paper_max_m[seed - 1], 0.01) << "seed " << seed;
+    EXPECT_LT(std::abs(y - gy), 0.015) << "seed " << seed;
+    EXPECT_LT(std::abs(th), 0.5 * M_PI / 180) << "seed " << seed;
+  }
+  // Other seeds draw a forward error in the paper's range.
+  for (uint64_t seed : {6, 7, 100}) {
+    const SyntheticOptions o = datasets::ScenarioDefaults("straight", seed);
+    EXPECT_GE(o.scale_error * 4.0, 0.548) << "seed " << seed;
+    EXPECT_LE(o.scale_error * 4.0, 1.434) << "seed " << seed;
   }
 }
 

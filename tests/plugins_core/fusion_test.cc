@@ -230,6 +230,128 @@ TEST(Ekf, VisionCorrectsBiasedEncoders) {
   }
 }
 
+// vision_model: absolute (Kim & Kim): the estimator registers each frame against its map from
+// the previous fused pose (icp_map anchor: fused), so the increment it reports, composed with
+// that pose, is the true pose: here vision_k = fused_{k-1}^-1 * truth_k. The encoders over-count
+// by 20 % (the paper's Encoder column: hundreds of mm along the travel). Against the map the
+// fused x error stays at the vision noise's scale; the increment model with the same noise and
+// the true increments keeps a growing share of the encoders' error (it never sees an absolute
+// reference). Both filters.
+TEST(Ekf, AbsoluteVisionBoundsTheErrorOfOverCountingEncoders) {
+  const RobotModel robot = Robot();
+  const double step_m = 100 * MetersPerTick();  // true travel per frame
+  const int frames = 61;
+  for (const bool planar : {true, false}) {
+    SCOPED_TRACE(FilterName(planar));
+    auto run = [&](const std::string& model, bool anchored) {
+      ParamValues p;
+      p.Set("vision_model", model);
+      auto ekf = Make<Fusion>("ekf", EkfParams(planar, p));
+      int64_t left = 0, right = 0;
+      Eigen::Isometry3d fused = Eigen::Isometry3d::Identity();
+      double max_error = 0, end_error = 0;
+      int used = 0;
+      for (int k = 0; k < frames; ++k) {
+        std::vector<WheelOdometrySample> samples;
+        if (k > 0) {
+          left += 120;  // 20 % more than the true 100 ticks
+          right += 120;
+        }
+        samples.push_back({k * kFrameNs, left, right});
+        Eigen::Isometry3d truth = Eigen::Isometry3d::Identity();
+        truth.translation().x() = k * step_m;
+        Eigen::Isometry3d truth_prev = Eigen::Isometry3d::Identity();
+        truth_prev.translation().x() = (k - 1) * step_m;
+        RobotMotionEstimate vision;
+        vision.valid = true;
+        vision.robot_prev_from_robot_cur =
+            anchored ? fused.inverse() * truth : truth_prev.inverse() * truth;
+        FusionInput in;
+        in.t_ns = k * kFrameNs;
+        in.first_frame = k == 0;
+        in.odometry = &samples;
+        in.robot = &robot;
+        in.vision = k == 0 ? nullptr : &vision;
+        const FusionOutput out = ekf->Update(in);
+        used += out.vision_used;
+        fused = out.world_from_robot;
+        end_error = (fused.translation() - truth.translation()).norm();
+        max_error = std::max(max_error, end_error);
+      }
+      EXPECT_EQ(used, frames - 1) << model;
+      return std::make_pair(max_error, end_error);
+    };
+    const auto [absolute_max, absolute_end] = run("absolute", true);
+    const auto [increment_max, increment_end] = run("increment", false);
+    // The encoders alone end 0.2 x 60 x 62.8 mm = 0.75 m ahead. Against the map the error
+    // settles at the filter's steady lag behind a 12.6 mm-a-frame bias (measured 35 mm: gain
+    // about 0.27 with the default noises) and grows no further; the increment model's grows.
+    EXPECT_LT(absolute_max, 0.05) << absolute_max;
+    EXPECT_LT(absolute_end, 0.05) << absolute_end;
+    EXPECT_GT(increment_end, 0.2) << increment_end;
+    EXPECT_GT(increment_end, 5 * absolute_end) << increment_end << " against " << absolute_end;
+    EXPECT_GE(increment_max, increment_end);
+  }
+}
+
+// vision_model: absolute with a (nearly) exact vision: after ten frames on the encoders alone
+// (the covariance has grown), the fused pose is the measured absolute pose, in x, y, heading
+// and (6-DoF) z and roll; a measurement 2 m off is gated out.
+TEST(Ekf, AbsoluteVisionIsThePoseOfTheCurrentFrame) {
+  const RobotModel robot = Robot();
+  for (const bool planar : {true, false}) {
+    SCOPED_TRACE(FilterName(planar));
+    ParamValues p;
+    p.Set("vision_model", std::string("absolute"));
+    p.Set("vision_sigma_m", 1e-4);
+    p.Set("vision_sigma_rad", 1e-5);
+    auto ekf = Make<Fusion>("ekf", EkfParams(planar, p));
+    FusionInput in;
+    in.robot = &robot;
+    std::vector<WheelOdometrySample> samples;
+    in.odometry = &samples;
+    FusionOutput out;
+    for (int k = 0; k <= 10; ++k) {  // straight, 62.8 mm a frame
+      samples = {{k * kFrameNs, 100 * k, 100 * k}};
+      in.t_ns = k * kFrameNs;
+      in.first_frame = k == 0;
+      out = ekf->Update(in);
+    }
+    // Vision (from the fused pose): 2 cm further and 5 mm left of the encoders, turned 0.005 rad
+    // (and, 6-DoF, 2 mm up, rolled 0.003 rad).
+    const Eigen::Isometry3d before = out.world_from_robot;
+    Eigen::Isometry3d measured = before;
+    measured.translation() +=
+        Eigen::Vector3d(100 * MetersPerTick() + 0.02, 0.005, planar ? 0.0 : 0.002);
+    measured.linear() = (Eigen::AngleAxisd(0.005, Eigen::Vector3d::UnitZ()) *
+                         Eigen::AngleAxisd(planar ? 0.0 : 0.003, Eigen::Vector3d::UnitX()))
+                            .toRotationMatrix();
+    RobotMotionEstimate vision;
+    vision.valid = true;
+    vision.robot_prev_from_robot_cur = before.inverse() * measured;
+    samples = {{11 * kFrameNs, 1100, 1100}};
+    in.t_ns = 11 * kFrameNs;
+    in.first_frame = false;
+    in.vision = &vision;
+    out = ekf->Update(in);
+    EXPECT_TRUE(out.vision_used);
+    EXPECT_LT((out.world_from_robot.translation() - measured.translation()).norm(), 1e-3);
+    EXPECT_LT(
+        Eigen::AngleAxisd(out.world_from_robot.linear().transpose() * measured.linear()).angle(),
+        1e-3);
+    // 2 m off the prediction: refused, the pose is the encoders' prediction from the last one.
+    const Eigen::Isometry3d corrected = out.world_from_robot;
+    vision.robot_prev_from_robot_cur.translation() = Eigen::Vector3d(2.0, 0, 0);
+    samples = {{12 * kFrameNs, 1200, 1200}};
+    in.t_ns = 12 * kFrameNs;
+    const FusionOutput wild = ekf->Update(in);
+    EXPECT_TRUE(wild.vision_rejected);
+    EXPECT_FALSE(wild.vision_used);
+    EXPECT_NEAR((corrected.inverse() * wild.world_from_robot).translation().x(),
+                100 * MetersPerTick(), 1e-3);
+  }
+}
+
 TEST(Ekf, GateRejectsWildVision) {
   RobotMotionEstimate good;
   good.valid = true;

@@ -47,7 +47,8 @@ struct StereoCounts {
   double fm_error_px = 0, bm_error_px = 0;  // sums of |disparity error| over the right answers
 };
 
-// Kim & Kim's stereo step on five frames of a straight run (the pipelines' parameters: ORB 1500,
+// Kim & Kim's stereo step on five frames of a straight run (ORB 1500, the pipelines' count before
+// it was raised to the paper's Table 2 order (3200);
 // the descriptor match over the whole right image kept on the same row within 1 px with ratio 0.8,
 // then an 11 px SAD block match along the row for every feature left unmatched), counted against
 // the renderer's depth.

@@ -45,10 +45,11 @@ struct PairFeatures {
   FeatureSet left, right;
 };
 
-PairFeatures DetectOrb(const cv::Mat& left, const cv::Mat& right) {
+PairFeatures DetectOrb(const cv::Mat& left, const cv::Mat& right, int64_t n_levels = 1) {
   ParamValues p;
   p.Set("n_features", int64_t{800});
-  p.Set("n_levels", int64_t{1});  // single scale: keypoints on integer pixels, exact disparities
+  // Default single scale: keypoints on integer pixels, exact disparities.
+  p.Set("n_levels", n_levels);
   auto orb = Create<Detector>("orb", p);
   PairFeatures f;
   orb->Detect(left, cv::Mat(), 800, &f.left);
@@ -57,8 +58,8 @@ PairFeatures DetectOrb(const cv::Mat& left, const cv::Mat& right) {
 }
 
 int RunRowDescriptor(const ParamValues& params, const cv::Mat& left, const cv::Mat& right,
-                     FeatureSet* matched) {
-  PairFeatures f = DetectOrb(left, right);
+                     FeatureSet* matched, int64_t n_levels = 1) {
+  PairFeatures f = DetectOrb(left, right, n_levels);
   const StereoCalibration calib = RectifiedCalibration();
   StereoFrame frame;
   frame.left = left;
@@ -268,6 +269,45 @@ TEST(RowDescriptor, SubpixelRefinementRecoversAFractionalDisparity) {
   // Quantised keypoints are off by 0.4 px or more on average; refined ones by under 0.1 px.
   EXPECT_GT(raw_error / raw_n, 0.3);
   EXPECT_LT(refined_error / refined_n, 0.1);
+}
+
+// The kim pipelines' ORB (8 levels, scale 1.2): a level-k keypoint sits on a 1.2^k px grid, so
+// a pair's keypoint disparity can be off by 1.8 px and more. Before, the refinement searched
+// +-2 px, accepted changes up to 1 px, and a pair it could not refine kept its quantised
+// disparity: such points stay at one depth while the camera approaches and dragged ICP against
+// the map to 3.15 m of the 4 m synthetic straight run. Now every pair that is kept is refined,
+// and a fifth as many are off by more than 0.3 px.
+TEST(RowDescriptor, NoPairKeepsAQuantisedDisparityOnAPyramid) {
+  cv::Mat left, right;
+  PlanePair(0, 0, &left, &right);
+  const cv::Mat shift = (cv::Mat_<double>(2, 3) << 1, 0, -12.4, 0, 1, 0);
+  cv::warpAffine(left, right, shift, left.size(), cv::INTER_LANCZOS4, cv::BORDER_REFLECT);
+  auto off = [&](const ParamValues& p, int* n) {
+    FeatureSet out;
+    RunRowDescriptor(p, left, right, &out, 8);
+    int bad = 0;
+    *n = 0;
+    for (const Feature& f : out.features) {
+      if (!f.has_right || f.left.x < 40) continue;  // away from the warp's reflected border
+      ++*n;
+      bad += std::abs(f.disparity_px - 12.4) > 0.3;
+    }
+    return bad;
+  };
+  int n_now = 0, n_before = 0;
+  const int bad_now = off(ParamValues{}, &n_now);
+  ParamValues before;
+  before.Set("subpixel_radius_px", int64_t{2});
+  before.Set("max_subpixel_change_px", 1.0);
+  before.Set("keep_unrefined", true);
+  const int bad_before = off(before, &n_before);
+  ASSERT_GT(n_now, 100);
+  // Measured: 15 of 563 pairs off by more than 0.3 px now (refined onto a wrong minimum, not
+  // quantised), 78 of 564 before.
+  EXPECT_LT(bad_now, n_now / 25) << bad_now << " of " << n_now << " pairs off by more than 0.3 px";
+  EXPECT_GT(bad_before, 4 * bad_now) << bad_before << " of " << n_before << " before";
+  // The wider search refines most pairs the old one gave up on: few are lost.
+  EXPECT_GT(n_now, 0.9 * (n_before - bad_before));
 }
 
 TEST(RowDescriptor, RejectsPairsOffTheRow) {

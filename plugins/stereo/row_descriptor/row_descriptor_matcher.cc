@@ -124,12 +124,14 @@ class RowDescriptorMatcher : public StereoMatcher {
       f.origin = FeatureOrigin::kStereoMatched;
       // Keypoint positions are quantised to their pyramid level's grid; refine pairs on the same
       // row (within a pixel) to sub-pixel disparity, keeping right.x = left.x - disparity.
-      if (!o_.subpixel || input.frame == nullptr) continue;
-      const bool refined =
-          std::abs(f.right.y - f.left.y) <= 1.0f &&
-          RefineDisparitySubpixel(input.frame->left, input.frame->right, f.left, &f.disparity_px,
-                                  /*half_window_px=*/4, o_.subpixel_radius_px,
-                                  o_.max_subpixel_change_px);
+      // (A pair off the row, possible with max_row_diff_px > 1, has no row to refine along and
+      // keeps the keypoints' disparity.)
+      if (!o_.subpixel || input.frame == nullptr || std::abs(f.right.y - f.left.y) > 1.0f) {
+        continue;
+      }
+      const bool refined = RefineDisparitySubpixel(
+          input.frame->left, input.frame->right, f.left, &f.disparity_px,
+          /*half_window_px=*/4, o_.subpixel_radius_px, o_.max_subpixel_change_px);
       if (refined) {
         f.right.x = f.left.x - f.disparity_px;
         f.disparity_px = f.left.x - f.right.x;  // exactly, after float rounding
