@@ -136,7 +136,9 @@ double ColumnMean(const std::string& frames_csv, const std::string& column) {
 }
 
 // The feature-map paper's claims on its kind of experiment: the robot drives straight 2 m
-// (50 frames) with slipping, mis-scaled encoders; three seeds are three experiments.
+// (50 frames) with the paper's encoder faults (over-counting by 14-23 % on seeds 1-3, a few mm
+// across); three seeds are three experiments. The kim pipelines are the paper's model (ICP
+// against the map from the fused pose, the absolute position in the EKF).
 TEST(EndToEnd, FeatureMapPaperRelationsOnStraightRuns) {
   double enc_sum = 0, fm_sum = 0, prop_sum = 0;
   for (int seed : {1, 2, 3}) {
@@ -149,10 +151,10 @@ TEST(EndToEnd, FeatureMapPaperRelationsOnStraightRuns) {
     }
     // Recovering unmatched features by block matching keeps far more stereo points. The paper
     // reports 6-7x on its indoor scenes. Its feature matching (descriptor matching over the whole
-    // image, then the same-row condition: row_descriptor's `search: global`) keeps about 55 % of
-    // the features here, so the recovery adds 1.7-2.0x (measured over five seeds); on KITTI 06 it
-    // keeps a quarter and the ratio passes 3x (FeatureMapPaperRelationsOnKitti06). Why, and that
-    // the recovered points are right (against the rendered depth):
+    // image, then the same-row condition: row_descriptor's `search: global`) keeps about half of
+    // the 3200 ORB features here (1591-1693 a frame), the proposed chain 2992-3111 (1.8-1.9x); on
+    // KITTI 06 it keeps a quarter and the ratio passes 3x (FeatureMapPaperRelationsOnKitti06).
+    // Why, and that the recovered points are right (against the rendered depth):
     // FeatureMapPaperStereo.BlockMatchingRecoversCorrectPointsOnStraightRuns.
     const double fm = ColumnMean(dirs["kim-feature-matching"] + "/frames.csv", "matched");
     const double prop = ColumnMean(dirs["kim-proposed"] + "/frames.csv", "matched");
@@ -168,12 +170,14 @@ TEST(EndToEnd, FeatureMapPaperRelationsOnStraightRuns) {
     };
     const double e_fm = rmse("kim-feature-matching"), e_prop = rmse("kim-proposed");
     const double e_enc = rmse("encoder-only");
-    // Fusing vision beats the encoders alone on every experiment (measured 0.032/0.020/0.020 m
-    // against 0.037/0.059/0.048 m): the encoders slip and are mis-scaled, vision corrects the
-    // heading. The EKF leans on the encoders for the translation (its vision noise is ICP's real
-    // error, see the pipelines), so the two vision variants end close: the proposed method is no
-    // worse than feature matching on any experiment (measured 0.4-2.5 % better) and better over
-    // all three.
+    std::printf(
+        "seed %d: encoder %.4f, feature matching %.4f, proposed %.4f m; matched %.0f, %.0f\n", seed,
+        e_enc, e_fm, e_prop, fm, prop);
+    // Fusing vision beats the encoders alone on every experiment (measured 0.013-0.026 m against
+    // 0.18-0.26 m): the map corrects the encoders' over-counting. The paper's second claim, the
+    // proposed method no worse than feature matching on any experiment, does not hold on seed 1
+    // (measured 0.0164 against 0.0132 m; seeds 2 and 3: 0.0117 against 0.0137, 0.0228 against
+    // 0.0257 m); over all three it holds.
     EXPECT_LT(e_prop, e_enc) << "seed " << seed;
     EXPECT_LT(e_prop, 1.02 * e_fm) << "seed " << seed;
     enc_sum += e_enc;
