@@ -60,10 +60,11 @@ TEST(NativeSourcePlugin, ReplaysAGeneratedSequence) {
     }
     if (n > 0) {
       // 5 encoder samples per 10 Hz frame; their motion is the frame-to-frame motion of the
-      // ground truth within the encoder errors of this seed (a few percent of 4 cm).
+      // ground truth (4 cm) scaled by this seed's encoder over-count (the feature-map paper's
+      // experiment 5: 548 mm over the 4 m run, 13.7 %), within the counting noise.
       EXPECT_EQ(frame.odometry.size(), 5u);
       const Eigen::Isometry3d motion = IntegrateOdometry(*info.robot, last, frame.odometry);
-      EXPECT_NEAR(motion.translation().x(), 0.04, 0.004);
+      EXPECT_NEAR(motion.translation().x(), 0.04 * (1 + o.scale_error), 0.002);
     }
     if (!frame.odometry.empty()) last = frame.odometry.back();
     prev_t = frame.frame.t_ns;
