@@ -22,6 +22,11 @@
 //     cpus_per_task: 2                #   sbatch --cpus-per-task
 //     max_running: 50                 #   runs at the same time (sbatch --array=...%50)
 //     sbatch_flags: [ "--qos=normal" ]   # more sbatch options, each "--name" or "--name=value"
+//   paper_figures:                    # optional: a paper's own published figures, printed
+//     source: "Kim & Kim, Table 1"    #   beside ours in the paper's tables (never measured)
+//     values:                         #   one entry per (table, sequence, variant)
+//       - { table: paper_axis_errors, sequence: "Experiment 1", variant: Encoder,
+//           x_average: 669, x_max: 903, x_rmse: 200, y_average: -3, y_max: 1, y_rmse: 1 }
 //
 // Errors are collected like pipeline errors (host/pipeline_config.h): every diagnostic names
 // file:line:column and the dotted key ("sequences[2].label"); the errors of a variant's pipeline
@@ -109,6 +114,29 @@ struct SlurmExecutorOptions {
   std::vector<std::string> sbatch_flags;
 };
 
+// One entry of paper_figures.values: the figures a paper prints for one (table, sequence,
+// variant) cell group. The keys a table takes are PaperFigureKeys(table).
+struct PaperFigure {
+  ExperimentTable table = ExperimentTable::kPaperAxisErrors;
+  std::string sequence;  // a sequence label of the experiment
+  std::string variant;   // a variant label of the experiment
+  std::map<std::string, double> values;
+  SourcePosition where;
+};
+
+struct PaperFigures {
+  std::string source;  // which paper and table(s) they come from (required with values)
+  std::vector<PaperFigure> values;
+  // The entry for (table, sequence label, variant label), or null.
+  const PaperFigure* Find(ExperimentTable table, const std::string& sequence,
+                          const std::string& variant) const;
+};
+
+// The value keys paper_figures accepts for `table`: paper_axis_errors: x_average, x_max,
+// x_rmse, y_average, y_max, y_rmse (mm, the paper's Table 1: Max is the signed maximum);
+// feature_counts: points_per_frame. Empty for a table that shows no paper figures.
+std::vector<std::string> PaperFigureKeys(ExperimentTable table);
+
 struct ExperimentConfig {
   std::string file;
   std::string name;
@@ -124,13 +152,18 @@ struct ExperimentConfig {
   std::map<ExperimentTable, PaperValues> paper_values;
   ExperimentExecutor executor = ExperimentExecutor::kLocal;
   SlurmExecutorOptions slurm;
+  // A paper's own figures keyed by (table, sequence, variant) (key paper_figures; empty when
+  // absent), placed beside ours in the paper's tables.
+  PaperFigures paper_figures;
 };
 
 // Parses and validates `path`: top-level keys name (string, required), description (string),
 // sequences and variants (required, non-empty sequences), tables (a sequence of table names,
-// each once), repeats (integer >= 1), render (bool), executor (local or slurm), slurm (a mapping
-// of the keys above: strings without spaces, positive numbers, a list of "--flag[=value]");
-// unknown keys are errors. Every pipeline is
+// each once), repeats (integer >= 1), render (bool), paper_values (above), paper_figures
+// (source: string, values: a list of {table, sequence, variant, <PaperFigureKeys(table)>:
+// number}, each (table, sequence, variant) once, labels of this experiment), executor (local
+// or slurm), slurm (a mapping of the keys above: strings without spaces, positive numbers, a
+// list of "--flag[=value]"); unknown keys are errors. Every pipeline is
 // loaded (LoadPipeline) and every dataset spec parsed (ParseDatasetSpec) against `catalog`; their
 // errors are reported at the entry's position. Labels must be unique, also as folder names.
 // Throws ConfigError with every diagnostic, or Error(kConfig) when the file cannot be read.
