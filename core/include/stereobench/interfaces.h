@@ -86,7 +86,7 @@ struct SourceFrame {
 class Source : public Plugin {
  public:
   static constexpr uint32_t kKind = SB_KIND_SOURCE;
-  static constexpr uint32_t kInterfaceVersion = 2;
+  static constexpr uint32_t kInterfaceVersion = 3;  // 3: SourceFrame::left_depth_gt
 
   // Opens the sequence at `location` (the part of a dataset spec after "name:"; for
   // "kitti:/data/sequences/06" it is "/data/sequences/06"). Throws stereobench::Error with the
@@ -132,7 +132,7 @@ struct StereoInput {
 class StereoMatcher : public Plugin {
  public:
   static constexpr uint32_t kKind = SB_KIND_STEREO;
-  static constexpr uint32_t kInterfaceVersion = 2;
+  static constexpr uint32_t kInterfaceVersion = 3;  // 3: StereoInput::cam_prev_from_cam_cur_prior
 
   // For every feature of `left` that has no right correspondence yet (has_right == false), tries
   // to find one. On success sets right, has_right, disparity_px and origin (kStereoMatched or
@@ -187,7 +187,7 @@ struct EstimatorInput {
 class Estimator : public Plugin {
  public:
   static constexpr uint32_t kKind = SB_KIND_ESTIMATOR;
-  static constexpr uint32_t kInterfaceVersion = 2;
+  static constexpr uint32_t kInterfaceVersion = 3;  // 3: EstimatorInput::cam_first_from_cam_prev_fused
 
   // Estimates the camera motion from the previous frame to this one. Called on every frame,
   // including the first (where it returns invalid, or initialises a map). Returns an estimate
