@@ -32,8 +32,8 @@ constexpr std::array<const char*, 10> kTableNames = {"paper_axis_errors",
                                                      "thesis_features"};
 
 constexpr std::array<const char*, 11> kTopLevelKeys = {
-    "name",    "description", "sequences",     "variants", "tables", "repeats",
-    "render",  "paper_values", "paper_figures", "executor", "slurm"};
+    "name",   "description",  "sequences",     "variants", "tables", "repeats",
+    "render", "paper_values", "paper_figures", "executor", "slurm"};
 
 constexpr std::array<const char*, 7> kSlurmKeys = {"partition",   "account",       "time_limit_s",
                                                    "memory_mb",   "cpus_per_task", "max_running",

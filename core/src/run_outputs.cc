@@ -66,10 +66,9 @@ std::string UtcNow() {
 
 const std::vector<std::string>& RunFolderFiles() {
   static const std::vector<std::string> files = {
-      kManifest,       kTrajectoryTum,    kTrajectoryKitti,  kTrajectoryRobot,
-      kGroundtruthTum, kGroundtruthKitti, kGroundtruthRobot, kFramesCsv,
-      kMapPointsCsv,   kMapPly,           kMapPcd,           kFeatureTruthCsv,
-      kMetricsJson};
+      kManifest,         kTrajectoryTum,    kTrajectoryKitti, kTrajectoryRobot, kGroundtruthTum,
+      kGroundtruthKitti, kGroundtruthRobot, kFramesCsv,       kMapPointsCsv,    kMapPly,
+      kMapPcd,           kFeatureTruthCsv,  kMetricsJson};
   return files;
 }
 

@@ -187,7 +187,8 @@ struct EstimatorInput {
 class Estimator : public Plugin {
  public:
   static constexpr uint32_t kKind = SB_KIND_ESTIMATOR;
-  static constexpr uint32_t kInterfaceVersion = 3;  // 3: EstimatorInput::cam_first_from_cam_prev_fused
+  static constexpr uint32_t kInterfaceVersion =
+      3;  // 3: EstimatorInput::cam_first_from_cam_prev_fused
 
   // Estimates the camera motion from the previous frame to this one. Called on every frame,
   // including the first (where it returns invalid, or initialises a map). Returns an estimate
