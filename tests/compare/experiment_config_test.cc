@@ -414,7 +414,8 @@ TEST(ExperimentConfig, SafeFolderNames) {
 }
 
 TEST(ExperimentConfig, ShippedExperimentsValidate) {
-  for (const char* name : {"kim-table1", "kim-scenes", "thesis-lab-wall", "kitti-06"}) {
+  for (const char* name :
+       {"kim-table1", "kim-scenes", "thesis-lab-wall", "kitti-06", "stereo-vo"}) {
     const std::string path =
         std::string(SB_SOURCE_DIR) + "/pipelines/experiments/" + name + ".yaml";
     ExperimentConfig e;
