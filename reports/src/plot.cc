@@ -303,7 +303,12 @@ void DrawFrame(cairo_t* cr, const PlotFrame& f, const PlotOptions& o,
   }
   SetColor(cr, kInk);
   if (!o.title.empty()) {
+    // A title wider than the figure is set smaller instead of being cut at both edges.
     Font(cr, 1.2 * fs, true);
+    cairo_text_extents_t e;
+    cairo_text_extents(cr, o.title.c_str(), &e);
+    const double room = o.width_px - 16.0;
+    if (e.x_advance > room) Font(cr, 1.2 * fs * room / e.x_advance, true);
     Text(cr, o.title, o.width_px / 2.0, 8 + 1.2 * fs, 0.5, 0.0);
   }
   Font(cr, 1.1 * fs);

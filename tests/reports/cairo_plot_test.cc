@@ -35,6 +35,24 @@ int CountColor(const cv::Mat& img, const cv::Rect& r, const cv::Scalar& c, int t
   return n;
 }
 
+// kim-table1's error plots had titles ("Translation error, Experiment 1 (no alignment beyond the
+// common start)") cut at both edges of the figure: a long title is set smaller to fit.
+TEST(CairoPlot, ALongTitleFitsTheFigure) {
+  PlotOptions o;
+  o.title = "Translation error, Experiment 1 (no alignment beyond the common start), and more";
+  o.y_from_zero = true;
+  LinePlot plot(o);
+  plot.AddSeries({"a", {0, 10}, {0, 1}, cv::Scalar(30, 30, 220), 2});
+  const cv::Mat img = plot.Render();
+  const PlotFrame f = plot.Layout();
+  // Dark title pixels above the data area, none in the outermost 4 px columns.
+  const cv::Scalar ink(0, 0, 0);
+  const int band = std::max(1, f.area.y - 2);
+  EXPECT_GT(CountColor(img, cv::Rect(0, 0, img.cols, band), ink, 90), 50);
+  EXPECT_EQ(CountColor(img, cv::Rect(0, 0, 4, band), ink, 90), 0);
+  EXPECT_EQ(CountColor(img, cv::Rect(img.cols - 4, 0, 4, band), ink, 90), 0);
+}
+
 // The Encoder curve of kim-table1 ended under the opaque legend in the plot area's top-right
 // corner: the legend now stands beside the area, and a curve through that corner stays visible.
 TEST(CairoPlot, LegendStandsOutsideTheDataAndHidesNoCurve) {
