@@ -3,6 +3,7 @@
 #include "stereobench/host/metrics.h"
 #include "stereobench/host/trajectory_io.h"
 #include "tests/common/run_command.h"
+#include "tests/compare/compare_support.h"
 
 #include <gtest/gtest.h>
 
@@ -26,11 +27,12 @@ namespace {
 namespace fs = std::filesystem;
 
 using Result = ::stereobench::test::CommandResult;
-
-std::string BuildDir() {
-  const char* build = std::getenv("STEREOBENCH_BUILD_DIR");
-  return build ? build : SB_BINARY_DIR;
-}
+using compare_test::BuildDir;
+using compare_test::Count;
+using compare_test::CsvTable;
+using compare_test::FreshDir;
+using compare_test::Slurp;
+using compare_test::SplitCsv;
 
 // `stereobench ARGS` with the synthetic cache of the build tree; exit code and combined output.
 Result Stereobench(const std::string& args) {
@@ -38,55 +40,12 @@ Result Stereobench(const std::string& args) {
                                          BuildDir() + "/cache " STEREOBENCH_BINARY " " + args);
 }
 
-std::string Slurp(const std::string& path) {
-  std::ifstream in(path);
-  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
-}
-
-std::string FreshDir(const std::string& name) {
-  const std::string dir = BuildDir() + "/tests/compare_out/" + name;
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  return dir;
-}
-
-size_t Count(const std::string& text, const std::string& what) {
-  size_t n = 0;
-  for (size_t p = text.find(what); p != std::string::npos; p = text.find(what, p + 1)) ++n;
-  return n;
-}
-
-std::vector<std::string> SplitCsv(const std::string& line) {
-  std::vector<std::string> out;
-  std::stringstream ss(line);
-  std::string cell;
-  while (std::getline(ss, cell, ',')) out.push_back(cell);
-  if (!line.empty() && line.back() == ',') out.push_back("");
-  return out;
-}
-
-// The CSV rows of the table titled `title` in tables.csv (tables are separated by "# title").
-std::vector<std::vector<std::string>> CsvTable(const std::string& csv, const std::string& title) {
-  std::vector<std::vector<std::string>> rows;
-  std::stringstream ss(csv);
-  std::string line;
-  bool in_table = false;
-  while (std::getline(ss, line)) {
-    if (line.rfind("# ", 0) == 0 && line.find("Units:") == std::string::npos) {
-      in_table = line == "# " + title;
-      continue;
-    }
-    if (in_table && !line.empty() && line[0] != '#') rows.push_back(SplitCsv(line));
-  }
-  return rows;
-}
-
 // 15 frames at 320x240 of the straight run: 0.56 m in 1.4 s.
 constexpr const char* kSeq1 = "synthetic:straight?seed=1&frames=15&width=320&height=240";
 constexpr const char* kSeq2 = "synthetic:straight?seed=2&frames=15&width=320&height=240";
 
 TEST(CompareCommand, ReportHoldsTheSameNumbersEverywhereAndARerunSkipsEveryRun) {
-  const std::string dir = FreshDir("two_variants");
+  const std::string dir = FreshDir("compare_out", "two_variants");
   const std::string out = dir + "/out";
   std::ofstream(dir + "/e.yaml") << "name: e2e\n"
                                  << "sequences:\n"
@@ -176,7 +135,7 @@ TEST(CompareCommand, ReportHoldsTheSameNumbersEverywhereAndARerunSkipsEveryRun) 
 }
 
 TEST(CompareCommand, CrashedAndHungRunsFailWithTheirReasonAndTheSweepGoesOn) {
-  const std::string dir = FreshDir("crash");
+  const std::string dir = FreshDir("compare_out", "crash");
   const std::string out = dir + "/out";
   std::ofstream(dir + "/e.yaml") << "name: crash\n"
                                  << "sequences: [ { spec: \"" << kSeq1 << "\", label: s1 } ]\n"
@@ -241,7 +200,7 @@ TEST(CompareCommand, CrashedAndHungRunsFailWithTheirReasonAndTheSweepGoesOn) {
 // timeout would, and the report names the frame and the plugin; a run whose frames are all
 // quicker than the limit is not touched.
 TEST(CompareCommand, FrameTimeoutStopsAHungPluginAndNamesIt) {
-  const std::string dir = FreshDir("frame-timeout");
+  const std::string dir = FreshDir("compare_out", "frame-timeout");
   const std::string out = dir + "/out";
   std::ofstream(dir + "/e.yaml") << "name: frame-timeout\n"
                                  << "sequences: [ { spec: \"" << kSeq1 << "\", label: s1 } ]\n"
@@ -270,7 +229,7 @@ TEST(CompareCommand, FrameTimeoutStopsAHungPluginAndNamesIt) {
 }
 
 TEST(CompareCommand, RepeatsGiveMeanAndStdAndRendersAreEmbedded) {
-  const std::string dir = FreshDir("repeats");
+  const std::string dir = FreshDir("compare_out", "repeats");
   const std::string out = dir + "/out";
   std::ofstream(dir + "/e.yaml") << "name: repeats\n"
                                  << "sequences: [ { spec: \"" << kSeq1 << "\", label: s1 } ]\n"
@@ -310,7 +269,7 @@ TEST(CompareCommand, RepeatsGiveMeanAndStdAndRendersAreEmbedded) {
 // sweep (a lock on DIR/compare.lock); a second is refused before it runs anything, exit 2, with a
 // message naming the holder, and has the folder once the holder has ended, however it ended.
 TEST(CompareCommand, SecondCompareIntoABusyFolderIsRefusedAndNamesTheHolder) {
-  const std::string dir = FreshDir("lock");
+  const std::string dir = FreshDir("compare_out", "lock");
   const std::string out = dir + "/out";
   std::ofstream(dir + "/a.yaml") << "name: lock-a\n"
                                  << "sequences: [ { spec: \"" << kSeq1 << "\", label: s1 } ]\n"
@@ -366,7 +325,7 @@ TEST(CompareCommand, SecondCompareIntoABusyFolderIsRefusedAndNamesTheHolder) {
 
 TEST(CompareCommand, ExperimentErrorsExitWith2AndTheirPositions) {
   const Result r = Stereobench("compare tests/compare/fixtures/errors.yaml --out " +
-                               FreshDir("errors") + "/out");
+                               FreshDir("compare_out", "errors") + "/out");
   EXPECT_EQ(r.exit_code, 2) << r.output;
   EXPECT_NE(r.output.find("tests/compare/fixtures/errors.yaml:14:1: tabels: unknown key; did you "
                           "mean 'tables'?"),

@@ -4,6 +4,7 @@
 // error, every image decoded, every WebGL view drawn, a screenshot kept).
 #include "stereobench/host/trajectory_io.h"
 #include "tests/common/run_command.h"
+#include "tests/compare/compare_support.h"
 
 #include <gtest/gtest.h>
 #include <opencv2/imgcodecs.hpp>
@@ -26,62 +27,15 @@ namespace {
 namespace fs = std::filesystem;
 using json = nlohmann::json;
 using Result = ::stereobench::test::CommandResult;
-
-std::string BuildDir() {
-  const char* build = std::getenv("STEREOBENCH_BUILD_DIR");
-  return build ? build : SB_BINARY_DIR;
-}
+using compare_test::BuildDir;
+using compare_test::Count;
+using compare_test::CsvTable;
+using compare_test::Slurp;
+using compare_test::SplitCsv;
 
 Result Stereobench(const std::string& args) {
   return ::stereobench::test::RunCommand("cd " SB_SOURCE_DIR " && STEREOBENCH_CACHE_DIR=" +
                                          BuildDir() + "/cache " STEREOBENCH_BINARY " " + args);
-}
-
-std::string Slurp(const std::string& path) {
-  std::ifstream in(path);
-  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
-}
-
-// RFC 4180 fields (quoted fields with "" for a quote).
-std::vector<std::string> SplitCsv(const std::string& line) {
-  std::vector<std::string> out(1);
-  bool quoted = false;
-  for (size_t i = 0; i < line.size(); ++i) {
-    const char c = line[i];
-    if (quoted) {
-      if (c == '"' && i + 1 < line.size() && line[i + 1] == '"') {
-        out.back() += '"';
-        ++i;
-      } else if (c == '"') {
-        quoted = false;
-      } else {
-        out.back() += c;
-      }
-    } else if (c == '"') {
-      quoted = true;
-    } else if (c == ',') {
-      out.emplace_back();
-    } else {
-      out.back() += c;
-    }
-  }
-  return out;
-}
-
-// The rows of the table titled `title` in tables.csv (tables are separated by "# title").
-std::vector<std::vector<std::string>> CsvTable(const std::string& csv, const std::string& title) {
-  std::vector<std::vector<std::string>> rows;
-  std::stringstream ss(csv);
-  std::string line;
-  bool in_table = false;
-  while (std::getline(ss, line)) {
-    if (line.rfind("# ", 0) == 0 && line.find("Units:") == std::string::npos) {
-      in_table = line == "# " + title;
-      continue;
-    }
-    if (in_table && !line.empty() && line[0] != '#') rows.push_back(SplitCsv(line));
-  }
-  return rows;
 }
 
 constexpr const char* kSeq1 = "synthetic:straight?seed=1&frames=15&width=320&height=240";
@@ -128,12 +82,6 @@ void NotesAreSortedBySequence() {
     EXPECT_GT(at, last) << note;
     last = at;
   }
-}
-
-size_t Count(const std::string& text, const std::string& what) {
-  size_t n = 0;
-  for (size_t p = text.find(what); p != std::string::npos; p = text.find(what, p + 1)) ++n;
-  return n;
 }
 
 void ExpectSame(const json& ours, const json& eval, const std::string& what) {

@@ -9,6 +9,7 @@
 #include "stereobench/host/experiment_config.h"
 #include "stereobench/host/loader.h"
 #include "tests/common/run_command.h"
+#include "tests/compare/compare_support.h"
 
 #include <gtest/gtest.h>
 
@@ -28,29 +29,10 @@ namespace {
 namespace fs = std::filesystem;
 
 using Result = ::stereobench::test::CommandResult;
-
-std::string BuildDir() {
-  const char* build = std::getenv("STEREOBENCH_BUILD_DIR");
-  return build ? build : SB_BINARY_DIR;
-}
-
-std::string Slurp(const std::string& path) {
-  std::ifstream in(path);
-  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
-}
-
-std::string FreshDir(const std::string& name) {
-  const std::string dir = BuildDir() + "/tests/slurm_out/" + name;
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  return dir;
-}
-
-size_t Count(const std::string& text, const std::string& what) {
-  size_t n = 0;
-  for (size_t p = text.find(what); p != std::string::npos; p = text.find(what, p + 1)) ++n;
-  return n;
-}
+using compare_test::BuildDir;
+using compare_test::Count;
+using compare_test::FreshDir;
+using compare_test::Slurp;
 
 // The cluster's configuration: $SLURM_CONF, else the one .ci/slurm-cluster.sh writes by default.
 std::string SlurmConf() {
@@ -152,7 +134,7 @@ TEST(SlurmStates, SacctAndScontrolOutputGiveOneStatePerTask) {
 }
 
 TEST(SlurmSubmission, ScriptMapsTheLimitsAndEachTaskRunsTheLocalExecutorsChild) {
-  const std::string dir = FreshDir("script");
+  const std::string dir = FreshDir("slurm_out", "script");
   std::ofstream(dir + "/e.yaml") << "name: script test\n"
                                  << "sequences: [ { spec: \"" << kSeq1 << "\", label: s1 } ]\n"
                                  << "variants:\n"
@@ -223,7 +205,7 @@ TEST(SlurmSubmission, ScriptMapsTheLimitsAndEachTaskRunsTheLocalExecutorsChild) 
 }
 
 TEST(SlurmCompare, DryRunPrintsTheScriptAndWritesNothing) {
-  const std::string dir = FreshDir("dry-run");
+  const std::string dir = FreshDir("slurm_out", "dry-run");
   std::ofstream(dir + "/e.yaml") << "name: dry\n"
                                  << "sequences: [ { spec: \"" << kSeq1 << "\", label: s1 } ]\n"
                                  << "variants: [ " SB_SOURCE_DIR "/pipelines/encoder-only.yaml ]\n";
@@ -249,7 +231,7 @@ TEST(SlurmCompare, DryRunPrintsTheScriptAndWritesNothing) {
 // complete and submits nothing.
 TEST(SlurmCompare, GivesTheSameTablesAsTheLocalExecutorAndARerunSkipsEveryRun) {
   REQUIRE_SLURM_CLUSTER();
-  const std::string dir = FreshDir("same-tables");
+  const std::string dir = FreshDir("slurm_out", "same-tables");
   std::ofstream(dir + "/e.yaml") << "name: same-tables\n"
                                  << "sequences:\n"
                                  << "  - { spec: \"" << kSeq1 << "\", label: s1 }\n"
@@ -302,7 +284,7 @@ std::string TaskOf(const std::string& out, const std::string& run_dir) {
 
 TEST(SlurmCompare, ACancelledTaskIsReportedCancelledAndRerunByTheNextInvocation) {
   REQUIRE_SLURM_CLUSTER();
-  const std::string dir = FreshDir("cancel");
+  const std::string dir = FreshDir("slurm_out", "cancel");
   const std::string out = dir + "/out";
   const std::string release = dir + "/release";
   // The run waits at its frame 3 until `release` exists.
@@ -374,7 +356,7 @@ TEST(SlurmCompare, ATaskOverItsMemoryIsReportedOutOfMemory) {
   // OUT_OF_MEMORY; where memory is only polled (OverMemoryKill) slurmstepd kills it, Slurm says
   // FAILED, and compare reads the reason from the task's log.
   const bool cgroup = Slurp(SlurmConf()).find("TaskPlugin=task/cgroup") != std::string::npos;
-  const std::string dir = FreshDir("memory");
+  const std::string dir = FreshDir("slurm_out", "memory");
   const std::string out = dir + "/out";
   std::ofstream(dir + "/alloc.yaml")
       << "name: alloc\n"
