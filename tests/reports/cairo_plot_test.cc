@@ -221,13 +221,15 @@ TEST(ResultsCsv, UnitsAndQuoting) {
 
 std::vector<uint8_t> Base64Decode(const std::string& in) {
   std::vector<uint8_t> out;
-  int val = 0, bits = -8;
+  static const char* const kAlphabet =
+      "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+  // Unsigned and masked to the bits still to be emitted: no shift overflows (UBSan).
+  uint32_t val = 0;
+  int bits = -8;
   for (char c : in) {
-    const char* p =
-        std::strchr("ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/", c);
+    const char* p = std::strchr(kAlphabet, c);
     if (c == '=' || p == nullptr || c == '\0') break;
-    val = (val << 6) +
-          static_cast<int>(p - "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/");
+    val = ((val << 6) | static_cast<uint32_t>(p - kAlphabet)) & 0xFFFFFFu;
     bits += 6;
     if (bits >= 0) {
       out.push_back(static_cast<uint8_t>((val >> bits) & 0xFF));
