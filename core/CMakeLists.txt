@@ -32,7 +32,7 @@ set_source_files_properties(${CMAKE_BINARY_DIR}/generated/git_revision.h PROPERT
 stereobench_target_defaults(stereobench)
 target_include_directories(stereobench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/app ${CMAKE_BINARY_DIR}/generated)
 target_link_libraries(stereobench PRIVATE stereobench_core stereobench_datasets stereobench_reports
-  yaml-cpp opencv_imgcodecs Threads::Threads)
+  yaml-cpp nlohmann_json::nlohmann_json opencv_imgcodecs Threads::Threads)
 target_compile_definitions(stereobench PRIVATE STEREOBENCH_VERSION="${PROJECT_VERSION}")
 
 install(TARGETS stereobench_core stereobench

@@ -13,10 +13,12 @@
 #include <opencv2/core.hpp>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <functional>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <unistd.h>
 #include <vector>
@@ -159,24 +161,32 @@ int CmdBench(const Args& args) {
   const double rss_mb = PeakRssKb() / 1024.0;
 
   if (json) {
-    std::printf(
-        "{\n  \"pipeline\": \"%s\",\n  \"dataset\": \"%s\",\n  \"repeat\": %lld,\n"
-        "  \"frames\": %lld,\n  \"threads\": %lld,\n  \"prefetch\": %lld,\n"
-        "  \"stages_ms\": {\n",
-        pipeline.name.c_str(), CanonicalDatasetSpec(dataset).c_str(),
-        static_cast<long long>(repeat), static_cast<long long>(frames),
-        static_cast<long long>(threads), static_cast<long long>(prefetch));
+    // nlohmann/json escapes what the names and the CPU string hold (quotes, backslashes,
+    // control characters).
+    // Figures to 4 decimals, as printed before (nlohmann writes the shortest exact form).
+    auto r4 = [](double v) { return std::round(v * 1e4) / 1e4; };
+    nlohmann::ordered_json j;
+    j["pipeline"] = pipeline.name;
+    j["dataset"] = CanonicalDatasetSpec(dataset);
+    j["repeat"] = repeat;
+    j["frames"] = frames;
+    j["threads"] = threads;
+    j["prefetch"] = prefetch;
+    nlohmann::ordered_json stage_ms = nlohmann::ordered_json::object();
     for (size_t i = 0; i < stages.size(); ++i) {
-      std::printf(
-          "    \"%s\": {\"median\": %.4f, \"p90\": %.4f, \"max\": %.4f, \"mean\": %.4f}%s\n",
-          stages[i].name, stats[i].median, stats[i].p90, stats[i].max, stats[i].mean,
-          i + 1 < stages.size() ? "," : "");
+      stage_ms[stages[i].name] = {{"median", r4(stats[i].median)},
+                                  {"p90", r4(stats[i].p90)},
+                                  {"max", r4(stats[i].max)},
+                                  {"mean", r4(stats[i].mean)}};
     }
-    std::printf(
-        "  },\n  \"wall_s\": %.4f,\n  \"fps\": %.3f,\n  \"process_fps\": %.3f,\n"
-        "  \"peak_rss_mb\": %.1f,\n  \"ate_rmse_m\": %s,\n  \"cpu\": \"%s\"\n}\n",
-        wall_s, fps, process_fps, rss_mb,
-        ate ? std::to_string(ate->translation_m.rmse).c_str() : "null", CpuDescription().c_str());
+    j["stages_ms"] = std::move(stage_ms);
+    j["wall_s"] = r4(wall_s);
+    j["fps"] = std::round(fps * 1e3) / 1e3;
+    j["process_fps"] = std::round(process_fps * 1e3) / 1e3;
+    j["peak_rss_mb"] = std::round(rss_mb * 10) / 10;
+    j["ate_rmse_m"] = ate ? nlohmann::ordered_json(ate->translation_m.rmse) : nullptr;
+    j["cpu"] = CpuDescription();
+    std::printf("%s\n", j.dump(2).c_str());
     return 0;
   }
   std::printf(

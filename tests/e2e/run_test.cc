@@ -80,6 +80,30 @@ TEST(EndToEnd, FirstSliceTracksTheStraightRun) {
   EXPECT_GE(vision_used, 55);
 }
 
+// `bench --json` printed names by hand: a pipeline name with a quote and a backslash gave JSON
+// that no parser reads. Every field parses, and the name comes back as written.
+TEST(EndToEnd, BenchJsonIsValidForAnyPipelineName) {
+  const std::string dir = OutDir("bench-json");
+  fs::create_directories(dir);
+  const std::string name = "q\"uote\\d";
+  const std::string pipeline = dir + "/p.yaml";
+  {
+    std::ofstream f(pipeline);
+    f << "name: 'q\"uote\\d'\nfusion: { plugin: dead_reckoning, source: encoders }\n";
+  }
+  const Result r = Stereobench("bench " + pipeline + " --dataset " + std::string(kDataset) +
+                               " --max-frames 5 --out " + dir + "/runs --json");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const size_t open = r.output.find('{'), close = r.output.rfind('}');
+  ASSERT_NE(open, std::string::npos) << r.output;
+  YAML::Node j;  // JSON is YAML
+  ASSERT_NO_THROW(j = YAML::Load(r.output.substr(open, close - open + 1))) << r.output;
+  EXPECT_EQ(j["pipeline"].as<std::string>(), name);
+  EXPECT_EQ(j["frames"].as<int>(), 5);
+  EXPECT_GT(j["stages_ms"]["fusion"]["median"].as<double>(), -1.0);
+  EXPECT_FALSE(j["cpu"].as<std::string>().empty());
+}
+
 TEST(EndToEnd, RunFolderIsCompleteAndDescribesTheRun) {
   const std::string out = OutDir("manifest");
   const Result r = Stereobench("run pipelines/first-slice.yaml --dataset " + std::string(kDataset) +
