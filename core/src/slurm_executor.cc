@@ -5,6 +5,7 @@
 #include "stereobench/host_services.h"
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -118,6 +119,11 @@ std::map<std::string, PastTask> ReadPastTasks(const std::string& out_dir,
     std::istringstream ls(line);
     std::string job, task_file;
     if (!(ls >> job >> task_file)) continue;
+    // Job ids go into squeue/sacct/scontrol command lines: digits only, whatever the file holds.
+    if (job.empty() || !std::all_of(job.begin(), job.end(),
+                                    [](unsigned char c) { return std::isdigit(c) != 0; })) {
+      continue;
+    }
     ++*submissions;
     jobs->push_back(job);
     std::ifstream tasks(task_file);
