@@ -31,18 +31,11 @@ using compare_test::BuildDir;
 using compare_test::Count;
 using compare_test::CsvTable;
 using compare_test::FreshDir;
+using compare_test::kSeq1;
+using compare_test::kSeq2;
 using compare_test::Slurp;
 using compare_test::SplitCsv;
-
-// `stereobench ARGS` with the synthetic cache of the build tree; exit code and combined output.
-Result Stereobench(const std::string& args) {
-  return ::stereobench::test::RunCommand("cd " SB_SOURCE_DIR " && STEREOBENCH_CACHE_DIR=" +
-                                         BuildDir() + "/cache " STEREOBENCH_BINARY " " + args);
-}
-
-// 15 frames at 320x240 of the straight run: 0.56 m in 1.4 s.
-constexpr const char* kSeq1 = "synthetic:straight?seed=1&frames=15&width=320&height=240";
-constexpr const char* kSeq2 = "synthetic:straight?seed=2&frames=15&width=320&height=240";
+using compare_test::Stereobench;
 
 TEST(CompareCommand, ReportHoldsTheSameNumbersEverywhereAndARerunSkipsEveryRun) {
   const std::string dir = FreshDir("compare_out", "two_variants");

@@ -3,6 +3,8 @@
 #ifndef STEREOBENCH_TESTS_COMPARE_COMPARE_SUPPORT_H_
 #define STEREOBENCH_TESTS_COMPARE_COMPARE_SUPPORT_H_
 
+#include "tests/common/run_command.h"
+
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -33,6 +35,19 @@ inline std::string FreshDir(const std::string& suite, const std::string& name) {
   std::filesystem::create_directories(dir);
   return dir;
 }
+
+// `stereobench ARGS` run from the source tree with the build tree's synthetic cache, `env`
+// (assignments "NAME=value ") before it; exit code and combined output.
+inline ::stereobench::test::CommandResult Stereobench(const std::string& args,
+                                                      const std::string& env = "") {
+  return ::stereobench::test::RunCommand("cd " SB_SOURCE_DIR " && " + env +
+                                         "STEREOBENCH_CACHE_DIR=" + BuildDir() +
+                                         "/cache " STEREOBENCH_BINARY " " + args);
+}
+
+// 15 frames at 320x240 of the straight run: 0.56 m in 1.4 s.
+constexpr const char* kSeq1 = "synthetic:straight?seed=1&frames=15&width=320&height=240";
+constexpr const char* kSeq2 = "synthetic:straight?seed=2&frames=15&width=320&height=240";
 
 // How often `what` occurs in `text` (overlapping occurrences counted).
 inline size_t Count(const std::string& text, const std::string& what) {

@@ -30,16 +30,11 @@ using Result = ::stereobench::test::CommandResult;
 using compare_test::BuildDir;
 using compare_test::Count;
 using compare_test::CsvTable;
+using compare_test::kSeq1;
+using compare_test::kSeq2;
 using compare_test::Slurp;
 using compare_test::SplitCsv;
-
-Result Stereobench(const std::string& args) {
-  return ::stereobench::test::RunCommand("cd " SB_SOURCE_DIR " && STEREOBENCH_CACHE_DIR=" +
-                                         BuildDir() + "/cache " STEREOBENCH_BINARY " " + args);
-}
-
-constexpr const char* kSeq1 = "synthetic:straight?seed=1&frames=15&width=320&height=240";
-constexpr const char* kSeq2 = "synthetic:straight?seed=2&frames=15&width=320&height=240";
+using compare_test::Stereobench;
 
 // One sweep for every check here (one TEST: ctest runs each TEST in its own process, and two
 // sweeps into one folder at once would be refused): 2 variants x 2 sequences x 2 repeats, PDF

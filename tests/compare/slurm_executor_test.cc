@@ -32,6 +32,8 @@ using Result = ::stereobench::test::CommandResult;
 using compare_test::BuildDir;
 using compare_test::Count;
 using compare_test::FreshDir;
+using compare_test::kSeq1;
+using compare_test::kSeq2;
 using compare_test::Slurp;
 
 // The cluster's configuration: $SLURM_CONF, else the one .ci/slurm-cluster.sh writes by default.
@@ -74,9 +76,7 @@ std::string ClusterProblem() {
 
 // `stereobench ARGS` with the build tree's synthetic cache and the cluster; output and exit code.
 Result Stereobench(const std::string& args) {
-  return ::stereobench::test::RunCommand("cd " SB_SOURCE_DIR " && " + SlurmEnv() +
-                                         "STEREOBENCH_SLURM_POLL_S=0.3 STEREOBENCH_CACHE_DIR=" +
-                                         BuildDir() + "/cache " STEREOBENCH_BINARY " " + args);
+  return compare_test::Stereobench(args, SlurmEnv() + "STEREOBENCH_SLURM_POLL_S=0.3 ");
 }
 
 // tables.csv without the tables whose numbers are times ("Runs": wall time per run, "Runtime per
@@ -102,9 +102,6 @@ const PluginRegistry& Registry() {
   }();
   return *registry;
 }
-
-constexpr const char* kSeq1 = "synthetic:straight?seed=1&frames=15&width=320&height=240";
-constexpr const char* kSeq2 = "synthetic:straight?seed=2&frames=15&width=320&height=240";
 
 TEST(SlurmStates, SacctAndScontrolOutputGiveOneStatePerTask) {
   const auto sacct = ParseSacctStates(

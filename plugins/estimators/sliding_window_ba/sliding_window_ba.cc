@@ -100,20 +100,30 @@ Eigen::Matrix3d ExpSo3(const Eigen::Vector3d& w) {
   return Eigen::AngleAxisd(angle, w / angle).toRotationMatrix();
 }
 
-// Stereo reprojection for Ceres: the landmark in the world frame, the pose cam_from_world as
-// angle-axis + translation; residuals in pixels divided by the pixel sigma.
+// The landmark `point` (world frame) in the camera of `pose` (cam_from_world as angle-axis +
+// translation) and its left-image residuals (u_l, v) in pixels over the pixel sigma; false
+// behind or at the camera. For Ceres (T a Jet) and plain doubles.
+template <typename T>
+bool LeftResidual(const StereoCamera& k, double u_l, double v, double inv_sigma, const T* pose,
+                  const T* point, T* p, T* r) {
+  ceres::AngleAxisRotatePoint(pose, point, p);
+  p[0] += pose[3];
+  p[1] += pose[4];
+  p[2] += pose[5];
+  if (p[2] <= T(1e-3)) return false;
+  const T inv_z = T(1.0) / p[2];
+  r[0] = (k.fx * p[0] * inv_z + k.cx - u_l) * inv_sigma;
+  r[1] = (k.fy * p[1] * inv_z + k.cy - v) * inv_sigma;
+  return true;
+}
+
+// Stereo reprojection for Ceres: the left residuals and the right image's u.
 struct StereoResidual {
   template <typename T>
   bool operator()(const T* pose, const T* point, T* r) const {
     T p[3];
-    ceres::AngleAxisRotatePoint(pose, point, p);
-    p[0] += pose[3];
-    p[1] += pose[4];
-    p[2] += pose[5];
-    if (p[2] <= T(1e-3)) return false;
+    if (!LeftResidual(k, u_l, v, inv_sigma, pose, point, p, r)) return false;
     const T inv_z = T(1.0) / p[2];
-    r[0] = (k.fx * p[0] * inv_z + k.cx - u_l) * inv_sigma;
-    r[1] = (k.fy * p[1] * inv_z + k.cy - v) * inv_sigma;
     r[2] = (k.fx * (p[0] - k.baseline_m) * inv_z + k.cx - u_r) * inv_sigma;
     return true;
   }
@@ -121,19 +131,12 @@ struct StereoResidual {
   double u_l, v, u_r, inv_sigma;
 };
 
+// A landmark seen in the left image only this frame.
 struct MonoResidual {
   template <typename T>
   bool operator()(const T* pose, const T* point, T* r) const {
     T p[3];
-    ceres::AngleAxisRotatePoint(pose, point, p);
-    p[0] += pose[3];
-    p[1] += pose[4];
-    p[2] += pose[5];
-    if (p[2] <= T(1e-3)) return false;
-    const T inv_z = T(1.0) / p[2];
-    r[0] = (k.fx * p[0] * inv_z + k.cx - u_l) * inv_sigma;
-    r[1] = (k.fy * p[1] * inv_z + k.cy - v) * inv_sigma;
-    return true;
+    return LeftResidual(k, u_l, v, inv_sigma, pose, point, p, r);
   }
   StereoCamera k;
   double u_l, v, inv_sigma;

@@ -348,13 +348,9 @@ class Ekf : public Fusion {
     pa_(o + 4, o + 4) += alpha_sigma_radps2_ * alpha_sigma_radps2_ * dt * dt;
   }
 
-  // Returns false when the innovation is gated out.
-  bool UpdateVision(const RobotMotionEstimate& vision) {
-    const int o = 3;
-    const int m = 3 + n_;
-    double zx, zy, zt;
-    PlanarFromPose(vision.robot_prev_from_robot_cur, &zx, &zy, &zt);
-    const Eigen::Vector3d z(zx, zy, zt);
+  // The planar vision noise (tx, ty, yaw): the estimate's covariance when it has one and the
+  // filter may use it, else vision_sigma_m / vision_sigma_rad.
+  Eigen::Matrix3d PlanarVisionNoise(const RobotMotionEstimate& vision) const {
     Eigen::Matrix3d r;
     if (use_vision_covariance_ && vision.has_covariance) {
       const int idx[3] = {0, 1, 5};  // tx, ty, rotation about z
@@ -367,6 +363,34 @@ class Ekf : public Fusion {
                           vision_sigma_rad_ * vision_sigma_rad_)
               .asDiagonal();
     }
+    return r;
+  }
+
+  // The planar filter's measurement update with innovation y, Jacobian hj and noise r on the
+  // augmented state; false (nothing changed) when the innovation is gated out.
+  bool GatedPlanarUpdate(const Eigen::Vector3d& y, const Eigen::MatrixXd& hj,
+                         const Eigen::Matrix3d& r) {
+    const int m = 3 + n_;  // the augmented state: the previous pose, then the current state
+    const Eigen::Matrix3d s = hj * pa_ * hj.transpose() + r;
+    const Eigen::LDLT<Eigen::Matrix3d> s_ldlt(s);
+    const double d2 = y.dot(s_ldlt.solve(y));
+    if (!std::isfinite(d2) || (gate_chi2_ > 0 && d2 > gate_chi2_)) return false;
+    const Eigen::MatrixXd k = pa_ * hj.transpose() * s_ldlt.solve(Eigen::Matrix3d::Identity());
+    xa_ += k * y;
+    // Joseph form: stays symmetric positive semi-definite with tiny vision variances.
+    const Eigen::MatrixXd i_kh = Eigen::MatrixXd::Identity(m, m) - k * hj;
+    pa_ = i_kh * pa_ * i_kh.transpose() + k * r * k.transpose();
+    return true;
+  }
+
+  // Returns false when the innovation is gated out.
+  bool UpdateVision(const RobotMotionEstimate& vision) {
+    const int o = 3;
+    const int m = 3 + n_;
+    double zx, zy, zt;
+    PlanarFromPose(vision.robot_prev_from_robot_cur, &zx, &zy, &zt);
+    const Eigen::Vector3d z(zx, zy, zt);
+    const Eigen::Matrix3d r = PlanarVisionNoise(vision);
     const double tp = xa_(2);
     const double c = std::cos(tp), sn = std::sin(tp);
     const double ex = xa_(o + 0) - xa_(0), ey = xa_(o + 1) - xa_(1);
@@ -388,16 +412,7 @@ class Ekf : public Fusion {
     hj(2, o + 2) = 1;
     Eigen::Vector3d y = z - h;
     y(2) = WrapAngle(y(2));
-    const Eigen::Matrix3d s = hj * pa_ * hj.transpose() + r;
-    const Eigen::LDLT<Eigen::Matrix3d> s_ldlt(s);
-    const double d2 = y.dot(s_ldlt.solve(y));
-    if (!std::isfinite(d2) || (gate_chi2_ > 0 && d2 > gate_chi2_)) return false;
-    const Eigen::MatrixXd k = pa_ * hj.transpose() * s_ldlt.solve(Eigen::Matrix3d::Identity());
-    xa_ += k * y;
-    // Joseph form: stays symmetric positive semi-definite with tiny vision variances.
-    const Eigen::MatrixXd i_kh = Eigen::MatrixXd::Identity(m, m) - k * hj;
-    pa_ = i_kh * pa_ * i_kh.transpose() + k * r * k.transpose();
-    return true;
+    return GatedPlanarUpdate(y, hj, r);
   }
 
   // vision_model: absolute, planar filter. Returns false when the innovation is gated out.
@@ -408,30 +423,11 @@ class Ekf : public Fusion {
     double zx, zy, zt;
     PlanarFromPose(PlanarPose(xa_(0), xa_(1), xa_(2)) * vision.robot_prev_from_robot_cur, &zx, &zy,
                    &zt);
-    Eigen::Matrix3d r;
-    if (use_vision_covariance_ && vision.has_covariance) {
-      const int idx[3] = {0, 1, 5};  // tx, ty, rotation about z
-      for (int i = 0; i < 3; ++i) {
-        for (int j = 0; j < 3; ++j) r(i, j) = vision.covariance(idx[i], idx[j]);
-      }
-      r += 1e-12 * Eigen::Matrix3d::Identity();
-    } else {
-      r = Eigen::Vector3d(vision_sigma_m_ * vision_sigma_m_, vision_sigma_m_ * vision_sigma_m_,
-                          vision_sigma_rad_ * vision_sigma_rad_)
-              .asDiagonal();
-    }
+    const Eigen::Matrix3d r = PlanarVisionNoise(vision);
     Eigen::Vector3d y(zx - xa_(o + 0), zy - xa_(o + 1), WrapAngle(zt - xa_(o + 2)));
     Eigen::MatrixXd hj = Eigen::MatrixXd::Zero(3, m);
     hj(0, o + 0) = hj(1, o + 1) = hj(2, o + 2) = 1.0;
-    const Eigen::Matrix3d s = hj * pa_ * hj.transpose() + r;
-    const Eigen::LDLT<Eigen::Matrix3d> s_ldlt(s);
-    const double d2 = y.dot(s_ldlt.solve(y));
-    if (!std::isfinite(d2) || (gate_chi2_ > 0 && d2 > gate_chi2_)) return false;
-    const Eigen::MatrixXd k = pa_ * hj.transpose() * s_ldlt.solve(Eigen::Matrix3d::Identity());
-    xa_ += k * y;
-    const Eigen::MatrixXd i_kh = Eigen::MatrixXd::Identity(m, m) - k * hj;
-    pa_ = i_kh * pa_ * i_kh.transpose() + k * r * k.transpose();
-    return true;
+    return GatedPlanarUpdate(y, hj, r);
   }
 
   // ------------------------------------------------------------------------------------------
@@ -647,15 +643,19 @@ class Ekf : public Fusion {
   // 0.1-0.5 m of sideways motion and a steadily growing roll). The mean then lands on the
   // estimate: the clone moves by its (linear) share of the update, and the current pose is the
   // updated clone composed with the updated relative motion.
-  bool UpdateVision3d(const RobotMotionEstimate& vision) {
-    Matrix6d r;
+  // The 6-DoF vision noise: the estimate's covariance when it has one and the filter may use it,
+  // else vision_sigma_m on the translation and vision_sigma_rad on the rotation.
+  Matrix6d VisionNoise6(const RobotMotionEstimate& vision) const {
     if (use_vision_covariance_ && vision.has_covariance) {
-      r = vision.covariance + 1e-12 * Matrix6d::Identity();
-    } else {
-      const double vm = vision_sigma_m_ * vision_sigma_m_;
-      const double vr = vision_sigma_rad_ * vision_sigma_rad_;
-      r = (Vector6d() << vm, vm, vm, vr, vr, vr).finished().asDiagonal();
+      return vision.covariance + 1e-12 * Matrix6d::Identity();
     }
+    const double vm = vision_sigma_m_ * vision_sigma_m_;
+    const double vr = vision_sigma_rad_ * vision_sigma_rad_;
+    return (Vector6d() << vm, vm, vm, vr, vr, vr).finished().asDiagonal();
+  }
+
+  bool UpdateVision3d(const RobotMotionEstimate& vision) {
+    const Matrix6d r = VisionNoise6(vision);
     const Eigen::Isometry3d& z = vision.robot_prev_from_robot_cur;
     Vector6d y;
     Eigen::Matrix<double, 6, 12> h0;
@@ -724,14 +724,7 @@ class Ekf : public Fusion {
   // false when the innovation is gated out.
   bool UpdateVisionAbsolute3d(const RobotMotionEstimate& vision,
                               const Eigen::Isometry3d& world_from_prev) {
-    Matrix6d r;
-    if (use_vision_covariance_ && vision.has_covariance) {
-      r = vision.covariance + 1e-12 * Matrix6d::Identity();
-    } else {
-      const double vm = vision_sigma_m_ * vision_sigma_m_;
-      const double vr = vision_sigma_rad_ * vision_sigma_rad_;
-      r = (Vector6d() << vm, vm, vm, vr, vr, vr).finished().asDiagonal();
-    }
+    const Matrix6d r = VisionNoise6(vision);
     const Eigen::Isometry3d z = world_from_prev * vision.robot_prev_from_robot_cur;
     const Vector12d prior = sa_;
     Vector12d x = sa_;
