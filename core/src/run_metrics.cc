@@ -4,13 +4,13 @@
 #include "stereobench/host/atomic_file.h"
 #include "stereobench/host/metrics.h"
 #include "stereobench/host/trajectory_io.h"
+#include "stereobench/text_table.h"
 
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <nlohmann/json.hpp>
-#include <sstream>
 #include <vector>
 
 namespace stereobench {
@@ -64,31 +64,20 @@ struct Columns {
 };
 
 Columns ReadFrames(const std::string& path) {
-  std::istringstream in(ReadFileOrThrow(path));
+  TextTableOptions csv;
+  csv.skip_comments = false;
+  const std::vector<TextRow> rows = ReadTextTable(path, csv);
+  if (rows.empty()) throw Error(ErrorCode::kInput, path + ": empty, expected a header");
   Columns c;
-  std::string line;
-  const auto split = [](const std::string& l) {
-    std::vector<std::string> out;
-    std::stringstream ss(l);
-    std::string cell;
-    while (std::getline(ss, cell, ',')) out.push_back(cell);
-    return out;
-  };
-  if (!std::getline(in, line)) throw Error(ErrorCode::kInput, path + ": empty, expected a header");
-  c.names = split(line);
+  c.names = rows[0].fields;
   c.values.resize(c.names.size());
-  for (int line_no = 2; std::getline(in, line); ++line_no) {
-    if (line.empty()) continue;
-    const std::vector<std::string> cells = split(line);
-    if (cells.size() != c.names.size()) {
-      throw Error(ErrorCode::kInput, path + ":" + std::to_string(line_no) + ": expected " +
-                                         std::to_string(c.names.size()) + " values, got " +
-                                         std::to_string(cells.size()));
-    }
-    for (size_t k = 0; k < cells.size(); ++k) {
+  for (size_t r = 1; r < rows.size(); ++r) {
+    ExpectColumns(path, rows[r], c.names.size(), "as many as the header");
+    for (size_t k = 0; k < rows[r].fields.size(); ++k) {
+      const std::string& cell = rows[r].fields[k];
       char* end = nullptr;
-      const double v = std::strtod(cells[k].c_str(), &end);
-      c.values[k].push_back(end == cells[k].c_str() ? NAN : v);
+      const double v = std::strtod(cell.c_str(), &end);
+      c.values[k].push_back(end == cell.c_str() ? NAN : v);
     }
   }
   return c;
