@@ -8,6 +8,7 @@
 #include "stereobench/host/metrics.h"
 #include "stereobench/host/pipeline_config.h"
 #include "stereobench/host/run_outputs.h"
+#include "stereobench/host/run_record.h"
 #include "stereobench/host/runner.h"
 
 #include <opencv2/core.hpp>
@@ -134,21 +135,21 @@ int CmdBench(const Args& args) {
   }
 
   struct Stage {
-    const char* name;
+    std::string name;
     std::function<double(const FrameRecord&)> ms;
   };
-  const std::vector<Stage> stages = {
-      {"decode", [](const FrameRecord& r) { return r.decode_ms; }},
-      {"wait", [](const FrameRecord& r) { return r.wait_ms; }},
-      {"detect", [](const FrameRecord& r) { return r.detect_ms; }},
-      {"track", [](const FrameRecord& r) { return r.track_ms; }},
-      {"stereo", [](const FrameRecord& r) { return r.stereo_ms; }},
-      {"estimate", [](const FrameRecord& r) { return r.estimate_ms; }},
-      {"fusion", [](const FrameRecord& r) { return r.fusion_ms; }},
-      // The processing thread's time without waiting for frames: decode excluded.
-      {"process", [](const FrameRecord& r) { return r.total_ms - r.wait_ms; }},
-      {"frame", [](const FrameRecord& r) { return r.total_ms; }},
-  };
+  // frames.csv's timing columns (host/run_record.h) but total_ms, "decode_ms" as "decode", then
+  // the processing thread's time without waiting for frames (decode excluded) and the frame's.
+  std::vector<Stage> stages;
+  for (const FrameColumn& c : FrameColumns()) {
+    const std::string name = c.name;
+    if (c.kind == FrameColumnKind::kTiming && name != frames_csv::kTotalMs) {
+      stages.push_back({name.substr(0, name.size() - 3), c.value});
+    }
+  }
+  const size_t process = stages.size();
+  stages.push_back({"process", [](const FrameRecord& r) { return r.total_ms - r.wait_ms; }});
+  stages.push_back({"frame", [](const FrameRecord& r) { return r.total_ms; }});
   std::vector<Percentiles> stats;
   for (const Stage& st : stages) {
     std::vector<double> v;
@@ -157,7 +158,7 @@ int CmdBench(const Args& args) {
     stats.push_back(Summarise(std::move(v)));
   }
   const double fps = wall_s > 0 ? frames / wall_s : 0;
-  const double process_fps = stats[7].mean > 0 ? 1000.0 / stats[7].mean : 0;
+  const double process_fps = stats[process].mean > 0 ? 1000.0 / stats[process].mean : 0;
   const double rss_mb = PeakRssKb() / 1024.0;
 
   if (json) {
@@ -196,7 +197,7 @@ int CmdBench(const Args& args) {
       static_cast<long long>(threads), static_cast<long long>(prefetch));
   std::printf("%-10s %10s %10s %10s %10s\n", "stage [ms]", "median", "p90", "max", "mean");
   for (size_t i = 0; i < stages.size(); ++i) {
-    std::printf("%-10s %10.3f %10.3f %10.3f %10.3f\n", stages[i].name, stats[i].median,
+    std::printf("%-10s %10.3f %10.3f %10.3f %10.3f\n", stages[i].name.c_str(), stats[i].median,
                 stats[i].p90, stats[i].max, stats[i].mean);
   }
   std::printf("whole run  %.1f frames/s (wall %.2f s); processing alone %.1f frames/s\n", fps,

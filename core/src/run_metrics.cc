@@ -3,12 +3,11 @@
 #include "stereobench/error.h"
 #include "stereobench/host/atomic_file.h"
 #include "stereobench/host/metrics.h"
+#include "stereobench/host/run_record.h"
 #include "stereobench/host/trajectory_io.h"
-#include "stereobench/text_table.h"
 
 #include <algorithm>
 #include <cmath>
-#include <cstdlib>
 #include <filesystem>
 #include <nlohmann/json.hpp>
 #include <vector>
@@ -58,38 +57,11 @@ double Percentile(std::vector<double> v, double p) {
   return v[lo] + (rank - static_cast<double>(lo)) * (v[hi] - v[lo]);
 }
 
-struct Columns {
-  std::vector<std::string> names;
-  std::vector<std::vector<double>> values;  // [column][row]
-};
-
-Columns ReadFrames(const std::string& path) {
-  TextTableOptions csv;
-  csv.skip_comments = false;
-  const std::vector<TextRow> rows = ReadTextTable(path, csv);
-  if (rows.empty()) throw Error(ErrorCode::kInput, path + ": empty, expected a header");
-  Columns c;
-  c.names = rows[0].fields;
-  c.values.resize(c.names.size());
-  for (size_t r = 1; r < rows.size(); ++r) {
-    ExpectColumns(path, rows[r], c.names.size(), "as many as the header");
-    for (size_t k = 0; k < rows[r].fields.size(); ++k) {
-      const std::string& cell = rows[r].fields[k];
-      char* end = nullptr;
-      const double v = std::strtod(cell.c_str(), &end);
-      c.values[k].push_back(end == cell.c_str() ? NAN : v);
-    }
-  }
-  return c;
-}
-
-bool IsCountColumn(const std::string& name) {
-  static const char* kCounts[] = {"detected", "tracked",       "replaced",        "matched",
-                                  "points",   "estimate_used", "estimate_inliers"};
-  for (const char* c : kCounts) {
-    if (name == c) return true;
-  }
-  return name.rfind("matched_", 0) == 0;  // per plugin of a chained stereo stage
+// What metrics.json does with a frames.csv column: its counts, its timings, or nothing.
+FrameColumnKind SummaryOf(const std::string& name) {
+  const FrameColumn* c = FindFrameColumn(name);
+  if (c == nullptr || !c->summarised) return FrameColumnKind::kValue;
+  return c->kind == FrameColumnKind::kMatchedByStage ? FrameColumnKind::kCount : c->kind;
 }
 
 }  // namespace
@@ -174,22 +146,22 @@ std::string ComputeRunMetricsJson(const std::string& dir) {
     j["evaluation"] = nullptr;
   }
 
-  const Columns frames = ReadFrames(dir + "/frames.csv");
-  size_t rows = frames.values.empty() ? 0 : frames.values[0].size();
-  j["frames"] = rows;
+  const RunCsvColumns frames = ReadRunCsvColumns(dir + "/" + kFramesCsvFile);
+  j["frames"] = frames.rows();
   ordered_json counts = ordered_json::object();
   ordered_json timings = ordered_json::object();
   for (size_t k = 0; k < frames.names.size(); ++k) {
     const std::string& name = frames.names[k];
     const std::vector<double>& v = frames.values[k];
-    if (IsCountColumn(name)) {
+    const FrameColumnKind kind = SummaryOf(name);
+    if (kind == FrameColumnKind::kCount) {
       const CountStats s = ComputeCountStats(v);
       counts[name] = {{"mean", Num(s.mean)},
                       {"total", Num(s.sum)},
                       {"min", Num(s.min)},
                       {"max", Num(s.max)},
                       {"frames", s.count}};
-    } else if (name.size() > 3 && name.compare(name.size() - 3, 3, "_ms") == 0) {
+    } else if (kind == FrameColumnKind::kTiming) {
       const CountStats s = ComputeCountStats(v);
       timings[name.substr(0, name.size() - 3)] = {{"mean", Num(s.mean)},
                                                   {"median", Num(Percentile(v, 50))},

@@ -3,7 +3,6 @@
 #include "stereobench/error.h"
 #include "stereobench/host/atomic_file.h"
 #include "stereobench/host/run_metrics.h"
-#include "stereobench/host/runner.h"
 #include "stereobench/host/trajectory_io.h"
 #include "stereobench/plugin.h"
 #include "yaml_diagnostics.h"
@@ -39,10 +38,10 @@ constexpr char kTrajectoryRobot[] = "trajectory_robot.tum";
 constexpr char kGroundtruthTum[] = "groundtruth.tum";
 constexpr char kGroundtruthKitti[] = "groundtruth.kitti";
 constexpr char kGroundtruthRobot[] = "groundtruth_robot.tum";
-constexpr char kFramesCsv[] = "frames.csv";
+constexpr const char* kFramesCsv = kFramesCsvFile;
 constexpr char kMapPointsCsv[] = "map_points.csv";
 // Only when the source knows the true depth (RunSummary::feature_truth).
-constexpr char kFeatureTruthCsv[] = "feature_truth.csv";
+constexpr const char* kFeatureTruthCsv = kFeatureTruthCsvFile;
 // Exported by `stereobench run` through RunManifestInputs::before_manifest (the viewer's PCL).
 constexpr char kMapPly[] = "map.ply";
 constexpr char kMapPcd[] = "map.pcd";
@@ -158,39 +157,6 @@ std::vector<TimedPose> GroundtruthInFileFrame(const RunSummary& summary) {
                 summary.convention.robot_from_body);
 }
 
-std::string FormatFramesCsv(const RunSummary& summary) {
-  std::ostringstream os;
-  os << "frame,t_ns,detected,tracked,replaced,matched";
-  for (size_t s = 0; s < summary.stage_names.size(); ++s) {
-    os << ",matched_" << s << "_" << summary.stage_names[s];
-  }
-  os << ",points,estimate_valid,estimate_rejected,estimate_used,estimate_inliers,estimate_fitness,"
-        "vision_used,"
-        "vision_rejected,fusion_fallback,x_m,y_m,z_m,roll_rad,pitch_rad,yaw_rad,decode_ms,wait_ms,"
-        "detect_ms,track_ms,"
-        "stereo_ms,estimate_"
-        "ms,"
-        "fusion_ms,total_ms,detected_right\n";
-  for (const FrameRecord& r : summary.records) {
-    os << r.index << ',' << r.t_ns << ',' << r.detected << ',' << r.tracked << ',' << r.replaced
-       << ',' << r.matched;
-    for (size_t s = 0; s < summary.stage_names.size(); ++s) {
-      os << ',' << (s < r.matched_by_stage.size() ? r.matched_by_stage[s] : 0);
-    }
-    os << ',' << r.points << ',' << (r.estimate_valid ? 1 : 0) << ','
-       << (r.estimate_rejected ? 1 : 0) << ',' << r.estimate_used << ',' << r.estimate_inliers
-       << ',' << (std::isfinite(r.estimate_fitness) ? Fixed(r.estimate_fitness, 6) : "nan") << ','
-       << (r.vision_used ? 1 : 0) << ',' << (r.vision_rejected ? 1 : 0) << ','
-       << (r.fusion_fallback ? 1 : 0) << ',' << Fixed(r.x_m, 6) << ',' << Fixed(r.y_m, 6) << ','
-       << Fixed(r.z_m, 6) << ',' << Fixed(r.roll_rad, 6) << ',' << Fixed(r.pitch_rad, 6) << ','
-       << Fixed(r.yaw_rad, 6) << ',' << Fixed(r.decode_ms, 3) << ',' << Fixed(r.wait_ms, 3) << ','
-       << Fixed(r.detect_ms, 3) << ',' << Fixed(r.track_ms, 3) << ',' << Fixed(r.stereo_ms, 3)
-       << ',' << Fixed(r.estimate_ms, 3) << ',' << Fixed(r.fusion_ms, 3) << ','
-       << Fixed(r.total_ms, 3) << ',' << r.detected_right << '\n';
-  }
-  return os.str();
-}
-
 void WriteRunFolder(const RunSummary& summary, const std::vector<MapPoint>& map,
                     const RunManifestInputs& inputs) {
   const std::string& dir = summary.out_dir;
@@ -220,16 +186,7 @@ void WriteRunFolder(const RunSummary& summary, const std::vector<MapPoint>& map,
     WriteFileAtomic(path(kMapPointsCsv), os.str());
   }
   if (!summary.feature_truth.empty()) {
-    std::ostringstream os;
-    os << "frame,id,u_px,v_px,x_m,y_m,z_m,true_x_m,true_y_m,true_z_m\n";
-    for (const FeatureTruth& t : summary.feature_truth) {
-      os << t.frame << ',' << t.id << ',' << Fixed(t.u_px, 2) << ',' << Fixed(t.v_px, 2);
-      for (const Eigen::Vector3d* p : {&t.measured, &t.truth}) {
-        for (int i = 0; i < 3; ++i) os << ',' << Fixed((*p)[i], 4);
-      }
-      os << '\n';
-    }
-    WriteFileAtomic(path(kFeatureTruthCsv), os.str());
+    WriteFileAtomic(path(kFeatureTruthCsv), FormatFeatureTruthCsv(summary));
   }
   // Computed from the files just written, so that it holds what `eval` gives on them.
   WriteFileAtomic(path(kMetricsJson), ComputeRunMetricsJson(dir));

@@ -4,6 +4,7 @@
 
 #include "stereobench/host/dataset_spec.h"
 #include "stereobench/host/pipeline_config.h"
+#include "stereobench/host/run_record.h"
 #include "stereobench/interfaces.h"
 
 #include <Eigen/Core>
@@ -13,8 +14,6 @@
 #include <vector>
 
 namespace stereobench {
-
-struct RunSummary;
 
 // One exported feature-map point in the world frame (map_points.csv).
 struct MapPoint {
@@ -77,9 +76,6 @@ void WriteRunFolder(const RunSummary& summary, const std::vector<MapPoint>& map,
 std::vector<TimedPose> EstimateInFileFrame(const RunSummary& summary);
 // The ground truth in the same frame (empty without ground truth).
 std::vector<TimedPose> GroundtruthInFileFrame(const RunSummary& summary);
-
-// frames.csv text of a run (also used by `stereobench bench`).
-std::string FormatFramesCsv(const RunSummary& summary);
 
 // "model name" of the first CPU in /proc/cpuinfo and the number of online CPUs.
 std::string CpuDescription();

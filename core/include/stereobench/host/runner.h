@@ -8,6 +8,7 @@
 #include "stereobench/host/loader.h"
 #include "stereobench/host/pipeline_config.h"
 #include "stereobench/host/run_outputs.h"
+#include "stereobench/host/run_record.h"
 #include "stereobench/types.h"
 
 #include <cstdint>
@@ -63,79 +64,13 @@ struct RunOptions {
   // image (false: both on the processing thread). The results are the same either way.
   bool right_detection_thread = true;
   // Called on the processing thread after each frame (live status lines); may be empty.
-  std::function<void(const struct FrameRecord&)> on_frame;
+  std::function<void(const FrameRecord&)> on_frame;
   // Updated as the run goes, when non-null (see RunHeartbeat).
   RunHeartbeat* heartbeat = nullptr;
   // Passed to WriteRunFolder (RunManifestInputs::before_manifest): files the caller writes into
   // the run folder before the manifest (`stereobench run`'s map export). May be empty.
   std::function<std::vector<ExtraRunFile>(const std::string& dir, size_t map_points)>
       before_manifest;
-};
-
-// Per-frame record; one row of frames.csv.
-struct FrameRecord {
-  int64_t index = 0;
-  int64_t t_ns = 0;
-  int detected = 0;        // detections in the left image
-  int detected_right = 0;  // detections in the right image (stereo stages that need them)
-  int tracked = 0;         // features carried over by the tracker
-  int replaced = 0;        // new detections added to keep the target count (frame 0: all kept ones)
-  std::vector<int> matched_by_stage;  // per stereo-chain plugin
-  int matched = 0;                    // total with a right correspondence
-  int points = 0;                     // triangulated 3D points
-  bool estimate_valid = false;
-  bool estimate_rejected = false;  // valid but non-finite or with a singular covariance: refused
-  bool fusion_fallback = false;    // fusion gave a non-finite pose: odometry prediction used
-  int estimate_used = 0;
-  int estimate_inliers = 0;
-  double estimate_fitness = 0.0;
-  bool vision_used = false;
-  bool vision_rejected = false;
-  // world_from_robot: position (m) and orientation as yaw, pitch, roll (rad; R = Rz Ry Rx).
-  double x_m = 0, y_m = 0, z_m = 0, roll_rad = 0, pitch_rad = 0, yaw_rad = 0;
-  // Milliseconds: source (decode; on the prefetch thread when there is one), the wait for the
-  // frame on the processing thread, detect (the left image's, plus the right image's or, when it
-  // has its own thread, the wait for it after tracking), track, stereo, estimate, fusion, and the
-  // whole frame on the processing thread (wait included).
-  double decode_ms = 0, wait_ms = 0, detect_ms = 0, track_ms = 0, stereo_ms = 0, estimate_ms = 0,
-         fusion_ms = 0, total_ms = 0;
-};
-
-// A triangulated feature of a frame whose source knows the true depth (SourceFrame::
-// left_depth_gt): its measured position and the true position of the surface its left pixel sees,
-// both in that frame's robot frame (x forward, y left, z up; origin on the ground).
-struct FeatureTruth {
-  int64_t frame = 0;
-  int64_t id = -1;
-  float u_px = 0, v_px = 0;  // left image
-  Eigen::Vector3d measured = Eigen::Vector3d::Zero();
-  Eigen::Vector3d truth = Eigen::Vector3d::Zero();
-};
-
-struct RunSummary {
-  std::string out_dir;
-  std::string sequence_name;
-  int64_t frames = 0;
-  double wall_s = 0.0;
-  double fps = 0.0;  // frames per second of processing, decode included
-  bool has_groundtruth = false;
-  std::vector<TimedPose> estimate;     // world_from_robot
-  std::vector<TimedPose> groundtruth;  // world_from_robot, re-based to start at the identity
-  // The frame of the trajectory files (the dataset's ground truth's), and the source's ground
-  // truth (SourceFrame::world_from_robot_gt, not re-based) at the first frame that has it, with
-  // that frame's index in `estimate`: what EstimateInFileFrame anchors the estimate with.
-  TrajectoryConvention convention;
-  std::optional<Eigen::Isometry3d> groundtruth_anchor;
-  size_t groundtruth_anchor_index = 0;
-  // How the estimator's and tracker's motion prior was made: "wheel odometry", "constant
-  // velocity (no wheel odometry)".
-  std::string motion_prior;
-  std::vector<FrameRecord> records;
-  std::vector<std::string> stage_names;  // stereo-chain plugin names, for the matched columns
-  std::string odometry_note;             // non-empty when encoders were simulated
-  int64_t peak_rss_kb = 0;
-  // Per frame with a ground-truth depth image: its triangulated features, measured and true.
-  std::vector<FeatureTruth> feature_truth;
 };
 
 // What one plugin of a pipeline needs: its library's SB_FLAG_NEEDS_* flags and its instance's
