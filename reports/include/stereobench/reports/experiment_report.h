@@ -66,6 +66,16 @@ ExperimentReport BuildExperimentReport(const ExperimentConfig& experiment,
 void WriteExperimentReport(const ExperimentReport& report, const std::string& out_dir,
                            const std::string& command_line = "");
 
+// A table a report can hold: the name experiment files give it (`tables:`) and what it shows.
+struct ReportTableInfo {
+  std::string name;  // "paper_axis_errors"
+  std::string description;
+};
+
+// Every table the report can build, in ExperimentTableNames()' order. BuildExperimentReport finds
+// each of the experiment's tables here by name.
+std::vector<ReportTableInfo> ReportTables();
+
 // Percentile `p` in [0, 100] with linear interpolation between closest ranks (numpy's default);
 // NaN for no values.
 double Percentile(std::vector<double> values, double p);
