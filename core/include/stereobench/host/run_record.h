@@ -6,7 +6,8 @@
 // Adding a column to frames.csv is one entry in FrameColumns() (core/src/run_record.cc), after
 // the field in FrameRecord: the writer writes it, the readers find it by name, and metrics.json
 // summarises it when its kind is kCount or kTiming and `summarised` is set. A reader that needs
-// the column by name takes its constant from namespace frames_csv.
+// the column by name takes its constant from namespace frames_csv. A text cell must hold no ','
+// and no line break: the readers (ReadTextTable) split at every ',' and know no quoting.
 #ifndef STEREOBENCH_HOST_RUN_RECORD_H_
 #define STEREOBENCH_HOST_RUN_RECORD_H_
 
