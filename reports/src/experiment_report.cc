@@ -34,16 +34,14 @@ double Percentile(std::vector<double> values, double p) {
   return values[lo] + (rank - lo) * (values[hi] - values[lo]);
 }
 
-ExperimentReport BuildExperimentReport(const ExperimentConfig& experiment,
-                                       const CompareResult& result,
-                                       const ExperimentReportOptions& options) {
-  const report_internal::ReportContext c(experiment, result, options);
-  const ExperimentConfig& ex = experiment;
-  const CompareResult& r = result;
-  ExperimentReport report;
-  report.title = "Experiment " + ex.name;
-  std::vector<std::string> notes;
+namespace {
 
+// The notes a report starts with: each distinct odometry note with its sequences, the variants
+// that assume planar motion, and the failed or unreadable runs.
+std::vector<std::string> RunNotes(const report_internal::ReportContext& c) {
+  const ExperimentConfig& ex = c.experiment();
+  const CompareResult& r = c.result();
+  std::vector<std::string> notes;
   // Odometry notes, once per distinct note, in the order of their first sequence.
   std::vector<std::pair<std::string, std::vector<std::string>>> odometry;
   for (size_t s = 0; s < ex.sequences.size(); ++s) {
@@ -91,9 +89,21 @@ ExperimentReport BuildExperimentReport(const ExperimentConfig& experiment,
       notes.push_back("Failed run: " + where + ": unreadable results: " + c.run(i).error);
     }
   }
+  return notes;
+}
+
+}  // namespace
+
+ExperimentReport BuildExperimentReport(const ExperimentConfig& experiment,
+                                       const CompareResult& result,
+                                       const ExperimentReportOptions& options) {
+  const report_internal::ReportContext c(experiment, result, options);
+  ExperimentReport report;
+  report.title = "Experiment " + experiment.name;
+  std::vector<std::string> notes = RunNotes(c);
 
   report.tables.push_back(RunsTable(c));
-  for (ExperimentTable table : ex.tables) {
+  for (ExperimentTable table : experiment.tables) {
     const ReportTableEntry* entry = FindReportTable(ToString(table));
     if (entry == nullptr) {
       throw Error(ErrorCode::kInternal,
@@ -103,8 +113,8 @@ ExperimentReport BuildExperimentReport(const ExperimentConfig& experiment,
   }
   if (options.plots) AddPlots(c, &report);
   report.renders = options.renders;
-  report.results = CollectResults(ex, r, &notes);
-  if (options.point_clouds) report.point_cloud_html = PointCloudViews(ex, r);
+  report.results = CollectResults(experiment, result, &notes);
+  if (options.point_clouds) report.point_cloud_html = PointCloudViews(experiment, result);
   notes.insert(notes.end(), options.notes.begin(), options.notes.end());
   report.notes = std::move(notes);
   return report;
