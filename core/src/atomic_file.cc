@@ -13,8 +13,52 @@
 
 namespace stereobench {
 
-void WriteFileAtomic(const std::string& path, const std::string& content) {
-  const std::string tmp = path + ".tmp." + std::to_string(::getpid());
+namespace {
+
+// fsync of the folder holding `path`: the rename itself reaches the disk with the folder. File
+// systems that cannot sync a folder (EINVAL) are left as they are.
+void SyncFolderOf(const std::string& path) {
+  std::string dir = std::filesystem::path(path).parent_path().string();
+  if (dir.empty()) dir = ".";
+  const int dir_fd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+  if (dir_fd >= 0) {
+    const bool synced = ::fsync(dir_fd) == 0 || errno == EINVAL;
+    const std::string reason = std::strerror(errno);
+    ::close(dir_fd);
+    if (!synced) throw Error(ErrorCode::kIo, dir + ": cannot sync the folder: " + reason);
+  }
+}
+
+// The rename of a complete `tmp` over `path`; `sync_file`: fsync `tmp` first (writers that do not
+// hold its descriptor), `sync_folder`: fsync the folder after.
+void CommitTemp(const std::string& tmp, const std::string& path, bool sync_file, bool sync_folder) {
+  if (sync_file) {
+    const int fd = ::open(tmp.c_str(), O_RDONLY | O_CLOEXEC);
+    const bool synced = fd >= 0 && ::fsync(fd) == 0;
+    const std::string reason = std::strerror(errno);
+    if (fd >= 0) ::close(fd);
+    if (!synced) {
+      ::unlink(tmp.c_str());
+      throw Error(ErrorCode::kIo, path + ": cannot write: " + reason);
+    }
+  }
+  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
+    const std::string reason = std::strerror(errno);
+    ::unlink(tmp.c_str());
+    throw Error(ErrorCode::kIo, path + ": cannot rename into place: " + reason);
+  }
+  // Without this a power loss could keep a later file (the manifest) and lose an earlier rename.
+  if (sync_folder) SyncFolderOf(path);
+}
+
+}  // namespace
+
+std::string AtomicTempPath(const std::string& path) {
+  return path + ".tmp." + std::to_string(::getpid());
+}
+
+void WriteFileAtomic(const std::string& path, std::string_view content, FileSync sync) {
+  const std::string tmp = AtomicTempPath(path);
   const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
   if (fd < 0) {
     throw Error(ErrorCode::kIo, path + ": cannot write: " + std::strerror(errno));
@@ -31,28 +75,16 @@ void WriteFileAtomic(const std::string& path, const std::string& content) {
     }
     written += static_cast<size_t>(n);
   }
-  if (::fsync(fd) != 0 || ::close(fd) != 0) {
+  if ((sync == FileSync::kSync && ::fsync(fd) != 0) || ::close(fd) != 0) {
     const std::string reason = std::strerror(errno);
     ::unlink(tmp.c_str());
     throw Error(ErrorCode::kIo, path + ": cannot write: " + reason);
   }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-    const std::string reason = std::strerror(errno);
-    ::unlink(tmp.c_str());
-    throw Error(ErrorCode::kIo, path + ": cannot rename into place: " + reason);
-  }
-  // The rename itself reaches the disk with the folder: without this a power loss could keep a
-  // later file (the manifest) and lose an earlier rename. File systems that cannot sync a folder
-  // (EINVAL) are left as they are.
-  std::string dir = std::filesystem::path(path).parent_path().string();
-  if (dir.empty()) dir = ".";
-  const int dir_fd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
-  if (dir_fd >= 0) {
-    const bool synced = ::fsync(dir_fd) == 0 || errno == EINVAL;
-    const std::string reason = std::strerror(errno);
-    ::close(dir_fd);
-    if (!synced) throw Error(ErrorCode::kIo, dir + ": cannot sync the folder: " + reason);
-  }
+  CommitTemp(tmp, path, /*sync_file=*/false, /*sync_folder=*/sync == FileSync::kSync);
+}
+
+void RenameIntoPlace(const std::string& tmp, const std::string& path, FileSync sync) {
+  CommitTemp(tmp, path, sync == FileSync::kSync, sync == FileSync::kSync);
 }
 
 void EnsureWritableDir(const std::string& dir) {

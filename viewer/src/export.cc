@@ -97,7 +97,7 @@ std::string ReadsBackAs(const std::string& path, const Cloud& cloud, LoadFn load
 template <typename SaveFn, typename LoadFn>
 void SaveAtomically(const std::string& path, const char* format, const Cloud& cloud, SaveFn save,
                     LoadFn load) {
-  const std::string tmp = path + ".tmp." + std::to_string(::getpid());
+  const std::string tmp = AtomicTempPath(path);
   const QuietPcl quiet;
   // What went wrong, and whether the system's reason is still to be found out.
   std::string problem;
@@ -122,11 +122,7 @@ void SaveAtomically(const std::string& path, const char* format, const Cloud& cl
     throw Error(ErrorCode::kIo,
                 path + ": cannot write " + format + ": " + (reason.empty() ? problem : reason));
   }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-    const std::string reason = std::strerror(errno);
-    ::unlink(tmp.c_str());
-    throw Error(ErrorCode::kIo, path + ": cannot rename into place: " + reason);
-  }
+  RenameIntoPlace(tmp, path, FileSync::kNone);  // synced above, before the read-back
 }
 
 }  // namespace

@@ -256,7 +256,7 @@ RenderResult RenderRunToPng(const RunData& run, const RenderOptions& options,
   if (display.private_server() != nullptr) result.xvfb_pid = display.private_server()->pid();
 
   const Clock::time_point render_start = Clock::now();
-  const std::string tmp = out_png + ".tmp." + std::to_string(::getpid());
+  const std::string tmp = AtomicTempPath(out_png);
   {
     internal::Scene scene(run, options.point_size_px, options.line_width_px, options.coloring,
                           options.grid);
@@ -291,11 +291,7 @@ RenderResult RenderRunToPng(const RunData& run, const RenderOptions& options,
                                       std::to_string(writer->GetErrorCode()) + ")");
     }
   }
-  if (std::rename(tmp.c_str(), out_png.c_str()) != 0) {
-    const std::string reason = std::strerror(errno);
-    ::unlink(tmp.c_str());
-    throw Error(ErrorCode::kIo, out_png + ": cannot rename into place: " + reason);
-  }
+  RenameIntoPlace(tmp, out_png, FileSync::kNone);
   result.render_ms = MsSince(render_start);
   return result;
 }
