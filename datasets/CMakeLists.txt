@@ -1,10 +1,13 @@
-# The synthetic sequence generator and the native recorded format (reader and writer).
+# The synthetic sequence generator, the native recorded format (reader and writer), and what the
+# source plugins share: rectification, the image-file sequence, the simulated encoders.
 file(GLOB STEREOBENCH_DATASETS_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cc)
 add_library(stereobench_datasets SHARED ${STEREOBENCH_DATASETS_SOURCES})
 add_library(stereobench::datasets ALIAS stereobench_datasets)
 stereobench_target_defaults(stereobench_datasets)
 target_include_directories(stereobench_datasets PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(stereobench_datasets PUBLIC stereobench::core PRIVATE yaml-cpp opencv_imgcodecs)
+find_package(Threads REQUIRED)
+target_link_libraries(stereobench_datasets PUBLIC stereobench::core
+  PRIVATE yaml-cpp opencv_imgcodecs opencv_imgproc opencv_calib3d Threads::Threads)
 install(TARGETS stereobench_datasets LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
 
 # Rendering speed of the generator (Google Benchmark): build/benchmarks/synthetic_benchmark.

@@ -4,6 +4,7 @@
 #include "stereobench/error.h"
 #include "stereobench/host/atomic_file.h"
 #include "stereobench/text_table.h"
+#include "stereobench/yaml_reader.h"
 
 #include <opencv2/imgcodecs.hpp>
 #include <yaml-cpp/yaml.h>
@@ -50,113 +51,40 @@ std::string FormatFixed(double v, int digits) {
 }
 
 // ------------------------------------------------------------------------------------------
-// YAML reading with file:line messages.
+// YAML reading: core's YamlReader, which collects every problem of a file with its line.
 
-std::string At(const std::string& file, const YAML::Node& node) {
-  const YAML::Mark mark = node.Mark();
-  if (mark.line < 0) return file;
-  return file + ":" + std::to_string(mark.line + 1);
-}
-
-YAML::Node LoadYaml(const std::string& text, const std::string& file) {
-  try {
-    YAML::Node root = YAML::Load(text);
-    if (!root.IsMap()) {
-      throw Error(ErrorCode::kInput, file + ":1: expected a YAML mapping at the top level");
-    }
-    return root;
-  } catch (const YAML::Exception& e) {
-    throw Error(ErrorCode::kInput,
-                file + ":" + std::to_string(e.mark.line + 1) + ": not valid YAML: " + e.msg);
-  }
-}
-
-YAML::Node Require(const YAML::Node& map, const std::string& key, const std::string& file) {
-  YAML::Node node = map[key];
-  if (!node) {
-    throw Error(ErrorCode::kInput, At(file, map) + ": missing key '" + key + "'");
-  }
-  return node;
-}
-
-double ToDouble(const YAML::Node& node, const std::string& key, const std::string& file) {
-  if (node.IsScalar()) {
-    const std::string s = node.Scalar();
-    char* end = nullptr;
-    errno = 0;
-    const double v = std::strtod(s.c_str(), &end);
-    if (!s.empty() && end == s.c_str() + s.size() && errno == 0 && std::isfinite(v)) return v;
-    throw Error(ErrorCode::kInput,
-                At(file, node) + ": " + key + ": expected a number, got '" + s + "'");
-  }
-  throw Error(ErrorCode::kInput, At(file, node) + ": " + key + ": expected a number");
-}
-
-double RequirePositive(const YAML::Node& map, const std::string& key, const std::string& file) {
-  const YAML::Node node = Require(map, key, file);
-  const double v = ToDouble(node, key, file);
-  if (!(v > 0)) {
-    throw Error(ErrorCode::kInput,
-                At(file, node) + ": " + key + ": expected a number > 0, got " + node.Scalar());
-  }
-  return v;
-}
-
-int RequirePositiveInt(const YAML::Node& map, const std::string& key, const std::string& file) {
-  const YAML::Node node = Require(map, key, file);
-  const double v = ToDouble(node, key, file);
-  if (!(v > 0) || v != std::floor(v) || v > 1e6) {
-    throw Error(ErrorCode::kInput,
-                At(file, node) + ": " + key + ": expected an integer > 0, got " + node.Scalar());
-  }
-  return static_cast<int>(v);
-}
-
-std::vector<double> ToNumbers(const YAML::Node& node, const std::string& key,
-                              const std::string& file, size_t count_min, size_t count_max) {
-  if (!node.IsSequence() || node.size() < count_min || node.size() > count_max) {
-    const std::string want = count_min == count_max
-                                 ? std::to_string(count_min)
-                                 : std::to_string(count_min) + ".." + std::to_string(count_max);
-    throw Error(ErrorCode::kInput,
-                At(file, node) + ": " + key + ": expected a list of " + want + " numbers");
-  }
-  std::vector<double> out;
-  for (const YAML::Node& item : node) out.push_back(ToDouble(item, key, file));
-  return out;
-}
-
-RawCamera ParseRawCamera(const YAML::Node& node, const std::string& key, const std::string& file) {
-  if (!node.IsMap()) {
-    throw Error(ErrorCode::kInput, At(file, node) + ": " + key + ": expected a mapping");
-  }
+RawCamera ParseRawCamera(YamlReader* yaml, const YamlNode& node, const std::string& key) {
   RawCamera cam;
-  const std::vector<double> k = ToNumbers(Require(node, "K", file), key + ".K", file, 9, 9);
-  for (int i = 0; i < 9; ++i) cam.K.val[i] = k[i];
-  if (node["D"]) cam.D = ToNumbers(node["D"], key + ".D", file, 0, 14);
-  cam.width = RequirePositiveInt(node, "width", file);
-  cam.height = RequirePositiveInt(node, "height", file);
-  if (!(cam.K(0, 0) > 0) || !(cam.K(1, 1) > 0)) {
-    throw Error(ErrorCode::kInput,
-                At(file, node) + ": " + key + ".K: expected positive focal lengths");
+  if (!node.IsMap()) {
+    if (node.line > 0) yaml->Report(node, key + ": expected a mapping");
+    return cam;
+  }
+  const std::vector<double> k = yaml->Numbers(yaml->Need(node, "K"), key + ".K", 9, 9);
+  for (size_t i = 0; i < k.size() && k.size() == 9; ++i) cam.K.val[i] = k[i];
+  if (const YamlNode* d = node.Find("D")) cam.D = yaml->Numbers(*d, key + ".D", 0, 14);
+  cam.width = yaml->PositiveInt(node, "width");
+  cam.height = yaml->PositiveInt(node, "height");
+  if (k.size() == 9 && (!(cam.K(0, 0) > 0) || !(cam.K(1, 1) > 0))) {
+    yaml->Report(node, key + ".K: expected positive focal lengths");
   }
   return cam;
 }
 
-Eigen::Isometry3d ParsePose(const YAML::Node& node, const std::string& key,
-                            const std::string& file) {
+Eigen::Isometry3d ParsePose(YamlReader* yaml, const YamlNode& node, const std::string& key) {
   Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
   if (node.IsSequence()) {
-    const std::vector<double> m = ToNumbers(node, key, file, 16, 16);
+    const std::vector<double> m = yaml->Numbers(node, key, 16, 16);
+    if (m.size() != 16) return pose;
     Eigen::Matrix4d mat;
     for (int r = 0; r < 4; ++r)
       for (int c = 0; c < 4; ++c) mat(r, c) = m[4 * r + c];
     const Eigen::Matrix3d rot = mat.topLeftCorner<3, 3>();
     if ((rot * rot.transpose() - Eigen::Matrix3d::Identity()).norm() > 1e-6 ||
         rot.determinant() < 0 || mat.row(3) != Eigen::RowVector4d(0, 0, 0, 1)) {
-      throw Error(ErrorCode::kInput, At(file, node) + ": " + key +
-                                         ": expected a rigid 4x4 matrix (row-major, rotation "
-                                         "orthonormal, last row 0 0 0 1)");
+      yaml->Report(node, key +
+                             ": expected a rigid 4x4 matrix (row-major, rotation orthonormal, "
+                             "last row 0 0 0 1)");
+      return pose;
     }
     pose.linear() = rot;
     pose.translation() = mat.topRightCorner<3, 1>();
@@ -164,24 +92,33 @@ Eigen::Isometry3d ParsePose(const YAML::Node& node, const std::string& key,
   }
   if (node.IsMap()) {
     const std::vector<double> t =
-        ToNumbers(Require(node, "translation", file), key + ".translation", file, 3, 3);
+        yaml->Numbers(yaml->Need(node, "translation"), key + ".translation", 3, 3);
     const std::vector<double> q =
-        ToNumbers(Require(node, "quaternion", file), key + ".quaternion", file, 4, 4);
+        yaml->Numbers(yaml->Need(node, "quaternion"), key + ".quaternion", 4, 4);
+    if (t.size() != 3 || q.size() != 4) return pose;
     Eigen::Quaterniond quat(q[3], q[0], q[1], q[2]);
     if (std::abs(quat.norm() - 1.0) > 1e-3) {
-      throw Error(ErrorCode::kInput, At(file, node) + ": " + key +
-                                         ".quaternion: expected a unit quaternion [qx, qy, qz, "
-                                         "qw], norm is " +
-                                         FormatDouble(quat.norm()));
+      yaml->Report(node, key +
+                             ".quaternion: expected a unit quaternion [qx, qy, qz, qw], norm is " +
+                             FormatDouble(quat.norm()));
+      return pose;
     }
     pose.linear() = quat.normalized().toRotationMatrix();
     pose.translation() = Eigen::Vector3d(t[0], t[1], t[2]);
     return pose;
   }
-  throw Error(ErrorCode::kInput,
-              At(file, node) + ": " + key +
-                  ": expected {translation: [x, y, z], quaternion: [qx, qy, qz, qw]} or 16 "
-                  "numbers (4x4 row-major)");
+  yaml->Report(node, key +
+                         ": expected {translation: [x, y, z], quaternion: [qx, qy, qz, qw]} or "
+                         "16 numbers (4x4 row-major)");
+  return pose;
+}
+
+// The document of a native YAML file; invalid YAML or a top level that is not a mapping fails at
+// once (nothing else could be checked).
+YamlReader OpenYaml(const std::string& text, const std::string& file) {
+  YamlReader yaml(file, text);
+  yaml.ThrowIfErrors();
+  return yaml;
 }
 
 // ------------------------------------------------------------------------------------------
@@ -265,8 +202,10 @@ std::FILE* OpenCsv(const std::string& path, const char* header) {
   return f;
 }
 
+// The recorder's images: atomic (a killed recording leaves no PNG that looks whole), fsynced only
+// with fsync_each_frame.
 void WriteImageAtomic(const std::string& path, const cv::Mat& image, int compression,
-                      bool huffman_only) {
+                      bool huffman_only, FileSync sync) {
   std::vector<uchar> png;
   std::vector<int> params = {cv::IMWRITE_PNG_COMPRESSION, compression};
   if (huffman_only) {
@@ -275,20 +214,8 @@ void WriteImageAtomic(const std::string& path, const cv::Mat& image, int compres
   if (!cv::imencode(".png", image, png, params)) {
     throw Error(ErrorCode::kIo, path + ": cannot encode PNG");
   }
-  const std::string tmp = path + ".tmp";
-  std::FILE* f = std::fopen(tmp.c_str(), "wb");
-  if (f == nullptr) throw Error(ErrorCode::kIo, tmp + ": cannot create: " + std::strerror(errno));
-  const bool ok = std::fwrite(png.data(), 1, png.size(), f) == png.size();
-  const bool closed = std::fclose(f) == 0;
-  if (!ok || !closed) {
-    std::remove(tmp.c_str());
-    throw Error(ErrorCode::kIo, tmp + ": cannot write: " + std::strerror(errno));
-  }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-    const std::string why = std::strerror(errno);
-    std::remove(tmp.c_str());
-    throw Error(ErrorCode::kIo, path + ": cannot rename into place: " + why);
-  }
+  WriteFileAtomic(path, std::string_view(reinterpret_cast<const char*>(png.data()), png.size()),
+                  sync);
 }
 
 std::string Lower(std::string s) {
@@ -368,81 +295,88 @@ std::string MetadataToYaml(const NativeMetadata& metadata) {
 }
 
 StereoCalibration ParseCalibrationYaml(const std::string& text, const std::string& file) {
-  const YAML::Node root = LoadYaml(text, file);
+  YamlReader yaml = OpenYaml(text, file);
+  const YamlNode& root = yaml.root();
   StereoCalibration calib;
   PinholeStereo& r = calib.rectified;
-  r.fx = RequirePositive(root, "fx", file);
-  r.fy = RequirePositive(root, "fy", file);
-  r.cx = ToDouble(Require(root, "cx", file), "cx", file);
-  r.cy = ToDouble(Require(root, "cy", file), "cy", file);
-  r.baseline_m = RequirePositive(root, "baseline_m", file);
-  r.width = RequirePositiveInt(root, "width", file);
-  r.height = RequirePositiveInt(root, "height", file);
-  if (root["robot_from_cam"]) {
-    calib.robot_from_cam = ParsePose(root["robot_from_cam"], "robot_from_cam", file);
+  r.fx = yaml.Positive(root, "fx");
+  r.fy = yaml.Positive(root, "fy");
+  r.cx = yaml.Number(yaml.Need(root, "cx"), "cx");
+  r.cy = yaml.Number(yaml.Need(root, "cy"), "cy");
+  r.baseline_m = yaml.Positive(root, "baseline_m");
+  r.width = yaml.PositiveInt(root, "width");
+  r.height = yaml.PositiveInt(root, "height");
+  if (const YamlNode* pose = root.Find("robot_from_cam")) {
+    calib.robot_from_cam = ParsePose(&yaml, *pose, "robot_from_cam");
   }
-  if (root["raw"]) {
-    const YAML::Node raw_node = root["raw"];
-    if (!raw_node.IsMap()) {
-      throw Error(ErrorCode::kInput, At(file, raw_node) + ": raw: expected a mapping");
+  if (const YamlNode* raw_node = root.Find("raw")) {
+    if (!raw_node->IsMap()) {
+      yaml.Report(*raw_node, "raw: expected a mapping");
+    } else {
+      RawStereo raw;
+      raw.left = ParseRawCamera(&yaml, yaml.Need(*raw_node, "left"), "raw.left");
+      raw.right = ParseRawCamera(&yaml, yaml.Need(*raw_node, "right"), "raw.right");
+      const std::vector<double> rot = yaml.Numbers(yaml.Need(*raw_node, "R"), "raw.R", 9, 9);
+      const std::vector<double> t = yaml.Numbers(yaml.Need(*raw_node, "T"), "raw.T", 3, 3);
+      for (size_t i = 0; i < rot.size() && rot.size() == 9; ++i) raw.R.val[i] = rot[i];
+      for (size_t i = 0; i < t.size() && t.size() == 3; ++i) raw.T.val[i] = t[i];
+      calib.raw = raw;
     }
-    RawStereo raw;
-    raw.left = ParseRawCamera(Require(raw_node, "left", file), "raw.left", file);
-    raw.right = ParseRawCamera(Require(raw_node, "right", file), "raw.right", file);
-    const std::vector<double> rot = ToNumbers(Require(raw_node, "R", file), "raw.R", file, 9, 9);
-    const std::vector<double> t = ToNumbers(Require(raw_node, "T", file), "raw.T", file, 3, 3);
-    for (int i = 0; i < 9; ++i) raw.R.val[i] = rot[i];
-    for (int i = 0; i < 3; ++i) raw.T.val[i] = t[i];
-    calib.raw = raw;
   }
+  yaml.ThrowIfErrors();
   return calib;
 }
 
 RobotModel ParseRobotYaml(const std::string& text, const std::string& file) {
-  const YAML::Node root = LoadYaml(text, file);
+  YamlReader yaml = OpenYaml(text, file);
   RobotModel robot;
-  robot.wheel_radius_m = RequirePositive(root, "wheel_radius_m", file);
-  robot.wheel_base_m = RequirePositive(root, "wheel_base_m", file);
-  robot.ticks_per_rev = RequirePositive(root, "ticks_per_rev", file);
+  robot.wheel_radius_m = yaml.Positive(yaml.root(), "wheel_radius_m");
+  robot.wheel_base_m = yaml.Positive(yaml.root(), "wheel_base_m");
+  robot.ticks_per_rev = yaml.Positive(yaml.root(), "ticks_per_rev");
+  yaml.ThrowIfErrors();
   return robot;
 }
 
 namespace {
 
-// A mapping key as text. A complex key (`? [a, b]`, `? {a: b}`) has none: yaml-cpp's
-// as<std::string>() would throw its own exception, without the file.
-std::string KeyText(const YAML::Node& key, const std::string& file) {
+// A mapping key as text ("null" for an empty key, as yaml-cpp spelled it). A complex key
+// (`? [a, b]`, `? {a: b}`) has none: reported, and false.
+bool KeyText(YamlReader* yaml, const YamlNode& key, std::string* text) {
   if (!key.IsScalar() && !key.IsNull()) {
-    throw Error(ErrorCode::kInput, At(file, key) + ": expected a plain key, got a " +
-                                       (key.IsMap() ? "mapping" : "sequence"));
+    yaml->Report(
+        key, std::string("expected a plain key, got a ") + (key.IsMap() ? "mapping" : "sequence"));
+    return false;
   }
-  return key.as<std::string>();
+  *text = key.IsNull() ? "null" : key.scalar;
+  return true;
 }
 
 }  // namespace
 
 std::map<std::string, std::string> ParseMetadataYaml(const std::string& text,
                                                      const std::string& file) {
-  const YAML::Node root = LoadYaml(text, file);
+  YamlReader yaml = OpenYaml(text, file);
   std::map<std::string, std::string> out;
-  for (const auto& kv : root) {
-    const std::string key = KeyText(kv.first, file);
-    if (kv.second.IsScalar()) {
-      out[key] = kv.second.Scalar();
-    } else if (kv.second.IsMap()) {
-      for (const auto& sub : kv.second) {
-        const std::string sub_key = KeyText(sub.first, file);
-        if (!sub.second.IsScalar()) {
-          throw Error(ErrorCode::kInput,
-                      At(file, sub.second) + ": " + key + "." + sub_key + ": expected a scalar");
+  for (const auto& [k, value] : yaml.root().entries) {
+    std::string key;
+    if (!KeyText(&yaml, k, &key)) continue;
+    if (value.IsScalar()) {
+      out[key] = value.scalar;
+    } else if (value.IsMap()) {
+      for (const auto& [sk, sub] : value.entries) {
+        std::string sub_key;
+        if (!KeyText(&yaml, sk, &sub_key)) continue;
+        if (!sub.IsScalar()) {
+          yaml.Report(sub, key + "." + sub_key + ": expected a scalar");
+          continue;
         }
-        out[key + "." + sub_key] = sub.second.Scalar();
+        out[key + "." + sub_key] = sub.scalar;
       }
-    } else if (!kv.second.IsNull()) {
-      throw Error(ErrorCode::kInput,
-                  At(file, kv.second) + ": " + key + ": expected a scalar or a mapping");
+    } else if (!value.IsNull()) {
+      yaml.Report(value, key + ": expected a scalar or a mapping");
     }
   }
+  yaml.ThrowIfErrors();
   return out;
 }
 
@@ -578,10 +512,11 @@ void NativeWriter::AppendFrame(int64_t t_ns, const cv::Mat& left, const cv::Mat&
   std::snprintf(name, sizeof(name), "%06" PRId64 ".png", frames_written_);
   const std::string left_rel = std::string("left/") + name;
   const std::string right_rel = std::string("right/") + name;
-  WriteImageAtomic(dir_ + "/" + left_rel, left, options_.png_compression,
-                   options_.png_huffman_only);
+  const FileSync sync = options_.fsync_each_frame ? FileSync::kSync : FileSync::kNone;
+  WriteImageAtomic(dir_ + "/" + left_rel, left, options_.png_compression, options_.png_huffman_only,
+                   sync);
   WriteImageAtomic(dir_ + "/" + right_rel, right, options_.png_compression,
-                   options_.png_huffman_only);
+                   options_.png_huffman_only, sync);
   // Odometry and ground truth up to this frame go out before the line that makes it visible, so
   // a reader of a killed recording never sees a frame without its samples.
   Flush();

@@ -12,3 +12,11 @@ target_compile_definitions(datasets_test PRIVATE
   STEREOBENCH_TEST_BUILD_DIR="${CMAKE_BINARY_DIR}")
 # The completeness tests kill a real `stereobench dataset synth`.
 add_dependencies(datasets_test sb_sources_native sb_sources_synthetic stereobench)
+
+# What the source plugins share: rectification and the file sequence (datasets library), and
+# core's YamlReader, through which they read their YAML files.
+stereobench_add_test(datasets_source_toolbox_test
+  SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/rectification_test.cc
+          ${CMAKE_CURRENT_SOURCE_DIR}/file_sequence_test.cc
+          ${CMAKE_CURRENT_SOURCE_DIR}/yaml_reader_test.cc
+  LIBS stereobench_datasets stereobench::core opencv_calib3d opencv_imgproc)

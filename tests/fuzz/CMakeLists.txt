@@ -40,7 +40,8 @@ stereobench_add_fuzzer(native_yaml_fuzz SOURCES native_yaml_fuzz.cc LIBS stereob
 stereobench_add_fuzzer(native_reader_fuzz SOURCES native_reader_fuzz.cc
   LIBS stereobench::datasets opencv_imgcodecs)
 stereobench_add_fuzzer(odometry_protocol_fuzz SOURCES odometry_protocol_fuzz.cc
-  LIBS stereobench::datasets)
+  ${PROJECT_SOURCE_DIR}/plugins/sources/live/odometry_protocol.cc)
+target_include_directories(odometry_protocol_fuzz PRIVATE ${PROJECT_SOURCE_DIR}/plugins/sources/live)
 # The source plugins' readers live in the plugins: their .cc is compiled into the target (its
 # registration entry point included), with the plugin's own libraries.
 stereobench_add_fuzzer(kitti_source_fuzz
@@ -48,5 +49,4 @@ stereobench_add_fuzzer(kitti_source_fuzz
   LIBS stereobench::datasets opencv_imgcodecs Threads::Threads)
 stereobench_add_fuzzer(euroc_source_fuzz
   SOURCES euroc_source_fuzz.cc ${PROJECT_SOURCE_DIR}/plugins/sources/euroc/euroc_source.cc
-  LIBS stereobench::datasets opencv_imgcodecs opencv_imgproc opencv_calib3d yaml-cpp
-       Threads::Threads)
+  LIBS stereobench::datasets opencv_imgcodecs)

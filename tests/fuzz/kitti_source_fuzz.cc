@@ -51,7 +51,6 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   }
   stereobench::ParamValues params;
   params.Set("on_error", std::string(size % 2 ? "skip" : "fail"));
-  params.Set("prefetch", false);
   params.Set("simulate_encoders", false);
   stereobench::fuzz::OpenAndRead(params, dir);
   return 0;

@@ -1,10 +1,11 @@
 // Both odometry packet protocols, the tick unwrapper and the odometry spec
-// (datasets/odometry_protocol.h). Byte 0 picks the protocol and counter width, byte 1 the size
-// of the pieces the stream is fed in; the rest is the stream (and, as text, an odometry spec).
-// Properties: every packet is counted once (good == packets decoded); feeding in pieces gives
-// the packets of feeding at once; decoded packets re-encode to bytes that decode to themselves.
+// (plugins/sources/live/odometry_protocol.h). Byte 0 picks the protocol and counter width, byte 1
+// the size of the pieces the stream is fed in; the rest is the stream (and, as text, an odometry
+// spec). Properties: every packet is counted once (good == packets decoded); feeding in pieces
+// gives the packets of feeding at once; decoded packets re-encode to bytes that decode to
+// themselves.
 #include "fuzz_util.h"
-#include "stereobench/datasets/odometry_protocol.h"
+#include "odometry_protocol.h"
 #include "stereobench/error.h"
 
 #include <algorithm>

@@ -110,7 +110,7 @@ TEST(LiveEndToEnd, ARecordedRunReplaysToTheIdenticalTrajectory) {
   const pid_t pid =
       Spawn(LiveArgs(seq, pty.slave_path(), dir + "/rec", dir + "/live", 20), dir + "/live.log");
   ASSERT_TRUE(WaitForOpen(dir + "/rec")) << ReadFile(dir + "/live.log");
-  OdometryFeeder feeder(pty, seq, datasets::OdometryProtocol::kLine, 0.0);
+  OdometryFeeder feeder(pty, seq, live::OdometryProtocol::kLine, 0.0);
   ASSERT_EQ(Wait(pid), 0) << ReadFile(dir + "/live.log");
   feeder.Stop();
   const std::string log = ReadFile(dir + "/live.log");
@@ -142,7 +142,7 @@ TEST(LiveEndToEnd, SigintStopsCleanlyAndTheRecordingReplays) {
   const pid_t pid =
       Spawn(LiveArgs(seq, pty.slave_path(), dir + "/rec", dir + "/live", 20), dir + "/live.log");
   ASSERT_TRUE(WaitForOpen(dir + "/rec")) << ReadFile(dir + "/live.log");
-  OdometryFeeder feeder(pty, seq, datasets::OdometryProtocol::kLine, 0.0);
+  OdometryFeeder feeder(pty, seq, live::OdometryProtocol::kLine, 0.0);
   ASSERT_TRUE(WaitFor([&] { return RecordedFrames(dir + "/rec") >= 6; }, 30))
       << ReadFile(dir + "/live.log");
   ::kill(pid, SIGINT);
@@ -166,7 +166,7 @@ TEST(LiveEndToEnd, SigkillLeavesARecordingThatReplaysAllButAtMostTheLastFrame) {
   const pid_t pid =
       Spawn(LiveArgs(seq, pty.slave_path(), dir + "/rec", dir + "/live", 20), dir + "/live.log");
   ASSERT_TRUE(WaitForOpen(dir + "/rec")) << ReadFile(dir + "/live.log");
-  OdometryFeeder feeder(pty, seq, datasets::OdometryProtocol::kLine, 0.0);
+  OdometryFeeder feeder(pty, seq, live::OdometryProtocol::kLine, 0.0);
   ASSERT_TRUE(WaitFor([&] { return RecordedFrames(dir + "/rec") >= 8; }, 30))
       << ReadFile(dir + "/live.log");
   ::kill(pid, SIGKILL);

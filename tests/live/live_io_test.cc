@@ -20,9 +20,9 @@ namespace stereobench {
 namespace live {
 namespace {
 
-using datasets::EncodeBinaryPacket;
-using datasets::EncodeLinePacket;
-using datasets::OdometryPacket;
+using live::EncodeBinaryPacket;
+using live::EncodeLinePacket;
+using live::OdometryPacket;
 using live_test::PtyPair;
 using live_test::WaitFor;
 
@@ -38,9 +38,9 @@ std::vector<WheelOdometrySample> TakeAll(OdometryReader* reader) {
 
 TEST(PtyOdometry, LineProtocolWithCorruptedPartialAndWrappedPackets) {
   PtyPair pty;
-  OdometryReader reader(datasets::ParseOdometrySpec("serial:" + pty.slave_path() +
-                                                    "?baud=115200&protocol=line&bits=16"),
-                        &SteadyNowNs);
+  OdometryReader reader(
+      live::ParseOdometrySpec("serial:" + pty.slave_path() + "?baud=115200&protocol=line&bits=16"),
+      &SteadyNowNs);
   // A 16-bit left counter wrapping forward, a right one wrapping backward.
   pty.Write("1000,65500,20\n");
   pty.Write("2000,655");  // a packet in two pieces
@@ -76,8 +76,8 @@ TEST(PtyOdometry, LineProtocolWithCorruptedPartialAndWrappedPackets) {
 
 TEST(PtyOdometry, BinaryProtocolWithCorruptionAndThirtyTwoBitWrap) {
   PtyPair pty;
-  OdometryReader reader(
-      datasets::ParseOdometrySpec("serial:" + pty.slave_path() + "?protocol=binary"), &SteadyNowNs);
+  OdometryReader reader(live::ParseOdometrySpec("serial:" + pty.slave_path() + "?protocol=binary"),
+                        &SteadyNowNs);
   std::vector<uint8_t> stream = {0x01, 0x02};  // noise
   auto add = [&stream](const std::vector<uint8_t>& b) {
     stream.insert(stream.end(), b.begin(), b.end());
@@ -116,7 +116,7 @@ TEST(PtyOdometry, BinaryProtocolWithCorruptionAndThirtyTwoBitWrap) {
 TEST(PtyOdometry, FramesGetTheSamplesSinceThePreviousFrame) {
   PtyPair pty;
   g_fake_now = 0;
-  OdometryReader reader(datasets::ParseOdometrySpec("serial:" + pty.slave_path()), &FakeNow);
+  OdometryReader reader(live::ParseOdometrySpec("serial:" + pty.slave_path()), &FakeNow);
   for (int i = 0; i < 6; ++i) {
     pty.Write(EncodeLinePacket({static_cast<uint64_t>(i), i, i}));
     ASSERT_TRUE(WaitFor([&] { return reader.received() == i + 1; }));
@@ -139,7 +139,7 @@ TEST(PtyOdometry, FramesGetTheSamplesSinceThePreviousFrame) {
 
 TEST(PtyOdometry, DeviceClockDropsLateAndNonMonotonicSamples) {
   PtyPair pty;
-  OdometryReader reader(datasets::ParseOdometrySpec("serial:" + pty.slave_path() + "?clock=device"),
+  OdometryReader reader(live::ParseOdometrySpec("serial:" + pty.slave_path() + "?clock=device"),
                         &SteadyNowNs);
   pty.Write("1000,0,0\n3000,1,1\n2000,2,2\n5000,3,3\n9000,4,4\n");
   ASSERT_TRUE(WaitFor([&] { return reader.stats().parse.good == 5; }));
@@ -160,7 +160,7 @@ TEST(PtyOdometry, DeviceClockDropsLateAndNonMonotonicSamples) {
 
 TEST(PtyOdometry, ANonTerminalIsRefusedWithItsName) {
   try {
-    OdometryReader reader(datasets::ParseOdometrySpec("serial:/dev/null"), &SteadyNowNs);
+    OdometryReader reader(live::ParseOdometrySpec("serial:/dev/null"), &SteadyNowNs);
     FAIL() << "expected an error";
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("/dev/null"), std::string::npos) << e.what();
@@ -193,9 +193,9 @@ void SendTo(int port, const std::vector<uint8_t>& datagram) {
 
 TEST(UdpOdometry, BinaryDatagramsOnLoopback) {
   const int port = FreeUdpPort();
-  OdometryReader reader(datasets::ParseOdometrySpec("udp:127.0.0.1:" + std::to_string(port) +
-                                                    "?protocol=binary&bits=16"),
-                        &SteadyNowNs);
+  OdometryReader reader(
+      live::ParseOdometrySpec("udp:127.0.0.1:" + std::to_string(port) + "?protocol=binary&bits=16"),
+      &SteadyNowNs);
   std::vector<uint8_t> two = EncodeBinaryPacket({1, 65530, 0});  // two packets in one datagram
   const std::vector<uint8_t> b = EncodeBinaryPacket({2, 4, 1});  // left wrapped: +10
   two.insert(two.end(), b.begin(), b.end());
@@ -224,7 +224,7 @@ TEST(UdpOdometry, BinaryDatagramsOnLoopback) {
 TEST(UdpOdometry, LineDatagramsMayOmitTheFinalNewline) {
   const int port = FreeUdpPort();
   OdometryReader reader(
-      datasets::ParseOdometrySpec("udp:127.0.0.1:" + std::to_string(port) + "?protocol=line"),
+      live::ParseOdometrySpec("udp:127.0.0.1:" + std::to_string(port) + "?protocol=line"),
       &SteadyNowNs);
   auto send = [port](const std::string& s) {
     SendTo(port, std::vector<uint8_t>(s.begin(), s.end()));
@@ -249,7 +249,7 @@ TEST(UdpOdometry, APortInUseIsReported) {
   addr.sin_port = htons(static_cast<uint16_t>(port));
   addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
   ASSERT_EQ(::bind(fd, reinterpret_cast<sockaddr*>(&addr), sizeof(addr)), 0);
-  EXPECT_THROW(OdometryReader(datasets::ParseOdometrySpec("udp:127.0.0.1:" + std::to_string(port)),
+  EXPECT_THROW(OdometryReader(live::ParseOdometrySpec("udp:127.0.0.1:" + std::to_string(port)),
                               &SteadyNowNs),
                Error);
   ::close(fd);

@@ -63,7 +63,7 @@ TEST(LiveSource, DeliversTheSequenceWithItsEncoderWindowsAndRecordsIt) {
 
   // Encoders at 50 Hz in real time; the test takes a frame every 30 ms, so samples fall between
   // frames.
-  OdometryFeeder feeder(pty, seq, datasets::OdometryProtocol::kBinary, 0.0);
+  OdometryFeeder feeder(pty, seq, live::OdometryProtocol::kBinary, 0.0);
   const datasets::NativeReader original(seq);
   std::vector<SourceFrame> frames;
   SourceFrame frame;

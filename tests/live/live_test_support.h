@@ -4,8 +4,8 @@
 #ifndef STEREOBENCH_TESTS_LIVE_LIVE_TEST_SUPPORT_H_
 #define STEREOBENCH_TESTS_LIVE_LIVE_TEST_SUPPORT_H_
 
+#include "odometry_protocol.h"
 #include "stereobench/datasets/native_format.h"
-#include "stereobench/datasets/odometry_protocol.h"
 #include "stereobench/datasets/synthetic.h"
 #include "stereobench/host_services.h"
 
@@ -122,7 +122,7 @@ class PtyPair {
 class OdometryFeeder {
  public:
   OdometryFeeder(const PtyPair& pty, const std::string& sequence_dir,
-                 datasets::OdometryProtocol protocol, double delay_s)
+                 live::OdometryProtocol protocol, double delay_s)
       : pty_(pty) {
     const datasets::NativeReader reader(sequence_dir);
     samples_ = reader.odometry();
@@ -131,12 +131,12 @@ class OdometryFeeder {
       for (const WheelOdometrySample& s : samples_) {
         std::this_thread::sleep_until(start + std::chrono::nanoseconds(s.t_ns));
         if (stop_) return;
-        const datasets::OdometryPacket p{static_cast<uint64_t>(s.t_ns / 1000), s.left_ticks,
-                                         s.right_ticks};
-        if (protocol == datasets::OdometryProtocol::kLine) {
-          pty_.Write(datasets::EncodeLinePacket(p));
+        const live::OdometryPacket p{static_cast<uint64_t>(s.t_ns / 1000), s.left_ticks,
+                                     s.right_ticks};
+        if (protocol == live::OdometryProtocol::kLine) {
+          pty_.Write(live::EncodeLinePacket(p));
         } else {
-          pty_.Write(datasets::EncodeBinaryPacket(p));
+          pty_.Write(live::EncodeBinaryPacket(p));
         }
         ++sent_;
       }

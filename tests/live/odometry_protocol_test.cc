@@ -1,6 +1,6 @@
 // The odometry packet parsers, the tick unwrapper and the odometry spec, on constructed bytes
 // with known answers.
-#include "stereobench/datasets/odometry_protocol.h"
+#include "odometry_protocol.h"
 
 #include "stereobench/error.h"
 
@@ -11,7 +11,7 @@
 #include <vector>
 
 namespace stereobench {
-namespace datasets {
+namespace live {
 namespace {
 
 std::vector<uint8_t> Bytes(const std::string& s) {
@@ -267,5 +267,5 @@ TEST(OdometrySpec, PortZeroIsRejected) {
 }
 
 }  // namespace
-}  // namespace datasets
+}  // namespace live
 }  // namespace stereobench

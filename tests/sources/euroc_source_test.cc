@@ -426,10 +426,8 @@ TEST_F(EurocConstructed, IdealPairAndInterpolatedGroundTruth) {
   EXPECT_NEAR(theta, 0.1, 1e-5);
 }
 
-// (The other tests read without the background decode, the default.)
-TEST_F(EurocConstructed, PrefetchOnAndEncoderRate) {
+TEST_F(EurocConstructed, EncoderRate) {
   ParamValues p;
-  p.Set("prefetch", true);
   p.Set("encoder_rate_hz", 100.0);
   auto source = Open(p);
   const auto frames = ReadAll(source.get());

@@ -270,22 +270,6 @@ TEST_F(KittiConstructed, LoadsWithGroundTruth) {
   EXPECT_EQ(cv::norm(frames[1].frame.right, PatternImage(16, 8, 11), cv::NORM_INF), 0.0);
 }
 
-TEST_F(KittiConstructed, PrefetchGivesTheSameFrames) {
-  ParamValues on;
-  on.Set("prefetch", true);
-  auto plain = Open();
-  auto prefetched = Open(on);
-  const auto a = ReadAll(plain.get());
-  const auto b = ReadAll(prefetched.get());
-  ASSERT_EQ(a.size(), 3u);
-  ASSERT_EQ(b.size(), 3u);
-  for (size_t i = 0; i < a.size(); ++i) {
-    EXPECT_EQ(a[i].frame.t_ns, b[i].frame.t_ns);
-    EXPECT_EQ(cv::norm(a[i].frame.left, b[i].frame.left, cv::NORM_INF), 0.0);
-    EXPECT_EQ(cv::norm(a[i].frame.right, PatternImage(16, 8, int(i) + 10), cv::NORM_INF), 0.0);
-  }
-}
-
 TEST_F(KittiConstructed, EncoderRateSamplesBetweenFrames) {
   ParamValues p;
   p.Set("encoder_rate_hz", 50.0);

@@ -3,9 +3,10 @@
 //
 //   STEREOBENCH_DATA=/path/to/shared/data build/benchmarks/sources_load_rate_benchmark
 //
-// items_per_second is frames/s. Sequences are reopened (untimed) when they run out. Arguments:
-// prefetch (0/1) and the milliseconds of work the caller does per frame (a busy wait standing in
-// for the pipeline), which prefetching overlaps with the next frame's decoding.
+// items_per_second is frames/s. Sequences are reopened (untimed) when they run out. Argument: the
+// milliseconds of work the caller does per frame (a busy wait standing in for the pipeline). The
+// sources decode on the caller's thread (two threads per pair); decoding ahead is the host's
+// prefetch (run/bench --prefetch N), not measured here.
 #include "stereobench/host/loader.h"
 #include "stereobench/host_services.h"
 #include "stereobench/interfaces.h"
@@ -50,8 +51,7 @@ void RunSource(benchmark::State& state, const std::string& plugin, const std::st
   static QuietLogger logger;
   static const HostServices host{&logger, &SteadyNowNs};
   ParamValues params;
-  params.Set("prefetch", state.range(0) != 0);
-  const int64_t work_ns = state.range(1) * 1000000;
+  const int64_t work_ns = state.range(0) * 1000000;
   auto source = Registry().Create<Source>(plugin, params, host);
   source->Open(location);
   SourceFrame frame;
@@ -101,13 +101,13 @@ void BM_KittiImreadPairOnly(benchmark::State& state) {
 }
 
 BENCHMARK(BM_KittiNext)
-    ->ArgNames({"prefetch", "work_ms"})
-    ->ArgsProduct({{0, 1}, {0, 10}})
+    ->ArgNames({"work_ms"})
+    ->ArgsProduct({{0, 10}})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 BENCHMARK(BM_EurocNext)
-    ->ArgNames({"prefetch", "work_ms"})
-    ->ArgsProduct({{0, 1}, {0, 10}})
+    ->ArgNames({"work_ms"})
+    ->ArgsProduct({{0, 10}})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 BENCHMARK(BM_KittiImreadPairOnly)->Unit(benchmark::kMillisecond)->UseRealTime();

@@ -1,3 +1,4 @@
-# EuRoC MAV source: rectification (calib3d), sensor.yaml (yaml-cpp), simulated encoders (datasets).
+# EuRoC MAV source: sensor.yaml through core's YamlReader; rectification, frame list and simulated
+# encoders from the datasets library.
 stereobench_add_plugin(sb_source_euroc SOURCES euroc_source.cc
-  LIBS stereobench::datasets opencv_imgcodecs opencv_imgproc opencv_calib3d yaml-cpp Threads::Threads)
+  LIBS stereobench::datasets opencv_imgcodecs)

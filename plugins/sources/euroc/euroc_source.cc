@@ -6,22 +6,23 @@
 //   cam1/...                                right camera, the same
 //   state_groundtruth_estimate0/data.csv    optional: world_from_body (body = IMU), 200 Hz
 //
-// The pair is rectified with cv::stereoRectify (alpha 0: only valid pixels) and the remap tables
-// are computed once at Open; each frame costs two PNG decodes and two cv::remap calls. Ground truth
+// The pair is rectified with cv::stereoRectify (alpha 0: only valid pixels; datasets'
+// StereoRectifier) and the remap tables are computed once at Open; each frame costs two PNG
+// decodes and two cv::remap calls, on two threads. Ground truth
 // is interpolated to the frame times and expressed for a robot frame attached to the rectified
 // left camera (robot_from_cam = ForwardLookingRobotFromCam(0)), the world chosen so that the first
 // frame inside the ground truth's time span is the identity.
 #include "plugins/common/source_files.h"
+#include "stereobench/datasets/file_sequence.h"
+#include "stereobench/datasets/rectification.h"
 #include "stereobench/datasets/simulated_encoders.h"
 #include "stereobench/error.h"
 #include "stereobench/plugin.h"
 #include "stereobench/text_table.h"
+#include "stereobench/yaml_reader.h"
 
 #include <Eigen/Geometry>
-#include <opencv2/calib3d.hpp>
 #include <opencv2/imgcodecs.hpp>
-#include <opencv2/imgproc.hpp>
-#include <yaml-cpp/yaml.h>
 
 #include <algorithm>
 #include <cmath>
@@ -29,7 +30,6 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
-#include <future>
 #include <iterator>
 #include <optional>
 #include <sstream>
@@ -45,11 +45,6 @@ const StereobenchParamSpec kParams[] = {
     EnumParam("on_error", "fail", "fail,skip",
               "bad frame (missing/unreadable image, bad or unpaired data.csv row): fail the run, "
               "or skip the frame and report it"),
-    BoolParam("prefetch", false,
-              "decode and rectify the next frame in a background thread while the caller works "
-              "on this one; off by default: the host's prefetch (run/bench --prefetch N) decodes "
-              "ahead already, and with both the host would time the wait for this thread, not the "
-              "decoding"),
     STEREOBENCH_SIMULATED_ENCODER_PARAMS(0.05, 0.3),
 };
 
@@ -61,140 +56,134 @@ struct CameraSensor {
   RawCamera camera;
 };
 
-// A key of a sensor.yaml, with errors naming file:line (yaml-cpp marks are 0-based).
+// A sensor.yaml through core's YamlReader (every problem of the file, each with its line), with
+// the EuRoC-specific checks on top.
 class SensorYaml {
  public:
-  explicit SensorYaml(std::string path) : path_(std::move(path)) {
-    std::ifstream in(path_, std::ios::binary);
-    if (!in) throw Error(ErrorCode::kInput, path_ + ": cannot open (missing or unreadable)");
-    std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-    // OpenCV writes "%YAML:1.0", which is not a YAML directive yaml-cpp accepts; blank it out and
-    // keep the line count so that marks still point at the right lines.
-    if (text.rfind("%YAML:", 0) == 0) text.replace(0, text.find('\n'), "");
-    try {
-      root_ = YAML::Load(text);
-    } catch (const YAML::Exception& e) {
-      throw Error(ErrorCode::kInput, Where(path_, e.mark.line + 1) + ": not valid YAML: " + e.msg);
-    }
-    if (!root_.IsMap()) throw Error(ErrorCode::kInput, path_ + ": expected a YAML mapping");
+  explicit SensorYaml(const std::string& path) : yaml_(path, Load(path)) {
+    yaml_.ThrowIfErrors();  // not YAML, or not a mapping: nothing else to check
   }
 
-  const std::string& path() const { return path_; }
+  YamlReader& reader() { return yaml_; }
+  const YamlNode& root() const { return yaml_.root(); }
 
-  YAML::Node Need(const YAML::Node& map, const std::string& key, const std::string& what) const {
-    // yaml-cpp throws its own exception (without the file) for a key looked up in a scalar.
-    if (!map.IsMap()) {
-      throw Error(ErrorCode::kInput,
-                  Line(map) + ": expected a mapping holding '" + key + "' (" + what + ")");
-    }
-    YAML::Node node = map[key];
-    if (!node) {
-      throw Error(ErrorCode::kInput, path_ + ": missing key '" + key + "' (expected " + what + ")");
-    }
-    return node;
+  const YamlNode& Need(const YamlNode& map, const std::string& key, const std::string& what) {
+    return yaml_.Need(map, key, what);
   }
-  YAML::Node Need(const std::string& key, const std::string& what) const {
-    return Need(root_, key, what);
+  const YamlNode& Need(const std::string& key, const std::string& what) {
+    return yaml_.Need(yaml_.root(), key, what);
   }
 
-  std::string Line(const YAML::Node& node) const { return Where(path_, node.Mark().line + 1); }
-
-  std::string Text(const std::string& key, const std::string& what) const {
-    const YAML::Node node = Need(key, what);
-    if (!node.IsScalar()) {
-      throw Error(ErrorCode::kInput, Line(node) + ": " + key + ": expected " + what);
-    }
-    return node.Scalar();
+  // The scalar text of a top-level key; "" (reported) when it is not one.
+  std::string Text(const std::string& key, const std::string& what) {
+    const YamlNode& node = Need(key, what);
+    if (node.IsScalar()) return node.scalar;
+    if (node.line > 0) yaml_.Report(node, key + ": expected " + what);
+    return "";
   }
 
-  // A flow or block sequence of exactly `count` numbers.
-  std::vector<double> Numbers(const YAML::Node& node, const std::string& key, size_t count,
-                              const std::string& what) const {
-    if (!node.IsSequence() || node.size() != count) {
-      throw Error(ErrorCode::kInput,
-                  Line(node) + ": " + key + ": expected " + what + ", got " +
-                      (node.IsSequence() ? std::to_string(node.size()) + " values"
-                                         : std::string("no list")));
+  // A flow or block sequence of exactly `count` numbers; empty (reported) otherwise.
+  std::vector<double> Numbers(const YamlNode& node, const std::string& key, size_t count,
+                              const std::string& what) {
+    if (node.IsNull() && node.line == 0) return {};  // a missing key, reported by Need
+    if (!node.IsSequence() || node.items.size() != count) {
+      yaml_.Report(node, key + ": expected " + what + ", got " +
+                             (node.IsSequence() ? std::to_string(node.items.size()) + " values"
+                                                : std::string("no list")));
+      return {};
     }
+    const size_t before = yaml_.errors().size();
     std::vector<double> out;
-    for (const YAML::Node& v : node) {
-      double d = 0;
-      if (!v.IsScalar() || !YAML::convert<double>::decode(v, d) || !std::isfinite(d)) {
-        throw Error(ErrorCode::kInput, Line(v) + ": " + key + ": expected a number, got '" +
-                                           (v.IsScalar() ? v.Scalar() : std::string("a list")) +
-                                           "'");
-      }
-      out.push_back(d);
-    }
+    for (const YamlNode& v : node.items) out.push_back(yaml_.Number(v, key));
+    if (yaml_.errors().size() != before) return {};
     return out;
   }
 
  private:
-  std::string path_;
-  YAML::Node root_;
+  static std::string Load(const std::string& path) {
+    std::ifstream in(path, std::ios::binary);
+    if (!in) throw Error(ErrorCode::kInput, path + ": cannot open (missing or unreadable)");
+    std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    // OpenCV writes "%YAML:1.0", which is not a YAML directive yaml-cpp accepts; blank it out and
+    // keep the line count so that marks still point at the right lines.
+    if (text.rfind("%YAML:", 0) == 0) text.replace(0, text.find('\n'), "");
+    return text;
+  }
+
+  YamlReader yaml_;
 };
 
 CameraSensor ReadCameraSensor(const std::string& path) {
-  const SensorYaml yaml(path);
+  SensorYaml yaml(path);
+  YamlReader& r = yaml.reader();
   CameraSensor out;
 
-  const YAML::Node t_bs = yaml.Need("T_BS", "the 4x4 body_from_sensor matrix {rows, cols, data}");
-  const YAML::Node data = yaml.Need(t_bs, "data", "T_BS.data: 16 numbers, row-major");
-  for (const char* dim : {"rows", "cols"}) {
-    const YAML::Node n = yaml.Need(t_bs, dim, std::string("T_BS.") + dim + ": 4");
-    if (!n.IsScalar() || n.Scalar() != "4") {
-      throw Error(ErrorCode::kInput, yaml.Line(n) + ": T_BS." + dim + ": expected 4, got '" +
-                                         (n.IsScalar() ? n.Scalar() : "a list") + "'");
+  const YamlNode& t_bs = yaml.Need("T_BS", "the 4x4 body_from_sensor matrix {rows, cols, data}");
+  if (t_bs.IsMap()) {
+    const YamlNode& data = yaml.Need(t_bs, "data", "T_BS.data: 16 numbers, row-major");
+    for (const char* dim : {"rows", "cols"}) {
+      const YamlNode& n = yaml.Need(t_bs, dim, std::string("T_BS.") + dim + ": 4");
+      if (n.line > 0 && (!n.IsScalar() || n.scalar != "4")) {
+        r.Report(n, std::string("T_BS.") + dim + ": expected 4, got '" +
+                        (n.IsScalar() ? n.scalar : "a list") + "'");
+      }
     }
+    const std::vector<double> m =
+        yaml.Numbers(data, "T_BS.data", 16, "16 numbers (4x4, row-major)");
+    if (m.size() == 16) {
+      Eigen::Matrix4d t;
+      for (int i = 0; i < 16; ++i) t(i / 4, i % 4) = m[i];
+      const Eigen::Matrix3d rot = t.topLeftCorner<3, 3>();
+      if (!(rot.transpose() * rot).isApprox(Eigen::Matrix3d::Identity(), 1e-4) ||
+          !t.row(3).isApprox(Eigen::RowVector4d(0, 0, 0, 1), 1e-9)) {
+        r.Report(data,
+                 "T_BS.data: not a rigid transform (rotation not orthonormal or last row not 0 0 "
+                 "0 1)");
+      } else {
+        out.body_from_cam.linear() = Eigen::Quaterniond(rot).normalized().toRotationMatrix();
+        out.body_from_cam.translation() = t.topRightCorner<3, 1>();
+      }
+    }
+  } else if (t_bs.line > 0) {
+    r.Report(t_bs, "expected a mapping holding 'data' (T_BS.data: 16 numbers, row-major)");
   }
-  const std::vector<double> m = yaml.Numbers(data, "T_BS.data", 16, "16 numbers (4x4, row-major)");
-  Eigen::Matrix4d t;
-  for (int i = 0; i < 16; ++i) t(i / 4, i % 4) = m[i];
-  const Eigen::Matrix3d r = t.topLeftCorner<3, 3>();
-  if (!(r.transpose() * r).isApprox(Eigen::Matrix3d::Identity(), 1e-4) ||
-      !t.row(3).isApprox(Eigen::RowVector4d(0, 0, 0, 1), 1e-9)) {
-    throw Error(ErrorCode::kInput, yaml.Line(data) +
-                                       ": T_BS.data: not a rigid transform (rotation not "
-                                       "orthonormal or last row not 0 0 0 1)");
-  }
-  out.body_from_cam.linear() = Eigen::Quaterniond(r).normalized().toRotationMatrix();
-  out.body_from_cam.translation() = t.topRightCorner<3, 1>();
 
   const std::string model = yaml.Text("camera_model", "pinhole");
-  if (model != "pinhole") {
-    throw Error(ErrorCode::kInput, yaml.Line(yaml.Need("camera_model", "")) +
-                                       ": camera_model: only 'pinhole' is supported, got '" +
-                                       model + "'");
+  if (!model.empty() && model != "pinhole") {
+    r.Report(*yaml.root().Find("camera_model"),
+             "camera_model: only 'pinhole' is supported, got '" + model + "'");
   }
-  const YAML::Node res_node = yaml.Need("resolution", "[width, height] in pixels");
+  const YamlNode& res_node = yaml.Need("resolution", "[width, height] in pixels");
   const std::vector<double> res = yaml.Numbers(res_node, "resolution", 2, "[width, height]");
-  if (!(res[0] >= 1) || !(res[1] >= 1) || !(res[0] <= 16384) || !(res[1] <= 16384) ||
-      res[0] != std::floor(res[0]) || res[1] != std::floor(res[1])) {
-    throw Error(ErrorCode::kInput,
-                yaml.Line(res_node) + ": resolution: expected two integers from 1 to 16384");
+  if (res.size() == 2) {
+    if (!(res[0] >= 1) || !(res[1] >= 1) || !(res[0] <= 16384) || !(res[1] <= 16384) ||
+        res[0] != std::floor(res[0]) || res[1] != std::floor(res[1])) {
+      r.Report(res_node, "resolution: expected two integers from 1 to 16384");
+    } else {
+      out.camera.width = static_cast<int>(res[0]);
+      out.camera.height = static_cast<int>(res[1]);
+    }
   }
-  out.camera.width = static_cast<int>(res[0]);
-  out.camera.height = static_cast<int>(res[1]);
 
-  const YAML::Node k_node = yaml.Need("intrinsics", "[fu, fv, cu, cv] in pixels");
+  const YamlNode& k_node = yaml.Need("intrinsics", "[fu, fv, cu, cv] in pixels");
   const std::vector<double> k = yaml.Numbers(k_node, "intrinsics", 4, "[fu, fv, cu, cv]");
-  if (!(k[0] > 0) || !(k[1] > 0)) {
-    throw Error(ErrorCode::kInput, yaml.Line(k_node) +
-                                       ": intrinsics: focal lengths fu = " + std::to_string(k[0]) +
-                                       ", fv = " + std::to_string(k[1]) + ", both must be > 0");
+  if (k.size() == 4) {
+    if (!(k[0] > 0) || !(k[1] > 0)) {
+      r.Report(k_node, "intrinsics: focal lengths fu = " + std::to_string(k[0]) +
+                           ", fv = " + std::to_string(k[1]) + ", both must be > 0");
+    }
+    out.camera.K = cv::Matx33d(k[0], 0, k[2], 0, k[1], k[3], 0, 0, 1);
   }
-  out.camera.K = cv::Matx33d(k[0], 0, k[2], 0, k[1], k[3], 0, 0, 1);
 
   const std::string distortion = yaml.Text("distortion_model", "radial-tangential");
-  if (distortion != "radial-tangential") {
-    throw Error(ErrorCode::kInput, yaml.Line(yaml.Need("distortion_model", "")) +
-                                       ": distortion_model: only 'radial-tangential' is "
-                                       "supported, got '" +
-                                       distortion + "'");
+  if (!distortion.empty() && distortion != "radial-tangential") {
+    r.Report(*yaml.root().Find("distortion_model"),
+             "distortion_model: only 'radial-tangential' is supported, got '" + distortion + "'");
   }
-  const YAML::Node d_node = yaml.Need("distortion_coefficients", "[k1, k2, p1, p2]");
-  const size_t nd = d_node.IsSequence() && d_node.size() == 5 ? 5 : 4;
+  const YamlNode& d_node = yaml.Need("distortion_coefficients", "[k1, k2, p1, p2]");
+  const size_t nd = d_node.IsSequence() && d_node.items.size() == 5 ? 5 : 4;
   out.camera.D = yaml.Numbers(d_node, "distortion_coefficients", nd, "[k1, k2, p1, p2] or 5");
+  r.ThrowIfErrors();
   return out;
 }
 
@@ -211,68 +200,39 @@ class EurocSource : public Source {
  public:
   EurocSource(const ParamValues& params, const HostServices& host)
       : host_(host),
-        skip_errors_(params.GetString("on_error") == "skip"),
-        prefetch_(params.GetBool("prefetch")),
+        sequence_("euroc", params.GetString("on_error") == "skip", host),
         simulate_encoders_(params.GetBool("simulate_encoders")),
         encoder_options_(SimulatedEncoderOptionsFromParams(params)) {}
-
-  ~EurocSource() override { WaitPending(); }
 
   void Open(const std::string& location) override;
   const SequenceInfo& Info() const override { return info_; }
   bool Next(SourceFrame* out) override;
-  std::vector<std::string> Skipped() const override { return skipped_; }
+  std::vector<std::string> Skipped() const override { return sequence_.skipped(); }
 
  private:
   struct Entry {
     CsvImage left, right;
     std::optional<Eigen::Isometry3d> world_from_robot_gt;
   };
-  // Both rectified images of one frame, or why they cannot be used.
-  struct LoadedPair {
-    bool ok = false;
-    cv::Mat left, right;
-    std::string reason;
-  };
 
-  void FrameProblem(const std::string& message) {
-    if (!skip_errors_) throw Error(ErrorCode::kInput, message);
-    host_.Warn("euroc: skipping frame: " + message);
-    skipped_.push_back(message);
-  }
+  void FrameProblem(const std::string& message) { sequence_.Problem(message); }
   std::vector<CsvImage> ReadImageList(const std::string& camera);
   std::vector<Entry> Pair(const std::vector<CsvImage>& left, const std::vector<CsvImage>& right);
   std::vector<TimedPose> ReadGroundTruth(const std::string& path);
-  bool ReadRectified(const CsvImage& image, int camera, cv::Mat* out, std::string* reason) const;
-  // Both images of entries_[index], left and right on two threads; never throws, as it may run
-  // on the prefetch thread.
-  LoadedPair Load(size_t index) const;
-  void WaitPending() {
-    if (pending_.valid()) pending_.wait();
-    pending_ = std::future<LoadedPair>();
-  }
+  bool ReadRectified(const std::string& path, int camera, cv::Mat* out, std::string* reason) const;
+  // Both images of frame `index`, left and right on two threads.
+  bool Load(size_t index, cv::Mat* left, cv::Mat* right, std::string* reason) const;
 
   HostServices host_;
-  bool skip_errors_;
-  bool prefetch_;
+  datasets::FileSequence sequence_;
   bool simulate_encoders_;
   SimulatedEncoderOptions encoder_options_;
 
   fs::path dir_;
   SequenceInfo info_;
-  std::vector<Entry> entries_;
-  size_t next_entry_ = 0;
-  int64_t delivered_ = 0;
-  std::vector<WheelOdometrySample> odometry_;
-  size_t next_sample_ = 0;
-  std::vector<std::string> skipped_;
-  cv::Mat map1_[2], map2_[2];  // remap tables, left and right
+  std::optional<datasets::StereoRectifier> rectifier_;
   int64_t unpaired_ = 0;
   int64_t without_gt_ = 0;
-  // The frame being loaded in the background (prefetch), and its index in entries_. Declared
-  // last so that it is waited for before anything it reads is destroyed.
-  std::future<LoadedPair> pending_;
-  size_t pending_index_ = 0;
 };
 
 std::vector<CsvImage> EurocSource::ReadImageList(const std::string& camera) {
@@ -391,46 +351,32 @@ std::vector<TimedPose> EurocSource::ReadGroundTruth(const std::string& path) {
   return out;
 }
 
-bool EurocSource::ReadRectified(const CsvImage& image, int camera, cv::Mat* out,
+bool EurocSource::ReadRectified(const std::string& path, int camera, cv::Mat* out,
                                 std::string* reason) const {
-  const cv::Mat raw = cv::imread(image.path, cv::IMREAD_GRAYSCALE);
+  const cv::Mat raw = cv::imread(path, cv::IMREAD_GRAYSCALE);
   if (raw.empty()) {
-    *reason = image.path + ": cannot read or decode the image (unreadable or truncated PNG?)";
+    *reason = path + ": cannot read or decode the image (unreadable or truncated PNG?)";
     return false;
   }
-  const RawCamera& cam = camera == 0 ? info_.calibration.raw->left : info_.calibration.raw->right;
-  if (raw.cols != cam.width || raw.rows != cam.height) {
-    *reason = image.path + ": size " + std::to_string(raw.cols) + "x" + std::to_string(raw.rows) +
-              ", expected " + std::to_string(cam.width) + "x" + std::to_string(cam.height) +
-              " (resolution in cam" + std::to_string(camera) + "/sensor.yaml)";
+  std::string problem;
+  if (!rectifier_->Rectify(camera, raw, out, &problem)) {
+    *reason = path + ": size " + problem + " (resolution in cam" + std::to_string(camera) +
+              "/sensor.yaml)";
     return false;
   }
-  // A fresh buffer every frame: the caller may still hold the previous frame's image.
-  *out = cv::Mat();
-  cv::remap(raw, *out, map1_[camera], map2_[camera], cv::INTER_LINEAR, cv::BORDER_CONSTANT);
   return true;
 }
 
-EurocSource::LoadedPair EurocSource::Load(size_t index) const {
-  const Entry& e = entries_[index];
-  LoadedPair pair;
-  std::string right_reason;
-  try {
-    std::future<bool> right = std::async(
-        std::launch::async, [&] { return ReadRectified(e.right, 1, &pair.right, &right_reason); });
-    const bool left_ok = ReadRectified(e.left, 0, &pair.left, &pair.reason);
-    const bool right_ok = right.get();
-    pair.ok = left_ok && right_ok;
-    if (left_ok && !right_ok) pair.reason = right_reason;
-  } catch (const std::exception& ex) {
-    pair.ok = false;
-    pair.reason = e.left.path + ": " + ex.what();
-  }
-  return pair;
+bool EurocSource::Load(size_t index, cv::Mat* left, cv::Mat* right, std::string* reason) const {
+  const datasets::FileSequence::Frame& f = sequence_.frames()[index];
+  return datasets::LoadPairInParallel(
+      [&](int camera, cv::Mat* image, std::string* why) {
+        return ReadRectified(camera == 0 ? f.left_path : f.right_path, camera, image, why);
+      },
+      left, right, reason);
 }
 
 void EurocSource::Open(const std::string& location) {
-  WaitPending();
   dir_ = fs::path(location);
   if (dir_.filename().empty()) dir_ = dir_.parent_path();
   std::error_code ec;
@@ -440,7 +386,7 @@ void EurocSource::Open(const std::string& location) {
                                        "cam1/ and optionally state_groundtruth_estimate0/)");
   }
   info_ = SequenceInfo();
-  skipped_.clear();
+  sequence_.Clear();
   unpaired_ = 0;
   without_gt_ = 0;
   const std::string sequence = dir_.parent_path().filename().string();
@@ -474,47 +420,15 @@ void EurocSource::Open(const std::string& location) {
                     " m from cam0 (cam0/sensor.yaml's T_BS); expected two cameras a baseline "
                     "apart");
   }
-  const cv::Size size(cam0.camera.width, cam0.camera.height);
-  cv::Mat r1, r2, p1, p2, q;
-  try {
-    cv::stereoRectify(cv::Mat(raw.left.K), raw.left.D, cv::Mat(raw.right.K), raw.right.D, size,
-                      cv::Mat(raw.R), cv::Mat(raw.T), r1, r2, p1, p2, q, cv::CALIB_ZERO_DISPARITY,
-                      0.0, size);
-  } catch (const cv::Exception& e) {
-    // OpenCV asserts on what the checks above do not cover (a rotation that is not one, ...).
-    throw Error(ErrorCode::kInput,
-                yaml0 + ", " + yaml1 + ": these calibrations cannot be rectified: " + e.what());
-  }
-  PinholeStereo& rect = info_.calibration.rectified;
-  rect.fx = p1.at<double>(0, 0);
-  rect.fy = p1.at<double>(1, 1);
-  rect.cx = p1.at<double>(0, 2);
-  rect.cy = p1.at<double>(1, 2);
-  rect.baseline_m = -p2.at<double>(0, 3) / p2.at<double>(0, 0);
-  rect.width = size.width;
-  rect.height = size.height;
-  if (!(rect.fx > 0) || !(rect.fy > 0) || !(rect.baseline_m > 0) ||
-      std::abs(p2.at<double>(1, 3)) > 1e-6 * std::abs(p2.at<double>(0, 3))) {
-    throw Error(ErrorCode::kInput,
-                yaml1 + ": T_BS: the rectified pair has fx = " + std::to_string(rect.fx) +
-                    ", baseline = " + std::to_string(rect.baseline_m) +
-                    " m; expected fx > 0 and cam1 to the right of cam0 (horizontal stereo)");
-  }
+  rectifier_ = datasets::StereoRectifier::FromRaw(raw, yaml0 + ", " + yaml1 + ": T_BS");
+  const PinholeStereo& rect = rectifier_->rectified();
+  info_.calibration.rectified = rect;
   info_.calibration.raw = raw;
   info_.calibration.robot_from_cam = StereoCalibration::ForwardLookingRobotFromCam(0.0);
-  try {
-    cv::initUndistortRectifyMap(cv::Mat(raw.left.K), raw.left.D, r1, p1, size, CV_16SC2, map1_[0],
-                                map2_[0]);
-    cv::initUndistortRectifyMap(cv::Mat(raw.right.K), raw.right.D, r2, p2, size, CV_16SC2, map1_[1],
-                                map2_[1]);
-  } catch (const cv::Exception& e) {
-    throw Error(ErrorCode::kInput,
-                yaml0 + ", " + yaml1 + ": cannot build the rectification maps: " + e.what());
-  }
   // body_from_rect: R1 maps unrectified cam0 coordinates into the rectified left camera's.
   Eigen::Matrix3d rect_from_cam0;
   for (int r = 0; r < 3; ++r) {
-    for (int c = 0; c < 3; ++c) rect_from_cam0(r, c) = r1.at<double>(r, c);
+    for (int c = 0; c < 3; ++c) rect_from_cam0(r, c) = rectifier_->rect_from_raw_left()(r, c);
   }
   Eigen::Isometry3d cam0_from_rect = Eigen::Isometry3d::Identity();
   cam0_from_rect.linear() = rect_from_cam0.transpose();
@@ -532,7 +446,7 @@ void EurocSource::Open(const std::string& location) {
   const std::vector<CsvImage> left = ReadImageList("cam0");
   const std::vector<CsvImage> right = ReadImageList("cam1");
   std::vector<Entry> paired = Pair(left, right);
-  entries_.clear();
+  std::vector<Entry> entries;
   for (Entry& e : paired) {
     bool ok = true;
     for (const CsvImage* image : {&e.left, &e.right}) {
@@ -542,15 +456,15 @@ void EurocSource::Open(const std::string& location) {
         ok = false;
       }
     }
-    if (ok) entries_.push_back(e);
+    if (ok) entries.push_back(e);
   }
-  if (entries_.empty()) {
+  if (entries.empty()) {
     throw Error(ErrorCode::kInput, (dir_ / "cam0" / "data.csv").string() +
                                        ": no stereo pairs (empty sequence; " +
-                                       std::to_string(skipped_.size()) + " skipped, " +
+                                       std::to_string(sequence_.skipped().size()) + " skipped, " +
                                        std::to_string(unpaired_) + " unpaired)");
   }
-  info_.num_frames = static_cast<int64_t>(entries_.size());
+  info_.num_frames = static_cast<int64_t>(entries.size());
 
   // Ground truth, in the robot frame of the rectified left camera.
   const std::string gt_path = (dir_ / "state_groundtruth_estimate0" / "data.csv").string();
@@ -573,7 +487,7 @@ void EurocSource::Open(const std::string& location) {
       if (it != world_from_robot.end() && std::llabs(it->t_ns - t_ns) <= 1000) return it->pose;
       return InterpolateTrajectory(world_from_robot, t_ns);
     };
-    for (Entry& e : entries_) {
+    for (Entry& e : entries) {
       const std::optional<Eigen::Isometry3d> pose = at_frame(e.left.t_ns);
       if (!pose) {
         ++without_gt_;
@@ -593,8 +507,7 @@ void EurocSource::Open(const std::string& location) {
     }
   }
 
-  odometry_.clear();
-  next_sample_ = 0;
+  std::vector<WheelOdometrySample> odometry;
   info_.metadata["dataset"] = "euroc mav (Burri et al., IJRR 2016)";
   info_.metadata["location"] = dir_.string();
   info_.metadata["cam0_sensor_fnv1a"] = HashFile(yaml0);
@@ -608,9 +521,9 @@ void EurocSource::Open(const std::string& location) {
       std::to_string(info_.has_groundtruth ? without_gt_ : info_.num_frames);
   if (info_.has_groundtruth) info_.metadata["groundtruth_fnv1a"] = HashFile(gt_path);
   if (simulate_encoders_ && info_.has_groundtruth) {
-    odometry_ = SimulateEncoders(world_from_robot,
-                                 EncoderSampleTimes(covered_t_ns, encoder_options_.rate_hz),
-                                 encoder_options_);
+    odometry = SimulateEncoders(world_from_robot,
+                                EncoderSampleTimes(covered_t_ns, encoder_options_.rate_hz),
+                                encoder_options_);
     info_.robot = encoder_options_.robot;
     info_.odometry_simulated = true;
     info_.odometry_note = DescribeSimulatedEncoders(encoder_options_) +
@@ -623,12 +536,17 @@ void EurocSource::Open(const std::string& location) {
   } else {
     info_.metadata["odometry"] = "none (simulate_encoders: false)";
   }
-  next_entry_ = 0;
-  delivered_ = 0;
-  host_.Info("euroc: " + dir_.string() + ": " + std::to_string(entries_.size()) +
-             " stereo pairs (" + std::to_string(unpaired_) + " unpaired rows left out), " +
+  std::vector<datasets::FileSequence::Frame> frames;
+  frames.reserve(entries.size());
+  for (const Entry& e : entries) {
+    frames.push_back({e.left.t_ns, e.left.path, e.right.path, e.world_from_robot_gt});
+  }
+  sequence_.SetFrames(std::move(frames));
+  sequence_.SetOdometry(std::move(odometry));
+  host_.Info("euroc: " + dir_.string() + ": " + std::to_string(entries.size()) + " stereo pairs (" +
+             std::to_string(unpaired_) + " unpaired rows left out), " +
              (info_.has_groundtruth
-                  ? std::to_string(entries_.size() - without_gt_) + " inside the ground truth"
+                  ? std::to_string(entries.size() - without_gt_) + " inside the ground truth"
                   : std::string("no ground truth")) +
              ", rectified " + std::to_string(rect.width) + "x" + std::to_string(rect.height) +
              " fx " + std::to_string(rect.fx) + " baseline " + std::to_string(rect.baseline_m) +
@@ -636,31 +554,9 @@ void EurocSource::Open(const std::string& location) {
 }
 
 bool EurocSource::Next(SourceFrame* out) {
-  while (next_entry_ < entries_.size()) {
-    const size_t index = next_entry_++;
-    const Entry& e = entries_[index];
-    LoadedPair pair = pending_.valid() && pending_index_ == index ? pending_.get() : Load(index);
-    if (prefetch_ && next_entry_ < entries_.size()) {
-      pending_index_ = next_entry_;
-      pending_ = std::async(std::launch::async, &EurocSource::Load, this, next_entry_);
-    }
-    if (!pair.ok) {
-      FrameProblem(pair.reason);
-      continue;
-    }
-    out->frame.left = pair.left;
-    out->frame.right = pair.right;
-    out->frame.index = delivered_++;
-    out->frame.t_ns = e.left.t_ns;
-    out->frame.calibration = &info_.calibration;
-    out->world_from_robot_gt = e.world_from_robot_gt;
-    out->odometry.clear();
-    while (next_sample_ < odometry_.size() && odometry_[next_sample_].t_ns <= e.left.t_ns) {
-      out->odometry.push_back(odometry_[next_sample_++]);
-    }
-    return true;
-  }
-  return false;
+  return sequence_.Next([this](size_t index, cv::Mat* left, cv::Mat* right,
+                               std::string* reason) { return Load(index, left, right, reason); },
+                        &info_.calibration, out);
 }
 
 }  // namespace

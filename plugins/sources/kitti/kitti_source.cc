@@ -14,6 +14,7 @@
 // has no wheel encoders: they are simulated from the ground truth when simulate_encoders is set
 // (see simulated_encoders.h).
 #include "plugins/common/source_files.h"
+#include "stereobench/datasets/file_sequence.h"
 #include "stereobench/datasets/simulated_encoders.h"
 #include "stereobench/error.h"
 #include "stereobench/plugin.h"
@@ -25,7 +26,6 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
-#include <future>
 #include <iterator>
 #include <map>
 #include <optional>
@@ -44,10 +44,6 @@ const StereobenchParamSpec kParams[] = {
               "frame and report it"),
     DoubleParam("camera_height_m", 1.65, 0.0, 10.0, "m",
                 "height of the left camera above the ground (robot_from_cam)"),
-    BoolParam("prefetch", false,
-              "decode the next frame in a background thread while the caller works on this one; "
-              "off by default: the host's prefetch (run/bench --prefetch N) decodes ahead already, "
-              "and with both the host would time the wait for this thread, not the decoding"),
     StringParam("poses_path", "",
                 "ground-truth poses file; empty: LOCATION/../../poses/NN.txt when present"),
     STEREOBENCH_SIMULATED_ENCODER_PARAMS(0.3, 1.6),
@@ -70,19 +66,16 @@ class KittiSource : public Source {
  public:
   KittiSource(const ParamValues& params, const HostServices& host)
       : host_(host),
-        skip_errors_(params.GetString("on_error") == "skip"),
         camera_height_m_(params.GetDouble("camera_height_m")),
         poses_path_(params.GetString("poses_path")),
-        prefetch_(params.GetBool("prefetch")),
+        sequence_("kitti", params.GetString("on_error") == "skip", host),
         simulate_encoders_(params.GetBool("simulate_encoders")),
         encoder_options_(SimulatedEncoderOptionsFromParams(params)) {}
-
-  ~KittiSource() override { WaitPending(); }
 
   void Open(const std::string& location) override;
   const SequenceInfo& Info() const override { return info_; }
   bool Next(SourceFrame* out) override;
-  std::vector<std::string> Skipped() const override { return skipped_; }
+  std::vector<std::string> Skipped() const override { return sequence_.skipped(); }
 
  private:
   // Both images of one frame, or why they cannot be used.
@@ -107,28 +100,22 @@ class KittiSource : public Source {
   }
 
   // Problems with one frame: thrown, or with on_error: skip logged and recorded.
-  void FrameProblem(const std::string& message) {
-    if (!skip_errors_) throw Error(ErrorCode::kInput, message);
-    host_.Warn("kitti: skipping frame: " + message);
-    skipped_.push_back(message);
-  }
+  void FrameProblem(const std::string& message) { sequence_.Problem(message); }
 
-  // Decodes both images of `e`; returns false with `reason` when they cannot be used.
-  bool ReadPair(const Entry& e, cv::Mat* left, cv::Mat* right, std::string* reason) const;
-  // ReadPair of entries_[index] that never throws: it may run on the prefetch thread.
-  LoadedPair Load(size_t index) const {
+  // Decodes both images; returns false with `reason` when they cannot be used.
+  bool ReadPair(const std::string& left_path, const std::string& right_path, cv::Mat* left,
+                cv::Mat* right, std::string* reason) const;
+  // ReadPair of `e` that never throws: an exception becomes the reason.
+  LoadedPair Load(const Entry& e) const {
     LoadedPair pair;
     try {
-      pair.ok = ReadPair(entries_[index], &pair.left, &pair.right, &pair.reason);
-    } catch (const std::exception& e) {
+      pair.ok = ReadPair(ImagePath(0, e.number), ImagePath(1, e.number), &pair.left, &pair.right,
+                         &pair.reason);
+    } catch (const std::exception& ex) {
       pair.ok = false;
-      pair.reason = ImagePath(0, entries_[index].number) + ": " + e.what();
+      pair.reason = ImagePath(0, e.number) + ": " + ex.what();
     }
     return pair;
-  }
-  void WaitPending() {
-    if (pending_.valid()) pending_.wait();
-    pending_ = std::future<LoadedPair>();
   }
   void ReadCalibration(const std::string& path);
   // The calibration against the image size, once the first frame is decoded.
@@ -136,10 +123,9 @@ class KittiSource : public Source {
   std::vector<TimedPose> ReadPoses(const std::string& path, size_t expected);
 
   HostServices host_;
-  bool skip_errors_;
   double camera_height_m_;
   std::string poses_path_;
-  bool prefetch_;
+  datasets::FileSequence sequence_;
   bool simulate_encoders_;
   SimulatedEncoderOptions encoder_options_;
 
@@ -147,37 +133,25 @@ class KittiSource : public Source {
   int p0_line_ = 0, p1_line_ = 0;  // of calib.txt, for messages
   double p1_fx_ = 0;               // P1[0][0], the right camera's focal length
   SequenceInfo info_;
-  std::vector<Entry> entries_;
-  size_t next_entry_ = 0;
-  int64_t delivered_ = 0;
-  std::vector<WheelOdometrySample> odometry_;
-  size_t next_sample_ = 0;
-  std::vector<std::string> skipped_;
   // The first frame, decoded at Open to learn the image size, handed out by the first Next.
   std::optional<LoadedPair> first_;
-  // The frame being decoded in the background (prefetch), and its index in entries_. Declared
-  // last so that it is waited for before anything it reads is destroyed.
-  std::future<LoadedPair> pending_;
-  size_t pending_index_ = 0;
 };
 
-bool KittiSource::ReadPair(const Entry& e, cv::Mat* left, cv::Mat* right,
-                           std::string* reason) const {
-  const std::string left_path = ImagePath(0, e.number);
-  const std::string right_path = ImagePath(1, e.number);
+bool KittiSource::ReadPair(const std::string& left_path, const std::string& right_path,
+                           cv::Mat* left, cv::Mat* right, std::string* reason) const {
   // The two decodes are independent: the right one runs on another thread.
-  std::future<cv::Mat> right_future = std::async(
-      std::launch::async, [&right_path] { return cv::imread(right_path, cv::IMREAD_GRAYSCALE); });
-  *left = cv::imread(left_path, cv::IMREAD_GRAYSCALE);
-  *right = right_future.get();
-  if (left->empty()) {
-    *reason = left_path + ": cannot read or decode the image (unreadable or truncated PNG?)";
-    return false;
-  }
-  if (right->empty()) {
-    *reason = right_path + ": cannot read or decode the image (unreadable or truncated PNG?)";
-    return false;
-  }
+  const bool decoded = datasets::LoadPairInParallel(
+      [&](int camera, cv::Mat* image, std::string* why) {
+        const std::string& path = camera == 0 ? left_path : right_path;
+        *image = cv::imread(path, cv::IMREAD_GRAYSCALE);
+        if (image->empty()) {
+          *why = path + ": cannot read or decode the image (unreadable or truncated PNG?)";
+          return false;
+        }
+        return true;
+      },
+      left, right, reason);
+  if (!decoded) return false;
   if (left->size() != right->size()) {
     *reason = right_path + ": size " + std::to_string(right->cols) + "x" +
               std::to_string(right->rows) + " differs from the left image's " +
@@ -307,9 +281,8 @@ std::vector<TimedPose> KittiSource::ReadPoses(const std::string& path, size_t ex
 }
 
 void KittiSource::Open(const std::string& location) {
-  WaitPending();
   first_.reset();
-  skipped_.clear();
+  sequence_.Clear();
   dir_ = fs::path(location);
   if (dir_.filename().empty()) dir_ = dir_.parent_path();  // trailing '/'
   std::error_code ec;
@@ -346,7 +319,7 @@ void KittiSource::Open(const std::string& location) {
   }
   // Not a frame problem that on_error: skip could drop: which frame the rows after it are is lost.
   ExpectConsecutiveLines(times_path, rows, "one time in seconds");
-  entries_.clear();
+  std::vector<Entry> entries;
   std::vector<int64_t> row_t_ns(rows.size(), 0);
   std::vector<bool> row_ok(rows.size(), false);
   for (size_t i = 0; i < rows.size(); ++i) {
@@ -354,11 +327,11 @@ void KittiSource::Open(const std::string& location) {
       ExpectColumns(times_path, rows[i], 1, "time in seconds");
       const double t_s = ParseDoubleField(times_path, rows[i], 0, "time in seconds");
       const int64_t t_ns = SecondsToNs(t_s, Where(times_path, rows[i].line), rows[i].fields[0]);
-      if (!entries_.empty() && t_ns <= entries_.back().t_ns) {
+      if (!entries.empty() && t_ns <= entries.back().t_ns) {
         throw Error(ErrorCode::kInput, Where(times_path, rows[i].line) + ": time " +
                                            rows[i].fields[0] +
                                            " s is not after the previous frame's (line " +
-                                           std::to_string(entries_.back().times_line) +
+                                           std::to_string(entries.back().times_line) +
                                            "): timestamps must increase strictly");
       }
       Entry e;
@@ -375,7 +348,7 @@ void KittiSource::Open(const std::string& location) {
       }
       row_t_ns[i] = t_ns;
       row_ok[i] = true;
-      entries_.push_back(e);
+      entries.push_back(e);
     } catch (const Error& error) {
       FrameProblem(error.what());
     }
@@ -398,7 +371,7 @@ void KittiSource::Open(const std::string& location) {
       if (!row_ok[i]) continue;
       world_from_robot.push_back({row_t_ns[i], anchor * world_from_cam[i].pose * cam_from_robot});
     }
-    for (Entry& e : entries_) {
+    for (Entry& e : entries) {
       e.world_from_robot_gt = anchor * world_from_cam[e.number].pose * cam_from_robot;
     }
     info_.has_groundtruth = true;
@@ -407,24 +380,23 @@ void KittiSource::Open(const std::string& location) {
   }
 
   // The image size comes from the first readable frame.
-  while (!entries_.empty()) {
-    first_ = Load(0);
+  while (!entries.empty()) {
+    first_ = Load(entries.front());
     if (first_->ok) break;
     FrameProblem(first_->reason);
     first_.reset();
-    entries_.erase(entries_.begin());
+    entries.erase(entries.begin());
   }
-  if (entries_.empty()) {
+  if (entries.empty()) {
     throw Error(ErrorCode::kInput, times_path + ": no usable frames (empty sequence; " +
-                                       std::to_string(skipped_.size()) + " skipped)");
+                                       std::to_string(sequence_.skipped().size()) + " skipped)");
   }
   CheckCalibrationAgainstImage(calib_path, first_->left.cols, first_->left.rows);
   info_.calibration.rectified.width = first_->left.cols;
   info_.calibration.rectified.height = first_->left.rows;
-  info_.num_frames = static_cast<int64_t>(entries_.size());
+  info_.num_frames = static_cast<int64_t>(entries.size());
 
-  odometry_.clear();
-  next_sample_ = 0;
+  std::vector<WheelOdometrySample> odometry;
   info_.metadata["dataset"] = "kitti odometry (Geiger, Lenz, Urtasun, CVPR 2012)";
   info_.metadata["location"] = dir_.string();
   info_.metadata["calib"] = calib_path;
@@ -436,8 +408,8 @@ void KittiSource::Open(const std::string& location) {
   if (!poses_path.empty()) info_.metadata["groundtruth_fnv1a"] = HashFile(poses_path);
   if (simulate_encoders_ && info_.has_groundtruth) {
     std::vector<int64_t> frame_t_ns;
-    for (const Entry& e : entries_) frame_t_ns.push_back(e.t_ns);
-    odometry_ =
+    for (const Entry& e : entries) frame_t_ns.push_back(e.t_ns);
+    odometry =
         SimulateEncoders(world_from_robot, EncoderSampleTimes(frame_t_ns, encoder_options_.rate_hz),
                          encoder_options_);
     info_.robot = encoder_options_.robot;
@@ -452,48 +424,33 @@ void KittiSource::Open(const std::string& location) {
   } else {
     info_.metadata["odometry"] = "none (simulate_encoders: false)";
   }
-  next_entry_ = 0;
-  delivered_ = 0;
-  host_.Info("kitti: " + dir_.string() + ": " + std::to_string(entries_.size()) + " frames, " +
+  std::vector<datasets::FileSequence::Frame> frames;
+  frames.reserve(entries.size());
+  for (const Entry& e : entries) {
+    frames.push_back(
+        {e.t_ns, ImagePath(0, e.number), ImagePath(1, e.number), e.world_from_robot_gt});
+  }
+  sequence_.SetFrames(std::move(frames));
+  sequence_.SetOdometry(std::move(odometry));
+  host_.Info("kitti: " + dir_.string() + ": " + std::to_string(entries.size()) + " frames, " +
              std::to_string(first_->left.cols) + "x" + std::to_string(first_->left.rows) +
              (info_.has_groundtruth ? ", ground truth " + poses_path : ", no ground truth"));
 }
 
 bool KittiSource::Next(SourceFrame* out) {
-  while (next_entry_ < entries_.size()) {
-    const size_t index = next_entry_++;
-    const Entry& e = entries_[index];
-    LoadedPair pair;
-    if (index == 0 && first_) {
-      pair = std::move(*first_);
-      first_.reset();
-    } else if (pending_.valid() && pending_index_ == index) {
-      pair = pending_.get();
-    } else {
-      pair = Load(index);
-    }
-    if (prefetch_ && next_entry_ < entries_.size()) {
-      pending_index_ = next_entry_;
-      pending_ = std::async(std::launch::async, &KittiSource::Load, this, next_entry_);
-    }
-    if (!pair.ok) {
-      FrameProblem(pair.reason);
-      continue;
-    }
-    out->frame.index = delivered_++;
-    out->frame.t_ns = e.t_ns;
-    out->frame.left = pair.left;
-    out->frame.right = pair.right;
-    out->frame.calibration = &info_.calibration;
-    out->world_from_robot_gt = e.world_from_robot_gt;
-    // Samples up to this frame's time: those of frames skipped on the way belong here too.
-    out->odometry.clear();
-    while (next_sample_ < odometry_.size() && odometry_[next_sample_].t_ns <= e.t_ns) {
-      out->odometry.push_back(odometry_[next_sample_++]);
-    }
-    return true;
-  }
-  return false;
+  return sequence_.Next(
+      [this](size_t index, cv::Mat* left, cv::Mat* right, std::string* reason) {
+        if (index == 0 && first_) {
+          const bool ok = first_->ok;
+          *left = first_->left;
+          *right = first_->right;
+          first_.reset();
+          return ok;
+        }
+        const datasets::FileSequence::Frame& f = sequence_.frames()[index];
+        return ReadPair(f.left_path, f.right_path, left, right, reason);
+      },
+      &info_.calibration, out);
 }
 
 }  // namespace

@@ -6,4 +6,5 @@ stereobench_add_plugin(sb_source_live
     ${CMAKE_CURRENT_SOURCE_DIR}/live_source.cc
     ${CMAKE_CURRENT_SOURCE_DIR}/camera_capture.cc
     ${CMAKE_CURRENT_SOURCE_DIR}/odometry_reader.cc
-  LIBS stereobench_datasets opencv_videoio opencv_calib3d opencv_imgproc Threads::Threads)
+    ${CMAKE_CURRENT_SOURCE_DIR}/odometry_protocol.cc
+  LIBS stereobench_datasets opencv_videoio opencv_imgproc Threads::Threads)

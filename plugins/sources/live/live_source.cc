@@ -2,13 +2,13 @@
 // serial port or UDP, optionally recorded into the native format as the frames are delivered.
 // See README.md in this folder for the specs, the protocols and the clock.
 #include "camera_capture.h"
+#include "odometry_protocol.h"
 #include "odometry_reader.h"
 #include "stereobench/datasets/native_format.h"
-#include "stereobench/datasets/odometry_protocol.h"
+#include "stereobench/datasets/rectification.h"
 #include "stereobench/kinematics.h"
 #include "stereobench/plugin.h"
 
-#include <opencv2/calib3d.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include <cmath>
@@ -91,8 +91,8 @@ class LiveSource : public stereobench::Source {
 
   void Open(const std::string& location) override {
     capture_options_.camera = live::ParseCameraSpec(location);
-    const ds::OdometrySpec odometry = ds::ParseOdometrySpec(odometry_text_);
-    const bool with_odometry = odometry.transport != ds::OdometryTransport::kNone;
+    const live::OdometrySpec odometry = live::ParseOdometrySpec(odometry_text_);
+    const bool with_odometry = odometry.transport != live::OdometryTransport::kNone;
 
     if (calib_path_.empty()) {
       throw Error(ErrorCode::kConfig,
@@ -134,7 +134,7 @@ class LiveSource : public stereobench::Source {
     m["clock"] =
         "host monotonic clock at arrival for the camera" +
         std::string(!with_odometry ? ""
-                    : odometry.clock == ds::OdometryClock::kHost
+                    : odometry.clock == live::OdometryClock::kHost
                         ? " and the encoders"
                         : "; encoders stamped by the device (clock=device, t_us on the host's "
                           "monotonic clock)");
@@ -264,33 +264,10 @@ class LiveSource : public stereobench::Source {
 
  private:
   void PrepareRectification(stereobench::StereoCalibration* calibration) {
-    const stereobench::RawStereo& raw = *calibration->raw;
-    const cv::Size size(raw.left.width, raw.left.height);
-    cv::Mat r1, r2, p1, p2, q;
-    cv::stereoRectify(cv::Mat(raw.left.K), raw.left.D, cv::Mat(raw.right.K), raw.right.D, size,
-                      cv::Mat(raw.R), cv::Mat(raw.T), r1, r2, p1, p2, q, cv::CALIB_ZERO_DISPARITY,
-                      0.0, size);
-    stereobench::PinholeStereo& rect = calibration->rectified;
-    rect.fx = p1.at<double>(0, 0);
-    rect.fy = p1.at<double>(1, 1);
-    rect.cx = p1.at<double>(0, 2);
-    rect.cy = p1.at<double>(1, 2);
-    rect.baseline_m = -p2.at<double>(0, 3) / p2.at<double>(0, 0);
-    rect.width = size.width;
-    rect.height = size.height;
-    if (!(rect.fx > 0) || !(rect.baseline_m > 0)) {
-      throw Error(ErrorCode::kInput, calib_path_ + ": raw: the rectified pair has baseline " +
-                                         std::to_string(rect.baseline_m) +
-                                         " m; expected the right camera to the right of the left "
-                                         "one (T x < 0)");
-    }
-    cv::initUndistortRectifyMap(cv::Mat(raw.left.K), raw.left.D, r1, p1, size, CV_16SC2, map1_[0],
-                                map2_[0]);
-    cv::initUndistortRectifyMap(cv::Mat(raw.right.K), raw.right.D, r2, p2, size, CV_16SC2, map1_[1],
-                                map2_[1]);
-    input_width_ = size.width;
-    input_height_ = size.height;
-    rectify_ = true;
+    rectifier_ = ds::StereoRectifier::FromRaw(*calibration->raw, calib_path_ + ": raw");
+    calibration->rectified = rectifier_->rectified();
+    input_width_ = rectifier_->rectified().width;
+    input_height_ = rectifier_->rectified().height;
   }
 
   static void ToGray(const cv::Mat& in, cv::Mat* out) {
@@ -335,9 +312,13 @@ class LiveSource : public stereobench::Source {
                         ": set width/height or use the calibration of this resolution");
       }
     }
-    if (rectify_) {
-      cv::remap(l, *left, map1_[0], map2_[0], cv::INTER_LINEAR);
-      cv::remap(r, *right, map1_[1], map2_[1], cv::INTER_LINEAR);
+    if (rectifier_) {
+      // The sizes were checked above; Rectify only fails on a size.
+      std::string problem;
+      if (!rectifier_->Rectify(0, l, left, &problem) ||
+          !rectifier_->Rectify(1, r, right, &problem)) {
+        throw Error(ErrorCode::kInternal, "live: rectification: " + problem);
+      }
     } else {
       *left = l;
       *right = r;
@@ -427,9 +408,9 @@ class LiveSource : public stereobench::Source {
   int64_t status_period_ns_ = 500'000'000;
 
   stereobench::SequenceInfo info_;
-  bool rectify_ = false;
+  // Set when calib.yaml has a raw model: the frames are rectified before anyone sees them.
+  std::optional<ds::StereoRectifier> rectifier_;
   int input_width_ = 0, input_height_ = 0;
-  cv::Mat map1_[2], map2_[2];
 
   std::unique_ptr<live::OdometryReader> odometry_;
   std::unique_ptr<live::StereoCapture> capture_;

@@ -66,7 +66,7 @@ speed_t BaudConstant(int baud) {
   }
 }
 
-int OpenSerial(const datasets::OdometrySpec& spec) {
+int OpenSerial(const live::OdometrySpec& spec) {
   const std::string where = "odometry serial port " + spec.device;
   const int fd = ::open(spec.device.c_str(), O_RDONLY | O_NOCTTY | O_NONBLOCK | O_CLOEXEC);
   if (fd < 0) {
@@ -99,7 +99,7 @@ int OpenSerial(const datasets::OdometrySpec& spec) {
   return fd;
 }
 
-int OpenUdp(const datasets::OdometrySpec& spec) {
+int OpenUdp(const live::OdometrySpec& spec) {
   const std::string where = "odometry udp " + spec.address + ":" + std::to_string(spec.port);
   sockaddr_in addr{};
   addr.sin_family = AF_INET;
@@ -123,16 +123,16 @@ int OpenUdp(const datasets::OdometrySpec& spec) {
 
 }  // namespace
 
-OdometryReader::OdometryReader(const datasets::OdometrySpec& spec, int64_t (*now_ns)())
+OdometryReader::OdometryReader(const live::OdometrySpec& spec, int64_t (*now_ns)())
     : spec_(spec),
       now_ns_(now_ns),
       parser_(spec.protocol, spec.counter_bits),
       left_unwrap_(spec.counter_bits),
       right_unwrap_(spec.counter_bits) {
-  if (spec.transport == datasets::OdometryTransport::kNone) {
+  if (spec.transport == live::OdometryTransport::kNone) {
     throw Error(ErrorCode::kInternal, "OdometryReader: no odometry transport");
   }
-  fd_ = spec.transport == datasets::OdometryTransport::kSerial ? OpenSerial(spec) : OpenUdp(spec);
+  fd_ = spec.transport == live::OdometryTransport::kSerial ? OpenSerial(spec) : OpenUdp(spec);
   if (::pipe2(wake_, O_CLOEXEC | O_NONBLOCK) != 0) {
     ::close(fd_);
     throw Error(ErrorCode::kIo, std::string("odometry: pipe: ") + std::strerror(errno));
@@ -160,7 +160,7 @@ void OdometryReader::Stop() {
 }
 
 void OdometryReader::Loop() {
-  const bool datagrams = spec_.transport == datasets::OdometryTransport::kUdp;
+  const bool datagrams = spec_.transport == live::OdometryTransport::kUdp;
   std::vector<uint8_t> buffer(datagrams ? 65536 : 4096);
   while (!stop_) {
     pollfd fds[2] = {{fd_, POLLIN, 0}, {wake_[0], POLLIN, 0}};
@@ -196,18 +196,18 @@ void OdometryReader::Consume(const uint8_t* data, size_t size, bool datagram) {
   parser_.Feed(data, size, &packets_);
   if (datagram) {
     // A datagram holds whole packets; a line protocol datagram may omit the final newline.
-    if (spec_.protocol == datasets::OdometryProtocol::kLine && size > 0 && data[size - 1] != '\n') {
+    if (spec_.protocol == live::OdometryProtocol::kLine && size > 0 && data[size - 1] != '\n') {
       const uint8_t newline = '\n';
       parser_.Feed(&newline, 1, &packets_);
     }
     parser_.Finish();
   }
-  for (const datasets::OdometryPacket& p : packets_) {
+  for (const live::OdometryPacket& p : packets_) {
     // Unwrap every good packet, even one dropped below, so the counters stay continuous.
     WheelOdometrySample s;
     s.left_ticks = left_unwrap_.Unwrap(p.left_raw);
     s.right_ticks = right_unwrap_.Unwrap(p.right_raw);
-    if (spec_.clock == datasets::OdometryClock::kHost) {
+    if (spec_.clock == live::OdometryClock::kHost) {
       s.t_ns = any_ ? std::max(now, last_t_ns_ + 1) : now;
     } else {
       if (p.t_us > static_cast<uint64_t>(std::numeric_limits<int64_t>::max() / 1000) ||

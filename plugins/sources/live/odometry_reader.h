@@ -4,7 +4,7 @@
 #ifndef STEREOBENCH_PLUGINS_SOURCES_LIVE_ODOMETRY_READER_H_
 #define STEREOBENCH_PLUGINS_SOURCES_LIVE_ODOMETRY_READER_H_
 
-#include "stereobench/datasets/odometry_protocol.h"
+#include "odometry_protocol.h"
 #include "stereobench/types.h"
 
 #include <atomic>
@@ -19,10 +19,10 @@ namespace stereobench {
 namespace live {
 
 struct OdometryStats {
-  datasets::OdometryParseStats parse;  // good and rejected packets
-  int64_t non_monotonic = 0;           // clock=device: a stamp not after the previous one (dropped)
-  int64_t late = 0;                    // a stamp not after the frame already delivered (dropped)
-  int64_t delivered = 0;               // samples handed out with frames
+  live::OdometryParseStats parse;  // good and rejected packets
+  int64_t non_monotonic = 0;       // clock=device: a stamp not after the previous one (dropped)
+  int64_t late = 0;                // a stamp not after the frame already delivered (dropped)
+  int64_t delivered = 0;           // samples handed out with frames
   // Packets dropped for any reason.
   int64_t dropped() const { return parse.dropped() + non_monotonic + late; }
 };
@@ -35,7 +35,7 @@ struct OdometryStats {
 // clock always finds every sample stamped before it. With clock=device, t_ns = t_us * 1000.
 class OdometryReader {
  public:
-  OdometryReader(const datasets::OdometrySpec& spec, int64_t (*now_ns)());
+  OdometryReader(const live::OdometrySpec& spec, int64_t (*now_ns)());
   ~OdometryReader();
   OdometryReader(const OdometryReader&) = delete;
   OdometryReader& operator=(const OdometryReader&) = delete;
@@ -54,13 +54,13 @@ class OdometryReader {
   int64_t received() const;
   // Error text when the port failed while running (empty otherwise).
   std::string failure() const;
-  const datasets::OdometrySpec& spec() const { return spec_; }
+  const live::OdometrySpec& spec() const { return spec_; }
 
  private:
   void Loop();
   void Consume(const uint8_t* data, size_t size, bool datagram);
 
-  datasets::OdometrySpec spec_;
+  live::OdometrySpec spec_;
   int64_t (*now_ns_)();
   int fd_ = -1;
   int wake_[2] = {-1, -1};  // Stop() writes to wake_[1] to end poll()
@@ -68,10 +68,10 @@ class OdometryReader {
   std::atomic<bool> stop_{false};
 
   mutable std::mutex mutex_;
-  datasets::OdometryParser parser_;
-  datasets::TickUnwrapper left_unwrap_;
-  datasets::TickUnwrapper right_unwrap_;
-  std::vector<datasets::OdometryPacket> packets_;  // scratch of Consume
+  live::OdometryParser parser_;
+  live::TickUnwrapper left_unwrap_;
+  live::TickUnwrapper right_unwrap_;
+  std::vector<live::OdometryPacket> packets_;  // scratch of Consume
   std::deque<WheelOdometrySample> pending_;
   bool any_ = false;
   int64_t last_t_ns_ = 0;

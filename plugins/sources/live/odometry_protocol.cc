@@ -1,4 +1,4 @@
-#include "stereobench/datasets/odometry_protocol.h"
+#include "odometry_protocol.h"
 
 #include "stereobench/error.h"
 
@@ -8,7 +8,7 @@
 #include <limits>
 
 namespace stereobench {
-namespace datasets {
+namespace live {
 namespace {
 
 uint64_t LoadLe(const uint8_t* p, int bytes) {
@@ -377,5 +377,5 @@ OdometrySpec ParseOdometrySpec(const std::string& text) {
   return spec;
 }
 
-}  // namespace datasets
+}  // namespace live
 }  // namespace stereobench

@@ -1,6 +1,7 @@
 // Wheel-encoder packets as robots send them over a serial port or UDP, and the odometry spec that
 // names such a source. Pure byte-in, packet-out code with no I/O, so that tests and fuzzers reach
-// it without a device (the `live` source plugin does the I/O).
+// it without a device (odometry_reader.h does the I/O). Internal to the `live` source plugin:
+// compiled into it and into the tests and the fuzzer that reach these parsers directly.
 //
 // Two protocols carry the same packet {t_us, left, right}:
 //
@@ -23,8 +24,8 @@
 // Malformed input never throws: every rejected packet is counted in OdometryParseStats and the
 // parser resynchronises (at the next '\n' for lines, at the next 0xAA 0x55 after the first sync
 // byte of a bad packet for binary).
-#ifndef STEREOBENCH_DATASETS_ODOMETRY_PROTOCOL_H_
-#define STEREOBENCH_DATASETS_ODOMETRY_PROTOCOL_H_
+#ifndef STEREOBENCH_PLUGINS_SOURCES_LIVE_ODOMETRY_PROTOCOL_H_
+#define STEREOBENCH_PLUGINS_SOURCES_LIVE_ODOMETRY_PROTOCOL_H_
 
 #include <cstddef>
 #include <cstdint>
@@ -32,7 +33,7 @@
 #include <vector>
 
 namespace stereobench {
-namespace datasets {
+namespace live {
 
 enum class OdometryProtocol { kLine, kBinary };
 
@@ -161,7 +162,7 @@ OdometrySpec ParseOdometrySpec(const std::string& text);
 // The standard termios rates accepted by `baud`.
 std::vector<int> SupportedBaudRates();
 
-}  // namespace datasets
+}  // namespace live
 }  // namespace stereobench
 
-#endif  // STEREOBENCH_DATASETS_ODOMETRY_PROTOCOL_H_
+#endif  // STEREOBENCH_PLUGINS_SOURCES_LIVE_ODOMETRY_PROTOCOL_H_
