@@ -14,7 +14,7 @@
 #include <string>
 #include <vector>
 
-namespace sd = stereobench::datasets;
+namespace sd = stereobench::live;
 
 namespace {
 
