@@ -5,6 +5,12 @@ add_library(stereobench::datasets ALIAS stereobench_datasets)
 stereobench_target_defaults(stereobench_datasets)
 target_include_directories(stereobench_datasets PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(stereobench_datasets PUBLIC stereobench::core PRIVATE yaml-cpp opencv_imgcodecs)
+# ROS bags (rosbag_*.cc): ROS 2's sqlite3 storage, ROS 1's bz2 and lz4 chunks, rectification.
+find_package(SQLite3 REQUIRED)
+find_package(BZip2 REQUIRED)
+find_library(STEREOBENCH_LZ4_LIBRARY NAMES lz4 REQUIRED)
+target_link_libraries(stereobench_datasets PRIVATE SQLite::SQLite3 BZip2::BZip2
+  ${STEREOBENCH_LZ4_LIBRARY} opencv_calib3d opencv_imgproc)
 install(TARGETS stereobench_datasets LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
 
 # Rendering speed of the generator (Google Benchmark): build/benchmarks/synthetic_benchmark.
