@@ -338,14 +338,15 @@ void RosbagSequence::ReadCalibration() {
     auto it = parent_of.find(frame);
     if (it == parent_of.end()) break;
     // The first link is taken as it is (a product with the identity could flip a zero's sign).
-    base_from_raw_cam =
-        depth == 0 ? it->second.parent_from_child : it->second.parent_from_child * base_from_raw_cam;
+    base_from_raw_cam = depth == 0 ? it->second.parent_from_child
+                                   : it->second.parent_from_child * base_from_raw_cam;
     frame = it->second.header.frame_id;
     if (!frame.empty() && frame[0] == '/') frame = frame.substr(1);
   }
   if (found) {
     stereo_.calibration.robot_from_cam =
-        stereo_.remap ? base_from_raw_cam * FromMatx(stereo_.raw_from_rectified) : base_from_raw_cam;
+        stereo_.remap ? base_from_raw_cam * FromMatx(stereo_.raw_from_rectified)
+                      : base_from_raw_cam;
     topics_.notes.push_back("robot_from_cam from /tf_static (" + options_.base_frame + " -> " +
                             left.header.frame_id + ")");
   } else {

@@ -10,7 +10,12 @@ stereobench_add_test(sources_euroc_test SOURCES euroc_source_test.cc
   LIBS stereobench::core stereobench::datasets opencv_imgcodecs opencv_calib3d)
 stereobench_add_test(sources_encoders_test SOURCES simulated_encoders_test.cc
   LIBS stereobench::core stereobench::datasets)
-foreach(t sources_kitti_test sources_euroc_test sources_encoders_test)
+# ROS bags written by python3-rosbag (and an own ROS 2 writer) from a synthetic run and the
+# KITTI clip, read through the rosbag source: same trajectories as the originals.
+stereobench_add_test(sources_rosbag_test SOURCES rosbag_source_test.cc
+  LIBS stereobench::core stereobench::datasets opencv_imgproc)
+add_dependencies(sources_rosbag_test sb_source_rosbag sb_sources_native sb_source_kitti stereobench)
+foreach(t sources_kitti_test sources_euroc_test sources_encoders_test sources_rosbag_test)
   target_compile_definitions(${t} PRIVATE ${sources_test_defs})
 endforeach()
 add_dependencies(sources_kitti_test sb_source_kitti)

@@ -12,7 +12,7 @@ XCDR1, as ROS 2's Fast-CDR emits it) independently of the C++ reader.
   rosbag_make_bags.py ros1-kitti KITTI_SEQUENCE_DIR OUT.bag --frames N
 
 Options (native): --encoding mono8|bgr8|rgb8|png|mono16, --compression none|bz2|lz4,
---odometry joints|ticks|none, --groundtruth pose|tum|none, --frames N, --swap-left K (swaps the
+--odometry joints|ticks|none, --groundtruth pose|odom|tum|none (odom: nav_msgs/Odometry), --frames N, --swap-left K (swaps the
 stamps of left images K and K+1: out of order), --drop-right K,... (right images left out:
 unpaired), --no-tf.
 """
@@ -181,8 +181,21 @@ def write_ros1_native(seq, out, args):
                     bag.write('/joint_states', js, time(ot))
                 elif args.odometry == 'ticks':
                     bag.write('/wheel_ticks', Int64MultiArray(data=[lt, rt]), time(ot))
-            while gt and gt[0][0] <= t and args.groundtruth == 'pose':
+            while gt and gt[0][0] <= t and args.groundtruth in ('pose', 'odom'):
                 gt_t, v = gt.pop(0)
+                if args.groundtruth == 'odom':
+                    from nav_msgs.msg import Odometry
+                    o = Odometry()
+                    header(o, gt_t, 'odom')
+                    o.child_frame_id = 'base_link'
+                    o.pose.pose.position.x, o.pose.pose.position.y, o.pose.pose.position.z = \
+                        map(float, v[0:3])
+                    (o.pose.pose.orientation.x, o.pose.pose.orientation.y,
+                     o.pose.pose.orientation.z, o.pose.pose.orientation.w) = map(float, v[3:7])
+                    o.pose.covariance = [0.01 * k for k in range(36)]
+                    o.twist.twist.linear.x, o.twist.twist.angular.z = 0.4, gt_t * 1e-9
+                    bag.write('/odom', o, time(gt_t))
+                    continue
                 p = PoseStamped()
                 header(p, gt_t, 'world')
                 p.pose.position.x, p.pose.position.y, p.pose.position.z = map(float, v[0:3])
@@ -361,6 +374,18 @@ def cdr_pose_stamped(t_ns, v):
     return bytes(c.b)
 
 
+def cdr_odometry(t_ns, v):
+    c = Cdr()
+    c.header(t_ns, 'odom')
+    c.string('base_link')
+    for x in v:
+        c.f64(float(x))
+    c.f64s([0.01 * k for k in range(36)], False)
+    c.f64s([0.4, 0.0, 0.0, 0.0, 0.0, t_ns * 1e-9], False)
+    c.f64s([0.0] * 36, False)
+    return bytes(c.b)
+
+
 def cdr_tf(t_ns, translation, q):
     c = Cdr()
     c.u32(1)
@@ -413,8 +438,11 @@ def write_ros2_native(seq, out_dir, args):
             if args.odometry == 'joints':
                 write('/joint_states', 'sensor_msgs/msg/JointState', ot,
                       cdr_joint_state(ot, [lt * scale, rt * scale]))
-        while gt and gt[0][0] <= t and args.groundtruth == 'pose':
+        while gt and gt[0][0] <= t and args.groundtruth in ('pose', 'odom'):
             gt_t, v = gt.pop(0)
+            if args.groundtruth == 'odom':
+                write('/odom', 'nav_msgs/msg/Odometry', gt_t, cdr_odometry(gt_t, v))
+                continue
             write('/groundtruth/pose', 'geometry_msgs/msg/PoseStamped', gt_t,
                   cdr_pose_stamped(gt_t, v))
         for side, png, frame in (('left', left_png, 'cam0'), ('right', right_png, 'cam1')):
@@ -454,7 +482,7 @@ def main():
     ap.add_argument('--encoding', default='mono8')
     ap.add_argument('--compression', default='none', choices=['none', 'bz2', 'lz4'])
     ap.add_argument('--odometry', default='joints', choices=['joints', 'ticks', 'none'])
-    ap.add_argument('--groundtruth', default='pose', choices=['pose', 'tum', 'none'])
+    ap.add_argument('--groundtruth', default='pose', choices=['pose', 'odom', 'tum', 'none'])
     ap.add_argument('--frames', type=int, default=0)
     ap.add_argument('--swap-left', type=int, default=None)
     ap.add_argument('--drop-right', default='')
