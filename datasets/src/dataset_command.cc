@@ -1,5 +1,6 @@
 #include "stereobench/datasets/dataset_command.h"
 
+#include "stereobench/datasets/rosbag.h"
 #include "stereobench/datasets/synthetic.h"
 #include "stereobench/error.h"
 
@@ -17,6 +18,7 @@ void PrintUsage(std::FILE* out) {
                "usage: stereobench dataset synth --scenario NAME --seed N --out DIR [--frames N]\n"
                "                                 [--width W] [--height H] [--key value ...]\n"
                "       stereobench dataset synth --scenario NAME --seed N --list-options\n"
+               "       stereobench dataset info rosbag:BAG   (topics, types, counts, rates)\n"
                "scenarios: straight, lab-wall, loop, corridor, road-bend\n");
 }
 
@@ -112,7 +114,10 @@ int RunDatasetCommand(const std::vector<std::string>& args) {
   }
   try {
     if (args[0] == "synth") return Synth(std::vector<std::string>(args.begin() + 1, args.end()));
-    std::fprintf(stderr, "stereobench dataset: unknown subcommand '%s' (expected synth)\n",
+    if (args[0] == "info") {
+      return RunRosbagInfoCommand(std::vector<std::string>(args.begin() + 1, args.end()));
+    }
+    std::fprintf(stderr, "stereobench dataset: unknown subcommand '%s' (expected synth or info)\n",
                  args[0].c_str());
     PrintUsage(stderr);
     return 2;

@@ -743,5 +743,51 @@ std::string DescribeRosbag(const std::string& path, const RosbagOptions& options
   return os.str();
 }
 
+int RunRosbagInfoCommand(const std::vector<std::string>& args) {
+  if (args.size() != 1 || args[0].rfind("rosbag:", 0) != 0) {
+    std::fprintf(stderr,
+                 "usage: stereobench dataset info rosbag:BAG[?left=TOPIC&right=TOPIC&"
+                 "odometry=TOPIC&groundtruth=TOPIC]\n"
+                 "(lists the topics, types, counts and rates of a ROS 1 bag or ROS 2 sqlite3 "
+                 "bag, and the topics a run would read)\n");
+    return 2;
+  }
+  const std::string spec = args[0].substr(7);
+  const size_t q = spec.find('?');
+  const std::string path = spec.substr(0, q);
+  RosbagOptions options;
+  const std::map<std::string, std::string*> keys = {
+      {"left", &options.left},
+      {"right", &options.right},
+      {"left_info", &options.left_info},
+      {"right_info", &options.right_info},
+      {"odometry", &options.odometry},
+      {"groundtruth", &options.groundtruth},
+      {"groundtruth_file", &options.groundtruth_file}};
+  if (q != std::string::npos) {
+    std::istringstream items(spec.substr(q + 1));
+    for (std::string item; std::getline(items, item, '&');) {
+      if (item.empty()) continue;
+      const size_t eq = item.find('=');
+      auto it = keys.find(item.substr(0, eq));
+      if (eq == std::string::npos || it == keys.end()) {
+        std::fprintf(stderr,
+                     "stereobench dataset info: '%s': expected KEY=VALUE with KEY one of left, "
+                     "right, left_info, right_info, odometry, groundtruth, groundtruth_file\n",
+                     Printable(item).c_str());
+        return 2;
+      }
+      *it->second = item.substr(eq + 1);
+    }
+  }
+  try {
+    std::fputs(DescribeRosbag(path, options).c_str(), stdout);
+  } catch (const Error& e) {
+    std::fprintf(stderr, "stereobench dataset info: %s\n", e.what());
+    return 2;
+  }
+  return 0;
+}
+
 }  // namespace datasets
 }  // namespace stereobench

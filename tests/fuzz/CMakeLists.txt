@@ -50,3 +50,6 @@ stereobench_add_fuzzer(euroc_source_fuzz
   SOURCES euroc_source_fuzz.cc ${PROJECT_SOURCE_DIR}/plugins/sources/euroc/euroc_source.cc
   LIBS stereobench::datasets opencv_imgcodecs opencv_imgproc opencv_calib3d yaml-cpp
        Threads::Threads)
+# ROS 1 bags (datasets/rosbag_*.cc): the container, its chunks and every message decoder.
+stereobench_add_fuzzer(rosbag_reader_fuzz SOURCES rosbag_reader_fuzz.cc
+  LIBS stereobench::datasets opencv_imgproc)

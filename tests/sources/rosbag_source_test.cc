@@ -309,6 +309,19 @@ TEST_F(RosbagTest, InfoListsTopicsTypesCountsAndRates) {
   EXPECT_NE(text.find("read as: left=/stereo/left/image_raw right=/stereo/right/image_raw"),
             std::string::npos)
       << text;
+  // The same through the command line.
+  const auto command =
+      RunCommand(Stereobench() + " dataset info 'rosbag:" + MakeBag("mono8", "ros1-native") +
+                 "?groundtruth=/groundtruth/pose'");
+  EXPECT_EQ(command.exit_code, 0) << command.output;
+  EXPECT_EQ(Row(command.output, "/stereo/right/camera_info"),
+            (std::vector<std::string>{"/stereo/right/camera_info", "sensor_msgs/CameraInfo", "16",
+                                      "10.00"}))
+      << command.output;
+  const auto missing = RunCommand(Stereobench() + " dataset info rosbag:" + root_ + "/none.bag");
+  EXPECT_EQ(missing.exit_code, 2);
+  EXPECT_NE(missing.output.find(root_ + "/none.bag: no such file"), std::string::npos)
+      << missing.output;
   const std::string ros2 = ds::DescribeRosbag(MakeBag("ros2", "ros2-native"));
   EXPECT_NE(ros2.find("ROS 2 bag (sqlite3)"), std::string::npos) << ros2;
   EXPECT_NE(ros2.find("sensor_msgs/CameraInfo"), std::string::npos) << ros2;

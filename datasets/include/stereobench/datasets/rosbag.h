@@ -133,6 +133,11 @@ class RosbagSequence {
 // topics a rosbag: spec would read (or why the choice is ambiguous). Throws what OpenBag throws.
 std::string DescribeRosbag(const std::string& path, const RosbagOptions& options = {});
 
+// `stereobench dataset info rosbag:BAG[?left=...&right=...&odometry=...&groundtruth=...]`:
+// prints DescribeRosbag; the topic keys steer the "read as" line. Returns the exit code (0, or 2
+// with a message on stderr).
+int RunRosbagInfoCommand(const std::vector<std::string>& args);
+
 }  // namespace datasets
 }  // namespace stereobench
 
