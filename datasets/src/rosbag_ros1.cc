@@ -131,8 +131,10 @@ std::string FieldString(const Fields& f, const char* name) {
   return it == f.end() ? std::string() : it->second;
 }
 
-// roslz4's stream: the LZ4 frame format (magic 0x184D2204) whose header checksum roslz4 computes
-// its own way, so liblz4's frame decoder cannot be used; the blocks are plain LZ4 blocks.
+// roslz4's stream is the LZ4 frame format (magic 0x184D2204). It is parsed here and its blocks
+// decoded with the block API into the chunk's declared size, so no input can grow the output;
+// the header and content checksums are not verified (a corrupt block fails to decode, and the
+// total must match the declared size).
 bool DecompressLz4(const uint8_t* src, size_t n, size_t expected, std::vector<uint8_t>* out,
                    std::string* why) {
   out->assign(expected, 0);

@@ -14,7 +14,7 @@ XCDR1, as ROS 2's Fast-CDR emits it) independently of the C++ reader.
 Options (native): --encoding mono8|bgr8|rgb8|png|mono16, --compression none|bz2|lz4,
 --odometry joints|ticks|none, --groundtruth pose|odom|tum|none (odom: nav_msgs/Odometry), --frames N, --swap-left K (swaps the
 stamps of left images K and K+1: out of order), --drop-right K,... (right images left out:
-unpaired), --no-tf.
+unpaired), --no-tf, --distortion K1 (camera_info with radial distortion k1: the reader remaps).
 """
 import argparse
 import math
@@ -100,12 +100,15 @@ def baseline_tx(fx, baseline):
     raise SystemExit('no P[3] gives the baseline back exactly')
 
 
+DISTORTION_K1 = 0.0  # --distortion: k1 written into both camera_info messages
+
+
 def camera_info_fields(calib, right):
     fx, fy, cx, cy = calib['fx'], calib['fy'], calib['cx'], calib['cy']
     tx = baseline_tx(fx, calib['baseline_m']) if right else 0.0
     return {
         'width': calib['width'], 'height': calib['height'], 'distortion_model': 'plumb_bob',
-        'D': [0.0] * 5, 'K': [fx, 0.0, cx, 0.0, fy, cy, 0.0, 0.0, 1.0],
+        'D': [DISTORTION_K1, 0.0, 0.0, 0.0, 0.0], 'K': [fx, 0.0, cx, 0.0, fy, cy, 0.0, 0.0, 1.0],
         'R': [1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0],
         'P': [fx, 0.0, cx, tx, 0.0, fy, cy, 0.0, 0.0, 0.0, 1.0, 0.0],
     }
@@ -487,7 +490,10 @@ def main():
     ap.add_argument('--swap-left', type=int, default=None)
     ap.add_argument('--drop-right', default='')
     ap.add_argument('--no-tf', action='store_true')
+    ap.add_argument('--distortion', type=float, default=0.0)
     args = ap.parse_args()
+    global DISTORTION_K1
+    DISTORTION_K1 = args.distortion
     if args.kind == 'ros1-kitti':
         write_ros1_kitti(args.input, args.output, args.frames or None)
         return

@@ -327,6 +327,35 @@ TEST_F(RosbagTest, InfoListsTopicsTypesCountsAndRates) {
   EXPECT_NE(ros2.find("sensor_msgs/CameraInfo"), std::string::npos) << ros2;
 }
 
+// camera_info with distortion: the source remaps each image with K, D, R, P and keeps the raw
+// model; without distortion the images pass unchanged.
+TEST_F(RosbagTest, DistortedCamerasAreRectified) {
+  SourceFrame plain, remapped;
+  ds::RosbagSequence rectified(MakeBag("mono8", "ros1-native"), {});
+  ASSERT_TRUE(rectified.Next(&plain));
+  EXPECT_FALSE(rectified.Info().calibration.raw.has_value());
+  EXPECT_EQ(rectified.Info().metadata.at("rectified_by_source"), "false");
+
+  ds::RosbagSequence distorted(MakeBag("distorted", "ros1-native", "--distortion -0.2"), {});
+  ASSERT_TRUE(distorted.Next(&remapped));
+  ASSERT_TRUE(distorted.Info().calibration.raw.has_value());
+  EXPECT_EQ(distorted.Info().calibration.raw->left.D[0], -0.2);
+  EXPECT_EQ(distorted.Info().metadata.at("rectified_by_source"), "true");
+  ASSERT_EQ(remapped.frame.left.size(), plain.frame.left.size());
+  // The principal point maps to itself; the image borders move.
+  const cv::Point c(160, 120);
+  EXPECT_NEAR(remapped.frame.left.at<uint8_t>(c), plain.frame.left.at<uint8_t>(c), 1);
+  EXPECT_GT(cv::norm(remapped.frame.left, plain.frame.left, cv::NORM_L1),
+            5.0 * plain.frame.left.total());
+  // ds::RosbagOptions::rectify = kNo takes the images as they are.
+  ds::RosbagOptions no;
+  no.rectify = ds::RectifyMode::kNo;
+  ds::RosbagSequence as_is(MakeBag("distorted", "ros1-native", "--distortion -0.2"), no);
+  SourceFrame untouched;
+  ASSERT_TRUE(as_is.Next(&untouched));
+  EXPECT_EQ(cv::norm(untouched.frame.left, plain.frame.left, cv::NORM_L1), 0.0);
+}
+
 // --------------------------------------------------------------------------------------------
 // Damaged bags.
 
