@@ -560,6 +560,23 @@ void RosbagSequence::ReadOdometry() {
 }
 
 void RosbagSequence::ReadGroundTruth() {
+  if (options_.groundtruth_file.empty() && topics_.groundtruth.empty()) {
+    // No topic: a TUM file beside the bag, BAG.tum or groundtruth.tum.
+    fs::path p(path_);
+    std::error_code ec;
+    if (p.filename().empty()) p = p.parent_path();
+    const fs::path dir = fs::is_directory(p, ec) ? p : p.parent_path();
+    for (const fs::path& candidate :
+         {fs::path(p.string() + ".tum"), dir / (p.stem().string() + ".tum"),
+          dir / "groundtruth.tum"}) {
+      if (fs::is_regular_file(candidate, ec)) {
+        options_.groundtruth_file = candidate.string();
+        topics_.notes.push_back("groundtruth = " + candidate.string() +
+                                " (a TUM file beside the bag)");
+        break;
+      }
+    }
+  }
   if (!options_.groundtruth_file.empty()) {
     std::ifstream in(options_.groundtruth_file);
     if (!in) {

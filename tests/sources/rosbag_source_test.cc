@@ -124,6 +124,13 @@ TEST_F(RosbagTest, Ros1Bz2Rgb8TicksTumGroundTruthNoTfSameTrajectory) {
                                          fs::path(bag).parent_path().string() + "/groundtruth.tum");
   EXPECT_EQ(ReadFile(run + "/trajectory.tum"), NativeTrajectory());
   EXPECT_EQ(ReadFile(run + "/groundtruth.tum"), ReadFile(root_ + "/runs/native/groundtruth.tum"));
+  // Without the key the TUM file beside the bag is found.
+  ds::RosbagOptions o;
+  o.camera_height_m = 0.5;
+  ds::RosbagSequence seq(bag, o);
+  EXPECT_EQ(seq.groundtruth().size(), 76u);
+  EXPECT_EQ(seq.topics().odometry, "/wheel_ticks");
+  EXPECT_EQ(seq.ticks().size(), 76u);
 }
 
 TEST_F(RosbagTest, Ros1CompressedPngSameTrajectory) {
@@ -275,6 +282,16 @@ TEST_F(RosbagTest, NavOdometryDecodedAndExposed) {
     // Not fed as ticks: the sequence has no wheel odometry for the host.
     EXPECT_TRUE(seq.ticks().empty());
     EXPECT_FALSE(seq.Info().robot.has_value());
+    // The same topic as ground truth: its poses at the frame times.
+    ds::RosbagOptions gt;
+    gt.groundtruth = "/odom";
+    ds::RosbagSequence with_gt(bag, gt);
+    ASSERT_EQ(with_gt.groundtruth().size(), 76u);
+    EXPECT_TRUE(with_gt.Info().has_groundtruth);
+    EXPECT_TRUE(with_gt.groundtruth()[10].pose.isApprox(p.message.pose, 1e-15));
+    SourceFrame frame;
+    ASSERT_TRUE(with_gt.Next(&frame));
+    ASSERT_TRUE(frame.world_from_robot_gt.has_value());
   }
 }
 

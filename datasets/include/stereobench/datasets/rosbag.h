@@ -26,9 +26,11 @@ struct RosbagOptions {
   std::string right;
   std::string left_info;  // sensor_msgs/CameraInfo; empty: beside the image topic
   std::string right_info;
-  std::string odometry;          // JointState, Int32/Int64MultiArray ticks, or nav_msgs/Odometry
-  std::string groundtruth;       // geometry_msgs/PoseStamped or nav_msgs/Odometry
-  std::string groundtruth_file;  // a TUM file (t x y z qx qy qz qw, t in s) instead of a topic
+  std::string odometry;     // JointState, Int32/Int64MultiArray ticks, or nav_msgs/Odometry
+  std::string groundtruth;  // geometry_msgs/PoseStamped or nav_msgs/Odometry
+  // A TUM file (t x y z qx qy qz qw, t in s) instead of a topic; with neither, BAG.tum,
+  // STEM.tum or groundtruth.tum beside the bag when present.
+  std::string groundtruth_file;
   // Left and right images whose stamps differ by more than this are not a pair (counted as
   // unpaired), ns, >= 0.
   int64_t pair_tolerance_ns = 5000000;
