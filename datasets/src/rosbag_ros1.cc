@@ -319,7 +319,9 @@ class Ros1Bag : public BagFile {
   // Problem at byte `offset`: refused, or with skip_damaged recorded.
   void Damaged(uint64_t offset, const std::string& what) {
     const std::string message = path_ + ": byte " + std::to_string(offset) + ": " + what;
-    if (!options_.skip_damaged) throw Error(ErrorCode::kInput, message);
+    if (!options_.skip_damaged) {
+      throw Error(ErrorCode::kInput, message + " (on_error=skip reads the rest of the bag)");
+    }
     warnings_.push_back(message);
   }
 

@@ -302,7 +302,9 @@ std::string RosbagSequence::Where(size_t message) const {
 }
 
 void RosbagSequence::Problem(const std::string& message) {
-  if (options_.on_error != OnError::kSkip) throw Error(ErrorCode::kInput, message);
+  if (options_.on_error != OnError::kSkip) {
+    throw Error(ErrorCode::kInput, message + " (on_error=skip drops it and goes on)");
+  }
   skipped_.push_back(message);
 }
 
