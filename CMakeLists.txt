@@ -42,6 +42,7 @@ add_subdirectory(plugins)
 if(STEREOBENCH_BUILD_VIEWER)
   add_subdirectory(viewer)
 endif()
+add_subdirectory(app)
 
 if(STEREOBENCH_BUILD_TESTS)
   enable_testing()

@@ -1,6 +1,6 @@
 # The core library: the plugin API (include/stereobench/*.h, the only headers a plugin includes),
-# the host side (include/stereobench/host/*.h: loader, pipelines, runner, metrics) and the
-# `stereobench` command. It links neither PCL nor VTK.
+# the host side (include/stereobench/host/*.h: loader, pipelines, runner, metrics). It links
+# neither PCL nor VTK. The `stereobench` program is built in app/.
 file(GLOB STEREOBENCH_CORE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cc)
 add_library(stereobench_core SHARED ${STEREOBENCH_CORE_SOURCES})
 add_library(stereobench::core ALIAS stereobench_core)
@@ -18,24 +18,6 @@ target_compile_definitions(stereobench_core PRIVATE
 set_target_properties(stereobench_core PROPERTIES OUTPUT_NAME stereobench_core
   VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR})
 
-# The git revision is stamped at build time into one small generated file.
-add_custom_target(stereobench_git_revision
-  COMMAND ${CMAKE_COMMAND} -DSRC=${PROJECT_SOURCE_DIR} -DOUT=${CMAKE_BINARY_DIR}/generated/git_revision.h
-          -P ${PROJECT_SOURCE_DIR}/cmake/GitRevision.cmake
-  BYPRODUCTS ${CMAKE_BINARY_DIR}/generated/git_revision.h)
-
-file(GLOB STEREOBENCH_APP_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/app/*.cc)
-add_executable(stereobench ${STEREOBENCH_APP_SOURCES})
-add_dependencies(stereobench stereobench_git_revision)
-# The generated header is not a real output of the custom target, so list it explicitly.
-set_source_files_properties(${CMAKE_BINARY_DIR}/generated/git_revision.h PROPERTIES GENERATED TRUE)
-stereobench_target_defaults(stereobench)
-target_include_directories(stereobench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/app ${CMAKE_BINARY_DIR}/generated)
-target_link_libraries(stereobench PRIVATE stereobench_core stereobench_datasets stereobench_reports
-  yaml-cpp nlohmann_json::nlohmann_json opencv_imgcodecs Threads::Threads)
-target_compile_definitions(stereobench PRIVATE STEREOBENCH_VERSION="${PROJECT_VERSION}")
-
-install(TARGETS stereobench_core stereobench
-  RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR}
+install(TARGETS stereobench_core
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(DIRECTORY include/stereobench DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

@@ -1,4 +1,5 @@
 # Off-screen renders (VTK), interactive view, PLY/PCD export (PCL): the only layer with VTK/PCL.
+# The stereobench-viewer program that drives it is built in app/.
 # Debian's VTK package config refers to MPI::MPI_C, so MPI's C component is looked up first.
 find_package(MPI COMPONENTS C)
 find_package(VTK 9.1 REQUIRED COMPONENTS
@@ -31,12 +32,6 @@ set_target_properties(stereobench_viewer PROPERTIES
 # units; without it vtkRenderWindow::New() returns an object that cannot render.
 vtk_module_autoinit(TARGETS stereobench_viewer MODULES ${STEREOBENCH_VIEWER_VTK_MODULES})
 
-add_executable(stereobench-viewer ${CMAKE_CURRENT_SOURCE_DIR}/app/main.cc)
-stereobench_target_defaults(stereobench-viewer)
-target_link_libraries(stereobench-viewer PRIVATE stereobench_viewer)
-set_target_properties(stereobench-viewer PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
-
-install(TARGETS stereobench_viewer stereobench-viewer
-  RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR}
+install(TARGETS stereobench_viewer
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(DIRECTORY include/stereobench DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

@@ -2,7 +2,6 @@
 // ground truth, the scenarios' drift, options and the `dataset synth` command.
 #include "stereobench/datasets/synthetic.h"
 
-#include "stereobench/datasets/dataset_command.h"
 #include "stereobench/datasets/native_format.h"
 #include "stereobench/error.h"
 #include "stereobench/kinematics.h"
@@ -436,28 +435,6 @@ TEST(SyntheticOptionsTest, SetValidateAndList) {
   }
   EXPECT_EQ(datasets::SyntheticCacheKey(copy), datasets::SyntheticCacheKey(o));
   EXPECT_EQ(copy.slip_left, o.slip_left);
-}
-
-TEST(DatasetCommand, SynthWritesASequence) {
-  TempDir tmp;
-  const std::string out = tmp / "seq";
-  EXPECT_EQ(datasets::RunDatasetCommand({"synth", "--scenario", "corridor", "--seed", "4", "--out",
-                                         out, "--frames", "3", "--width", "96", "--height", "64",
-                                         "--image_noise_sigma", "0"}),
-            0);
-  datasets::NativeReader reader(out);
-  EXPECT_EQ(reader.frames().size(), 3u);
-  EXPECT_EQ(reader.calibration().rectified.width, 96);
-  EXPECT_EQ(reader.metadata().at("parameters.image_noise_sigma"), "0");
-  EXPECT_EQ(reader.metadata().at("seed"), "4");
-  // Errors: message and exit code 2.
-  EXPECT_EQ(datasets::RunDatasetCommand({"synth", "--scenario", "maze", "--out", tmp / "x"}), 2);
-  EXPECT_EQ(datasets::RunDatasetCommand(
-                {"synth", "--scenario", "loop", "--out", tmp / "y", "--no_such_option", "1"}),
-            2);
-  EXPECT_EQ(datasets::RunDatasetCommand({"synth", "--scenario", "loop"}), 2);  // no --out
-  EXPECT_EQ(datasets::RunDatasetCommand({"synth", "--scenario", "corridor", "--out", out}), 2);
-  EXPECT_FALSE(fs::exists(tmp / "x"));
 }
 
 }  // namespace

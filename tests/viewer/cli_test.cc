@@ -87,7 +87,7 @@ TEST_F(Cli, BadArgumentsAreConfigErrors) {
   EXPECT_NE(bad_view.output.find("oblique, top, both"), std::string::npos) << bad_view.output;
   const auto unknown = RunCommand(viewer_ + " export " + run_dir_ + " --bogus 1");
   EXPECT_EQ(unknown.exit_code, 2);
-  EXPECT_NE(unknown.output.find("unknown option --bogus"), std::string::npos) << unknown.output;
+  EXPECT_NE(unknown.output.find("unknown option '--bogus'"), std::string::npos) << unknown.output;
   const auto missing = RunCommand(viewer_ + " export " + (dir_ / "nope"));
   EXPECT_EQ(missing.exit_code, 3);  // kInput
 }

@@ -2,6 +2,7 @@
 // next to this one, so that the host itself never links VTK or PCL.
 #include "commands.h"
 #include "stereobench/error.h"
+#include "viewer_usage.h"
 
 #include <cerrno>
 #include <cstdio>
@@ -95,6 +96,14 @@ bool ExportRunMap(const std::string& run_dir) {
 }
 
 int CmdViewer(const std::string& subcommand, const Args& args) {
+  // The usage comes from here, so that --help answers where the viewer is not built; the
+  // viewer parses everything else.
+  for (const std::string& a : args) {
+    if (a == "--help" || a == "-h") {
+      std::printf("%s%s", ViewerCommandUsage(subcommand), kRunDirNote);
+      return 0;
+    }
+  }
   const std::string viewer = ViewerPath();
   if (viewer.empty()) throw Error(ErrorCode::kInternal, "cannot locate the stereobench executable");
   if (::access(viewer.c_str(), X_OK) != 0) {

@@ -1,5 +1,6 @@
 // `stereobench bench PIPELINE --dataset SPEC [--repeat N] [--json]`: time per frame of every
 // stage (median, p90, max), frames per second, decode time separately, and peak memory.
+#include "cli.h"
 #include "commands.h"
 #include "git_revision.h"
 #include "stereobench/error.h"
@@ -19,6 +20,7 @@
 #include <filesystem>
 #include <functional>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 #include <unistd.h>
 #include <vector>
@@ -26,18 +28,15 @@
 namespace stereobench {
 namespace {
 
-int Usage() {
-  std::fprintf(stderr,
-               "usage: stereobench bench PIPELINE --dataset SPEC [--repeat N] [--json]\n"
-               "                         [--max-frames N] [--threads N] [--prefetch N]\n"
-               "                         [--detect-threads 1|2] [--out DIR]\n"
-               "                         [--plugin-path DIR]...\n"
-               "  --threads N   OpenCV threads for the processing (default 1)\n"
-               "  --prefetch N  frames decoded ahead on a second thread (default 2, 0 = none)\n"
-               "  --detect-threads N  2 (default): the right image's detection, for matchers\n"
-               "                that need right features, on a thread of its own; 1: none\n");
-  return 2;
-}
+constexpr const char* kUsage =
+    "usage: stereobench bench PIPELINE --dataset SPEC [--repeat N] [--json]\n"
+    "                         [--max-frames N] [--threads N] [--prefetch N]\n"
+    "                         [--detect-threads 1|2] [--out DIR]\n"
+    "                         [--plugin-path DIR]...\n"
+    "  --threads N   OpenCV threads for the processing (default 1)\n"
+    "  --prefetch N  frames decoded ahead on a second thread (default 2, 0 = none)\n"
+    "  --detect-threads N  2 (default): the right image's detection, for matchers\n"
+    "                that need right features, on a thread of its own; 1: none\n";
 
 struct Percentiles {
   double median = 0, p90 = 0, max = 0, mean = 0;
@@ -67,37 +66,37 @@ Percentiles Summarise(std::vector<double> v) {
 int CmdBench(const Args& args) {
   std::string pipeline_file, dataset_text, out_root;
   std::vector<std::string> plugin_dirs;
+  std::optional<std::string> repeat_text, threads_text, prefetch_text, max_frames_text,
+      detect_threads_text;
+  bool json = false;
+  CommandLine cli("stereobench bench", kUsage);
+  cli.Positional("PIPELINE", &pipeline_file);
+  cli.Value("--dataset", &dataset_text);
+  cli.Value("--out", &out_root);
+  cli.Repeated("--plugin-path", &plugin_dirs);
+  cli.Value("--repeat", &repeat_text);
+  cli.Value("--threads", &threads_text);
+  cli.Value("--prefetch", &prefetch_text);
+  cli.Value("--max-frames", &max_frames_text);
+  cli.Value("--detect-threads", &detect_threads_text);
+  cli.Flag("--json", &json);
+  if (const int rc = cli.Parse(args); rc >= 0) return rc;
+
   int64_t repeat = 1, threads = 1, prefetch = 2, max_frames = -1;
-  bool json = false, right_detection_thread = true;
-  for (size_t i = 0; i < args.size(); ++i) {
-    const std::string& a = args[i];
-    const bool has_value = i + 1 < args.size();
-    if (a == "--dataset" && has_value) {
-      dataset_text = args[++i];
-    } else if (a == "--out" && has_value) {
-      out_root = args[++i];
-    } else if (a == "--plugin-path" && has_value) {
-      plugin_dirs.push_back(args[++i]);
-    } else if (a == "--repeat" && has_value) {
-      if (!ParseIntegerFlag("bench", a, args[++i], 1, &repeat)) return 2;
-    } else if (a == "--threads" && has_value) {
-      if (!ParseIntegerFlag("bench", a, args[++i], 1, &threads)) return 2;
-    } else if (a == "--prefetch" && has_value) {
-      if (!ParseIntegerFlag("bench", a, args[++i], 0, &prefetch)) return 2;
-    } else if (a == "--max-frames" && has_value) {
-      if (!ParseIntegerFlag("bench", a, args[++i], 1, &max_frames)) return 2;
-    } else if (a == "--detect-threads" && has_value) {
-      if (!ParseDetectThreadsFlag("bench", a, args[++i], &right_detection_thread)) return 2;
-    } else if (a == "--json") {
-      json = true;
-    } else if (!a.empty() && a[0] != '-' && pipeline_file.empty()) {
-      pipeline_file = a;
-    } else {
-      std::fprintf(stderr, "stereobench bench: unexpected argument '%s'\n", a.c_str());
-      return Usage();
-    }
+  bool right_detection_thread = true;
+  if ((repeat_text && !ParseIntegerFlag("bench", "--repeat", *repeat_text, 1, &repeat)) ||
+      (threads_text && !ParseIntegerFlag("bench", "--threads", *threads_text, 1, &threads)) ||
+      (prefetch_text && !ParseIntegerFlag("bench", "--prefetch", *prefetch_text, 0, &prefetch)) ||
+      (max_frames_text &&
+       !ParseIntegerFlag("bench", "--max-frames", *max_frames_text, 1, &max_frames)) ||
+      (detect_threads_text &&
+       !ParseDetectThreadsFlag("bench", "--detect-threads", *detect_threads_text,
+                               &right_detection_thread))) {
+    return 2;
   }
-  if (pipeline_file.empty() || dataset_text.empty()) return Usage();
+  if (pipeline_file.empty() || dataset_text.empty()) {
+    return cli.UsageError("PIPELINE and --dataset are required");
+  }
   if (out_root.empty()) {
     out_root = (std::filesystem::temp_directory_path() /
                 ("stereobench-bench-" + std::to_string(::getpid())))

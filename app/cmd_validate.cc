@@ -1,5 +1,6 @@
 // `stereobench validate FILE... [--plugin-path DIR]...`: checks pipeline files against the
 // installed plugins without running anything.
+#include "cli.h"
 #include "commands.h"
 #include "stereobench/error.h"
 #include "stereobench/host/dataset_spec.h"
@@ -26,33 +27,11 @@ int CmdValidate(const Args& args) {
   std::vector<std::string> files;
   std::vector<std::string> plugin_dirs;
   std::string dataset_text;
-  for (size_t i = 0; i < args.size(); ++i) {
-    const std::string& a = args[i];
-    if (a == "--help" || a == "-h") {
-      std::fputs(kUsage, stdout);
-      return 0;
-    }
-    if (a == "--dataset") {
-      if (i + 1 == args.size()) {
-        std::fprintf(stderr, "stereobench validate: --dataset needs a dataset spec\n%s", kUsage);
-        return 2;
-      }
-      dataset_text = args[++i];
-    } else if (a == "--plugin-path") {
-      if (i + 1 == args.size()) {
-        std::fprintf(stderr, "stereobench validate: --plugin-path needs a directory\n%s", kUsage);
-        return 2;
-      }
-      plugin_dirs.push_back(args[++i]);
-    } else if (a.rfind("--plugin-path=", 0) == 0) {
-      plugin_dirs.push_back(a.substr(a.find('=') + 1));
-    } else if (a.size() > 1 && a[0] == '-') {
-      std::fprintf(stderr, "stereobench validate: unknown option '%s'\n%s", a.c_str(), kUsage);
-      return 2;
-    } else {
-      files.push_back(a);
-    }
-  }
+  CommandLine cli("stereobench validate", kUsage);
+  cli.Positionals("FILE", &files);
+  cli.Value("--dataset", &dataset_text);
+  cli.Repeated("--plugin-path", &plugin_dirs);
+  if (const int rc = cli.Parse(args); rc >= 0) return rc;
   if (files.empty()) {
     std::fprintf(stderr, "stereobench validate: no pipeline file given\n%s", kUsage);
     return 2;

@@ -1,4 +1,5 @@
 // `stereobench run PIPELINE --dataset SPEC --out DIR`: one pipeline over one dataset.
+#include "cli.h"
 #include "commands.h"
 #include "git_revision.h"
 #include "stereobench/error.h"
@@ -16,33 +17,31 @@
 #include <cstdlib>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <string>
 #include <thread>
 
 namespace stereobench {
 namespace {
 
-int Usage() {
-  std::fprintf(stderr,
-               "usage: stereobench run PIPELINE --dataset SPEC --out DIR [--max-frames N]\n"
-               "                       [--plugin-path DIR]... [--quiet] [--progress bar|lines]\n"
-               "                       [--frame-timeout S] [--detect-threads 1|2] [--force]\n"
-               "  SPEC: synthetic:NAME?seed=N&key=value, native:DIR, kitti:DIR, euroc:DIR\n"
-               "  --out DIR          new, empty, or a run folder (one with manifest.yaml, or only\n"
-               "                     a run's files); never the dataset's folder, inside it or\n"
-               "                     around it. A previous run's files there are removed first\n"
-               "                     (manifest.yaml first); other files are left alone\n"
-               "  --force            write into a DIR that holds other files too (not a run\n"
-               "                     folder); a run's own files there are replaced\n"
-               "  --frame-timeout S  stop with exit code 7 when one frame takes longer than S s\n"
-               "                     (a hung plugin); the message names the frame and plugin\n"
-               "  --detect-threads 2 the right image's detection on a thread of its own (the\n"
-               "                     default; for matchers that need right features), 1: none\n"
-               "exit status: 0 done, 2 bad pipeline, option, spec or --out folder, 3 bad input\n"
-               "             data, 4 plugin failure, 5 an output that cannot be written (the\n"
-               "             message names it; no manifest.yaml then), 7 --frame-timeout\n");
-  return 2;
-}
+constexpr const char* kUsage =
+    "usage: stereobench run PIPELINE --dataset SPEC --out DIR [--max-frames N]\n"
+    "                       [--plugin-path DIR]... [--quiet] [--progress bar|lines]\n"
+    "                       [--frame-timeout S] [--detect-threads 1|2] [--force]\n"
+    "  SPEC: synthetic:NAME?seed=N&key=value, native:DIR, kitti:DIR, euroc:DIR\n"
+    "  --out DIR          new, empty, or a run folder (one with manifest.yaml, or only\n"
+    "                     a run's files); never the dataset's folder, inside it or\n"
+    "                     around it. A previous run's files there are removed first\n"
+    "                     (manifest.yaml first); other files are left alone\n"
+    "  --force            write into a DIR that holds other files too (not a run\n"
+    "                     folder); a run's own files there are replaced\n"
+    "  --frame-timeout S  stop with exit code 7 when one frame takes longer than S s\n"
+    "                     (a hung plugin); the message names the frame and plugin\n"
+    "  --detect-threads 2 the right image's detection on a thread of its own (the\n"
+    "                     default; for matchers that need right features), 1: none\n"
+    "exit status: 0 done, 2 bad pipeline, option, spec or --out folder, 3 bad input\n"
+    "             data, 4 plugin failure, 5 an output that cannot be written (the\n"
+    "             message names it; no manifest.yaml then), 7 --frame-timeout\n";
 
 // Watches a run's heartbeat on its own thread: when one frame has been in progress for longer
 // than the limit, it says which frame and plugin call, and ends the process with exit code 7
@@ -105,45 +104,52 @@ std::vector<InputLocation> DatasetInputs(const DatasetSpec& dataset) {
 int CmdRun(const Args& args) {
   std::string pipeline_file, dataset_text, out_dir;
   std::vector<std::string> plugin_dirs;
+  std::optional<std::string> max_frames, frame_timeout, detect_threads, progress;
+  bool force = false, quiet = false;
+  CommandLine cli("stereobench run", kUsage);
+  cli.Positional("PIPELINE", &pipeline_file);
+  cli.Value("--dataset", &dataset_text);
+  cli.Value("--out", &out_dir);
+  cli.Repeated("--plugin-path", &plugin_dirs);
+  cli.Value("--max-frames", &max_frames);
+  cli.Value("--frame-timeout", &frame_timeout);
+  cli.Value("--detect-threads", &detect_threads);
+  const CLI::Option* progress_option = cli.Value("--progress", &progress);
+  cli.Flag("--force", &force);
+  const CLI::Option* quiet_option = cli.Flag("--quiet,-q", &quiet);
+  if (const int rc = cli.Parse(args); rc >= 0) return rc;
+
   RunOptions options;
   double frame_timeout_s = 0;
-  bool force = false;
-  for (size_t i = 0; i < args.size(); ++i) {
-    const std::string& a = args[i];
-    const bool has_value = i + 1 < args.size();
-    if (a == "--dataset" && has_value) {
-      dataset_text = args[++i];
-    } else if (a == "--out" && has_value) {
-      out_dir = args[++i];
-    } else if (a == "--plugin-path" && has_value) {
-      plugin_dirs.push_back(args[++i]);
-    } else if (a == "--max-frames" && has_value) {
-      if (!ParseIntegerFlag("run", a, args[++i], 1, &options.max_frames)) return 2;
-    } else if (a == "--frame-timeout" && has_value) {
-      if (!ParseNumberFlag("run", a, args[++i], 0.001, &frame_timeout_s)) return 2;
-    } else if (a == "--detect-threads" && has_value) {
-      if (!ParseDetectThreadsFlag("run", a, args[++i], &options.right_detection_thread)) return 2;
-    } else if (a == "--force") {
-      force = true;
-    } else if (a == "--quiet" || a == "-q") {
-      options.progress = ProgressMode::kNone;
-    } else if (a == "--progress" && has_value) {
-      const std::string m = args[++i];
-      if (m == "bar") {
-        options.progress = ProgressMode::kBar;
-      } else if (m == "lines") {
-        options.progress = ProgressMode::kLines;
-      } else {
-        return Usage();
-      }
-    } else if (!a.empty() && a[0] != '-' && pipeline_file.empty()) {
-      pipeline_file = a;
+  if (max_frames && !ParseIntegerFlag("run", "--max-frames", *max_frames, 1, &options.max_frames)) {
+    return 2;
+  }
+  if (frame_timeout &&
+      !ParseNumberFlag("run", "--frame-timeout", *frame_timeout, 0.001, &frame_timeout_s)) {
+    return 2;
+  }
+  if (detect_threads && !ParseDetectThreadsFlag("run", "--detect-threads", *detect_threads,
+                                                &options.right_detection_thread)) {
+    return 2;
+  }
+  // Of --quiet and --progress, the last one given decides.
+  const CLI::Option* progress_last = nullptr;
+  for (const CLI::Option* o : cli.parse_order()) {
+    if (o == progress_option || o == quiet_option) progress_last = o;
+  }
+  if (progress) {
+    if (*progress == "bar") {
+      options.progress = ProgressMode::kBar;
+    } else if (*progress == "lines") {
+      options.progress = ProgressMode::kLines;
     } else {
-      std::fprintf(stderr, "stereobench run: unexpected argument '%s'\n", a.c_str());
-      return Usage();
+      return cli.UsageError("--progress: expected bar or lines, got '" + *progress + "'");
     }
   }
-  if (pipeline_file.empty() || dataset_text.empty() || out_dir.empty()) return Usage();
+  if (progress_last == quiet_option) options.progress = ProgressMode::kNone;
+  if (pipeline_file.empty() || dataset_text.empty() || out_dir.empty()) {
+    return cli.UsageError("PIPELINE, --dataset and --out are required");
+  }
 
   options.out_dir = out_dir;
   options.git_revision = STEREOBENCH_GIT_REVISION;

@@ -1,5 +1,7 @@
-// The subcommands of the `stereobench` program. Each takes the arguments after its own name and
-// returns the process exit code; stereobench::Error escaping one is reported by main().
+// The commands of the `stereobench` program, one cmd_*.cc each. Each takes the arguments after its
+// own name and returns the process exit code; stereobench::Error escaping one is reported by
+// main(). Each parses its arguments with CommandLine (cli.h): `CMD --help` prints its usage on
+// stdout and exits 0, a usage error exits 2.
 #ifndef STEREOBENCH_APP_COMMANDS_H_
 #define STEREOBENCH_APP_COMMANDS_H_
 
@@ -18,6 +20,7 @@ int CmdBench(const Args& args);     // time per frame and stage (cmd_bench.cc)
 int CmdEval(const Args& args);      // trajectory metrics (cmd_eval.cc)
 int CmdCompare(const Args& args);   // variants x sequences -> report (cmd_compare.cc)
 int CmdLive(const Args& args);      // run a pipeline on a live camera (cmd_live.cc)
+int CmdDataset(const Args& args);   // dataset SUBCOMMAND ... (cmd_dataset.cc)
 // render, view, export: runs stereobench-viewer (cmd_viewer.cc); returns only on error.
 int CmdViewer(const std::string& subcommand, const Args& args);
 // A flag's value: an integer >= min_value (and <= max_value) / a number >= min_value. On anything

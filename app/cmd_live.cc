@@ -2,6 +2,7 @@
 // encoders, through the `live` source plugin and the ordinary runner. Ctrl-C ends the sequence
 // cleanly: the handler writes to a pipe whose read end the source polls (stop_fd), so the runner
 // sees the end of the sequence and writes the run folder; a second Ctrl-C kills at once.
+#include "cli.h"
 #include "commands.h"
 #include "git_revision.h"
 #include "stereobench/error.h"
@@ -17,6 +18,7 @@
 #include <ctime>
 #include <fcntl.h>
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <unistd.h>
 #include <utility>
@@ -25,28 +27,24 @@
 namespace stereobench {
 namespace {
 
-int Usage() {
-  std::fprintf(
-      stderr,
-      "usage: stereobench live PIPELINE --camera SPEC [--odometry SPEC] [--calib FILE]\n"
-      "                        [--robot FILE] [--record DIR] [--duration S] [--out DIR]\n"
-      "                        [--fps HZ] [--realtime on|off] [--set KEY=VALUE]...\n"
-      "                        [--max-frames N] [--plugin-path DIR]... [--quiet]\n"
-      "                        [--detect-threads 1|2]\n"
-      "  --camera    left=/dev/video0,right=/dev/video1 | sbs=/dev/video0 (or files, image\n"
-      "              patterns like frames/left_%%06d.png, stream URLs)\n"
-      "  --odometry  serial:/dev/ttyUSB0?baud=115200&protocol=line | "
-      "udp:0.0.0.0:5600?protocol=binary\n"
-      "  --set       any parameter of the live source (stereobench plugins): width, height,\n"
-      "              exposure, max_skew_ms, frame_timeout_s, ...\n"
-      "  --detect-threads  2 (default): the right image's detection, for matchers that need\n"
-      "              right features, on a thread of its own; 1: none\n"
-      "  --record    a new or empty folder, outside --out\n"
-      "  --out       a new or empty folder or a run folder (default runs/live-DATE-TIME),\n"
-      "              outside --record and the camera's image folders\n"
-      "  Ctrl-C ends the run cleanly (outputs and recording are written); twice kills it.\n");
-  return 2;
-}
+constexpr const char* kUsage =
+    "usage: stereobench live PIPELINE --camera SPEC [--odometry SPEC] [--calib FILE]\n"
+    "                        [--robot FILE] [--record DIR] [--duration S] [--out DIR]\n"
+    "                        [--fps HZ] [--realtime on|off] [--set KEY=VALUE]...\n"
+    "                        [--max-frames N] [--plugin-path DIR]... [--quiet]\n"
+    "                        [--detect-threads 1|2]\n"
+    "  --camera    left=/dev/video0,right=/dev/video1 | sbs=/dev/video0 (or files, image\n"
+    "              patterns like frames/left_%06d.png, stream URLs)\n"
+    "  --odometry  serial:/dev/ttyUSB0?baud=115200&protocol=line | "
+    "udp:0.0.0.0:5600?protocol=binary\n"
+    "  --set       any parameter of the live source (stereobench plugins): width, height,\n"
+    "              exposure, max_skew_ms, frame_timeout_s, ...\n"
+    "  --detect-threads  2 (default): the right image's detection, for matchers that need\n"
+    "              right features, on a thread of its own; 1: none\n"
+    "  --record    a new or empty folder, outside --out\n"
+    "  --out       a new or empty folder or a run folder (default runs/live-DATE-TIME),\n"
+    "              outside --record and the camera's image folders\n"
+    "  Ctrl-C ends the run cleanly (outputs and recording are written); twice kills it.\n";
 
 int g_stop_write_fd = -1;
 
@@ -188,60 +186,70 @@ class LiveStatus {
 
 int CmdLive(const Args& args) {
   std::string pipeline_file, camera, out_dir;
-  std::vector<std::pair<std::string, std::string>> settings;  // live source parameters, as text
-  std::vector<std::string> plugin_dirs;
-  RunOptions options;
+  std::vector<std::string> plugin_dirs, sets;
+  std::optional<std::string> max_frames, detect_threads;
+  std::string odometry, calib, robot, record, duration, fps, realtime;
   bool quiet = false;
-  for (size_t i = 0; i < args.size(); ++i) {
-    const std::string& a = args[i];
-    const bool has_value = i + 1 < args.size();
-    if (a == "--help" || a == "-h") {
-      Usage();
-      return 0;
-    } else if (a == "--camera" && has_value) {
-      camera = args[++i];
-    } else if (a == "--odometry" && has_value) {
-      settings.emplace_back("odometry", args[++i]);
-    } else if (a == "--calib" && has_value) {
-      settings.emplace_back("calib", args[++i]);
-    } else if (a == "--robot" && has_value) {
-      settings.emplace_back("robot", args[++i]);
-    } else if (a == "--record" && has_value) {
-      settings.emplace_back("record", args[++i]);
-    } else if (a == "--duration" && has_value) {
-      settings.emplace_back("duration_s", args[++i]);
-    } else if (a == "--fps" && has_value) {
-      settings.emplace_back("fps", args[++i]);
-    } else if (a == "--realtime" && has_value) {
-      const std::string v = args[++i];
-      if (v != "on" && v != "off") return Usage();
-      settings.emplace_back("realtime", v == "on" ? "true" : "false");
-    } else if (a == "--set" && has_value) {
-      const std::string kv = args[++i];
+  CommandLine cli("stereobench live", kUsage);
+  cli.Positional("PIPELINE", &pipeline_file);
+  cli.Value("--camera", &camera);
+  // The options that become parameters of the live source, with the parameter's name.
+  const std::vector<std::pair<const CLI::Option*, std::string>> source_options = {
+      {cli.Value("--odometry", &odometry), "odometry"},
+      {cli.Value("--calib", &calib), "calib"},
+      {cli.Value("--robot", &robot), "robot"},
+      {cli.Value("--record", &record), "record"},
+      {cli.Value("--duration", &duration), "duration_s"},
+      {cli.Value("--fps", &fps), "fps"},
+      {cli.Value("--realtime", &realtime), "realtime"},
+      {cli.Repeated("--set", &sets), ""},  // KEY=VALUE
+  };
+  cli.Value("--out", &out_dir);
+  cli.Repeated("--plugin-path", &plugin_dirs);
+  cli.Value("--max-frames", &max_frames);
+  cli.Value("--detect-threads", &detect_threads);
+  cli.Flag("--quiet,-q", &quiet);
+  if (const int rc = cli.Parse(args); rc >= 0) return rc;
+
+  RunOptions options;
+  if (max_frames &&
+      !ParseIntegerFlag("live", "--max-frames", *max_frames, 1, &options.max_frames)) {
+    return 2;
+  }
+  if (detect_threads && !ParseDetectThreadsFlag("live", "--detect-threads", *detect_threads,
+                                                &options.right_detection_thread)) {
+    return 2;
+  }
+  // Live source parameters, as text, in the order given (the dataset text lists them so).
+  std::vector<std::pair<std::string, std::string>> settings;
+  size_t set_index = 0;
+  for (const CLI::Option* given : cli.parse_order()) {
+    for (const auto& [option, key] : source_options) {
+      if (option != given) continue;
+      if (!key.empty()) {
+        const std::string value = option->results().back();
+        if (key == "realtime") {
+          if (value != "on" && value != "off") {
+            return cli.UsageError("--realtime: expected on or off, got '" + value + "'");
+          }
+          settings.emplace_back(key, value == "on" ? "true" : "false");
+        } else {
+          settings.emplace_back(key, value);
+        }
+        continue;
+      }
+      const std::string kv = sets.at(set_index++);
       const size_t eq = kv.find('=');
       if (eq == std::string::npos || eq == 0) {
         std::fprintf(stderr, "stereobench live: --set: expected KEY=VALUE, got '%s'\n", kv.c_str());
         return 2;
       }
       settings.emplace_back(kv.substr(0, eq), kv.substr(eq + 1));
-    } else if (a == "--out" && has_value) {
-      out_dir = args[++i];
-    } else if (a == "--plugin-path" && has_value) {
-      plugin_dirs.push_back(args[++i]);
-    } else if (a == "--max-frames" && has_value) {
-      if (!ParseIntegerFlag("live", a, args[++i], 1, &options.max_frames)) return 2;
-    } else if (a == "--detect-threads" && has_value) {
-      if (!ParseDetectThreadsFlag("live", a, args[++i], &options.right_detection_thread)) return 2;
-    } else if (a == "--quiet" || a == "-q") {
-      quiet = true;
-    } else if (!a.empty() && a[0] != '-' && pipeline_file.empty()) {
-      pipeline_file = a;
-    } else {
-      std::fprintf(stderr, "stereobench live: unexpected argument '%s'\n", a.c_str());
-      return Usage();
     }
   }
-  if (pipeline_file.empty() || camera.empty()) return Usage();
+  if (pipeline_file.empty() || camera.empty()) {
+    return cli.UsageError("PIPELINE and --camera are required");
+  }
   if (out_dir.empty()) out_dir = DefaultOutDir();
 
   options.out_dir = out_dir;

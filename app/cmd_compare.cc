@@ -1,6 +1,7 @@
 // `stereobench compare EXPERIMENT.yaml --out DIR`: every (variant, sequence, repeat) of an
 // experiment as its own `stereobench run` process, then one report (report.md, report.html,
 // tables.csv, tables.tex, plots, renders).
+#include "cli.h"
 #include "commands.h"
 #include "git_revision.h"
 #include "stereobench/error.h"
@@ -27,37 +28,34 @@ namespace {
 
 namespace fs = std::filesystem;
 
-int Usage() {
-  std::fprintf(stderr,
-               "usage: stereobench compare EXPERIMENT.yaml --out DIR [--jobs N] [--repeat N]\n"
-               "                           [--plugin-path DIR]... [--run-timeout S]\n"
-               "                           [--frame-timeout S] [--memory-limit-mb M]\n"
-               "                           [--plot-format png|svg|pdf] [--quiet]\n"
-               "  --jobs N             runs at the same time (default: the number of CPUs)\n"
-               "  --repeat N           runs of every (variant, sequence) (default: the file's)\n"
-               "  --run-timeout S      kill a run after S seconds (default: none)\n"
-               "  --frame-timeout S    stop a run when one frame takes longer than S seconds\n"
-               "                       (default: none); the report names the frame and plugin\n"
-               "  --memory-limit-mb M  address-space limit of each run (default: none)\n"
-               "  --plot-format F      png, svg or pdf: the files in DIR/plots/ (default png;\n"
-               "                       pdf for a paper); report.html embeds PNG either way\n"
-               "  --executor local|slurm  where the runs run (default: the file's, else local);\n"
-               "                       slurm: one `sbatch --array` job, --run-timeout and\n"
-               "                       --memory-limit-mb become --time and --mem, --jobs the\n"
-               "                       array's throttle (docs/cluster.md)\n"
-               "  --no-wait            (slurm) submit, print the job id and return\n"
-               "  --dry-run            (slurm) print the sbatch script, submit nothing\n"
-               "  stereobench compare --collect DIR [--no-wait]\n"
-               "                       (slurm) wait for DIR's runs still queued, report the\n"
-               "                       others with their Slurm state, write the report\n"
-               "  DIR is locked while the compare runs (DIR/compare.lock, which names the\n"
-               "  holder): a second compare into the same DIR is refused\n"
-               "exit status: 0 all runs ok, 1 some runs failed (the report is written),\n"
-               "             2 bad experiment file or option, or DIR in use by another compare\n"
-               "             (the message names its pid, host, experiment and start time),\n"
-               "             5 an output that cannot be written\n");
-  return 2;
-}
+constexpr const char* kUsage =
+    "usage: stereobench compare EXPERIMENT.yaml --out DIR [--jobs N] [--repeat N]\n"
+    "                           [--plugin-path DIR]... [--run-timeout S]\n"
+    "                           [--frame-timeout S] [--memory-limit-mb M]\n"
+    "                           [--plot-format png|svg|pdf] [--quiet]\n"
+    "  --jobs N             runs at the same time (default: the number of CPUs)\n"
+    "  --repeat N           runs of every (variant, sequence) (default: the file's)\n"
+    "  --run-timeout S      kill a run after S seconds (default: none)\n"
+    "  --frame-timeout S    stop a run when one frame takes longer than S seconds\n"
+    "                       (default: none); the report names the frame and plugin\n"
+    "  --memory-limit-mb M  address-space limit of each run (default: none)\n"
+    "  --plot-format F      png, svg or pdf: the files in DIR/plots/ (default png;\n"
+    "                       pdf for a paper); report.html embeds PNG either way\n"
+    "  --executor local|slurm  where the runs run (default: the file's, else local);\n"
+    "                       slurm: one `sbatch --array` job, --run-timeout and\n"
+    "                       --memory-limit-mb become --time and --mem, --jobs the\n"
+    "                       array's throttle (docs/cluster.md)\n"
+    "  --no-wait            (slurm) submit, print the job id and return\n"
+    "  --dry-run            (slurm) print the sbatch script, submit nothing\n"
+    "  stereobench compare --collect DIR [--no-wait]\n"
+    "                       (slurm) wait for DIR's runs still queued, report the\n"
+    "                       others with their Slurm state, write the report\n"
+    "  DIR is locked while the compare runs (DIR/compare.lock, which names the\n"
+    "  holder): a second compare into the same DIR is refused\n"
+    "exit status: 0 all runs ok, 1 some runs failed (the report is written),\n"
+    "             2 bad experiment file or option, or DIR in use by another compare\n"
+    "             (the message names its pid, host, experiment and start time),\n"
+    "             5 an output that cannot be written\n";
 
 bool NewerOrSame(const std::string& a, const std::string& b) {
   std::error_code ec1, ec2;
@@ -125,59 +123,88 @@ std::vector<std::pair<std::string, std::string>> RenderSequences(
 
 int CmdCompare(const Args& raw_args) {
   if (raw_args.size() == 2 && raw_args[0] == "--slurm-task") return RunSlurmArrayTask(raw_args[1]);
-  Args args = raw_args;
+  // "--collect=DIR" as "--collect DIR", which ExpandCollectArgs looks for.
+  Args args;
+  for (const std::string& a : raw_args) {
+    if (a.rfind("--collect=", 0) == 0) {
+      args.push_back("--collect");
+      args.push_back(a.substr(std::string("--collect=").size()));
+    } else {
+      args.push_back(a);
+    }
+  }
   SlurmCompareOptions slurm;
-  slurm.collect = ExpandCollectArgs(&args);
+  CommandLine cli("stereobench compare", kUsage);
+  bool help = false;
+  for (const std::string& a : args) help = help || a == "--help" || a == "-h";
+  // --help needs no saved command to expand.
+  slurm.collect = !help && ExpandCollectArgs(&args);
+  // The flags after --collect DIR override the saved ones.
+  if (slurm.collect) cli.AllowRepeats();
   std::optional<ExperimentExecutor> executor;
   std::string experiment_file;
   CompareOptions options;
-  bool quiet = false;
+  bool quiet = false, no_wait = false;
+  std::optional<std::string> jobs_text, repeat_text, run_timeout_text, frame_timeout_text,
+      memory_text, plot_format_text, executor_text;
+  cli.Positional("EXPERIMENT", &experiment_file);
+  cli.Value("--out", &options.out_dir);
+  cli.Value("--jobs", &jobs_text);
+  cli.Value("--repeat", &repeat_text);
+  cli.Repeated("--plugin-path", &options.plugin_dirs);
+  cli.Value("--run-timeout", &run_timeout_text);
+  cli.Value("--frame-timeout", &frame_timeout_text);
+  cli.Value("--memory-limit-mb", &memory_text);
+  cli.Value("--plot-format", &plot_format_text);
+  cli.Value("--executor", &executor_text);
+  cli.Flag("--quiet,-q", &quiet);
+  cli.Flag("--no-wait", &no_wait);
+  cli.Flag("--dry-run", &slurm.dry_run);
+  // Shown in the usage; consumed by ExpandCollectArgs before the parse.
+  std::string collect_dir;
+  cli.Value("--collect", &collect_dir);
+  if (const int rc = cli.Parse(args); rc >= 0) return rc;
+  if (no_wait) slurm.wait = false;
+
+  int64_t n = 0;
+  if (jobs_text) {
+    if (!ParseIntegerFlag("compare", "--jobs", *jobs_text, 1, &n)) return 2;
+    options.jobs = static_cast<int>(n);
+  }
+  if (repeat_text) {
+    if (!ParseIntegerFlag("compare", "--repeat", *repeat_text, 1, &n)) return 2;
+    options.repeats = static_cast<int>(n);
+  }
+  if (run_timeout_text && !ParseNumberFlag("compare", "--run-timeout", *run_timeout_text, 0.001,
+                                           &options.run_timeout_s)) {
+    return 2;
+  }
+  if (frame_timeout_text && !ParseNumberFlag("compare", "--frame-timeout", *frame_timeout_text,
+                                             0.001, &options.frame_timeout_s)) {
+    return 2;
+  }
+  if (memory_text) {
+    if (!ParseIntegerFlag("compare", "--memory-limit-mb", *memory_text, 1, &n)) return 2;
+    options.memory_limit_mb = n;
+  }
   PlotFormat plot_format = PlotFormat::kPng;
-  for (size_t i = 0; i < args.size(); ++i) {
-    const std::string& a = args[i];
-    const bool has_value = i + 1 < args.size();
-    int64_t n = 0;
-    if (a == "--out" && has_value) {
-      options.out_dir = args[++i];
-    } else if (a == "--jobs" && has_value) {
-      if (!ParseIntegerFlag("compare", a, args[++i], 1, &n)) return 2;
-      options.jobs = static_cast<int>(n);
-    } else if (a == "--repeat" && has_value) {
-      if (!ParseIntegerFlag("compare", a, args[++i], 1, &n)) return 2;
-      options.repeats = static_cast<int>(n);
-    } else if (a == "--plugin-path" && has_value) {
-      options.plugin_dirs.push_back(args[++i]);
-    } else if (a == "--run-timeout" && has_value) {
-      if (!ParseNumberFlag("compare", a, args[++i], 0.001, &options.run_timeout_s)) return 2;
-    } else if (a == "--frame-timeout" && has_value) {
-      if (!ParseNumberFlag("compare", a, args[++i], 0.001, &options.frame_timeout_s)) return 2;
-    } else if (a == "--memory-limit-mb" && has_value) {
-      if (!ParseIntegerFlag("compare", a, args[++i], 1, &n)) return 2;
-      options.memory_limit_mb = n;
-    } else if (a == "--plot-format" && has_value) {
-      try {
-        plot_format = ParsePlotFormat(args[++i]);
-      } catch (const Error& e) {
-        std::fprintf(stderr, "stereobench compare: --plot-format: %s\n", e.what());
-        return 2;
-      }
-    } else if (a == "--quiet" || a == "-q") {
-      quiet = true;
-    } else if (a == "--executor" && has_value &&
-               (args[i + 1] == "local" || args[i + 1] == "slurm")) {
-      executor = args[++i] == "slurm" ? ExperimentExecutor::kSlurm : ExperimentExecutor::kLocal;
-    } else if (a == "--no-wait") {
-      slurm.wait = false;
-    } else if (a == "--dry-run") {
-      slurm.dry_run = true;
-    } else if (!a.empty() && a[0] != '-' && experiment_file.empty()) {
-      experiment_file = a;
-    } else {
-      std::fprintf(stderr, "stereobench compare: unexpected argument '%s'\n", a.c_str());
-      return Usage();
+  if (plot_format_text) {
+    try {
+      plot_format = ParsePlotFormat(*plot_format_text);
+    } catch (const Error& e) {
+      std::fprintf(stderr, "stereobench compare: --plot-format: %s\n", e.what());
+      return 2;
     }
   }
-  if (experiment_file.empty() || options.out_dir.empty()) return Usage();
+  if (executor_text) {
+    if (*executor_text != "local" && *executor_text != "slurm") {
+      return cli.UsageError("--executor: expected local or slurm, got '" + *executor_text + "'");
+    }
+    executor = *executor_text == "slurm" ? ExperimentExecutor::kSlurm : ExperimentExecutor::kLocal;
+  }
+  if (experiment_file.empty() || options.out_dir.empty()) {
+    return cli.UsageError("EXPERIMENT and --out are required");
+  }
 
   PluginRegistry registry;
   registry.Scan(PluginRegistry::DefaultSearchPath(options.plugin_dirs));

@@ -2,6 +2,7 @@
 // drift, the feature-map paper's per-axis table), as text or JSON. It first checks that both files
 // describe the same body (CheckBodyFrames) and refuses a robot-frame file against camera-frame
 // poses, whose every number would compare different axes.
+#include "cli.h"
 #include "commands.h"
 #include "stereobench/error.h"
 #include "stereobench/host/metrics.h"
@@ -12,6 +13,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
 #include <tuple>
@@ -84,74 +86,92 @@ int ParsePositiveInt(const std::string& flag, const std::string& value) {
   return static_cast<int>(v);
 }
 
-EvalArgs ParseArgs(const Args& args) {
+// The command line's words, before their values are checked.
+struct EvalFlags {
+  std::string gt, est;
+  std::optional<std::string> gt_format, est_format, align, max_dt, rpe_delta, rpe_distance,
+      kitti_lengths, kitti_step, body_frame;
+  bool json = false, kitti_double = false, allow_frame_mismatch = false;
+};
+
+// The options, declared on `cli`, filled into `f` by its Parse().
+void DeclareFlags(CommandLine* cli, EvalFlags* f) {
+  cli->Value("--gt", &f->gt);
+  cli->Value("--est", &f->est);
+  cli->Value("--gt-format", &f->gt_format);
+  cli->Value("--est-format", &f->est_format);
+  cli->Value("--align", &f->align);
+  cli->Value("--max-dt", &f->max_dt);
+  cli->Value("--rpe-delta", &f->rpe_delta);
+  cli->Value("--rpe-distance", &f->rpe_distance);
+  cli->Value("--kitti-lengths", &f->kitti_lengths);
+  cli->Value("--kitti-step", &f->kitti_step);
+  cli->Value("--body-frame", &f->body_frame);
+  cli->Flag("--json", &f->json);
+  cli->Flag("--kitti-double", &f->kitti_double);
+  cli->Flag("--allow-frame-mismatch", &f->allow_frame_mismatch);
+}
+
+// Checks the values; throws UsageError naming the flag.
+EvalArgs CheckFlags(const EvalFlags& f) {
   EvalArgs a;
-  for (size_t i = 0; i < args.size(); ++i) {
-    const std::string& flag = args[i];
-    if (flag == "--json") {
-      a.json = true;
-      continue;
-    }
-    if (flag == "--kitti-double") {
-      a.kitti.devkit_float = false;
-      continue;
-    }
-    if (flag == "--allow-frame-mismatch") {
-      a.allow_frame_mismatch = true;
-      continue;
-    }
-    if (i + 1 >= args.size()) throw UsageError{flag + ": missing value"};
-    const std::string& value = args[++i];
+  a.json = f.json;
+  a.allow_frame_mismatch = f.allow_frame_mismatch;
+  if (f.kitti_double) a.kitti.devkit_float = false;
+  a.gt_path = f.gt;
+  a.est_path = f.est;
+  // Bad enum names (format, alignment) are usage errors here.
+  const auto enum_value = [](const char* flag, const std::string& value, auto parse) {
     try {
-      if (flag == "--gt") {
-        a.gt_path = value;
-      } else if (flag == "--est") {
-        a.est_path = value;
-      } else if (flag == "--gt-format") {
-        a.gt_format = ParseTrajectoryFormat(value);
-      } else if (flag == "--est-format") {
-        a.est_format = ParseTrajectoryFormat(value);
-      } else if (flag == "--align") {
-        a.alignment = ParseAlignment(value);
-      } else if (flag == "--max-dt") {
-        const double s = ParseNumber(flag, value);
-        if (s < 0) throw UsageError{flag + ": expected seconds >= 0, got '" + value + "'"};
-        a.max_dt_ns = std::llround(s * 1e9);
-      } else if (flag == "--rpe-delta") {
-        a.rpe_delta_frames = ParsePositiveInt(flag, value);
-      } else if (flag == "--rpe-distance") {
-        const double m = ParseNumber(flag, value);
-        if (!(m > 0)) throw UsageError{flag + ": expected metres > 0, got '" + value + "'"};
-        a.rpe_distance_m = m;
-      } else if (flag == "--kitti-lengths") {
-        a.kitti.lengths_m.clear();
-        size_t pos = 0;
-        while (pos <= value.size()) {
-          size_t comma = value.find(',', pos);
-          if (comma == std::string::npos) comma = value.size();
-          const double len = ParseNumber(flag, value.substr(pos, comma - pos));
-          if (!(len > 0)) throw UsageError{flag + ": lengths must be > 0, got '" + value + "'"};
-          a.kitti.lengths_m.push_back(len);
-          pos = comma + 1;
-        }
-      } else if (flag == "--kitti-step") {
-        a.kitti.step_frames = ParsePositiveInt(flag, value);
-      } else if (flag == "--body-frame") {
-        if (value == "auto") {
-          a.body_frame = BodyFrameChoice::kAuto;
-        } else if (value == "robot") {
-          a.body_frame = BodyFrameChoice::kRobot;
-        } else if (value == "camera") {
-          a.body_frame = BodyFrameChoice::kCamera;
-        } else {
-          throw UsageError{flag + ": expected auto, robot or camera, got '" + value + "'"};
-        }
-      } else {
-        throw UsageError{"unknown option '" + flag + "'"};
-      }
+      return parse(value);
     } catch (const Error& e) {
-      // Bad enum names (format, alignment) are usage errors here.
-      throw UsageError{flag + ": " + e.what()};
+      throw UsageError{std::string(flag) + ": " + e.what()};
+    }
+  };
+  if (f.gt_format) a.gt_format = enum_value("--gt-format", *f.gt_format, ParseTrajectoryFormat);
+  if (f.est_format) {
+    a.est_format = enum_value("--est-format", *f.est_format, ParseTrajectoryFormat);
+  }
+  if (f.align) a.alignment = enum_value("--align", *f.align, ParseAlignment);
+  if (f.max_dt) {
+    const double s = ParseNumber("--max-dt", *f.max_dt);
+    if (s < 0) throw UsageError{"--max-dt: expected seconds >= 0, got '" + *f.max_dt + "'"};
+    a.max_dt_ns = std::llround(s * 1e9);
+  }
+  if (f.rpe_delta) a.rpe_delta_frames = ParsePositiveInt("--rpe-delta", *f.rpe_delta);
+  if (f.rpe_distance) {
+    const double m = ParseNumber("--rpe-distance", *f.rpe_distance);
+    if (!(m > 0)) {
+      throw UsageError{"--rpe-distance: expected metres > 0, got '" + *f.rpe_distance + "'"};
+    }
+    a.rpe_distance_m = m;
+  }
+  if (f.kitti_lengths) {
+    const std::string& value = *f.kitti_lengths;
+    a.kitti.lengths_m.clear();
+    size_t pos = 0;
+    while (pos <= value.size()) {
+      size_t comma = value.find(',', pos);
+      if (comma == std::string::npos) comma = value.size();
+      const double len = ParseNumber("--kitti-lengths", value.substr(pos, comma - pos));
+      if (!(len > 0)) {
+        throw UsageError{"--kitti-lengths: lengths must be > 0, got '" + value + "'"};
+      }
+      a.kitti.lengths_m.push_back(len);
+      pos = comma + 1;
+    }
+  }
+  if (f.kitti_step) a.kitti.step_frames = ParsePositiveInt("--kitti-step", *f.kitti_step);
+  if (f.body_frame) {
+    const std::string& value = *f.body_frame;
+    if (value == "auto") {
+      a.body_frame = BodyFrameChoice::kAuto;
+    } else if (value == "robot") {
+      a.body_frame = BodyFrameChoice::kRobot;
+    } else if (value == "camera") {
+      a.body_frame = BodyFrameChoice::kCamera;
+    } else {
+      throw UsageError{"--body-frame: expected auto, robot or camera, got '" + value + "'"};
     }
   }
   if (a.gt_path.empty() || a.est_path.empty()) throw UsageError{"--gt and --est are required"};
@@ -166,43 +186,37 @@ std::string Num(double v, const char* fmt = "%.6f") {
   return buf;
 }
 
-std::string Json(double v) {
-  if (!std::isfinite(v)) return "null";
+// `v` as printf's `format` prints it, read back: JSON shows the digits the text shows.
+double Rounded(double v, const char* format) {
   char buf[64];
-  std::snprintf(buf, sizeof(buf), "%.9g", v);
-  return buf;
+  std::snprintf(buf, sizeof(buf), format, v);
+  return std::strtod(buf, nullptr);
 }
 
-std::string JsonString(const std::string& s) {
-  std::string out = "\"";
-  for (char c : s) {
-    if (c == '"' || c == '\\') {
-      out += '\\';
-      out += c;
-    } else if (static_cast<unsigned char>(c) < 0x20) {
-      char buf[8];
-      std::snprintf(buf, sizeof(buf), "\\u%04x", c);
-      out += buf;
-    } else {
-      out += c;
-    }
-  }
-  return out + "\"";
+// A metric in JSON: 9 significant digits, null when it is not finite.
+nlohmann::ordered_json JsonNumber(double v) {
+  if (!std::isfinite(v)) return nullptr;
+  return Rounded(v, "%.9g");
 }
 
-std::string JsonStats(const ErrorStats& s) {
-  return "{\"rmse\": " + Json(s.rmse) + ", \"mean\": " + Json(s.mean) +
-         ", \"median\": " + Json(s.median) + ", \"std\": " + Json(s.std) +
-         ", \"min\": " + Json(s.min) + ", \"max\": " + Json(s.max) +
-         ", \"count\": " + std::to_string(s.count) + "}";
+nlohmann::ordered_json JsonStats(const ErrorStats& s) {
+  return {{"rmse", JsonNumber(s.rmse)},
+          {"mean", JsonNumber(s.mean)},
+          {"median", JsonNumber(s.median)},
+          {"std", JsonNumber(s.std)},
+          {"min", JsonNumber(s.min)},
+          {"max", JsonNumber(s.max)},
+          {"count", s.count}};
 }
 
-std::string JsonAxis(const AxisErrorStats& a) {
-  return "{\"average_mm\": " + Json(a.average_mm) + ", \"max_abs_mm\": " + Json(a.max_abs_mm) +
-         ", \"rmse_mm\": " + Json(a.rmse_mm) + ", \"std_mm\": " + Json(a.std_mm) +
-         ", \"min_signed_mm\": " + Json(a.min_signed_mm) +
-         ", \"max_signed_mm\": " + Json(a.max_signed_mm) +
-         ", \"count\": " + std::to_string(a.count) + "}";
+nlohmann::ordered_json JsonAxis(const AxisErrorStats& a) {
+  return {{"average_mm", JsonNumber(a.average_mm)},
+          {"max_abs_mm", JsonNumber(a.max_abs_mm)},
+          {"rmse_mm", JsonNumber(a.rmse_mm)},
+          {"std_mm", JsonNumber(a.std_mm)},
+          {"min_signed_mm", JsonNumber(a.min_signed_mm)},
+          {"max_signed_mm", JsonNumber(a.max_signed_mm)},
+          {"count", a.count}};
 }
 
 void PrintStatsRow(const char* name, const ErrorStats& s) {
@@ -225,8 +239,8 @@ std::string DirectionText(const Eigen::Vector3d& dir) {
   return buf;
 }
 
-std::string JsonVector(const Eigen::Vector3d& v) {
-  return "[" + Json(v.x()) + ", " + Json(v.y()) + ", " + Json(v.z()) + "]";
+nlohmann::ordered_json JsonVector(const Eigen::Vector3d& v) {
+  return {JsonNumber(v.x()), JsonNumber(v.y()), JsonNumber(v.z())};
 }
 
 // Names the likely cause of a mismatch: robot frames travel along +x, camera frames along +z.
@@ -366,15 +380,13 @@ std::string LengthsText(const std::vector<double>& lengths) {
 }  // namespace
 
 int CmdEval(const Args& args) {
-  for (const std::string& a : args) {
-    if (a == "--help" || a == "-h") {
-      std::fputs(kUsage, stdout);
-      return 0;
-    }
-  }
+  EvalFlags flags;
+  CommandLine cli("stereobench eval", kUsage);
+  DeclareFlags(&cli, &flags);
+  if (const int rc = cli.Parse(args); rc >= 0) return rc;
   EvalArgs a;
   try {
-    a = ParseArgs(args);
+    a = CheckFlags(flags);
   } catch (const UsageError& e) {
     std::fprintf(stderr, "stereobench eval: %s\n\n%s", e.message.c_str(), kUsage);
     return 2;
@@ -459,57 +471,59 @@ int CmdEval(const Args& args) {
   RefuseNonFinite(a, gt, est, NonFiniteMetric(ate, rpe, rpe_dist, kitti, axis));
 
   if (a.json) {
-    std::string j = "{\n";
-    j += "  \"gt\": {\"path\": " + JsonString(a.gt_path) + ", \"format\": \"" +
-         ToString(gt_format) + "\", \"poses\": " + std::to_string(gt.size()) + "},\n";
-    j += "  \"est\": {\"path\": " + JsonString(a.est_path) + ", \"format\": \"" +
-         ToString(est_format) + "\", \"poses\": " + std::to_string(est.size()) + "},\n";
-    j += "  \"association\": {\"max_dt_s\": " + Json(a.max_dt_ns * 1e-9) +
-         ", \"matched\": " + std::to_string(ate.matched) +
-         ", \"unmatched_gt\": " + std::to_string(ate.unmatched_gt) +
-         ", \"unmatched_est\": " + std::to_string(ate.unmatched_est) + "},\n";
-    j += "  \"body_frames\": {\"decidable\": " + std::string(frames.decidable ? "true" : "false") +
-         ", \"gt_direction\": " + JsonVector(frames.gt_direction) +
-         ", \"est_direction\": " + JsonVector(frames.est_direction) +
-         ", \"gt_travels\": " + JsonString(DirectionText(frames.gt_direction)) +
-         ", \"est_travels\": " + JsonString(DirectionText(frames.est_direction)) +
-         ", \"angle_deg\": " + Json(frames.angle_deg) +
-         ", \"max_angle_deg\": " + Json(kBodyFrameMaxAngleDeg) +
-         ", \"gt_path_length_m\": " + Json(frames.gt_path_length_m) +
-         ", \"est_path_length_m\": " + Json(frames.est_path_length_m) +
-         ", \"gt_straightness\": " + Json(frames.gt_straightness) +
-         ", \"est_straightness\": " + Json(frames.est_straightness) +
-         ", \"mismatch\": " + (frame_mismatch ? "true" : "false") +
-         ", \"allowed\": " + (a.allow_frame_mismatch ? "true" : "false") + "},\n";
-    j += "  \"ate\": {\"alignment\": \"" + std::string(ToString(ate.alignment)) +
-         "\", \"scale\": " + Json(ate.transform.scale) +
-         ", \"translation_m\": " + JsonStats(ate.translation_m) +
-         ", \"rotation_deg\": " + JsonStats(ate.rotation_deg) + "},\n";
-    j += "  \"rpe\": {\"delta_frames\": " + std::to_string(a.rpe_delta_frames) +
-         ", \"pairs\": " + std::to_string(rpe.pairs) +
-         ", \"translation_m\": " + JsonStats(rpe.translation_m) +
-         ", \"rotation_deg\": " + JsonStats(rpe.rotation_deg) + "},\n";
+    using J = nlohmann::ordered_json;
+    J lengths = J::array();
+    for (double len : a.kitti.lengths_m) lengths.push_back(Rounded(len, "%g"));
+    J j;
+    j["gt"] = {{"path", a.gt_path}, {"format", ToString(gt_format)}, {"poses", gt.size()}};
+    j["est"] = {{"path", a.est_path}, {"format", ToString(est_format)}, {"poses", est.size()}};
+    j["association"] = {{"max_dt_s", JsonNumber(a.max_dt_ns * 1e-9)},
+                        {"matched", ate.matched},
+                        {"unmatched_gt", ate.unmatched_gt},
+                        {"unmatched_est", ate.unmatched_est}};
+    j["body_frames"] = {{"decidable", frames.decidable},
+                        {"gt_direction", JsonVector(frames.gt_direction)},
+                        {"est_direction", JsonVector(frames.est_direction)},
+                        {"gt_travels", DirectionText(frames.gt_direction)},
+                        {"est_travels", DirectionText(frames.est_direction)},
+                        {"angle_deg", JsonNumber(frames.angle_deg)},
+                        {"max_angle_deg", JsonNumber(kBodyFrameMaxAngleDeg)},
+                        {"gt_path_length_m", JsonNumber(frames.gt_path_length_m)},
+                        {"est_path_length_m", JsonNumber(frames.est_path_length_m)},
+                        {"gt_straightness", JsonNumber(frames.gt_straightness)},
+                        {"est_straightness", JsonNumber(frames.est_straightness)},
+                        {"mismatch", frame_mismatch},
+                        {"allowed", a.allow_frame_mismatch}};
+    j["ate"] = {{"alignment", ToString(ate.alignment)},
+                {"scale", JsonNumber(ate.transform.scale)},
+                {"translation_m", JsonStats(ate.translation_m)},
+                {"rotation_deg", JsonStats(ate.rotation_deg)}};
+    j["rpe"] = {{"delta_frames", a.rpe_delta_frames},
+                {"pairs", rpe.pairs},
+                {"translation_m", JsonStats(rpe.translation_m)},
+                {"rotation_deg", JsonStats(rpe.rotation_deg)}};
     if (rpe_dist) {
-      j += "  \"rpe_distance\": {\"delta_m\": " + Json(*a.rpe_distance_m) +
-           ", \"pairs\": " + std::to_string(rpe_dist->pairs) +
-           ", \"translation_m\": " + JsonStats(rpe_dist->translation_m) +
-           ", \"rotation_deg\": " + JsonStats(rpe_dist->rotation_deg) + "},\n";
+      j["rpe_distance"] = {{"delta_m", JsonNumber(*a.rpe_distance_m)},
+                           {"pairs", rpe_dist->pairs},
+                           {"translation_m", JsonStats(rpe_dist->translation_m)},
+                           {"rotation_deg", JsonStats(rpe_dist->rotation_deg)}};
     }
-    j += "  \"kitti\": {\"lengths_m\": [" + LengthsText(a.kitti.lengths_m) +
-         "], \"step_frames\": " + std::to_string(a.kitti.step_frames) + ", \"arithmetic\": \"" +
-         (a.kitti.devkit_float ? "devkit float" : "double") +
-         "\", \"file_matrices\": {\"gt\": " + (gt_file_matrices ? "true" : "false") +
-         ", \"est\": " + (est_file_matrices ? "true" : "false") + "}" +
-         ", \"segments\": " + std::to_string(kitti.segments) +
-         ", \"path_length_m\": " + Json(kitti.path_length_m) +
-         ", \"t_err_percent\": " + Json(kitti.t_err_percent) +
-         ", \"r_err_deg_per_100m\": " + Json(kitti.r_err_deg_per_100m) + "},\n";
-    j += "  \"paper_axis\": {\"frame\": \"relative to the common start\", \"axes\": \"robot "
-         "ground plane: x forward, y left\", \"body_frame\": \"" +
-         std::string(body_frame) + "\", \"body_frame_reason\": " + JsonString(body_frame_reason) +
-         ", \"x\": " + JsonAxis(axis.x) + ", \"y\": " + JsonAxis(axis.y) + "}\n";
-    j += "}\n";
-    std::fputs(j.c_str(), stdout);
+    j["kitti"] = {{"lengths_m", lengths},
+                  {"step_frames", a.kitti.step_frames},
+                  {"arithmetic", a.kitti.devkit_float ? "devkit float" : "double"},
+                  {"file_matrices", {{"gt", gt_file_matrices}, {"est", est_file_matrices}}},
+                  {"segments", kitti.segments},
+                  {"path_length_m", JsonNumber(kitti.path_length_m)},
+                  {"t_err_percent", JsonNumber(kitti.t_err_percent)},
+                  {"r_err_deg_per_100m", JsonNumber(kitti.r_err_deg_per_100m)}};
+    j["paper_axis"] = {{"frame", "relative to the common start"},
+                       {"axes", "robot ground plane: x forward, y left"},
+                       {"body_frame", body_frame},
+                       {"body_frame_reason", body_frame_reason},
+                       {"x", JsonAxis(axis.x)},
+                       {"y", JsonAxis(axis.y)}};
+    // Paths that are not UTF-8 are replaced rather than refused.
+    std::printf("%s\n", j.dump(2, ' ', false, J::error_handler_t::replace).c_str());
     return 0;
   }
 

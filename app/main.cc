@@ -1,0 +1,135 @@
+// The `stereobench` program: `stereobench COMMAND [ARGS]`, `stereobench help [COMMAND]`,
+// `stereobench --version`. Dispatches to the commands of commands.h.
+#include "commands.h"
+#include "git_revision.h"
+#include "stereobench/error.h"
+
+#include <CLI/CLI.hpp>
+#include <cstdio>
+#include <exception>
+#include <string>
+#include <vector>
+
+namespace {
+
+using stereobench::Args;
+
+struct Command {
+  const char* name;
+  const char* synopsis;  // the line of the top-level usage
+  int (*run)(const Args& args);
+};
+
+int Render(const Args& args) { return stereobench::CmdViewer("render", args); }
+int View(const Args& args) { return stereobench::CmdViewer("view", args); }
+int Export(const Args& args) { return stereobench::CmdViewer("export", args); }
+
+// Every command, in the order of the usage text.
+const Command kCommands[] = {
+    {"plugins", "plugins [--json] [--plugin-path DIR]   list plugins and their parameters",
+     &stereobench::CmdPlugins},
+    {"validate", "validate FILE... [--plugin-path DIR]   check pipeline files without running",
+     &stereobench::CmdValidate},
+    {"run", "run PIPELINE --dataset SPEC --out DIR  run a pipeline on a dataset",
+     &stereobench::CmdRun},
+    {"bench", "bench PIPELINE --dataset SPEC [--json] time per frame of every stage",
+     &stereobench::CmdBench},
+    {"live", "live PIPELINE --camera SPEC [--odometry SPEC] [--record DIR]  run on a live camera",
+     &stereobench::CmdLive},
+    {"eval", "eval --gt FILE --est FILE              trajectory metrics", &stereobench::CmdEval},
+    {"compare", "compare EXPERIMENT --out DIR           run variants x sequences, write a report",
+     &stereobench::CmdCompare},
+    {"dataset", "dataset synth --scenario NAME --seed N --out DIR  render a synthetic sequence",
+     &stereobench::CmdDataset},
+    {"render", "render RUN_DIR --out FILE.png          off-screen picture of a run (viewer)",
+     &Render},
+    {"view", "view RUN_DIR                           interactive window on a run (viewer)", &View},
+    {"export", "export RUN_DIR [--out-dir DIR]         map.ply and map.pcd of a run (viewer)",
+     &Export},
+};
+
+const Command* FindCommand(const std::string& name) {
+  for (const Command& c : kCommands) {
+    if (name == c.name) return &c;
+  }
+  return nullptr;
+}
+
+void PrintUsage(FILE* out) {
+  std::fprintf(out,
+               "usage: stereobench COMMAND [ARGS]\n"
+               "       stereobench help COMMAND       a command's options (as COMMAND --help)\n"
+               "       stereobench --version\n"
+               "\ncommands:\n");
+  for (const Command& c : kCommands) std::fprintf(out, "  %s\n", c.synopsis);
+  std::fprintf(
+      out,
+      "\nevery option takes its value as --name VALUE or --name=VALUE\n"
+      "dataset specs: synthetic:NAME?seed=N&key=value, native:DIR, kitti:DIR, euroc:DIR\n");
+}
+
+int UnknownCommand(const std::string& name) {
+  std::fprintf(stderr, "stereobench: unknown command '%s'\n\n", name.c_str());
+  PrintUsage(stderr);
+  return 2;
+}
+
+int Dispatch(const Command& command, const Args& args) {
+  try {
+    return command.run(args);
+  } catch (const stereobench::Error& e) {
+    std::fprintf(stderr, "stereobench %s: %s\n", command.name, e.what());
+    return e.exit_code();
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "stereobench %s: internal error: %s\n", command.name, e.what());
+    return 1;
+  }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  // The program's own options come before the command; everything from the command's name on
+  // is the command's (prefix_command).
+  CLI::App app;
+  app.set_help_flag("--help,-h");
+  app.prefix_command();
+  bool version = false;
+  app.add_flag("--version", version);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp&) {
+    PrintUsage(stdout);
+    return 0;
+  } catch (const CLI::ParseError& e) {
+    std::fprintf(stderr, "stereobench: %s\n\n", e.what());
+    PrintUsage(stderr);
+    return 2;
+  }
+  if (version) {
+    std::printf("stereobench %s (git %s)\n", STEREOBENCH_VERSION, STEREOBENCH_GIT_REVISION);
+    return 0;
+  }
+  const std::vector<std::string> words = app.remaining();
+  if (words.empty()) {
+    PrintUsage(stderr);
+    return 2;
+  }
+  if (words[0].size() > 1 && words[0][0] == '-') {
+    std::fprintf(stderr, "stereobench: unknown option '%s'\n\n", words[0].c_str());
+    PrintUsage(stderr);
+    return 2;
+  }
+  if (words[0] == "help") {
+    if (words.size() == 1) {
+      PrintUsage(stdout);
+      return 0;
+    }
+    const Command* command = FindCommand(words[1]);
+    if (command == nullptr) return UnknownCommand(words[1]);
+    return Dispatch(*command, {"--help"});
+  }
+  const Command* command = FindCommand(words[0]);
+  if (command == nullptr) return UnknownCommand(words[0]);
+  return Dispatch(*command, Args(words.begin() + 1, words.end()));
+}
