@@ -9,7 +9,7 @@ shift || true
 bash .ci/install-packages.sh setup cmake g++ make pkg-config \
   libopencv-dev libeigen3-dev libceres-dev libpcl-dev libvtk9-dev libopenmpi-dev \
   libyaml-cpp-dev libgtest-dev libbenchmark-dev xvfb xauth \
-  nlohmann-json3-dev libcairo2-dev chromium slurm-wlm munge
+  nlohmann-json3-dev libcli11-dev libcairo2-dev chromium slurm-wlm munge
 
 jobs="$(nproc 2>/dev/null || echo 2)"
 cmake -S . -B "$build_dir" -DCMAKE_BUILD_TYPE=Release "$@"
