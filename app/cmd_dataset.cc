@@ -69,7 +69,7 @@ int Synth(const Args& args) {
   for (const CLI::Option* given : cli.parse_order()) {
     const auto it = generator_options.find(given);
     if (it != generator_options.end()) {
-      datasets::SetSyntheticOption(it->second, given->results().back(), &options);
+      datasets::SetSyntheticOption(it->second, cli.Results(given).back(), &options);
     }
   }
   datasets::ValidateSyntheticOptions(options);

@@ -227,7 +227,7 @@ int CmdLive(const Args& args) {
     for (const auto& [option, key] : source_options) {
       if (option != given) continue;
       if (!key.empty()) {
-        const std::string value = option->results().back();
+        const std::string value = cli.Results(option).back();
         if (key == "realtime") {
           if (value != "on" && value != "off") {
             return cli.UsageError("--realtime: expected on or off, got '" + value + "'");

@@ -1,10 +1,10 @@
 // The `stereobench` program: `stereobench COMMAND [ARGS]`, `stereobench help [COMMAND]`,
 // `stereobench --version`. Dispatches to the commands of commands.h.
+#include "cli.h"
 #include "commands.h"
 #include "git_revision.h"
 #include "stereobench/error.h"
 
-#include <CLI/CLI.hpp>
 #include <cstdio>
 #include <exception>
 #include <string>
@@ -55,18 +55,20 @@ const Command* FindCommand(const std::string& name) {
   return nullptr;
 }
 
-void PrintUsage(FILE* out) {
-  std::fprintf(out,
-               "usage: stereobench COMMAND [ARGS]\n"
-               "       stereobench help COMMAND       a command's options (as COMMAND --help)\n"
-               "       stereobench --version\n"
-               "\ncommands:\n");
-  for (const Command& c : kCommands) std::fprintf(out, "  %s\n", c.synopsis);
-  std::fprintf(
-      out,
+std::string Usage() {
+  std::string usage =
+      "usage: stereobench COMMAND [ARGS]\n"
+      "       stereobench help COMMAND [SUB]  a command's usage (as COMMAND [SUB] --help)\n"
+      "       stereobench --version\n"
+      "\ncommands:\n";
+  for (const Command& c : kCommands) usage += std::string("  ") + c.synopsis + "\n";
+  usage +=
       "\nevery option takes its value as --name VALUE or --name=VALUE\n"
-      "dataset specs: synthetic:NAME?seed=N&key=value, native:DIR, kitti:DIR, euroc:DIR\n");
+      "dataset specs: synthetic:NAME?seed=N&key=value, native:DIR, kitti:DIR, euroc:DIR\n";
+  return usage;
 }
+
+void PrintUsage(FILE* out) { std::fputs(Usage().c_str(), out); }
 
 int UnknownCommand(const std::string& name) {
   std::fprintf(stderr, "stereobench: unknown command '%s'\n\n", name.c_str());
@@ -89,28 +91,17 @@ int Dispatch(const Command& command, const Args& args) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  // The program's own options come before the command; everything from the command's name on
-  // is the command's (prefix_command).
-  CLI::App app;
-  app.set_help_flag("--help,-h");
-  app.prefix_command();
+  // The program's own options come before the command.
   bool version = false;
-  app.add_flag("--version", version);
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::CallForHelp&) {
-    PrintUsage(stdout);
-    return 0;
-  } catch (const CLI::ParseError& e) {
-    std::fprintf(stderr, "stereobench: %s\n\n", e.what());
-    PrintUsage(stderr);
-    return 2;
+  std::vector<std::string> words;
+  if (const int rc = stereobench::ParseProgramLine(argc, argv, Usage().c_str(), &version, &words);
+      rc >= 0) {
+    return rc;
   }
   if (version) {
     std::printf("stereobench %s (git %s)\n", STEREOBENCH_VERSION, STEREOBENCH_GIT_REVISION);
     return 0;
   }
-  const std::vector<std::string> words = app.remaining();
   if (words.empty()) {
     PrintUsage(stderr);
     return 2;
@@ -127,7 +118,10 @@ int main(int argc, char** argv) {
     }
     const Command* command = FindCommand(words[1]);
     if (command == nullptr) return UnknownCommand(words[1]);
-    return Dispatch(*command, {"--help"});
+    // `help dataset synth`: the words after the command's name go along (a subcommand's usage).
+    Args args(words.begin() + 2, words.end());
+    args.push_back("--help");
+    return Dispatch(*command, args);
   }
   const Command* command = FindCommand(words[0]);
   if (command == nullptr) return UnknownCommand(words[0]);

@@ -80,6 +80,11 @@ TEST(AppCli, HelpCommandPrintsTheCommandsUsage) {
     EXPECT_EQ(help.exit_code, 0) << command << ": " << help.output;
     EXPECT_EQ(help.output, flag.output) << command;
   }
+  // A subcommand's usage.
+  const Result synth = StereobenchStdout("help dataset synth");
+  EXPECT_EQ(synth.exit_code, 0) << synth.output;
+  EXPECT_EQ(synth.output, StereobenchStdout("dataset synth --help").output);
+  EXPECT_NE(synth.output.find("usage: stereobench dataset synth"), std::string::npos);
   const Result unknown = Stereobench("help frobnicate");
   EXPECT_EQ(unknown.exit_code, 2) << unknown.output;
   EXPECT_NE(unknown.output.find("unknown command 'frobnicate'"), std::string::npos)
