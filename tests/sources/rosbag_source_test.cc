@@ -336,7 +336,7 @@ TEST_F(RosbagTest, InfoListsTopicsTypesCountsAndRates) {
                                       "10.00"}))
       << command.output;
   const auto missing = RunCommand(Stereobench() + " dataset info rosbag:" + root_ + "/none.bag");
-  EXPECT_EQ(missing.exit_code, 2);
+  EXPECT_EQ(missing.exit_code, 3);  // bad input data (docs/usage.md)
   EXPECT_NE(missing.output.find(root_ + "/none.bag: no such file"), std::string::npos)
       << missing.output;
   const std::string ros2 = ds::DescribeRosbag(MakeBag("ros2", "ros2-native"));
