@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cerrno>
 #include <cmath>
+#include <cstddef>
 #include <cstdlib>
 #include <cstring>
 #include <dlfcn.h>
@@ -93,6 +94,30 @@ PluginLibrary::PluginLibrary(std::string path, void* handle, const StereobenchPl
 
 PluginLibrary::~PluginLibrary() {
   if (handle_ != nullptr) ::dlclose(handle_);
+}
+
+void PluginLibrary::KeepInfo(size_t size) {
+  info_copy_ = StereobenchPluginInfo{};
+  std::memcpy(&info_copy_, info_, std::min(size, sizeof(info_copy_)));
+  info_copy_.struct_size = static_cast<uint32_t>(sizeof(info_copy_));
+  info_ = &info_copy_;
+}
+
+std::vector<ParamProblem> ValidateParams(const StereobenchPluginInfo& info,
+                                         const ParamValues& params) {
+  std::vector<ParamProblem> problems;
+  if (info.validate == nullptr) return problems;
+  // The callback runs inside the plugin's frames: nothing may escape it.
+  const StereobenchReportFn report = [](void* context, const char* param, const char* message) {
+    try {
+      static_cast<std::vector<ParamProblem>*>(context)->push_back(
+          {param ? param : "", message ? message : "no reason given"});
+    } catch (...) {
+    }
+  };
+  const int n = info.validate(&params, report, &problems);
+  if (n < 0 && problems.empty()) problems.push_back({"", "the plugin's parameter check failed"});
+  return problems;
 }
 
 namespace {
@@ -468,15 +493,22 @@ std::shared_ptr<PluginLibrary> OpenPluginLibrary(const std::string& path) {
   auto library = std::make_shared<PluginLibrary>(path, handle, info);
   if (info == nullptr) Refuse(path, "entry point returned no plugin info");
   // Read only the two leading fields until the ABI is known to match.
-  if (info->abi_version != STEREOBENCH_ABI_VERSION) {
+  if (info->abi_version < STEREOBENCH_ABI_VERSION_MIN ||
+      info->abi_version > STEREOBENCH_ABI_VERSION) {
     Refuse(path, "ABI version " + std::to_string(info->abi_version) + ", this host speaks " +
+                     std::to_string(STEREOBENCH_ABI_VERSION_MIN) + " to " +
                      std::to_string(STEREOBENCH_ABI_VERSION) + ": rebuild the plugin");
   }
-  if (info->struct_size != sizeof(StereobenchPluginInfo)) {
-    Refuse(path, "plugin info is " + std::to_string(info->struct_size) +
-                     " bytes, this host expects " + std::to_string(sizeof(StereobenchPluginInfo)) +
+  // ABI 1's info ends before `validate`, the one field ABI 2 appended.
+  const size_t expected_size = info->abi_version == 1 ? offsetof(StereobenchPluginInfo, validate)
+                                                      : sizeof(StereobenchPluginInfo);
+  if (info->struct_size != expected_size) {
+    Refuse(path, "plugin info is " + std::to_string(info->struct_size) + " bytes, ABI version " +
+                     std::to_string(info->abi_version) + " has " + std::to_string(expected_size) +
                      ": rebuild the plugin");
   }
+  library->KeepInfo(expected_size);
+  info = &library->info();
   if (std::strcmp(KindName(info->kind), "unknown") == 0) {
     Refuse(path, "unknown plugin kind " + std::to_string(info->kind) +
                      ", expected one of source, detector, stereo, tracker, estimator, fusion");

@@ -259,6 +259,7 @@ ParsedStage PipelineParser::ParseStage(const YAML::Node& key, const YAML::Node& 
   for (uint32_t i = 0; i < info.num_params; ++i) declared.push_back(info.params[i].name);
 
   ParamValues given;
+  std::map<std::string, YAML::Mark> given_marks;
   for (const auto& [param_key, param_value] : entries) {
     const std::string& name = param_key.Scalar();
     if (name == "plugin") continue;
@@ -286,9 +287,16 @@ ParsedStage PipelineParser::ParseStage(const YAML::Node& key, const YAML::Node& 
       continue;
     }
     given.Set(name, std::move(parsed));
+    given_marks[name] = ValueMark(param_key, param_value);
   }
   stage.config.plugin = info.name;
   stage.config.params = PluginRegistry::WithDefaults(info, given);
+  // The plugin's own checks (what its constructor would refuse), at the parameter's value.
+  for (const ParamProblem& p : ValidateParams(info, stage.config.params)) {
+    const auto mark = given_marks.find(p.param);
+    Report(mark != given_marks.end() ? mark->second : stage.mark,
+           p.param.empty() ? dotted : dotted + "." + p.param, p.message);
+  }
   return stage;
 }
 

@@ -41,6 +41,7 @@ constexpr char kGroundtruthKitti[] = "groundtruth.kitti";
 constexpr char kGroundtruthRobot[] = "groundtruth_robot.tum";
 constexpr char kFramesCsv[] = "frames.csv";
 constexpr char kMapPointsCsv[] = "map_points.csv";
+constexpr char kEstimatorMapCsv[] = "estimator_map.csv";
 // Only when the source knows the true depth (RunSummary::feature_truth).
 constexpr char kFeatureTruthCsv[] = "feature_truth.csv";
 // Exported by `stereobench run` through RunManifestInputs::before_manifest (the viewer's PCL).
@@ -68,7 +69,7 @@ const std::vector<std::string>& RunFolderFiles() {
   static const std::vector<std::string> files = {
       kManifest,         kTrajectoryTum,    kTrajectoryKitti, kTrajectoryRobot, kGroundtruthTum,
       kGroundtruthKitti, kGroundtruthRobot, kFramesCsv,       kMapPointsCsv,    kMapPly,
-      kMapPcd,           kFeatureTruthCsv,  kMetricsJson};
+      kMapPcd,           kFeatureTruthCsv,  kMetricsJson,     kEstimatorMapCsv};
   return files;
 }
 
@@ -170,7 +171,9 @@ std::string FormatFramesCsv(const RunSummary& summary) {
         "detect_ms,track_ms,"
         "stereo_ms,estimate_"
         "ms,"
-        "fusion_ms,total_ms,detected_right\n";
+        "fusion_ms,total_ms,detected_right,"
+        "cov_x_x_m2,cov_x_y_m2,cov_x_yaw_m_rad,cov_y_y_m2,cov_y_yaw_m_rad,cov_yaw_yaw_rad2,"
+        "estimate_reason\n";
   for (const FrameRecord& r : summary.records) {
     os << r.index << ',' << r.t_ns << ',' << r.detected << ',' << r.tracked << ',' << r.replaced
        << ',' << r.matched;
@@ -186,7 +189,22 @@ std::string FormatFramesCsv(const RunSummary& summary) {
        << Fixed(r.yaw_rad, 6) << ',' << Fixed(r.decode_ms, 3) << ',' << Fixed(r.wait_ms, 3) << ','
        << Fixed(r.detect_ms, 3) << ',' << Fixed(r.track_ms, 3) << ',' << Fixed(r.stereo_ms, 3)
        << ',' << Fixed(r.estimate_ms, 3) << ',' << Fixed(r.fusion_ms, 3) << ','
-       << Fixed(r.total_ms, 3) << ',' << r.detected_right << '\n';
+       << Fixed(r.total_ms, 3) << ',' << r.detected_right;
+    // The fusion's (x, y, yaw) covariance, upper triangle: small variances need significant
+    // digits, not fixed decimals.
+    const Eigen::Matrix3d& c = r.covariance_xy_theta;
+    static constexpr int kUpper[6][2] = {{0, 0}, {0, 1}, {0, 2}, {1, 1}, {1, 2}, {2, 2}};
+    for (const auto& ij : kUpper) {
+      char buf[32];
+      std::snprintf(buf, sizeof(buf), "%.9g", c(ij[0], ij[1]));
+      os << ',' << buf;
+    }
+    // Free text in the last column: no separator, quote or line break may split the row.
+    std::string reason = r.estimate_reason;
+    for (char& ch : reason) {
+      if (ch == ',' || ch == '"' || ch == '\n' || ch == '\r') ch = ch == ',' ? ';' : ' ';
+    }
+    os << ',' << reason << '\n';
   }
   return os.str();
 }
@@ -218,6 +236,14 @@ void WriteRunFolder(const RunSummary& summary, const std::vector<MapPoint>& map,
          << ',' << p.origin << ',' << p.frame << '\n';
     }
     WriteFileAtomic(path(kMapPointsCsv), os.str());
+  }
+  if (!summary.estimator_map.empty()) {
+    std::ostringstream os;
+    os << "x_m,y_m,z_m\n";
+    for (const Eigen::Vector3d& p : summary.estimator_map) {
+      os << Fixed(p.x(), 4) << ',' << Fixed(p.y(), 4) << ',' << Fixed(p.z(), 4) << '\n';
+    }
+    WriteFileAtomic(path(kEstimatorMapCsv), os.str());
   }
   if (!summary.feature_truth.empty()) {
     std::ostringstream os;
@@ -298,6 +324,7 @@ void WriteRunFolder(const RunSummary& summary, const std::vector<MapPoint>& map,
     << kTrajectoryKitti << kTrajectoryRobot << kFramesCsv << kMapPointsCsv << kMetricsJson;
   if (!summary.groundtruth.empty()) y << kGroundtruthTum << kGroundtruthKitti << kGroundtruthRobot;
   if (!summary.feature_truth.empty()) y << kFeatureTruthCsv;
+  if (!summary.estimator_map.empty()) y << kEstimatorMapCsv;
   for (const ExtraRunFile& f : extra) y << f.name;
   y << YAML::EndSeq;
   // Which frame each file is in.
@@ -315,6 +342,11 @@ void WriteRunFolder(const RunSummary& summary, const std::vector<MapPoint>& map,
   }
   y << YAML::Key << kFramesCsv << YAML::Value << robot_frame;
   y << YAML::Key << kMapPointsCsv << YAML::Value << "robot world (as trajectory_robot.tum)";
+  if (!summary.estimator_map.empty()) {
+    y << YAML::Key << kEstimatorMapCsv << YAML::Value
+      << "robot world (as trajectory_robot.tum): the estimator's own map (Estimator::MapPoints) "
+         "at the end of the run";
+  }
   y << YAML::Key << kMetricsJson << YAML::Value
     << "ATE, RPE, KITTI drift on trajectory.tum and groundtruth.tum; per-axis errors on the robot "
        "files";

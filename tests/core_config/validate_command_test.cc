@@ -110,4 +110,60 @@ TEST(ValidateCommandTest, HugePluginNameIsRefusedFastWithAShortMessage) {
   EXPECT_LT(value.output.size(), 2000u) << value.output.substr(0, 1000);
 }
 
+// What a plugin's constructor refuses and its schema cannot say, `validate` reports at the key
+// (the plugins' static Validate through StereobenchPluginInfo::validate), so that it no longer
+// passes a pipeline that `run` then refuses. One case per kind of check, on the project's
+// plugins (found next to the binary).
+TEST(ValidateCommandTest, ReportsThePluginsOwnChecksAtTheirKeys) {
+  struct Case {
+    const char* name;
+    const char* stage;     // the pipeline's line 3
+    const char* expected;  // after "PATH:"
+  };
+  const Case cases[] = {
+      {"even_window", "stereo: { plugin: block_matching, window_px: 10 }",
+       "3:46: stereo.window_px: expected an odd integer, got 10"},
+      {"bm_min_max", "stereo: { plugin: block_matching, min_disparity_px: 9, max_disparity_px: 8 }",
+       "3:53: stereo.min_disparity_px: expected at most max_disparity_px = 8, got 9"},
+      {"row_min_max",
+       "stereo: { plugin: row_descriptor, min_disparity_px: 9, max_disparity_px: 8 }",
+       "3:53: stereo.min_disparity_px: expected at most max_disparity_px = 8, got 9"},
+  };
+  for (const Case& c : cases) {
+    const auto [r, seconds] =
+        ValidateText(c.name, std::string("name: n\ndetector: { plugin: orb }\n") + c.stage +
+                                 "\nfusion: { plugin: dead_reckoning }\n");
+    (void)seconds;
+    EXPECT_EQ(r.exit_code, 2) << c.name << ": " << r.output;
+    EXPECT_NE(r.output.find(std::string(".yaml:") + c.expected), std::string::npos)
+        << c.name << ": " << r.output;
+  }
+  // A detector's check, and a fusion's (on an enum).
+  auto [shi, shi_s] =
+      ValidateText("shi_tomasi",
+                   "name: n\ndetector: { plugin: shi_tomasi, window_px: 4, grid_cols: 3 }\n"
+                   "fusion: { plugin: ekf, planar: false, state: pose_velocity }\n");
+  (void)shi_s;
+  EXPECT_EQ(shi.exit_code, 2) << shi.output;
+  EXPECT_NE(shi.output.find(".yaml:2:44: detector.window_px: expected an odd integer, got 4"),
+            std::string::npos)
+      << shi.output;
+  EXPECT_NE(shi.output.find(".yaml:2:58: detector.grid_cols: grid_cols and grid_rows must both "
+                            "be 0 (no grid) or both > 0, got 3 x 0"),
+            std::string::npos)
+      << shi.output;
+  EXPECT_NE(shi.output.find(".yaml:3:46: fusion.state: pose_velocity (x, y, theta, v, omega) is "
+                            "the planar filter's"),
+            std::string::npos)
+      << shi.output;
+  // The same stages with valid values pass: the checks refuse only what they should.
+  auto [ok, ok_s] = ValidateText(
+      "ok",
+      "name: n\ndetector: { plugin: shi_tomasi, window_px: 5, grid_cols: 3, grid_rows: 2 }\n"
+      "stereo: { plugin: block_matching, window_px: 11 }\n"
+      "fusion: { plugin: ekf, planar: true, state: pose_velocity }\n");
+  (void)ok_s;
+  EXPECT_EQ(ok.exit_code, 0) << ok.output;
+}
+
 }  // namespace

@@ -21,6 +21,12 @@ loader_test_plugin(sb_test_fingerprint fingerprint SOURCES ${src}/test_detector.
 loader_test_plugin(sb_test_abi abi SOURCES ${src}/test_raw_info.cc DEFINES SB_TEST_ABI=99)
 loader_test_plugin(sb_test_kind kind SOURCES ${src}/test_raw_info.cc DEFINES SB_TEST_KIND=42)
 loader_test_plugin(sb_test_interface interface SOURCES ${src}/test_raw_info.cc DEFINES SB_TEST_INTERFACE=7)
+loader_test_plugin(sb_test_abi_v1 abi_v1 SOURCES ${src}/test_raw_info.cc
+  DEFINES SB_TEST_ABI=1 SB_TEST_ABI1_LAYOUT SB_TEST_INTERFACE=3)
+loader_test_plugin(sb_test_abi_v1_size abi_v1_size SOURCES ${src}/test_raw_info.cc
+  DEFINES SB_TEST_ABI=2 SB_TEST_ABI1_LAYOUT SB_TEST_INTERFACE=3)
+loader_test_plugin(sb_test_validate validate SOURCES ${src}/test_detector.cc
+  DEFINES SB_TEST_NAME="test_validate" SB_TEST_VALIDATE)
 loader_test_plugin(sb_test_no_entry no_entry SOURCES ${src}/test_no_entry.cc)
 loader_test_plugin(sb_test_constructor_no_entry constructor_no_entry
   SOURCES ${src}/test_constructor_no_entry.cc)

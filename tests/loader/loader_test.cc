@@ -75,7 +75,69 @@ TEST(Loader, InstanceKeepsItsLibraryOpenAfterTheRegistryIsGone) {
 TEST(Loader, RefusesWrongAbiVersion) {
   const std::string r = RefusalOf("abi");
   EXPECT_NE(r.find(CaseFile("abi", "libsb_test_abi.so")), std::string::npos) << r;
-  EXPECT_NE(r.find("ABI version 99, this host speaks 1"), std::string::npos) << r;
+  EXPECT_NE(r.find("ABI version 99, this host speaks 1 to 2"), std::string::npos) << r;
+}
+
+// An ABI 1 plugin (built before StereobenchPluginInfo::validate existed) still loads; the host
+// reads its missing `validate` as NULL, so its parameters get the schema's checks only.
+TEST(Loader, LoadsAnAbi1PluginWithoutValidate) {
+  static_assert(STEREOBENCH_ABI_VERSION == 2 && STEREOBENCH_ABI_VERSION_MIN == 1,
+                "update this test with the ABI");
+  PluginRegistry registry;
+  registry.Scan({CaseDir("abi_v1")});
+  ASSERT_TRUE(registry.refusals().empty()) << registry.refusals().front();
+  const StereobenchPluginInfo* info = registry.Find(SB_KIND_DETECTOR, "test_raw");
+  ASSERT_NE(info, nullptr);
+  EXPECT_EQ(info->abi_version, 1u);
+  EXPECT_EQ(info->validate, nullptr);
+  EXPECT_TRUE(ValidateParams(*info, ParamValues{}).empty());
+}
+
+// The same layout claiming ABI 2 is refused: the struct size tells the host what it may read.
+TEST(Loader, RefusesAnAbi2InfoOfTheAbi1Size) {
+  const std::string r = RefusalOf("abi_v1_size");
+  EXPECT_NE(r.find("bytes, ABI version 2 has " + std::to_string(sizeof(StereobenchPluginInfo))),
+            std::string::npos)
+      << r;
+}
+
+// A class with a static Validate exports it: the host gets each problem with its parameter
+// without creating an instance, and the constructor refuses the same parameters.
+TEST(Loader, ValidateEntryReportsEachProblemWithItsParameter) {
+  PluginRegistry registry;
+  registry.Scan({CaseDir("validate"), CaseDir("good")});
+  ASSERT_TRUE(registry.refusals().empty()) << registry.refusals().front();
+  const StereobenchPluginInfo* info = registry.Find(SB_KIND_DETECTOR, "test_validate");
+  ASSERT_NE(info, nullptr);
+  ASSERT_NE(info->validate, nullptr);
+  EXPECT_EQ(registry.Find(SB_KIND_DETECTOR, "test_good")->validate, nullptr);
+
+  ParamValues ok = PluginRegistry::WithDefaults(*info, ParamValues{});
+  EXPECT_TRUE(ValidateParams(*info, ok).empty());
+  ParamValues bad = ok;
+  bad.Set("max_features", int64_t{13});
+  std::vector<ParamProblem> problems = ValidateParams(*info, bad);
+  ASSERT_EQ(problems.size(), 1u);
+  EXPECT_EQ(problems[0].param, "max_features");
+  EXPECT_EQ(problems[0].message, "unlucky, got 13");
+  bad.Set("max_features", int64_t{60});
+  bad.Set("mode", std::string("slow"));
+  problems = ValidateParams(*info, bad);
+  ASSERT_EQ(problems.size(), 1u);
+  EXPECT_EQ(problems[0].param, "");
+  EXPECT_NE(problems[0].message.find("at most 50"), std::string::npos);
+
+  ParamValues thirteen;
+  thirteen.Set("max_features", int64_t{13});
+  try {
+    registry.Create<Detector>("test_validate", thirteen, DefaultHostServices());
+    ADD_FAILURE() << "the constructor accepted max_features 13";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.code(), ErrorCode::kConfig);
+    EXPECT_NE(std::string(e.what()).find("test_validate.max_features: unlucky, got 13"),
+              std::string::npos)
+        << e.what();
+  }
 }
 
 TEST(Loader, RefusesMissingEntrySymbol) {

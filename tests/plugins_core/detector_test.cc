@@ -280,3 +280,21 @@ TEST(ShiTomasi, RejectsEvenWindow) {
 
 }  // namespace
 }  // namespace stereobench
+
+namespace stereobench {
+namespace {
+
+using test::Make;
+
+// The host spaces replacement detections by Detector::MinDistancePx (interfaces.h): a detector
+// that spaces its own detections gives its spacing, the others the host's 8 px.
+TEST(Detector, MinDistancePxIsTheDetectorsOwnSpacing) {
+  ParamValues p;
+  p.Set("min_distance_px", 13.5);
+  EXPECT_EQ(Make<Detector>("shi_tomasi", p)->MinDistancePx(), 13.5);
+  EXPECT_EQ(Make<Detector>("shi_tomasi")->MinDistancePx(), 20.0);  // its default
+  EXPECT_EQ(Make<Detector>("orb")->MinDistancePx(), 8.0);
+}
+
+}  // namespace
+}  // namespace stereobench

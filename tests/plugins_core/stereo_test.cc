@@ -2,6 +2,7 @@
 // repeated pattern), textureless and out-of-image rejections, features already matched left
 // alone, the predicted-disparity window.
 #include "plugins/stereo/block_matching/sad_costs.h"
+#include "stereobench/error.h"
 #include "test_util.h"
 
 #include <gtest/gtest.h>
@@ -283,6 +284,41 @@ TEST(BlockMatching, RejectsInconsistentRange) {
   p.Set("min_disparity_px", int64_t{50});
   p.Set("max_disparity_px", int64_t{10});
   EXPECT_THROW(Make<StereoMatcher>("block_matching", p), std::exception);
+}
+
+}  // namespace
+}  // namespace stereobench
+
+namespace stereobench {
+namespace {
+
+using test::Make;
+using test::Registry;
+
+// The constructor refuses what the exported check reports (plugin.h): a plugin created without
+// the pipeline loader (a test, another host) cannot run with an even window either.
+TEST(BlockMatching, ConstructorAndValidateEntryRefuseAnEvenWindow) {
+  ParamValues p;
+  p.Set("window_px", int64_t{10});
+  const StereobenchPluginInfo* info = Registry().Find(SB_KIND_STEREO, "block_matching");
+  ASSERT_NE(info, nullptr);
+  const std::vector<ParamProblem> problems =
+      ValidateParams(*info, PluginRegistry::WithDefaults(*info, p));
+  ASSERT_EQ(problems.size(), 1u);
+  EXPECT_EQ(problems[0].param, "window_px");
+  EXPECT_EQ(problems[0].message, "expected an odd integer, got 10");
+  try {
+    Make<StereoMatcher>("block_matching", p);
+    ADD_FAILURE() << "block_matching accepted window_px 10";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.code(), ErrorCode::kConfig);
+    EXPECT_NE(std::string(e.what()).find("block_matching.window_px: expected an odd integer, got "
+                                         "10"),
+              std::string::npos)
+        << e.what();
+  }
+  p.Set("window_px", int64_t{11});
+  EXPECT_TRUE(ValidateParams(*info, PluginRegistry::WithDefaults(*info, p)).empty());
 }
 
 }  // namespace

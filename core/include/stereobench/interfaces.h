@@ -6,6 +6,45 @@
 //
 // Methods may throw stereobench::Error (or any std::exception) to report a failure: the host
 // catches it at the call, names the plugin and the frame, and stops the run cleanly.
+//
+// What the host does around the calls (core/src/runner.cc), which a plugin may rely on:
+//
+// Threads.
+//   - Source::Next runs on the host's prefetch thread (up to RunOptions::prefetch_frames ahead;
+//     on the main thread with prefetching off),
+//     Source::Open, Info and Skipped on the main thread; never two calls at once on one source.
+//   - When a stereo matcher of the pipeline declares SB_FLAG_NEEDS_RIGHT_FEATURES, the host
+//     creates a second instance of the detector, with the same parameters, and calls its Detect
+//     on the right image on a thread of its own while the first instance detects in the left
+//     image: two instances of one detector class run Detect concurrently, so they must share no
+//     mutable state (statics, caches) unguarded. One instance is never called concurrently.
+//   - Every other method (Detect of the first instance, Track, Match, Estimate, Update) runs on
+//     the processing thread, one call at a time, frames in order.
+//
+// The frame, in order: motion prior (wheel odometry, or the previous frame's motion without it)
+// -> Detector::Detect (left; right on its thread) -> Tracker::Track (not on the first frame) ->
+// disparity prediction -> replenishment -> each StereoMatcher::Match of the chain -> host
+// triangulation -> Estimator::Estimate -> Fusion::Update.
+//
+// Feature fields the host owns (a plugin reads them; what it writes there is overwritten):
+//   - After Track, on every tracked feature the host resets has_right = false, has_point = false,
+//     matched_by = -1 and sets predicted_disparity_px (from the previous 3D point of the same id
+//     moved by the motion prior; 0 when unknown): the stereo chain matches every feature again.
+//   - Replenishment takes detections, in Detect's order, that lie at least
+//     Detector::MinDistancePx() from every kept feature (no spacing without a tracker) until
+//     Detector::TargetCount() features are kept, and sets on each a new id, tracked = false,
+//     track_length = 0, has_right = false, has_point = false, matched_by = -1, origin kDetected
+//     and its descriptor_row in the frame's descriptors. A detector's own ids are ignored.
+//   - After each stereo plugin of the chain the host sets matched_by (the plugin's index) on the
+//     features that gained a right correspondence.
+//   - Triangulation: after the whole stereo chain, before Estimate, the host sets cam_point and
+//     has_point = true on every feature with has_right, disparity_px > 0 and has_point still
+//     false, from the rectified pinhole model (z = fx * baseline_m / disparity_px). A matcher that
+//     triangulates itself sets has_point and cam_point, and the host keeps them.
+//
+// Outputs the host writes from a plugin's results: MotionEstimate::reason goes into frames.csv
+// (estimate_reason), FusionOutput::covariance_xy_theta into frames.csv (cov_* columns) beside the
+// pose.
 #ifndef STEREOBENCH_INTERFACES_H_
 #define STEREOBENCH_INTERFACES_H_
 
@@ -17,6 +56,12 @@
 #include <vector>
 
 namespace stereobench {
+
+// One problem a plugin finds in its parameters (see the static Validate of plugin.h).
+struct ParamProblem {
+  std::string param;    // the parameter's name; empty when the problem is not one parameter's
+  std::string message;  // "expected an odd integer, got 10"
+};
 
 class Plugin {
  public:
@@ -105,10 +150,14 @@ class Source : public Plugin {
 class Detector : public Plugin {
  public:
   static constexpr uint32_t kKind = SB_KIND_DETECTOR;
-  static constexpr uint32_t kInterfaceVersion = 2;
+  static constexpr uint32_t kInterfaceVersion = 3;  // 3: MinDistancePx
 
   // The number of features the pipeline keeps per frame (tracked + replaced).
   virtual int TargetCount() const = 0;
+  // Minimum distance in px between a replacement detection and every feature kept in the frame
+  // (see "Feature fields the host owns" above); 0: no spacing. A detector that spaces its own
+  // detections returns its spacing, so that replacements are spaced like detections.
+  virtual double MinDistancePx() const { return 8.0; }
   // Detects at most `max_features` features in `image` (CV_8UC1) where `mask` is non-zero (an
   // empty mask means everywhere), strongest first, and appends them to `out` with id -1, origin
   // kDetected and, when the plugin declares SB_FLAG_PROVIDES_DESCRIPTORS, a descriptor row.
@@ -192,7 +241,8 @@ class Estimator : public Plugin {
 
   // Estimates the camera motion from the previous frame to this one. Called on every frame,
   // including the first (where it returns invalid, or initialises a map). Returns an estimate
-  // with valid = false and a reason when it cannot estimate.
+  // with valid = false and a reason (written into frames.csv, estimate_reason) when it cannot
+  // estimate.
   virtual MotionEstimate Estimate(const EstimatorInput& input) = 0;
   // Map points kept by the estimator, in the first camera's frame, for export and renders.
   // Estimators without a map return nothing.
@@ -226,7 +276,9 @@ struct FusionInput {
 
 struct FusionOutput {
   Eigen::Isometry3d world_from_robot = Eigen::Isometry3d::Identity();
-  Eigen::Matrix3d covariance_xy_theta = Eigen::Matrix3d::Zero();  // m^2, rad^2
+  // Covariance of (x, y, yaw) of world_from_robot (m^2, m rad, rad^2); zero when unknown. The
+  // host writes it into frames.csv (cov_x_x_m2 ... cov_yaw_yaw_rad2).
+  Eigen::Matrix3d covariance_xy_theta = Eigen::Matrix3d::Zero();
   bool vision_used = false;      // the vision estimate changed the pose this frame
   bool vision_rejected = false;  // a valid vision estimate was refused (gated)
 };

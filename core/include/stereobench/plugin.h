@@ -11,6 +11,15 @@
 //   STEREOBENCH_REGISTER_PLUGIN(ShiTomasi, "shi_tomasi", "1.0.0",
 //                               "KLT good features to track", kParams, SB_FLAG_NONE)
 //
+// Checks the schema cannot express (an odd window, min <= max) go into a static member
+//
+//     static std::vector<stereobench::ParamProblem> Validate(const stereobench::ParamValues& p);
+//
+// which the macro finds and exports (StereobenchPluginInfo::validate), so that `stereobench
+// validate` and the pipeline loader report each problem at its key's file:line:column before
+// anything runs; the constructor calls ThrowIfInvalid(name, Validate(p)) so that a plugin
+// created some other way refuses the same parameters.
+//
 // Build it with stereobench_add_plugin() (cmake/StereobenchPlugin.cmake): a MODULE library with
 // hidden visibility and -Wl,--no-undefined that links the core API only.
 #ifndef STEREOBENCH_PLUGIN_H_
@@ -27,7 +36,10 @@
 
 #include <cstdio>
 #include <exception>
+#include <string>
 #include <type_traits>
+#include <utility>
+#include <vector>
 
 #define SB_INTERNAL_STR2(x) #x
 #define SB_INTERNAL_STR(x) SB_INTERNAL_STR2(x)
@@ -46,6 +58,18 @@ namespace stereobench {
 
 // The fingerprint the host was built with (core library).
 const char* HostBuildFingerprint();
+
+// Throws Error(kConfig) with every problem of `problems`, "plugin.param: message" one per line;
+// does nothing when there are none. For a plugin's constructor, after its Validate.
+inline void ThrowIfInvalid(const char* plugin, const std::vector<ParamProblem>& problems) {
+  if (problems.empty()) return;
+  std::string message;
+  for (const ParamProblem& p : problems) {
+    if (!message.empty()) message += "\n";
+    message += std::string(plugin) + (p.param.empty() ? "" : "." + p.param) + ": " + p.message;
+  }
+  throw Error(ErrorCode::kConfig, message);
+}
 
 namespace internal {
 
@@ -95,6 +119,41 @@ void* CreatePlugin(const void* host, const void* params, char* error, size_t err
   return nullptr;
 }
 
+// Whether a plugin class has `static std::vector<ParamProblem> Validate(const ParamValues&)`.
+template <class T, class = void>
+struct HasValidate : std::false_type {};
+template <class T>
+struct HasValidate<T, std::void_t<decltype(T::Validate(std::declval<const ParamValues&>()))>>
+    : std::is_same<decltype(T::Validate(std::declval<const ParamValues&>())),
+                   std::vector<ParamProblem>> {};
+
+template <class PluginClass>
+int ValidatePlugin(const void* params, StereobenchReportFn report, void* context) {
+  try {
+    const std::vector<ParamProblem> problems =
+        PluginClass::Validate(*static_cast<const ParamValues*>(params));
+    for (const ParamProblem& p : problems) {
+      report(context, p.param.empty() ? nullptr : p.param.c_str(), p.message.c_str());
+    }
+    return static_cast<int>(problems.size());
+  } catch (const std::exception& e) {
+    report(context, nullptr, e.what());
+  } catch (...) {
+    report(context, nullptr, "Validate threw a non-standard exception");
+  }
+  return -1;
+}
+
+// The `validate` entry of a plugin class: ValidatePlugin when it has a Validate, else NULL.
+template <class PluginClass>
+constexpr int (*ValidateEntry())(const void*, StereobenchReportFn, void*) {
+  if constexpr (HasValidate<PluginClass>::value) {
+    return &ValidatePlugin<PluginClass>;
+  } else {
+    return nullptr;
+  }
+}
+
 template <class PluginClass>
 void DestroyPlugin(void* instance) {
   try {
@@ -125,6 +184,7 @@ void DestroyPlugin(void* instance) {
         static_cast<uint32_t>(sizeof(PARAMS) / sizeof(PARAMS[0])),                    \
         &::stereobench::internal::CreatePlugin<CLASS>,                                \
         &::stereobench::internal::DestroyPlugin<CLASS>,                               \
+        ::stereobench::internal::ValidateEntry<CLASS>(),                              \
     };                                                                                \
     return &info;                                                                     \
   }

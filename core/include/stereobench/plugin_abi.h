@@ -19,7 +19,12 @@ extern "C" {
 #endif
 
 // Bumped whenever the layout of StereobenchPluginInfo or StereobenchParamSpec changes.
-#define STEREOBENCH_ABI_VERSION 1u
+//   1: the first layout.
+//   2: StereobenchPluginInfo::validate appended. The host still loads ABI 1 plugins (their info
+//      ends before `validate`, which the host then reads as NULL).
+#define STEREOBENCH_ABI_VERSION 2u
+// The oldest ABI version this host loads.
+#define STEREOBENCH_ABI_VERSION_MIN 1u
 
 // The exported entry point; the `_v1` suffix is part of the ABI version handshake.
 #define STEREOBENCH_PLUGIN_ENTRY_NAME "stereobench_plugin_v1"
@@ -78,6 +83,12 @@ typedef struct StereobenchParamSpec {
   const char* doc;           // one line
 } StereobenchParamSpec;
 
+// Called by a plugin's `validate` once per problem it finds in a parameter set: `param` is the
+// parameter's name (NULL when the problem is not one parameter's, e.g. two that disagree: then
+// the first of them is named in the message), `message` what is wrong and what was expected
+// ("expected an odd integer, got 10"). Never throws.
+typedef void (*StereobenchReportFn)(void* context, const char* param, const char* message);
+
 typedef struct StereobenchPluginInfo {
   uint32_t struct_size;           // sizeof(StereobenchPluginInfo) as the plugin saw it
   uint32_t abi_version;           // STEREOBENCH_ABI_VERSION as the plugin saw it
@@ -95,6 +106,14 @@ typedef struct StereobenchPluginInfo {
   void* (*create)(const void* host, const void* params, char* error, size_t error_size);
   // Destroys an instance returned by `create`.
   void (*destroy)(void* instance);
+  // ABI 2. Checks `params` (a validated stereobench::ParamValues, every declared parameter set)
+  // for what the schema cannot say (an odd window, min <= max), without creating an instance:
+  // `stereobench validate` and the pipeline loader report each problem at the parameter's
+  // file:line:column. Calls `report` once per problem and returns their number; -1 when the
+  // check itself failed (reported once with param NULL). NULL: no checks beyond the schema. The
+  // constructor makes the same checks (STEREOBENCH_REGISTER_PLUGIN fills this from the class's
+  // static Validate, plugin.h).
+  int (*validate)(const void* params, StereobenchReportFn report, void* context);
 } StereobenchPluginInfo;
 
 typedef const StereobenchPluginInfo* (*StereobenchPluginEntryFn)(void);

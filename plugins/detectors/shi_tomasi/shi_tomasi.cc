@@ -140,6 +140,23 @@ struct Candidate {
 
 class ShiTomasi : public Detector {
  public:
+  // What the schema cannot say; `stereobench validate` reports it at the key (plugin.h).
+  static std::vector<ParamProblem> Validate(const ParamValues& p) {
+    std::vector<ParamProblem> problems;
+    const int64_t window_px = p.GetInt("window_px");
+    const int64_t grid_cols = p.GetInt("grid_cols"), grid_rows = p.GetInt("grid_rows");
+    if (window_px % 2 == 0) {
+      problems.push_back(
+          {"window_px", "expected an odd integer, got " + std::to_string(window_px)});
+    }
+    if ((grid_cols == 0) != (grid_rows == 0)) {
+      problems.push_back({grid_cols != 0 ? "grid_cols" : "grid_rows",
+                          "grid_cols and grid_rows must both be 0 (no grid) or both > 0, got " +
+                              std::to_string(grid_cols) + " x " + std::to_string(grid_rows)});
+    }
+    return problems;
+  }
+
   ShiTomasi(const ParamValues& p, const HostServices& host) : host_(host) {
     max_features_ = static_cast<int>(p.GetInt("max_features"));
     min_distance_px_ = p.GetDouble("min_distance_px");
@@ -152,15 +169,7 @@ class ShiTomasi : public Detector {
     grid_cols_ = static_cast<int>(p.GetInt("grid_cols"));
     grid_rows_ = static_cast<int>(p.GetInt("grid_rows"));
     subpixel_ = p.GetBool("subpixel");
-    if (window_px_ % 2 == 0) {
-      throw Error(ErrorCode::kConfig, "shi_tomasi.window_px: expected an odd integer, got " +
-                                          std::to_string(window_px_));
-    }
-    if ((grid_cols_ == 0) != (grid_rows_ == 0)) {
-      throw Error(ErrorCode::kConfig,
-                  "shi_tomasi.grid_cols/grid_rows: both must be 0 (no grid) or both > 0, got " +
-                      std::to_string(grid_cols_) + " x " + std::to_string(grid_rows_));
-    }
+    ThrowIfInvalid("shi_tomasi", Validate(p));
     KltKernels(grad_sigma_, &grad_gauss_, &grad_deriv_);
     const double smooth_sigma = smooth_sigma_fact_ * window_px_;
     smooth_ = smooth_ && smooth_sigma > 0;
@@ -175,6 +184,7 @@ class ShiTomasi : public Detector {
   }
 
   int TargetCount() const override { return max_features_; }
+  double MinDistancePx() const override { return min_distance_px_; }
 
   void Detect(const cv::Mat& image, const cv::Mat& mask, int max_features,
               FeatureSet* out) override {

@@ -164,15 +164,19 @@ Eigen::Isometry3d PoseFromState(const Vector6d& s) {
 
 class Ekf : public Fusion {
  public:
+  // What the schema cannot say; `stereobench validate` reports it at the key (plugin.h).
+  static std::vector<ParamProblem> Validate(const ParamValues& p) {
+    if (p.GetBool("planar") || p.GetString("state") != "pose_velocity") return {};
+    return {{"state",
+             "pose_velocity (x, y, theta, v, omega) is the planar filter's; set planar: true, or "
+             "keep state: pose for the 6-DoF filter, whose prediction without encoders is the "
+             "previous frame's fused increment"}};
+  }
+
   Ekf(const ParamValues& p, const HostServices& /*host*/) {
     planar_ = p.GetBool("planar");
     n_ = p.GetString("state") == "pose_velocity" ? 5 : 3;
-    if (!planar_ && n_ == 5) {
-      throw Error(ErrorCode::kConfig,
-                  "ekf: state: pose_velocity (x, y, theta, v, omega) is the planar filter's; set "
-                  "planar: true, or keep state: pose for the 6-DoF filter, whose prediction "
-                  "without encoders is the previous frame's fused increment");
-    }
+    ThrowIfInvalid("ekf", Validate(p));
     z_var_m2_per_m_ = p.GetDouble("z_var_m2_per_m");
     tilt_var_rad2_per_m_ = p.GetDouble("tilt_var_rad2_per_m");
     gate_chi2_6dof_ = p.GetDouble("gate_chi2_6dof");

@@ -45,6 +45,24 @@ Subpixel ParseSubpixel(const std::string& s) {
 
 class BlockMatching : public StereoMatcher {
  public:
+  // What the schema cannot say; `stereobench validate` reports it at the key (plugin.h).
+  static std::vector<ParamProblem> Validate(const ParamValues& p) {
+    std::vector<ParamProblem> problems;
+    const int64_t window_px = p.GetInt("window_px");
+    const int64_t min_disparity_px = p.GetInt("min_disparity_px");
+    const int64_t max_disparity_px = p.GetInt("max_disparity_px");
+    if (window_px % 2 == 0) {
+      problems.push_back(
+          {"window_px", "expected an odd integer, got " + std::to_string(window_px)});
+    }
+    if (min_disparity_px > max_disparity_px) {
+      problems.push_back({"min_disparity_px", "expected at most max_disparity_px = " +
+                                                  std::to_string(max_disparity_px) + ", got " +
+                                                  std::to_string(min_disparity_px)});
+    }
+    return problems;
+  }
+
   BlockMatching(const ParamValues& p, const HostServices& /*host*/) {
     window_px_ = static_cast<int>(p.GetInt("window_px"));
     min_disparity_px_ = static_cast<int>(p.GetInt("min_disparity_px"));
@@ -64,15 +82,7 @@ class BlockMatching : public StereoMatcher {
     min_texture_stddev_ = p.GetDouble("min_texture_stddev");
     use_predicted_disparity_ = p.GetBool("use_predicted_disparity");
     search_radius_px_ = p.GetDouble("search_radius_px");
-    if (window_px_ % 2 == 0) {
-      throw Error(ErrorCode::kConfig, "block_matching.window_px: expected an odd integer, got " +
-                                          std::to_string(window_px_));
-    }
-    if (min_disparity_px_ > max_disparity_px_) {
-      throw Error(ErrorCode::kConfig,
-                  "block_matching.min_disparity_px = " + std::to_string(min_disparity_px_) +
-                      " must be <= max_disparity_px = " + std::to_string(max_disparity_px_));
-    }
+    ThrowIfInvalid("block_matching", Validate(p));
     const size_t n = static_cast<size_t>(max_disparity_px_ - min_disparity_px_ + 1);
     acc16_.resize(n);
     acc32_.resize(n);

@@ -53,6 +53,16 @@ struct RowDescriptorOptions {
 
 class RowDescriptorMatcher : public StereoMatcher {
  public:
+  // What the schema cannot say; `stereobench validate` reports it at the key (plugin.h).
+  static std::vector<ParamProblem> Validate(const ParamValues& p) {
+    const double min_disparity_px = p.GetDouble("min_disparity_px");
+    const double max_disparity_px = p.GetDouble("max_disparity_px");
+    if (min_disparity_px <= max_disparity_px) return {};
+    return {{"min_disparity_px", "expected at most max_disparity_px = " +
+                                     FormatParamValue(ParamValue(max_disparity_px)) + ", got " +
+                                     FormatParamValue(ParamValue(min_disparity_px))}};
+  }
+
   RowDescriptorMatcher(const ParamValues& p, const HostServices& /*host*/) {
     o_.global = p.GetString("search") == "global";
     o_.max_row_diff_px = p.GetDouble("max_row_diff_px");
@@ -66,11 +76,7 @@ class RowDescriptorMatcher : public StereoMatcher {
     o_.cross_check = p.GetBool("cross_check");
     o_.max_hamming_fraction = p.GetDouble("max_hamming_fraction");
     o_.max_l2_distance = p.GetDouble("max_l2_distance");
-    if (o_.min_disparity_px > o_.max_disparity_px) {
-      throw Error(ErrorCode::kConfig,
-                  "row_descriptor: min_disparity_px = " + std::to_string(o_.min_disparity_px) +
-                      " exceeds max_disparity_px = " + std::to_string(o_.max_disparity_px));
-    }
+    ThrowIfInvalid("row_descriptor", Validate(p));
   }
 
   void Match(const StereoInput& input, FeatureSet* left) override {

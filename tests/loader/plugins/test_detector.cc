@@ -2,6 +2,7 @@
 //   SB_TEST_NAME       plugin name (string literal)
 //   SB_TEST_THROWS     the constructor throws
 //   SB_TEST_UNRESOLVED calls a function no library defines (linked without --no-undefined)
+//   SB_TEST_VALIDATE   a static Validate refuses max_features 13 and mode slow with more than 50
 #include "stereobench/plugin.h"
 
 #include <stdexcept>
@@ -14,8 +15,21 @@ namespace {
 
 class TestDetector : public stereobench::Detector {
  public:
+#ifdef SB_TEST_VALIDATE
+  static std::vector<stereobench::ParamProblem> Validate(const stereobench::ParamValues& p) {
+    std::vector<stereobench::ParamProblem> problems;
+    if (p.GetInt("max_features") == 13) problems.push_back({"max_features", "unlucky, got 13"});
+    if (p.GetString("mode") == "slow" && p.GetInt("max_features") > 50) {
+      problems.push_back({"", "mode slow takes at most 50 features"});
+    }
+    return problems;
+  }
+#endif
   TestDetector(const stereobench::ParamValues& params, const stereobench::HostServices&)
       : count_(static_cast<int>(params.GetInt("max_features"))) {
+#ifdef SB_TEST_VALIDATE
+    stereobench::ThrowIfInvalid(SB_TEST_NAME, Validate(params));
+#endif
 #ifdef SB_TEST_THROWS
     throw std::runtime_error("camera calibration file not found (thrown on purpose)");
 #endif

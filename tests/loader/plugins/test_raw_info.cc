@@ -1,5 +1,7 @@
 // A plugin whose info struct is written by hand, to produce infos the registration macro never
-// would. SB_TEST_ABI, SB_TEST_KIND and SB_TEST_INTERFACE override the respective fields.
+// would. SB_TEST_ABI, SB_TEST_KIND and SB_TEST_INTERFACE override the respective fields;
+// SB_TEST_ABI1_LAYOUT gives the struct size an ABI 1 plugin has (its info ends before
+// `validate`).
 #include "stereobench/plugin.h"
 
 #ifndef SB_TEST_ABI
@@ -12,6 +14,8 @@
 #define SB_TEST_INTERFACE 1
 #endif
 
+#include <cstddef>
+
 namespace {
 void* Create(const void*, const void*, char*, size_t) { return nullptr; }
 void Destroy(void*) {}
@@ -20,7 +24,11 @@ void Destroy(void*) {}
 extern "C" __attribute__((visibility("default"))) const StereobenchPluginInfo*
 stereobench_plugin_v1(void) {
   static const StereobenchPluginInfo info = {
+#ifdef SB_TEST_ABI1_LAYOUT
+      static_cast<uint32_t>(offsetof(StereobenchPluginInfo, validate)),
+#else
       static_cast<uint32_t>(sizeof(StereobenchPluginInfo)),
+#endif
       SB_TEST_ABI,
       SB_TEST_KIND,
       SB_TEST_INTERFACE,

@@ -25,13 +25,28 @@ class PluginLibrary {
   PluginLibrary& operator=(const PluginLibrary&) = delete;
 
   const std::string& path() const { return path_; }
+  // The plugin's info in this host's layout: an older ABI's info (shorter) with the fields it
+  // lacks zero (StereobenchPluginInfo::validate NULL). Its strings and functions are the
+  // library's.
   const StereobenchPluginInfo& info() const { return *info_; }
 
  private:
+  friend std::shared_ptr<PluginLibrary> OpenPluginLibrary(const std::string& path);
+  // Copies the first `size` bytes of the plugin's info (checked to be its ABI's layout) into
+  // this host's layout.
+  void KeepInfo(size_t size);
+
   std::string path_;
   void* handle_;
   const StereobenchPluginInfo* info_;
+  StereobenchPluginInfo info_copy_{};
 };
+
+// The problems the plugin's own check (StereobenchPluginInfo::validate) finds in `params` (every
+// declared parameter set, as PluginRegistry::WithDefaults gives); none when it has no check (an
+// ABI 1 plugin, or one without a static Validate).
+std::vector<ParamProblem> ValidateParams(const StereobenchPluginInfo& info,
+                                         const ParamValues& params);
 
 // A live plugin object of interface T together with the library that made it.
 template <class T>
@@ -57,7 +72,8 @@ class PluginInstance {
 // headers are read: an ELF64 shared object for this machine whose dynamic symbol table defines
 // the entry function, else it is refused unopened. Throws Error(kPlugin) naming the file and what
 // was expected and found: not a shared library (not ELF, 32-bit, another machine, malformed), no
-// entry symbol, not loadable (unresolved symbol), struct size, ABI version, kind, interface
+// entry symbol, not loadable (unresolved symbol), ABI version (STEREOBENCH_ABI_VERSION_MIN to
+// STEREOBENCH_ABI_VERSION), struct size (that ABI's), kind, interface
 // version, build fingerprint, malformed parameter schema.
 std::shared_ptr<PluginLibrary> OpenPluginLibrary(const std::string& path);
 

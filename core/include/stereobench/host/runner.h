@@ -89,8 +89,13 @@ struct FrameRecord {
   int estimate_used = 0;
   int estimate_inliers = 0;
   double estimate_fitness = 0.0;
+  // Why the estimate is invalid (MotionEstimate::reason, or the host's refusal); empty when valid.
+  std::string estimate_reason;
   bool vision_used = false;
   bool vision_rejected = false;
+  // The fusion's covariance of (x, y, yaw) of world_from_robot (FusionOutput::covariance_xy_theta;
+  // m^2, m rad, rad^2), zero when the fusion gives none.
+  Eigen::Matrix3d covariance_xy_theta = Eigen::Matrix3d::Zero();
   // world_from_robot: position (m) and orientation as yaw, pitch, roll (rad; R = Rz Ry Rx).
   double x_m = 0, y_m = 0, z_m = 0, roll_rad = 0, pitch_rad = 0, yaw_rad = 0;
   // Milliseconds: source (decode; on the prefetch thread when there is one), the wait for the
@@ -136,6 +141,9 @@ struct RunSummary {
   int64_t peak_rss_kb = 0;
   // Per frame with a ground-truth depth image: its triangulated features, measured and true.
   std::vector<FeatureTruth> feature_truth;
+  // The estimator's own map at the end of the run (Estimator::MapPoints), in the robot world
+  // (as `estimate`); empty when the estimator keeps none. Written as estimator_map.csv.
+  std::vector<Eigen::Vector3d> estimator_map;
 };
 
 // What one plugin of a pipeline needs: its library's SB_FLAG_NEEDS_* flags and its instance's
