@@ -73,6 +73,7 @@ constexpr StereobenchPluginInfo Info(uint32_t kind, uint32_t flags, const char* 
           params,
           num_params,
           nullptr,
+          nullptr,
           nullptr};
 }
 

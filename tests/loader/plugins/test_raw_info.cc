@@ -41,6 +41,7 @@ stereobench_plugin_v1(void) {
       0,
       &Create,
       &Destroy,
+      nullptr,  // validate (ABI 2; outside the struct size with SB_TEST_ABI1_LAYOUT)
   };
   return &info;
 }
