@@ -40,6 +40,7 @@ constexpr char kGroundtruthKitti[] = "groundtruth.kitti";
 constexpr char kGroundtruthRobot[] = "groundtruth_robot.tum";
 constexpr const char* kFramesCsv = kFramesCsvFile;
 constexpr char kMapPointsCsv[] = "map_points.csv";
+constexpr char kEstimatorMapCsv[] = "estimator_map.csv";
 // Only when the source knows the true depth (RunSummary::feature_truth).
 constexpr const char* kFeatureTruthCsv = kFeatureTruthCsvFile;
 // Exported by `stereobench run` through RunManifestInputs::before_manifest (the viewer's PCL).
@@ -67,7 +68,7 @@ const std::vector<std::string>& RunFolderFiles() {
   static const std::vector<std::string> files = {
       kManifest,         kTrajectoryTum,    kTrajectoryKitti, kTrajectoryRobot, kGroundtruthTum,
       kGroundtruthKitti, kGroundtruthRobot, kFramesCsv,       kMapPointsCsv,    kMapPly,
-      kMapPcd,           kFeatureTruthCsv,  kMetricsJson};
+      kMapPcd,           kFeatureTruthCsv,  kMetricsJson,     kEstimatorMapCsv};
   return files;
 }
 
@@ -185,6 +186,14 @@ void WriteRunFolder(const RunSummary& summary, const std::vector<MapPoint>& map,
     }
     WriteFileAtomic(path(kMapPointsCsv), os.str());
   }
+  if (!summary.estimator_map.empty()) {
+    std::ostringstream os;
+    os << "x_m,y_m,z_m\n";
+    for (const Eigen::Vector3d& p : summary.estimator_map) {
+      os << Fixed(p.x(), 4) << ',' << Fixed(p.y(), 4) << ',' << Fixed(p.z(), 4) << '\n';
+    }
+    WriteFileAtomic(path(kEstimatorMapCsv), os.str());
+  }
   if (!summary.feature_truth.empty()) {
     WriteFileAtomic(path(kFeatureTruthCsv), FormatFeatureTruthCsv(summary));
   }
@@ -255,6 +264,7 @@ void WriteRunFolder(const RunSummary& summary, const std::vector<MapPoint>& map,
     << kTrajectoryKitti << kTrajectoryRobot << kFramesCsv << kMapPointsCsv << kMetricsJson;
   if (!summary.groundtruth.empty()) y << kGroundtruthTum << kGroundtruthKitti << kGroundtruthRobot;
   if (!summary.feature_truth.empty()) y << kFeatureTruthCsv;
+  if (!summary.estimator_map.empty()) y << kEstimatorMapCsv;
   for (const ExtraRunFile& f : extra) y << f.name;
   y << YAML::EndSeq;
   // Which frame each file is in.
@@ -272,6 +282,11 @@ void WriteRunFolder(const RunSummary& summary, const std::vector<MapPoint>& map,
   }
   y << YAML::Key << kFramesCsv << YAML::Value << robot_frame;
   y << YAML::Key << kMapPointsCsv << YAML::Value << "robot world (as trajectory_robot.tum)";
+  if (!summary.estimator_map.empty()) {
+    y << YAML::Key << kEstimatorMapCsv << YAML::Value
+      << "robot world (as trajectory_robot.tum): the estimator's own map (Estimator::MapPoints) "
+         "at the end of the run";
+  }
   y << YAML::Key << kMetricsJson << YAML::Value
     << "ATE, RPE, KITTI drift on trajectory.tum and groundtruth.tum; per-axis errors on the robot "
        "files";

@@ -22,6 +22,20 @@ std::string Fixed(double v, int digits) {
 std::string Int(int64_t v) { return std::to_string(v); }
 std::string Flag(bool v) { return v ? "1" : "0"; }
 
+std::string Significant(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof(buf), "%.9g", v);
+  return buf;
+}
+
+// A column of one entry (I, J) of FrameRecord::covariance_xy_theta.
+template <int I, int J>
+FrameColumn Covariance(const char* name) {
+  return {name, FrameColumnKind::kValue, false,
+          [](const FrameRecord& r) { return Significant(r.covariance_xy_theta(I, J)); },
+          [](const FrameRecord& r) { return r.covariance_xy_theta(I, J); }};
+}
+
 }  // namespace
 
 const std::vector<FrameColumn>& FrameColumns() {
@@ -93,6 +107,25 @@ const std::vector<FrameColumn>& FrameColumns() {
       // Added after metrics.json's counts were fixed: not summarised there.
       {c::kDetectedRight, K::kCount, false, [](R r) { return Int(r.detected_right); },
        [](R r) { return double(r.detected_right); }},
+      // The fusion's (x, y, yaw) covariance, upper triangle: small variances need significant
+      // digits, not fixed decimals.
+      Covariance<0, 0>("cov_x_x_m2"),
+      Covariance<0, 1>("cov_x_y_m2"),
+      Covariance<0, 2>("cov_x_yaw_m_rad"),
+      Covariance<1, 1>("cov_y_y_m2"),
+      Covariance<1, 2>("cov_y_yaw_m_rad"),
+      Covariance<2, 2>("cov_yaw_yaw_rad2"),
+      // Free text, last: no separator, quote or line break may split the row (ReadTextTable
+      // knows no quoting), so ',' becomes ';' and the others a space.
+      {"estimate_reason", K::kValue, false,
+       [](R r) {
+         std::string reason = r.estimate_reason;
+         for (char& ch : reason) {
+           if (ch == ',' || ch == '"' || ch == '\n' || ch == '\r') ch = ch == ',' ? ';' : ' ';
+         }
+         return reason;
+       },
+       [](R) { return kNaN; }},
   };
   return columns;
 }

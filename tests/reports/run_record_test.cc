@@ -57,24 +57,31 @@ RunSummary Summary() {
   nan_fitness.index = 4;
   nan_fitness.estimate_fitness = NAN;
   nan_fitness.matched_by_stage = {7};  // fewer than the stages: the rest read 0
+  // An invalid estimate's reason is free text: a ',' or line break may not split the row.
+  nan_fitness.estimate_reason = "3 inliers, expected 6\nafter RANSAC";
+  nan_fitness.covariance_xy_theta << 1.5e-7, 2e-8, -3e-9, 2e-8, 4.25e-7, 1e-10, -3e-9, 1e-10,
+      2.5e-6;
   s.records.push_back(nan_fitness);
   return s;
 }
 
 TEST(RunRecord, FramesCsvIsTheFormatRunsWroteBefore) {
-  // The header and rows as FormatFramesCsv spelled them before the column table: reports and
-  // scripts read these names, so a change here must be deliberate.
+  // The header and rows as FormatFramesCsv spelled them before the column table, and the fusion's
+  // covariance and the estimate's reason added after it (#18): reports and scripts read these
+  // names, so a change here must be deliberate.
   const std::string expected =
       "frame,t_ns,detected,tracked,replaced,matched,matched_0_row_descriptor,"
       "matched_1_block_matching,points,estimate_valid,estimate_rejected,estimate_used,"
       "estimate_inliers,estimate_fitness,vision_used,vision_rejected,fusion_fallback,x_m,y_m,z_m,"
       "roll_rad,pitch_rad,yaw_rad,decode_ms,wait_ms,detect_ms,track_ms,stereo_ms,estimate_ms,"
-      "fusion_ms,total_ms,detected_right\n"
+      "fusion_ms,total_ms,detected_right,cov_x_x_m2,cov_x_y_m2,cov_x_yaw_m_rad,cov_y_y_m2,"
+      "cov_y_yaw_m_rad,cov_yaw_yaw_rad2,estimate_reason\n"
       "3,1234567890123456789,250,180,70,155,120,35,150,1,0,140,130,0.012346,1,0,0,1.500000,"
       "-0.250000,0.000000,0.000000,0.000000,0.123457,1.235,0.500,0.000,0.000,0.000,0.000,0.000,"
-      "20.250,240\n"
+      "20.250,240,0,0,0,0,0,0,\n"
       "4,0,0,0,0,0,7,0,0,0,0,0,0,nan,0,0,0,0.000000,0.000000,0.000000,0.000000,0.000000,0.000000,"
-      "0.000,0.000,0.000,0.000,0.000,0.000,0.000,0.000,0\n";
+      "0.000,0.000,0.000,0.000,0.000,0.000,0.000,0.000,0,1.5e-07,2e-08,-3e-09,4.25e-07,1e-10,"
+      "2.5e-06,3 inliers; expected 6 after RANSAC\n";
   EXPECT_EQ(FormatFramesCsv(Summary()), expected);
 }
 
@@ -96,6 +103,7 @@ TEST(RunRecord, ReaderGivesBackEveryColumnByName) {
   for (const FrameColumn& column : FrameColumns()) {
     if (column.kind == FrameColumnKind::kMatchedByStage) continue;
     ASSERT_NE(c.Find(column.name), nullptr) << column.name;
+    if (std::string(column.name) == "estimate_reason") continue;  // text, no number
     // Within the written precision (6 decimals, 3 for milliseconds).
     const double tolerance = column.kind == FrameColumnKind::kTiming ? 5e-4 : 5e-6;
     EXPECT_NEAR(c.At(column.name, 0), column.value(s.records[0]),
