@@ -5,6 +5,10 @@
 # instrumentation, so that the libraries the fuzz targets link report their edges too.
 function(stereobench_target_defaults target)
   target_compile_options(${target} PRIVATE -Wall -Wextra)
+  # plugins/common/simd.h: without the x86 kernels, the portable code runs on x86 too.
+  if(NOT STEREOBENCH_SIMD)
+    target_compile_definitions(${target} PRIVATE STEREOBENCH_NO_SIMD=1)
+  endif()
   if(STEREOBENCH_SANITIZE OR STEREOBENCH_FUZZ)
     target_compile_options(${target} PRIVATE -fsanitize=address,undefined -fno-omit-frame-pointer)
     target_link_options(${target} PRIVATE -fsanitize=address,undefined)

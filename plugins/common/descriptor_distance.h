@@ -3,6 +3,7 @@
 #ifndef STEREOBENCH_PLUGINS_DESCRIPTOR_DISTANCE_H_
 #define STEREOBENCH_PLUGINS_DESCRIPTOR_DISTANCE_H_
 
+#include "plugins/common/simd.h"
 #include "stereobench/error.h"
 #include "stereobench/types.h"
 
@@ -12,7 +13,6 @@
 #include <cmath>
 #include <cstdint>
 #include <cstring>
-#include <immintrin.h>
 #include <limits>
 #include <string>
 
@@ -21,10 +21,11 @@ namespace stereobench {
 namespace descriptor_detail {
 
 // Hamming distances of one binary descriptor `a` to `n` descriptors stored back to back from `b`,
-// `words` 64-bit words each, with the CPU's popcnt instruction. Compiled for popcnt alone (a
-// function attribute, no -march): callers check PopcntAvailable() first.
-__attribute__((target("popcnt"))) inline void HammingWordsPopcnt(const uchar* a, const uchar* b,
-                                                                 int n, int words, int* out) {
+// `words` 64-bit words each (at most 8). __builtin_popcountll becomes the CPU's popcount
+// instruction where the target has one (aarch64's cnt; on x86 only in HammingWordsPopcnt below),
+// otherwise a library call.
+__attribute__((always_inline)) inline void HammingWordsBody(const uchar* a, const uchar* b, int n,
+                                                            int words, int* out) {
   uint64_t aw[8];
   std::memcpy(aw, a, 8 * static_cast<size_t>(words));
   for (int j = 0; j < n; ++j, b += 8 * words) {
@@ -38,8 +39,23 @@ __attribute__((target("popcnt"))) inline void HammingWordsPopcnt(const uchar* a,
   }
 }
 
+// The portable version: what every CPU but x86 runs (and x86 in a STEREOBENCH_NO_SIMD build).
+inline void HammingWordsPortable(const uchar* a, const uchar* b, int n, int words, int* out) {
+  HammingWordsBody(a, b, n, words, out);
+}
+
+#if STEREOBENCH_X86_SIMD
+// The same with the x86 popcnt instruction. Compiled for popcnt alone (a function attribute, no
+// -march): callers check PopcntAvailable() first.
+__attribute__((target("popcnt"))) inline void HammingWordsPopcnt(const uchar* a, const uchar* b,
+                                                                 int n, int words, int* out) {
+  HammingWordsBody(a, b, n, words, out);
+}
+#endif
+
+// Whether this CPU runs HammingWordsPopcnt (false where it is not compiled).
 inline bool PopcntAvailable() {
-  static const bool available = __builtin_cpu_supports("popcnt");
+  static const bool available = STEREOBENCH_CPU_SUPPORTS("popcnt");
   return available;
 }
 
@@ -51,6 +67,7 @@ inline bool PopcntAvailable() {
 // those instructions alone (a function attribute, no -march): callers check
 // Avx512PopcntAvailable() first. (No _mm512_broadcast or _mm512_reduce: GCC 12 warns about
 // their undefined-vector placeholders.)
+#if STEREOBENCH_X86_SIMD
 __attribute__((target("popcnt,avx512f,avx512vpopcntdq"))) inline void HammingWordsAvx512(
     const uchar* a, const uchar* b, int n, int words, int* out) {
   int j = 0;
@@ -78,11 +95,13 @@ __attribute__((target("popcnt,avx512f,avx512vpopcntdq"))) inline void HammingWor
   }
   if (j < n) HammingWordsPopcnt(a, b, n - j, words, out + j);
 }
+#endif
 
+// Whether this CPU runs HammingWordsAvx512 (false where it is not compiled).
 inline bool Avx512PopcntAvailable() {
-  static const bool available = __builtin_cpu_supports("avx512f") &&
-                                __builtin_cpu_supports("avx512vpopcntdq") &&
-                                __builtin_cpu_supports("popcnt");
+  static const bool available = STEREOBENCH_CPU_SUPPORTS("avx512f") &&
+                                STEREOBENCH_CPU_SUPPORTS("avx512vpopcntdq") &&
+                                STEREOBENCH_CPU_SUPPORTS("popcnt");
   return available;
 }
 
@@ -142,11 +161,14 @@ class DescriptorDistance {
   // (both continuous CV_8U matrices of this type, e.g. compacted copies of a and b) into `out`
   // (b_rows.rows ints). For the all-pairs searches: about 4 times faster than one
   // cv::hal::normHamming call per pair (or cv::batchDistance, which makes those calls) for ORB's
-  // 32 bytes where the CPU has popcnt (1500 x 1500 distances: 2.9 against 11-13 ms).
+  // 32 bytes where the CPU has popcnt (1500 x 1500 distances: 2.9 against 11-13 ms). Without the
+  // x86 kernels, the portable word loop; on an x86 CPU without popcnt, OpenCV's norm. All give
+  // the same counts.
   static void HammingRow(const cv::Mat& a_rows, int i, const cv::Mat& b_rows, int* out) {
     const int bytes = a_rows.cols * static_cast<int>(a_rows.elemSize());
     const uchar* a = a_rows.ptr<uchar>(i);
     if (bytes % 8 == 0 && bytes <= 64 && b_rows.isContinuous()) {
+#if STEREOBENCH_X86_SIMD
       if ((bytes == 8 || bytes == 16 || bytes == 32 || bytes == 64) &&
           descriptor_detail::Avx512PopcntAvailable()) {
         descriptor_detail::HammingWordsAvx512(a, b_rows.ptr<uchar>(0), b_rows.rows, bytes / 8, out);
@@ -156,6 +178,10 @@ class DescriptorDistance {
         descriptor_detail::HammingWordsPopcnt(a, b_rows.ptr<uchar>(0), b_rows.rows, bytes / 8, out);
         return;
       }
+#else
+      descriptor_detail::HammingWordsPortable(a, b_rows.ptr<uchar>(0), b_rows.rows, bytes / 8, out);
+      return;
+#endif
     }
     for (int j = 0; j < b_rows.rows; ++j)
       out[j] = cv::hal::normHamming(a, b_rows.ptr<uchar>(j), bytes);

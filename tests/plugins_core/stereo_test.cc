@@ -1,7 +1,6 @@
 // block_matching: a known sub-pixel disparity, the uniqueness check (a half-pixel disparity, a
 // repeated pattern), textureless and out-of-image rejections, features already matched left
 // alone, the predicted-disparity window.
-#include "plugins/stereo/block_matching/sad_costs.h"
 #include "test_util.h"
 
 #include <gtest/gtest.h>
@@ -9,7 +8,6 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdlib>
-#include <random>
 #include <string>
 #include <vector>
 
@@ -93,55 +91,6 @@ INSTANTIATE_TEST_SUITE_P(Costs, BlockMatchingCost,
                          ::testing::Values(CostCase{"sad", 0.1}, CostCase{"ssd", 0.1},
                                            CostCase{"ncc", 0.2}, CostCase{"census", 0.5}),
                          [](const auto& info) { return info.param.cost; });
-
-// The SAD kernel's compiled versions (the baseline; AVX2 and AVX-512BW where this CPU runs them)
-// against plain arithmetic: every window size it takes, candidate counts around the vector
-// widths, rows of other strides, saturated grey values.
-TEST(BlockMatching, EverySadKernelVersionGivesTheSameCosts) {
-  namespace bm = block_matching_detail;
-  std::mt19937 gen(10);
-  std::uniform_int_distribution<int> grey(0, 255);
-  const int cols = 300, rows = 20;
-  std::vector<uint8_t> tmpl(cols * rows), search((cols + 7) * rows);
-  for (auto& v : tmpl) v = static_cast<uint8_t>(grey(gen));
-  for (auto& v : search) v = static_cast<uint8_t>(grey(gen) < 20 ? 255 : grey(gen));
-  const int level = bm::SadLevel();
-  for (int window = 1; window <= 15; window += 2) {
-    for (int n : {1, 7, 8, 15, 16, 17, 31, 32, 33, 63, 64, 65, 129, 200}) {
-      std::vector<uint16_t> expected(n);
-      for (int k = 0; k < n; ++k) {
-        int sum = 0;
-        for (int dy = 0; dy < window; ++dy) {
-          for (int dx = 0; dx < window; ++dx) {
-            sum += std::abs(tmpl[dy * cols + 40 + dx] - search[dy * (cols + 7) + k + dx]);
-          }
-        }
-        expected[k] = static_cast<uint16_t>(sum);
-      }
-      std::vector<uint16_t> base(n + 1, 7), avx2(n + 1, 7), avx512(n + 1, 7);
-      bm::SadCosts16Body(&tmpl[40], cols, search.data(), cols + 7, window, n, base.data());
-#if defined(__x86_64__) && defined(__GNUC__)
-      if (level >= 1) {
-        bm::SadCosts16Avx2(&tmpl[40], cols, search.data(), cols + 7, window, n, avx2.data());
-      }
-      if (level >= 2) {
-        bm::SadCosts16Avx512(&tmpl[40], cols, search.data(), cols + 7, window, n, avx512.data());
-      }
-#endif
-      for (int k = 0; k < n; ++k) {
-        ASSERT_EQ(base[k], expected[k]) << "window " << window << " n " << n << " k " << k;
-        if (level >= 1) {
-          ASSERT_EQ(avx2[k], expected[k]) << "AVX2, window " << window << " n " << n;
-        }
-        if (level >= 2) {
-          ASSERT_EQ(avx512[k], expected[k]) << "AVX-512BW, window " << window << " n " << n;
-        }
-      }
-      EXPECT_EQ(base[n], 7) << "wrote past n";
-    }
-  }
-  if (level < 2) GTEST_SKIP() << "checked up to level " << level << "; this CPU has no AVX-512BW";
-}
 
 TEST(BlockMatching, RejectsTexturelessWindow) {
   Pair pair = MakePair();

@@ -13,15 +13,13 @@
 #ifndef STEREOBENCH_PLUGINS_ESTIMATORS_ICP_MAP_POINT_TREE_H_
 #define STEREOBENCH_PLUGINS_ESTIMATORS_ICP_MAP_POINT_TREE_H_
 
+#include "plugins/common/simd.h"
+
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
 #include <limits>
 #include <vector>
-
-#if defined(__x86_64__) && defined(__GNUC__)
-#include <immintrin.h>
-#endif
 
 namespace stereobench {
 namespace icp_detail {
@@ -45,7 +43,7 @@ inline bool Nearer(float d, int id, float best_sq, int best_index) {
 // compiler does not fuse into an FMA), so they are the same floats; only the points within the
 // bound are then looked at one by one, in order. Compiled for AVX-512F alone (a function
 // attribute, no -march): callers check LeafScanAvx512Available() first.
-#if defined(__x86_64__) && defined(__GNUC__)
+#if STEREOBENCH_X86_SIMD
 __attribute__((target("avx512f"))) inline __m512 SquaredDistances16(const float* xs,
                                                                     const float* ys,
                                                                     const float* zs, int i,
@@ -242,11 +240,13 @@ class PointTree {
   void Search(int node_id, const float* q, Best* best) const {
     const Node& node = nodes_[node_id];
     if (node.axis < 0) {
+#if STEREOBENCH_X86_SIMD
       if (avx512_) {
         LeafNearestAvx512(xs_.data(), ys_.data(), zs_.data(), ids_.data(), node.begin, node.end, q,
                           &best->sq, &best->index);
         return;
       }
+#endif
       for (int i = node.begin; i < node.end; ++i) {
         const float d = SquaredDistance(q, &points_[3 * i]);
         // Within the bound (inclusive); of equally near points the one first in the array.
@@ -268,11 +268,13 @@ class PointTree {
   void Collect(int node_id, const float* q, float radius_sq, std::vector<int>* out) const {
     const Node& node = nodes_[node_id];
     if (node.axis < 0) {
+#if STEREOBENCH_X86_SIMD
       if (avx512_) {
         LeafWithinAvx512(xs_.data(), ys_.data(), zs_.data(), ids_.data(), node.begin, node.end, q,
                          radius_sq, out);
         return;
       }
+#endif
       for (int i = node.begin; i < node.end; ++i) {
         if (SquaredDistance(q, &points_[3 * i]) <= radius_sq) out->push_back(ids_[i]);
       }

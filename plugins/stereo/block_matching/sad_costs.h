@@ -3,13 +3,11 @@
 #ifndef STEREOBENCH_PLUGINS_STEREO_BLOCK_MATCHING_SAD_COSTS_H_
 #define STEREOBENCH_PLUGINS_STEREO_BLOCK_MATCHING_SAD_COSTS_H_
 
+#include "plugins/common/simd.h"
+
 #include <algorithm>
 #include <cstddef>
 #include <cstdint>
-
-#if defined(__x86_64__) && defined(__GNUC__)
-#include <immintrin.h>
-#endif
 
 namespace stereobench {
 namespace block_matching_detail {
@@ -40,12 +38,13 @@ __attribute__((always_inline)) inline void SadCosts16Body(const uint8_t* tmpl, s
 }
 
 // Versions for AVX-512BW (with VL), AVX2 and the x86-64 baseline (function attributes, the CPU
-// picked at run time; no -march): integer arithmetic, so every version gives the same costs. AVX2
-// and the baseline compile the loop above (16 or 8 candidates a step). The AVX-512 version keeps
-// the sums in registers: 128 candidates a pass, four registers of 32 16-bit sums, over the whole
-// window (the loop above reads and writes every sum once per window pixel); masked loads and
-// stores at the end of the range, so nothing is read or written past it.
-#if defined(__x86_64__) && defined(__GNUC__)
+// picked at run time; no -march; compiled where STEREOBENCH_X86_SIMD, plugins/common/simd.h):
+// integer arithmetic, so every version gives the same costs. AVX2 and the baseline compile the loop
+// above (16 or 8 candidates a step). The AVX-512 version keeps the sums in registers: 128
+// candidates a pass, four registers of 32 16-bit sums, over the whole window (the loop above reads
+// and writes every sum once per window pixel); masked loads and stores at the end of the range, so
+// nothing is read or written past it.
+#if STEREOBENCH_X86_SIMD
 __attribute__((target("avx512bw,avx512vl"))) inline __m512i AbsDiff16(const uint8_t* s, __mmask32 m,
                                                                       __m512i t) {
   const __m512i v = _mm512_cvtepu8_epi16(_mm256_maskz_loadu_epi8(m, s));
@@ -90,7 +89,7 @@ __attribute__((target("avx2"))) inline void SadCosts16Avx2(const uint8_t* tmpl, 
 
 // The widest of the versions above this CPU runs: 2 AVX-512BW and VL, 1 AVX2, 0 the baseline.
 inline int SadLevel() {
-#if defined(__x86_64__) && defined(__GNUC__)
+#if STEREOBENCH_X86_SIMD
   if (__builtin_cpu_supports("avx512bw") && __builtin_cpu_supports("avx512vl")) return 2;
   if (__builtin_cpu_supports("avx2")) return 1;
 #endif
@@ -99,7 +98,7 @@ inline int SadLevel() {
 
 inline void SadCosts16(const uint8_t* tmpl, size_t tmpl_step, const uint8_t* search,
                        size_t search_step, int window, int n, uint16_t* acc) {
-#if defined(__x86_64__) && defined(__GNUC__)
+#if STEREOBENCH_X86_SIMD
   static const int level = SadLevel();
   if (level == 2) return SadCosts16Avx512(tmpl, tmpl_step, search, search_step, window, n, acc);
   if (level == 1) return SadCosts16Avx2(tmpl, tmpl_step, search, search_step, window, n, acc);

@@ -262,8 +262,8 @@ class RowDescriptorMatcher : public StereoMatcher {
         constexpr int kNone = std::numeric_limits<int>::max();
         int ibest = kNone, isecond = kNone;
         if (fused_dwords == 8 || fused_dwords == 16) {
-          const auto scan = fused_dwords == 8 ? row_descriptor_detail::ScanHammingRowAvx512<8>
-                                              : row_descriptor_detail::ScanHammingRowAvx512<16>;
+          const auto scan = fused_dwords == 8 ? row_descriptor_detail::ScanHammingRow<8>
+                                              : row_descriptor_detail::ScanHammingRow<16>;
           scan(left_desc_.ptr<uchar>(static_cast<int>(a)), right_words_.data(), n_right, i, kNone,
                col_best_int_.data(), col_arg_.data(), &ibest, &isecond, &best_b);
         } else {

@@ -1,15 +1,16 @@
 // One row of the row_descriptor plugin's global search: for left feature `i`'s distances to every
 // right feature, the best and second-best distance and the index of the best, and each column's
 // best distance so far with the left feature that has it. Header-only so that the test can check
-// the AVX-512 version against the plain one.
+// the AVX-512 versions against the plain ones.
 #ifndef STEREOBENCH_PLUGINS_STEREO_ROW_DESCRIPTOR_SCAN_ROW_H_
 #define STEREOBENCH_PLUGINS_STEREO_ROW_DESCRIPTOR_SCAN_ROW_H_
+
+#include "plugins/common/simd.h"
 
 #include <algorithm>
 #include <cstddef>
 #include <cstdint>
 #include <cstring>
-#include <immintrin.h>
 
 namespace stereobench {
 namespace row_descriptor_detail {
@@ -40,6 +41,7 @@ void ScanRow(const T* row, size_t begin, size_t n, int i, T* col_best, int* col_
   *best_b = arg;
 }
 
+#if STEREOBENCH_X86_SIMD
 // The state of a sixteen-lane scan (ScanRowAvx512, ScanHammingRowAvx512): each lane's best,
 // second and first index of the best, and the lanes' column indices.
 struct Lanes16 {
@@ -118,6 +120,7 @@ __attribute__((target("avx512f"))) inline void ScanRowAvx512(const int* row, siz
   }
   ScanRow(row, vec_n, n, i, col_best, col_arg, best, second, best_b);
 }
+#endif  // STEREOBENCH_X86_SIMD
 
 // Binary descriptors of `dwords` 32-bit words for ScanHammingRowAvx512: n descriptors (rows of
 // `row_stride` bytes from `rows`) regrouped in blocks of sixteen, word-major: block k holds word
@@ -136,6 +139,7 @@ void TransposeDescriptors(const unsigned char* rows, size_t row_stride, size_t n
   }
 }
 
+#if STEREOBENCH_X86_SIMD
 // ScanIntRow of the Hamming distances of descriptor `a` (kDwords 32-bit words) to the n
 // descriptors of `transposed` (TransposeDescriptors), computed sixteen at a time as they are
 // scanned (AVX-512 VPOPCNTD: no row of distances is stored): the same best, second, index of the
@@ -172,22 +176,75 @@ __attribute__((target("avx512f,avx512vpopcntdq"))) inline void ScanHammingRowAvx
   }
   MergeLanes(lanes, none, best, second, best_b);
 }
+#endif  // STEREOBENCH_X86_SIMD
 
+// The same computed one descriptor at a time, in plain code: the distance of each, then
+// ScanRow's update.
+template <int kDwords>
+void ScanHammingRowPortable(const unsigned char* a, const uint32_t* transposed, size_t n, int i,
+                            int none, int* col_best, int* col_arg, int* best, int* second,
+                            int* best_b) {
+  uint32_t aw[kDwords];
+  std::memcpy(aw, a, 4 * kDwords);
+  int b1 = none, b2 = none, arg = -1;
+  for (size_t b = 0; b < n; ++b) {
+    const uint32_t* words = transposed + (b / 16) * 16 * kDwords + b % 16;
+    int dist = 0;
+    for (int w = 0; w < kDwords; ++w) dist += __builtin_popcount(aw[w] ^ words[16 * w]);
+    if (dist < b1) {
+      b2 = b1;
+      b1 = dist;
+      arg = static_cast<int>(b);
+    } else if (dist < b2) {
+      b2 = dist;
+    }
+    if (dist < col_best[b]) {
+      col_best[b] = dist;
+      col_arg[b] = i;
+    }
+  }
+  *best = b1;
+  *second = b2;
+  *best_b = arg;
+}
+
+// Whether this CPU runs ScanRowAvx512 (false where it is not compiled).
 inline bool Avx512Available() {
-  static const bool available = __builtin_cpu_supports("avx512f");
+  static const bool available = STEREOBENCH_CPU_SUPPORTS("avx512f");
   return available;
 }
 
 // A whole row of int distances, with the scan this CPU runs fastest (the same results).
 inline void ScanIntRow(const int* row, size_t n, int i, int none, int* col_best, int* col_arg,
                        int* best, int* second, int* best_b) {
+#if STEREOBENCH_X86_SIMD
   if (Avx512Available()) {
     ScanRowAvx512(row, n, i, none, col_best, col_arg, best, second, best_b);
     return;
   }
+#endif
   *best = *second = none;
   *best_b = -1;
   ScanRow(row, 0, n, i, col_best, col_arg, best, second, best_b);
+}
+
+// The fused Hamming scan with the fastest version this CPU runs (the same results): the
+// row_descriptor plugin takes it where the CPU has AVX-512 VPOPCNTD
+// (descriptor_detail::Avx512PopcntAvailable()), otherwise HammingRow then ScanIntRow.
+template <int kDwords>
+void ScanHammingRow(const unsigned char* a, const uint32_t* transposed, size_t n, int i, int none,
+                    int* col_best, int* col_arg, int* best, int* second, int* best_b) {
+#if STEREOBENCH_X86_SIMD
+  static const bool avx512 =
+      STEREOBENCH_CPU_SUPPORTS("avx512f") && STEREOBENCH_CPU_SUPPORTS("avx512vpopcntdq");
+  if (avx512) {
+    ScanHammingRowAvx512<kDwords>(a, transposed, n, i, none, col_best, col_arg, best, second,
+                                  best_b);
+    return;
+  }
+#endif
+  ScanHammingRowPortable<kDwords>(a, transposed, n, i, none, col_best, col_arg, best, second,
+                                  best_b);
 }
 
 }  // namespace row_descriptor_detail
