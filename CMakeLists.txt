@@ -17,7 +17,8 @@ option(STEREOBENCH_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
 option(STEREOBENCH_BUILD_VIEWER "Build the VTK/PCL viewer and the PCL-based plugins" ON)
 option(STEREOBENCH_SANITIZE "Build everything with AddressSanitizer and UBSan" OFF)
 # OFF: only the portable code of the plugins' SIMD kernels (what a non-x86 CPU runs), on x86 too.
-option(STEREOBENCH_SIMD "Compile the x86 SIMD kernels (AVX-512, AVX2, popcnt; picked at run time)" ON)
+option(STEREOBENCH_SIMD "Compile the x86 SIMD kernels (AVX-512, AVX2, popcnt; picked at run time)"
+  ON)
 
 include(GNUInstallDirs)
 include(cmake/StereobenchHelpers.cmake)
@@ -49,3 +50,6 @@ if(STEREOBENCH_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
 endif()
+
+# find_package(stereobench) for plugins built outside the tree.
+include(cmake/StereobenchPackage.cmake)

@@ -2,8 +2,8 @@
 # Checks that the core, the command and the SIMD kernels compile for a non-x86 CPU (aarch64, an
 # ARM robot computer): every translation unit of the core library and the command, and every
 # plugin or test source that reaches a SIMD kernel, goes through Debian's cross compiler with
-# -fsyntax-only, with the flags the build gave it (build/compile_commands.json). An x86 intrinsic, target attribute or __builtin_cpu_supports
-# outside its architecture guard fails here.
+# -fsyntax-only, with the flags the build gave it (build/compile_commands.json). An x86
+# intrinsic, target attribute or __builtin_cpu_supports outside its architecture guard fails here.
 #
 # Nothing is linked (there are no aarch64 OpenCV libraries to link), so this checks the code, not
 # the libraries. Headers: the cross compiler's own (libstdc++, glibc, the compiler's intrinsics:
@@ -30,7 +30,8 @@ trap 'rm -rf "$work"' EXIT
 # The translation units checked besides the core's and the command's: every source that uses x86
 # intrinsics, CPU checks or target attributes, or includes (directly or through other headers of
 # the project) a header that does; today the plugins and tests with SIMD kernels.
-markers='immintrin\.h|x86intrin\.h|__builtin_cpu_supports|__attribute__\(\(target|STEREOBENCH_X86_SIMD'
+markers='immintrin\.h|x86intrin\.h|__builtin_cpu_supports|__attribute__\(\(target'
+markers+='|STEREOBENCH_X86_SIMD'
 grep -rlE "$markers" plugins datasets reports tests --include='*.h' --include='*.cc' \
   > "$work/simd.txt" || true
 while :; do

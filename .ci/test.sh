@@ -22,3 +22,6 @@ else
   echo "test.sh: the Slurm cluster did not start; the Slurm tests will say why" >&2
 fi
 ctest --test-dir build --output-on-failure -j "$(nproc 2>/dev/null || echo 2)"
+# Out-of-tree plugins against the installed package; the core and SIMD kernels for aarch64.
+bash .ci/install-check.sh build
+bash .ci/cross-check.sh build

@@ -22,44 +22,19 @@ function(stereobench_target_defaults target)
   endif()
 endfunction()
 
-# stereobench_add_plugin(NAME SOURCES a.cc ... [LIBS extra libs] [OUTPUT_DIR dir] [NO_INSTALL])
-# A plugin is a MODULE library with hidden visibility that must resolve every symbol at link
-# time (-Wl,--no-undefined) and links the core API only (plus what it names in LIBS).
-function(stereobench_add_plugin name)
-  cmake_parse_arguments(ARG "NO_INSTALL;ALLOW_UNDEFINED" "OUTPUT_DIR" "SOURCES;LIBS;DEFINES" ${ARGN})
-  add_library(${name} MODULE ${ARG_SOURCES})
-  stereobench_target_defaults(${name})
-  target_link_libraries(${name} PRIVATE stereobench::core ${ARG_LIBS})
-  # Header-only helpers shared by plugins (plugins/common/), compiled into each one.
-  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR})
-  if(ARG_DEFINES)
-    target_compile_definitions(${name} PRIVATE ${ARG_DEFINES})
-  endif()
-  if(NOT ARG_OUTPUT_DIR)
-    set(ARG_OUTPUT_DIR ${STEREOBENCH_PLUGIN_BUILD_DIR})
-  endif()
-  set_target_properties(${name} PROPERTIES
-    PREFIX "lib"
-    CXX_VISIBILITY_PRESET hidden
-    VISIBILITY_INLINES_HIDDEN ON
-    LIBRARY_OUTPUT_DIRECTORY ${ARG_OUTPUT_DIR}
-    INSTALL_RPATH "$ORIGIN/../..")
-  # Under clang's sanitizers the ASan/UBSan runtime is linked into executables only, so a
-  # plugin leaves those symbols to the host (gcc links libasan.so into the plugin instead).
-  set(sanitized_clang OFF)
-  if((STEREOBENCH_SANITIZE OR STEREOBENCH_FUZZ) AND CMAKE_CXX_COMPILER_ID MATCHES "Clang")
-    set(sanitized_clang ON)
-  endif()
-  if(NOT ARG_ALLOW_UNDEFINED AND NOT sanitized_clang)
-    target_link_options(${name} PRIVATE -Wl,--no-undefined)
-  endif()
-  if(NOT ARG_NO_INSTALL)
-    install(TARGETS ${name} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}/stereobench/plugins)
-  endif()
-  if(NOT ARG_NO_INSTALL)
-    set_property(GLOBAL APPEND PROPERTY STEREOBENCH_PLUGINS ${name})
-  endif()
+# Plugins: stereobench_add_plugin() of cmake/StereobenchPlugin.cmake, the function installed for
+# plugins built outside the tree; here with the tree's warnings and sanitizers, and the
+# header-only helpers shared by plugins (plugins/common/), compiled into each one.
+function(stereobench_tree_plugin_defaults target)
+  stereobench_target_defaults(${target})
+  target_include_directories(${target} PRIVATE ${PROJECT_SOURCE_DIR})
 endfunction()
+# Under clang's sanitizers the ASan/UBSan runtime is linked into executables only, so a plugin
+# leaves those symbols to the host (gcc links libasan.so into the plugin instead).
+if((STEREOBENCH_SANITIZE OR STEREOBENCH_FUZZ) AND CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+  set(STEREOBENCH_PLUGIN_ALLOW_UNDEFINED ON)
+endif()
+include(${CMAKE_CURRENT_LIST_DIR}/StereobenchPlugin.cmake)
 
 # stereobench_add_test(NAME SOURCES a.cc ... [LIBS libs] [TEST_PROPERTIES prop value ...])
 # One GoogleTest executable, its cases registered with ctest one by one.

@@ -35,7 +35,9 @@ target_link_libraries(stereobench PRIVATE stereobench_core stereobench_datasets 
   yaml-cpp nlohmann_json::nlohmann_json opencv_imgcodecs Threads::Threads)
 target_compile_definitions(stereobench PRIVATE STEREOBENCH_VERSION="${PROJECT_VERSION}")
 
-install(TARGETS stereobench_core stereobench
-  RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR}
+# The core library is exported as stereobench::core (cmake/StereobenchPackage.cmake).
+set_target_properties(stereobench_core PROPERTIES EXPORT_NAME core)
+install(TARGETS stereobench_core EXPORT stereobench-targets
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(TARGETS stereobench RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(DIRECTORY include/stereobench DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

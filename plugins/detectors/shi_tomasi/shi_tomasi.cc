@@ -78,9 +78,11 @@ cv::Mat Convolve1D(const cv::Mat& a, const cv::Mat& b) {
 }
 
 // The per-row loops of ShiTomasi::ComputeMinEigen, compiled twice (target_clones: AVX2 and the
-// x86-64 baseline, picked at load time by the CPU; no -march): elementwise float arithmetic only,
+// x86-64 baseline, picked at load time by the CPU; no -march; the baseline alone without
+// STEREOBENCH_SIMD, plugins/common/simd.h): elementwise float arithmetic only,
 // no fused multiply-add (AVX2 does not enable FMA), so both versions give the same bits.
-#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && \
+    !defined(STEREOBENCH_NO_SIMD)
 #define SB_SHI_TOMASI_CLONES __attribute__((target_clones("avx2", "default")))
 #else
 #define SB_SHI_TOMASI_CLONES
