@@ -18,6 +18,8 @@ target_compile_definitions(stereobench_core PRIVATE
 set_target_properties(stereobench_core PROPERTIES OUTPUT_NAME stereobench_core
   VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR})
 
-install(TARGETS stereobench_core
+# The core library is exported as stereobench::core (cmake/StereobenchPackage.cmake).
+set_target_properties(stereobench_core PROPERTIES EXPORT_NAME core)
+install(TARGETS stereobench_core EXPORT stereobench-targets
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(DIRECTORY include/stereobench DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
