@@ -6,6 +6,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include <cmath>
+#include <cstdio>
 #include <string>
 
 namespace stereobench {
@@ -24,7 +25,9 @@ bool AllZero(const std::vector<double>& d) {
 }
 
 // The camera's images come out as they go in: no distortion, no rotation, the same intrinsics.
+// An equidistant camera never is (with D zero it still maps the angle, not its tangent).
 bool IsIdentity(const CameraRectification& c) {
+  if (c.model == DistortionModel::kEquidistant) return false;
   if (!AllZero(c.D) || c.R != cv::Matx33d::eye()) return false;
   for (int r = 0; r < 3; ++r) {
     for (int col = 0; col < 3; ++col) {
@@ -35,6 +38,25 @@ bool IsIdentity(const CameraRectification& c) {
 }
 
 bool Close(double a, double b) { return std::abs(a - b) <= 1e-6 * std::max(std::abs(a), 1.0); }
+
+std::string Num(double v) {
+  char text[32];
+  std::snprintf(text, sizeof(text), "%.9g", v);
+  return text;
+}
+
+// The coefficient counts OpenCV takes for the model; "" when `c` has one of them.
+std::string BadDistortion(const CameraRectification& c) {
+  const size_t n = c.D.size();
+  if (c.model == DistortionModel::kEquidistant) {
+    if (n == 4) return "";
+    return "equidistant distortion with " + std::to_string(n) + " coefficients, expected 4";
+  }
+  if (n == 0 || n == 4 || n == 5 || n == 8 || n == 12 || n == 14) return "";
+  return std::to_string(n) +
+         " distortion coefficients, expected 0, 4, 5, 8, 12 or 14 (radial-tangential: plumb_bob, "
+         "rational_polynomial)";
+}
 
 }  // namespace
 
@@ -56,6 +78,7 @@ StereoRectifier StereoRectifier::FromRaw(const RawStereo& raw, const std::string
     throw Error(ErrorCode::kInput, where + ": these calibrations cannot be rectified: " + e.what());
   }
   StereoRectifier out;
+  out.raw_ = raw;
   const RawCamera* raws[2] = {&raw.left, &raw.right};
   const cv::Mat* rs[2] = {&r1, &r2};
   const cv::Mat* ps[2] = {&p1, &p2};
@@ -70,13 +93,13 @@ StereoRectifier StereoRectifier::FromRaw(const RawStereo& raw, const std::string
       for (int col = 0; col < 4; ++col) c.P(r, col) = ps[i]->at<double>(r, col);
     }
   }
-  out.Build(where);
+  out.Build(where, RemapMode::kAuto);
   return out;
 }
 
 StereoRectifier StereoRectifier::FromCameraInfo(const CameraRectification& left,
                                                 const CameraRectification& right,
-                                                const std::string& where) {
+                                                const std::string& where, RemapMode mode) {
   if (left.width != right.width || left.height != right.height) {
     throw Error(ErrorCode::kInput, where + ": the right camera is " +
                                        Size(right.width, right.height) + ", the left one " +
@@ -92,19 +115,39 @@ StereoRectifier StereoRectifier::FromCameraInfo(const CameraRectification& left,
                 where +
                     ": the two projection matrices P do not describe one rectified pair: "
                     "expected the same fx, fy, cx, cy (no skew), Tx = Ty = 0 on the left one, "
-                    "got left fx " +
-                    std::to_string(a(0, 0)) + " cx " + std::to_string(a(0, 2)) + " Tx " +
-                    std::to_string(a(0, 3)) + ", right fx " + std::to_string(b(0, 0)) + " cx " +
-                    std::to_string(b(0, 2)));
+                    "got left fx fy cx cy = " +
+                    Num(a(0, 0)) + " " + Num(a(1, 1)) + " " + Num(a(0, 2)) + " " + Num(a(1, 2)) +
+                    " (skew " + Num(a(0, 1)) + ", Tx " + Num(a(0, 3)) + ", Ty " + Num(a(1, 3)) +
+                    "), right " + Num(b(0, 0)) + " " + Num(b(1, 1)) + " " + Num(b(0, 2)) + " " +
+                    Num(b(1, 2)) + " (skew " + Num(b(0, 1)) + ")");
+  }
+  const double baseline = -b(0, 3) / b(0, 0);
+  if (!(baseline > 0) || !std::isfinite(baseline)) {
+    throw Error(ErrorCode::kInput, where + ": baseline from the right P (-P[3]/P[0]) is " +
+                                       Num(baseline) +
+                                       " m, expected > 0 (are left and right swapped?)");
   }
   StereoRectifier out;
   out.cameras_[0] = left;
   out.cameras_[1] = right;
-  out.Build(where);
+  // The raw model the rotations and the baseline imply: x_rect = R x_raw per camera and
+  // x_right_rect = x_left_rect - (B, 0, 0), so x_right = Rr^T (Rl x_left - (B, 0, 0)).
+  RawStereo& raw = out.raw_;
+  const CameraRectification* cams[2] = {&left, &right};
+  RawCamera* raws[2] = {&raw.left, &raw.right};
+  for (int i = 0; i < 2; ++i) {
+    raws[i]->K = cams[i]->K;
+    raws[i]->D = cams[i]->D;
+    raws[i]->width = cams[i]->width;
+    raws[i]->height = cams[i]->height;
+  }
+  raw.R = right.R.t() * left.R;
+  raw.T = -(right.R.t() * cv::Vec3d(baseline, 0, 0));
+  out.Build(where, mode);
   return out;
 }
 
-void StereoRectifier::Build(const std::string& where) {
+void StereoRectifier::Build(const std::string& where, RemapMode mode) {
   const cv::Matx34d& p1 = cameras_[0].P;
   const cv::Matx34d& p2 = cameras_[1].P;
   PinholeStereo& rect = rectified_;
@@ -127,11 +170,26 @@ void StereoRectifier::Build(const std::string& where) {
   const cv::Size size(rect.width, rect.height);
   for (int i = 0; i < 2; ++i) {
     const CameraRectification& c = cameras_[i];
-    remap_[i] = !IsIdentity(c);
+    remap_[i] = mode == RemapMode::kAlways || (mode == RemapMode::kAuto && !IsIdentity(c));
     if (!remap_[i]) continue;
+    // Checked here, not where the images are taken as they are (RemapMode::kNever): there D is
+    // not used.
+    const std::string bad = BadDistortion(c);
+    if (!bad.empty()) {
+      throw Error(ErrorCode::kInput,
+                  where + ": the " + (i == 0 ? "left" : "right") + " camera has " + bad);
+    }
     try {
-      cv::initUndistortRectifyMap(cv::Mat(c.K), c.D, cv::Mat(c.R), cv::Mat(c.P), size, CV_16SC2,
-                                  map1_[i], map2_[i]);
+      if (c.model == DistortionModel::kEquidistant) {
+        // cv::fisheye takes the new camera matrix as 3x3 (P's left block; Tx only shifts the
+        // rectified model, not the remap).
+        const cv::Matx33d new_k = c.P.get_minor<3, 3>(0, 0);
+        cv::fisheye::initUndistortRectifyMap(cv::Mat(c.K), c.D, cv::Mat(c.R), cv::Mat(new_k), size,
+                                             CV_16SC2, map1_[i], map2_[i]);
+      } else {
+        cv::initUndistortRectifyMap(cv::Mat(c.K), c.D, cv::Mat(c.R), cv::Mat(c.P), size, CV_16SC2,
+                                    map1_[i], map2_[i]);
+      }
     } catch (const cv::Exception& e) {
       throw Error(ErrorCode::kInput, where + ": cannot build the rectification maps: " + e.what());
     }

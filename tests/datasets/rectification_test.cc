@@ -1,6 +1,7 @@
 // StereoRectifier: the numbers of cv::stereoRectify as the euroc and live sources used them, the
 // CameraInfo path (R, P given) agreeing with it, the pass-through of rectified cameras, and the
-// errors of pairs that are not a horizontal stereo rig.
+// errors of pairs that are not a horizontal stereo rig; the equidistant (fisheye) cameras and the
+// remap modes of the CameraInfo path.
 #include "stereobench/datasets/rectification.h"
 
 #include "stereobench/error.h"
@@ -9,6 +10,7 @@
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include <functional>
 #include <string>
 
 namespace stereobench {
@@ -170,6 +172,128 @@ TEST(StereoRectifier, RefusesPairsThatAreNotAHorizontalRig) {
               StereoRectifier::FromCameraInfo(ok.camera(0), right, "info");
             }).find("info: the two projection matrices P do not describe one rectified pair"),
             std::string::npos);
+}
+
+TEST(StereoRectifier, CameraInfoGivesBackTheRawModel) {
+  const RawStereo raw = Distorted();
+  const StereoRectifier from_raw = StereoRectifier::FromRaw(raw, "calib.yaml");
+  const StereoRectifier from_info =
+      StereoRectifier::FromCameraInfo(from_raw.camera(0), from_raw.camera(1), "camera_info");
+  // R = R2^T R1 and T = -R2^T (B, 0, 0) undo what cv::stereoRectify did.
+  for (int r = 0; r < 3; ++r) {
+    for (int c = 0; c < 3; ++c) EXPECT_NEAR(from_info.raw().R(r, c), raw.R(r, c), 1e-12);
+    EXPECT_NEAR(from_info.raw().T[r], raw.T[r], 1e-12);
+  }
+  EXPECT_EQ(from_info.raw().left.D, raw.left.D);
+  EXPECT_EQ(from_info.raw().right.K, raw.right.K);
+  const cv::Matx33d i = from_info.raw_from_rect_left() * from_info.rect_from_raw_left();
+  EXPECT_LT(cv::norm(i - cv::Matx33d::eye(), cv::NORM_INF), 1e-12);
+  // FromRaw keeps its input as it is.
+  EXPECT_EQ(from_raw.raw().R, raw.R);
+  EXPECT_EQ(from_raw.raw().T, raw.T);
+}
+
+// A fisheye pair: rectified with cv::fisheye's maps, even with D zero (the equidistant projection
+// is not the pinhole one).
+TEST(StereoRectifier, EquidistantCamerasUseTheFisheyeMaps) {
+  CameraRectification left, right;
+  left.K = cv::Matx33d(30, 0, 32, 0, 30, 24, 0, 0, 1);
+  left.model = DistortionModel::kEquidistant;
+  left.D = {0.05, -0.01, 0.002, 0};
+  left.P = cv::Matx34d(25, 0, 32, 0, 0, 25, 24, 0, 0, 0, 1, 0);
+  left.width = 64;
+  left.height = 48;
+  right = left;
+  right.D = {0, 0, 0, 0};
+  right.P(0, 3) = -25 * 0.2;
+  const StereoRectifier rect = StereoRectifier::FromCameraInfo(left, right, "fisheye");
+  EXPECT_TRUE(rect.remaps());
+  EXPECT_DOUBLE_EQ(rect.rectified().baseline_m, 0.2);
+  for (int camera = 0; camera < 2; ++camera) {
+    const CameraRectification& c = camera == 0 ? left : right;
+    cv::Mat map1, map2, expected, got, pinhole1, pinhole2, pinhole;
+    cv::fisheye::initUndistortRectifyMap(cv::Mat(c.K), c.D, cv::Mat(c.R),
+                                         cv::Mat(cv::Matx33d(25, 0, 32, 0, 25, 24, 0, 0, 1)),
+                                         cv::Size(64, 48), CV_16SC2, map1, map2);
+    const cv::Mat image = Pattern(64, 48, camera + 3);
+    cv::remap(image, expected, map1, map2, cv::INTER_LINEAR);
+    std::string reason;
+    ASSERT_TRUE(rect.Rectify(camera, image, &got, &reason)) << reason;
+    EXPECT_EQ(cv::norm(expected, got, cv::NORM_INF), 0.0) << camera;
+    // Not what the radial-tangential model makes of the same numbers.
+    cv::initUndistortRectifyMap(cv::Mat(c.K), c.D, cv::Mat(c.R), cv::Mat(c.P), cv::Size(64, 48),
+                                CV_16SC2, pinhole1, pinhole2);
+    cv::remap(image, pinhole, pinhole1, pinhole2, cv::INTER_LINEAR);
+    EXPECT_GT(cv::norm(pinhole, got, cv::NORM_L1), 64.0 * 48) << camera;
+  }
+
+  CameraRectification five = left;
+  five.D = {0.05, -0.01, 0.002, 0, 0};
+  EXPECT_EQ(Message([&] { StereoRectifier::FromCameraInfo(five, right, "info"); }),
+            "info: the left camera has equidistant distortion with 5 coefficients, expected 4");
+  // Images taken as they are: D is not used, so not checked.
+  const StereoRectifier as_is =
+      StereoRectifier::FromCameraInfo(five, right, "info", RemapMode::kNever);
+  EXPECT_FALSE(as_is.remaps());
+}
+
+TEST(StereoRectifier, RemapModes) {
+  CameraRectification left;
+  left.K = cv::Matx33d(50, 0, 32, 0, 50, 24, 0, 0, 1);
+  left.P = cv::Matx34d(50, 0, 32, 0, 0, 50, 24, 0, 0, 0, 1, 0);
+  left.width = 64;
+  left.height = 48;
+  CameraRectification right = left;
+  right.P(0, 3) = -5;
+  right.D = {-0.3, 0.1, 0, 0, 0};
+  const cv::Mat image = Pattern(64, 48, 4);
+  cv::Mat out;
+  std::string reason;
+
+  // auto: only the distorted camera is remapped.
+  const StereoRectifier automatic = StereoRectifier::FromCameraInfo(left, right, "info");
+  EXPECT_TRUE(automatic.remaps());
+  ASSERT_TRUE(automatic.Rectify(0, image, &out, &reason));
+  EXPECT_EQ(out.data, image.data);
+  ASSERT_TRUE(automatic.Rectify(1, image, &out, &reason));
+  EXPECT_NE(out.data, image.data);
+  // A barrel-distorted image's centre stays, its border moves.
+  EXPECT_EQ(out.at<uint8_t>(24, 32), image.at<uint8_t>(24, 32));
+  EXPECT_GT(cv::norm(out, image, cv::NORM_L1), 64.0 * 48);
+
+  // always: the undistorted camera too (its maps are the identity).
+  const StereoRectifier always =
+      StereoRectifier::FromCameraInfo(left, right, "info", RemapMode::kAlways);
+  ASSERT_TRUE(always.Rectify(0, image, &out, &reason));
+  EXPECT_NE(out.data, image.data);
+  EXPECT_EQ(cv::norm(out, image, cv::NORM_INF), 0.0);
+
+  // never: neither, whatever D says.
+  const StereoRectifier never =
+      StereoRectifier::FromCameraInfo(left, right, "info", RemapMode::kNever);
+  EXPECT_FALSE(never.remaps());
+  ASSERT_TRUE(never.Rectify(1, image, &out, &reason));
+  EXPECT_EQ(out.data, image.data);
+  EXPECT_DOUBLE_EQ(never.rectified().baseline_m, 0.1);
+
+  CameraRectification three = right;
+  three.D = {-0.3, 0.1, 0};
+  EXPECT_EQ(Message([&] { StereoRectifier::FromCameraInfo(left, three, "info"); }),
+            "info: the right camera has 3 distortion coefficients, expected 0, 4, 5, 8, 12 or 14 "
+            "(radial-tangential: plumb_bob, rational_polynomial)");
+}
+
+TEST(StereoRectifier, SwappedCameraInfoRefused) {
+  CameraRectification left;
+  left.K = cv::Matx33d(50, 0, 32, 0, 50, 24, 0, 0, 1);
+  left.P = cv::Matx34d(50, 0, 32, 0, 0, 50, 24, 0, 0, 0, 1, 0);
+  left.width = 64;
+  left.height = 48;
+  CameraRectification right = left;
+  right.P(0, 3) = 5;  // the right camera on the left
+  EXPECT_EQ(Message([&] { StereoRectifier::FromCameraInfo(left, right, "info"); }),
+            "info: baseline from the right P (-P[3]/P[0]) is -0.1 m, expected > 0 (are left and "
+            "right swapped?)");
 }
 
 }  // namespace
