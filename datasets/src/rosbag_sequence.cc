@@ -276,7 +276,7 @@ RosbagSequence::RosbagSequence(const std::string& path, const RosbagOptions& opt
   if (p.filename().empty()) p = p.parent_path();
   info_.name = p.extension() == ".bag" || p.extension() == ".db3" ? p.stem().string()
                                                                   : p.filename().string();
-  info_.calibration = stereo_.calibration;
+  info_.calibration = calibration_;
   info_.has_groundtruth = !groundtruth_.empty();
   info_.num_frames = static_cast<int64_t>(pairs_.size());
   auto& m = info_.metadata;
@@ -292,7 +292,7 @@ RosbagSequence::RosbagSequence(const std::string& path, const RosbagOptions& opt
   m["unpaired_left"] = std::to_string(unpaired_left_);
   m["unpaired_right"] = std::to_string(unpaired_right_);
   m["pair_tolerance_ns"] = std::to_string(options_.pair_tolerance_ns);
-  m["rectified_by_source"] = stereo_.remap ? "true" : "false";
+  m["rectified_by_source"] = rectifier_->remaps() ? "true" : "false";
 }
 
 std::string RosbagSequence::Where(size_t message) const {
@@ -311,9 +311,11 @@ void RosbagSequence::Problem(const std::string& message) {
 void RosbagSequence::ReadCalibration() {
   const RosCameraInfo left = FirstCameraInfo(*bag_, topics_.left_info);
   const RosCameraInfo right = FirstCameraInfo(*bag_, topics_.right_info);
-  stereo_ =
+  rectifier_ =
       StereoFromCameraInfo(left, right, options_.rectify,
                            bag_->path() + ": " + topics_.left_info + " and " + topics_.right_info);
+  calibration_.rectified = rectifier_->rectified();
+  if (rectifier_->remaps()) calibration_.raw = rectifier_->raw();
 
   // Mounting from /tf_static: base_frame -> ... -> the left camera's frame.
   std::map<std::string, RosTransform> parent_of;
@@ -346,13 +348,13 @@ void RosbagSequence::ReadCalibration() {
     if (!frame.empty() && frame[0] == '/') frame = frame.substr(1);
   }
   if (found) {
-    stereo_.calibration.robot_from_cam =
-        stereo_.remap ? base_from_raw_cam * FromMatx(stereo_.raw_from_rectified)
-                      : base_from_raw_cam;
+    calibration_.robot_from_cam =
+        rectifier_->remaps() ? base_from_raw_cam * FromMatx(rectifier_->raw_from_rect_left())
+                             : base_from_raw_cam;
     topics_.notes.push_back("robot_from_cam from /tf_static (" + options_.base_frame + " -> " +
                             left.header.frame_id + ")");
   } else {
-    stereo_.calibration.robot_from_cam =
+    calibration_.robot_from_cam =
         StereoCalibration::ForwardLookingRobotFromCam(options_.camera_height_m);
     topics_.notes.push_back("robot_from_cam: forward-looking at camera_height_m = " +
                             Num(options_.camera_height_m) + " (no /tf_static path from " +
@@ -673,7 +675,7 @@ cv::Mat RosbagSequence::LoadImage(size_t message, bool left) const {
   } catch (const Error& e) {
     throw Error(ErrorCode::kInput, Where(message) + ": " + e.what());
   }
-  const PinholeStereo& rect = stereo_.calibration.rectified;
+  const PinholeStereo& rect = calibration_.rectified;
   if (gray.cols != rect.width || gray.rows != rect.height) {
     throw Error(ErrorCode::kInput, Where(message) + ": image of " + std::to_string(gray.cols) +
                                        "x" + std::to_string(gray.rows) + ", its camera_info (" +
@@ -681,7 +683,12 @@ cv::Mat RosbagSequence::LoadImage(size_t message, bool left) const {
                                        std::to_string(rect.width) + "x" +
                                        std::to_string(rect.height));
   }
-  return RectifyImage(stereo_, left, gray);
+  cv::Mat out;
+  std::string reason;
+  if (!rectifier_->Rectify(left ? 0 : 1, gray, &out, &reason)) {
+    throw Error(ErrorCode::kInput, Where(message) + ": image of " + reason);
+  }
+  return out;
 }
 
 bool RosbagSequence::Next(SourceFrame* out) {

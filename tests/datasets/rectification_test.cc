@@ -1,9 +1,10 @@
 // StereoRectifier: the numbers of cv::stereoRectify as the euroc and live sources used them, the
 // CameraInfo path (R, P given) agreeing with it, the pass-through of rectified cameras, and the
 // errors of pairs that are not a horizontal stereo rig; the equidistant (fisheye) cameras and the
-// remap modes of the CameraInfo path.
+// remap modes of the CameraInfo path, and the rosbag source's sensor_msgs/CameraInfo conversion.
 #include "stereobench/datasets/rectification.h"
 
+#include "stereobench/datasets/rosbag_rectify.h"
 #include "stereobench/error.h"
 
 #include <gtest/gtest.h>
@@ -294,6 +295,82 @@ TEST(StereoRectifier, SwappedCameraInfoRefused) {
   EXPECT_EQ(Message([&] { StereoRectifier::FromCameraInfo(left, right, "info"); }),
             "info: baseline from the right P (-P[3]/P[0]) is -0.1 m, expected > 0 (are left and "
             "right swapped?)");
+}
+
+// --------------------------------------------------------------------------------------------
+// sensor_msgs/CameraInfo (the rosbag source) into the rectifier.
+
+RosCameraInfo Info(double tx, std::vector<double> d = {}) {
+  RosCameraInfo c;
+  c.width = 64;
+  c.height = 48;
+  c.K = {50, 0, 32, 0, 50, 24, 0, 0, 1};
+  c.R = {1, 0, 0, 0, 1, 0, 0, 0, 1};
+  c.P = {50, 0, 32, tx, 0, 50, 24, 0, 0, 0, 1, 0};
+  c.D = d;
+  return c;
+}
+
+TEST(RosbagRectify, RectifiedPairUsesP) {
+  const StereoRectifier s = StereoFromCameraInfo(Info(0), Info(-5), RemapMode::kAuto, "test");
+  EXPECT_FALSE(s.remaps());
+  EXPECT_DOUBLE_EQ(s.rectified().baseline_m, 0.1);
+  EXPECT_EQ(s.rectified().width, 64);
+}
+
+TEST(RosbagRectify, DistortionIsRemovedWithKDRP) {
+  const StereoRectifier s = StereoFromCameraInfo(
+      Info(0, {-0.3, 0.1, 0, 0, 0}), Info(-5, {-0.3, 0.1, 0, 0, 0}), RemapMode::kAuto, "t");
+  ASSERT_TRUE(s.remaps());
+  EXPECT_NEAR(s.raw().T[0], -0.1, 1e-12);
+  // A barrel-distorted image's centre stays, its corner pulls in: the remap is not the identity.
+  cv::Mat img(48, 64, CV_8UC1);
+  for (int y = 0; y < 48; ++y) {
+    for (int x = 0; x < 64; ++x) img.at<uint8_t>(y, x) = static_cast<uint8_t>(x * 4);
+  }
+  cv::Mat out;
+  std::string reason;
+  ASSERT_TRUE(s.Rectify(0, img, &out, &reason));
+  EXPECT_EQ(out.at<uint8_t>(24, 32), img.at<uint8_t>(24, 32));
+  EXPECT_NE(out.at<uint8_t>(24, 2), img.at<uint8_t>(24, 2));
+}
+
+TEST(RosbagRectify, EquidistantModelAndUnsetR) {
+  RosCameraInfo fisheye = Info(0, {0.05, -0.01, 0.002, 0});
+  fisheye.distortion_model = "equidistant";
+  fisheye.R = {};  // unset: no rotation
+  const CameraRectification c = CameraRectificationFromInfo(fisheye, "left", "t");
+  EXPECT_EQ(c.model, DistortionModel::kEquidistant);
+  EXPECT_EQ(c.R, cv::Matx33d::eye());
+  EXPECT_EQ(CameraRectificationFromInfo(Info(0), "left", "t").model,
+            DistortionModel::kRadialTangential);
+  RosCameraInfo right = fisheye;
+  right.P[3] = -5;
+  const StereoRectifier s = StereoFromCameraInfo(fisheye, right, RemapMode::kAuto, "t");
+  EXPECT_TRUE(s.remaps());
+  EXPECT_EQ(s.camera(1).model, DistortionModel::kEquidistant);
+}
+
+TEST(RosbagRectify, InconsistentPairsRefused) {
+  EXPECT_NE(Message([] {
+              StereoFromCameraInfo(Info(-5), Info(0), RemapMode::kAuto, "t");
+            }).find("t: the two projection matrices P do not describe one rectified pair"),
+            std::string::npos);
+  RosCameraInfo other = Info(-5);
+  other.P[0] = 60;
+  EXPECT_NE(Message([&] {
+              StereoFromCameraInfo(Info(0), other, RemapMode::kAuto, "t");
+            }).find("got left fx fy cx cy = 50 50 32 24"),
+            std::string::npos);
+  RosCameraInfo none = Info(0);
+  none.P = {};
+  EXPECT_NE(Message([&] {
+              StereoFromCameraInfo(none, Info(-5), RemapMode::kAuto, "t");
+            }).find("t: the left camera_info has no projection matrix P"),
+            std::string::npos);
+  EXPECT_THROW(ParseRectifyMode("maybe"), Error);
+  EXPECT_EQ(ParseRectifyMode("YES"), RemapMode::kAlways);
+  EXPECT_EQ(ParseRectifyMode("no"), RemapMode::kNever);
 }
 
 }  // namespace

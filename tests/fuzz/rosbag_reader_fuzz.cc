@@ -42,7 +42,7 @@ void DecodeAll(const std::vector<uint8_t>& bytes, const std::string& type,
   Try([&] {
     const sd::RosCameraInfo info = sd::DecodeCameraInfo(bytes, encoding);
     // The checks of a pair, without building remap tables of the fuzzed size.
-    sd::StereoFromCameraInfo(info, info, sd::RectifyMode::kNo, "fuzz");
+    sd::StereoFromCameraInfo(info, info, sd::RemapMode::kNever, "fuzz");
   });
   Try([&] { sd::DecodeJointState(bytes, encoding); });
   Try([&] { sd::DecodeOdometry(bytes, encoding); });

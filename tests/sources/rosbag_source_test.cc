@@ -364,9 +364,9 @@ TEST_F(RosbagTest, DistortedCamerasAreRectified) {
   EXPECT_NEAR(remapped.frame.left.at<uint8_t>(c), plain.frame.left.at<uint8_t>(c), 1);
   EXPECT_GT(cv::norm(remapped.frame.left, plain.frame.left, cv::NORM_L1),
             5.0 * plain.frame.left.total());
-  // ds::RosbagOptions::rectify = kNo takes the images as they are.
+  // ds::RosbagOptions::rectify = kNever takes the images as they are.
   ds::RosbagOptions no;
-  no.rectify = ds::RectifyMode::kNo;
+  no.rectify = ds::RemapMode::kNever;
   ds::RosbagSequence as_is(MakeBag("distorted", "ros1-native", "--distortion -0.2"), no);
   SourceFrame untouched;
   ASSERT_TRUE(as_is.Next(&untouched));
@@ -464,60 +464,6 @@ TEST(RosbagFormats, McapAndNonBagsRefusedWithTheirName) {
   }
   fs::remove(mcap);
   fs::remove(text);
-}
-
-// --------------------------------------------------------------------------------------------
-// Rectification from CameraInfo.
-
-ds::RosCameraInfo Info(double tx, std::vector<double> d = {}) {
-  ds::RosCameraInfo c;
-  c.width = 64;
-  c.height = 48;
-  c.K = {50, 0, 32, 0, 50, 24, 0, 0, 1};
-  c.R = {1, 0, 0, 0, 1, 0, 0, 0, 1};
-  c.P = {50, 0, 32, tx, 0, 50, 24, 0, 0, 0, 1, 0};
-  c.D = d;
-  return c;
-}
-
-TEST(RosbagRectify, RectifiedPairUsesP) {
-  const ds::CameraInfoStereo s =
-      ds::StereoFromCameraInfo(Info(0), Info(-5), ds::RectifyMode::kAuto, "test");
-  EXPECT_FALSE(s.remap);
-  EXPECT_DOUBLE_EQ(s.calibration.rectified.baseline_m, 0.1);
-  EXPECT_EQ(s.calibration.rectified.width, 64);
-  EXPECT_FALSE(s.calibration.raw.has_value());
-}
-
-TEST(RosbagRectify, DistortionIsRemovedWithKDRP) {
-  const ds::CameraInfoStereo s = ds::StereoFromCameraInfo(
-      Info(0, {-0.3, 0.1, 0, 0, 0}), Info(-5, {-0.3, 0.1, 0, 0, 0}), ds::RectifyMode::kAuto, "t");
-  ASSERT_TRUE(s.remap);
-  ASSERT_TRUE(s.calibration.raw.has_value());
-  EXPECT_NEAR(s.calibration.raw->T[0], -0.1, 1e-12);
-  // A barrel-distorted image's centre stays, its corner pulls in: the remap is not the identity.
-  cv::Mat img(48, 64, CV_8UC1);
-  for (int y = 0; y < 48; ++y) {
-    for (int x = 0; x < 64; ++x) img.at<uint8_t>(y, x) = static_cast<uint8_t>(x * 4);
-  }
-  const cv::Mat out = ds::RectifyImage(s, true, img);
-  EXPECT_EQ(out.at<uint8_t>(24, 32), img.at<uint8_t>(24, 32));
-  EXPECT_NE(out.at<uint8_t>(24, 2), img.at<uint8_t>(24, 2));
-}
-
-TEST(RosbagRectify, InconsistentPairsRefused) {
-  EXPECT_THROW(ds::StereoFromCameraInfo(Info(-5), Info(0), ds::RectifyMode::kAuto, "t"), Error);
-  ds::RosCameraInfo other = Info(-5);
-  other.P[0] = 60;
-  EXPECT_THROW(ds::StereoFromCameraInfo(Info(0), other, ds::RectifyMode::kAuto, "t"), Error);
-  ds::RosCameraInfo none = Info(0);
-  none.P = {};
-  try {
-    ds::StereoFromCameraInfo(none, Info(-5), ds::RectifyMode::kAuto, "t");
-    FAIL();
-  } catch (const Error& e) {
-    EXPECT_NE(std::string(e.what()).find("no projection matrix P"), std::string::npos);
-  }
 }
 
 }  // namespace

@@ -34,7 +34,7 @@ struct RosbagOptions {
   // Left and right images whose stamps differ by more than this are not a pair (counted as
   // unpaired), ns, >= 0.
   int64_t pair_tolerance_ns = 5000000;
-  RectifyMode rectify = RectifyMode::kAuto;
+  RemapMode rectify = RemapMode::kAuto;
   // Wheel model; 0 = from robot_file (else robot.yaml beside the bag, in the native format).
   double wheel_radius_m = 0;
   double wheel_base_m = 0;
@@ -117,7 +117,8 @@ class RosbagSequence {
   RosbagOptions options_;
   std::unique_ptr<BagFile> bag_;
   RosbagTopics topics_;
-  CameraInfoStereo stereo_;
+  std::optional<StereoRectifier> rectifier_;  // set by ReadCalibration
+  StereoCalibration calibration_;
   SequenceInfo info_;
   std::vector<Pair> pairs_;
   std::vector<WheelOdometrySample> ticks_;
