@@ -55,13 +55,17 @@ if ldd "$sb" | grep -q "$build_dir"; then
 fi
 "$sb" plugins --json --plugin-path "$(dirname "$plugin")" > "$tmp/plugins.json" ||
   fail "$sb plugins --plugin-path $(dirname "$plugin")"
-grep -q "\"name\": \"example_harris\", .*\"path\": \"$plugin\"" "$tmp/plugins.json" ||
+# name<TAB>path of every plugin `plugins --json` lists (the JSON read as JSON, not by line).
+python3 -c 'import json, sys
+for p in json.load(open(sys.argv[1]))["plugins"]: print(p["name"] + "\t" + p["path"])' \
+  "$tmp/plugins.json" > "$tmp/plugins.tsv" || fail "$sb plugins --json is not valid JSON"
+grep -qxF "example_harris	$plugin" "$tmp/plugins.tsv" ||
   fail "$sb plugins does not list example_harris from $plugin"
 for name in shi_tomasi block_matching lk_pyramid rigid_3d3d dead_reckoning synthetic; do
-  grep -q "\"name\": \"$name\", .*\"path\": \"$prefix/[^\"]*/stereobench/plugins/" \
-    "$tmp/plugins.json" || fail "$sb does not load its installed plugin $name from $prefix"
+  grep -q "^$name	$prefix/[^	]*/stereobench/plugins/" "$tmp/plugins.tsv" ||
+    fail "$sb does not load its installed plugin $name from $prefix"
 done
-if grep -q "\"path\": \"$build_dir" "$tmp/plugins.json"; then
+if grep -q "	$build_dir" "$tmp/plugins.tsv"; then
   fail "$sb loads plugins from the build tree $build_dir"
 fi
 

@@ -56,6 +56,14 @@ render='^(viewer_test\.Render\.|viewer_test\.FramingRender\.|viewer_test\.Cli\.R
 #   ld.so's DTV) is suppressed by name. Leaks of ours are still found (a leak planted in the live
 #   source's Open() was reported).
 live='^live_e2e_test\.'
+# Not run here: accuracy figures over whole sequences, which the release stage (test.sh) checks.
+# Sanitizers find memory errors and UB in code paths, not in figures, and these tests repeat
+# paths that shorter tests run under ASan + UBSan in this stage: the kim-* pipelines
+# (RightDetectionThreadChangesNoResult, both threading modes), KITTI through every pipeline
+# (NoPipelineWritesGarbageWithoutEncoders, FirstSliceOnKitti06), stereo-vo and its fused variant
+# (StereoVo.KittiVisionOnlyBeatsLibviso2AndFusionBeatsBoth), the road-bend generator
+# (road_bend_test). In the release stage they take 240 s of the suite's 1430 s of test time.
+accuracy='^(e2e_test\.EndToEnd\.FeatureMapPaperRelationsOn(StraightRuns|Kitti06)|e2e_stereo_vo_test\.StereoVo\.RoadBendAtRoadSpeed)$'
 cat "$build_dir/lsan.supp" - > "$build_dir/lsan-tls.supp" <<'SUPP'
 leak:libgdal
 leak:g_malloc0
@@ -63,7 +71,7 @@ leak:_dl_resize_dtv
 leak:add_to_global_resize
 SUPP
 status=0
-ctest --test-dir "$build_dir" --output-on-failure -j "$jobs" -E "$other|$render|$live" || status=1
+ctest --test-dir "$build_dir" --output-on-failure -j "$jobs" -E "$other|$render|$live|$accuracy" || status=1
 ASAN_OPTIONS="$asan:handle_segv=0:fast_unwind_on_malloc=0" \
   ctest --test-dir "$build_dir" --output-on-failure -j "$jobs" -R "$other" || status=1
 ASAN_OPTIONS="detect_leaks=0:abort_on_error=1" \

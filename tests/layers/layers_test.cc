@@ -82,6 +82,9 @@ std::vector<Violation> Check(const fs::path& root, std::set<std::string>* unknow
   for (const auto& top : fs::directory_iterator(root)) {
     const std::string folder = top.path().filename().string();
     if (!top.is_directory() || kNoCode.count(folder) > 0) continue;
+    // A build tree inside the checkout (build-sanitize/, build-fuzz/, any CMake binary dir)
+    // holds generated files, not a layer.
+    if (fs::exists(top.path() / "CMakeCache.txt")) continue;
     for (const auto& entry : fs::recursive_directory_iterator(top.path())) {
       if (!entry.is_regular_file() || !IsSource(entry.path())) continue;
       const std::string file = fs::relative(entry.path(), root).generic_string();
