@@ -20,16 +20,31 @@ namespace {
 
 namespace fs = std::filesystem;
 
-constexpr std::array<const char*, 10> kTableNames = {"paper_axis_errors",
-                                                     "feature_counts",
-                                                     "ate",
-                                                     "rpe",
-                                                     "kitti_drift",
-                                                     "runtime",
-                                                     "thesis_locations",
-                                                     "thesis_statistics",
-                                                     "ate_unaligned",
-                                                     "thesis_features"};
+// Every table with its YAML name: looked up by name (TableByName), never by the enum's position.
+struct TableName {
+  ExperimentTable table;
+  const char* name;
+};
+constexpr std::array<TableName, 10> kTableNames = {{
+    {ExperimentTable::kPaperAxisErrors, "paper_axis_errors"},
+    {ExperimentTable::kFeatureCounts, "feature_counts"},
+    {ExperimentTable::kAte, "ate"},
+    {ExperimentTable::kRpe, "rpe"},
+    {ExperimentTable::kKittiDrift, "kitti_drift"},
+    {ExperimentTable::kRuntime, "runtime"},
+    {ExperimentTable::kThesisLocations, "thesis_locations"},
+    {ExperimentTable::kThesisStatistics, "thesis_statistics"},
+    {ExperimentTable::kAteUnaligned, "ate_unaligned"},
+    {ExperimentTable::kThesisFeatures, "thesis_features"},
+}};
+
+// The table named `name` (lower case), or none.
+std::optional<ExperimentTable> TableByName(const std::string& name) {
+  for (const TableName& t : kTableNames) {
+    if (name == t.name) return t.table;
+  }
+  return std::nullopt;
+}
 
 constexpr std::array<const char*, 11> kTopLevelKeys = {
     "name",   "description",  "sequences",     "variants", "tables", "repeats",
@@ -262,8 +277,8 @@ void ExperimentParser::ParseTables(const YAML::Node& key, const YAML::Node& valu
     std::string name = item.Scalar();
     std::transform(name.begin(), name.end(), name.begin(),
                    [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-    const auto it = std::find(names.begin(), names.end(), name);
-    if (it == names.end()) {
+    const std::optional<ExperimentTable> table = TableByName(name);
+    if (!table) {
       const std::string hint = DidYouMean(name, names);
       Report(item.Mark(), dotted,
              "unknown table '" + item.Scalar() + "'" +
@@ -277,7 +292,7 @@ void ExperimentParser::ParseTables(const YAML::Node& key, const YAML::Node& valu
                  std::to_string(first_line[name]) + ")");
       continue;
     }
-    config->tables.push_back(static_cast<ExperimentTable>(it - names.begin()));
+    config->tables.push_back(*table);
   }
 }
 
@@ -292,8 +307,8 @@ void ExperimentParser::ParsePaperValues(const YAML::Node& key, const YAML::Node&
   for (const auto& [table_key, table] : Entries(value, "paper_values")) {
     const std::string name = table_key.Scalar();
     const std::string dotted = "paper_values." + name;
-    const auto it = std::find(names.begin(), names.end(), name);
-    if (it == names.end()) {
+    const std::optional<ExperimentTable> named = TableByName(name);
+    if (!named) {
       const std::string hint = DidYouMean(name, names);
       Report(table_key.Mark(), dotted,
              "unknown table '" + name + "'" +
@@ -396,7 +411,7 @@ void ExperimentParser::ParsePaperValues(const YAML::Node& key, const YAML::Node&
         ok = false;
       }
     }
-    const ExperimentTable t = static_cast<ExperimentTable>(it - names.begin());
+    const ExperimentTable t = *named;
     if (ok) {
       config->paper_values[t] = std::move(pv);
       paper_marks_[t] = table_key.Mark();
@@ -542,16 +557,15 @@ void ExperimentParser::ParsePaperFigures(const YAML::Node& key, const YAML::Node
             std::string t = iv.IsScalar() ? iv.Scalar() : "";
             std::transform(t.begin(), t.end(), t.begin(),
                            [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-            const auto it = std::find(kTableNames.begin(), kTableNames.end(), t);
-            if (it == kTableNames.end() ||
-                PaperFigureKeys(static_cast<ExperimentTable>(it - kTableNames.begin())).empty()) {
+            const std::optional<ExperimentTable> table = TableByName(t);
+            if (!table || PaperFigureKeys(*table).empty()) {
               Report(ValueMark(ik, iv), sub,
                      "expected a table that shows paper figures (paper_axis_errors, "
                      "feature_counts), got " +
                          Found(iv));
               ok = false;
             } else {
-              f.table = static_cast<ExperimentTable>(it - kTableNames.begin());
+              f.table = *table;
             }
           } else if (field == "sequence" || field == "variant") {
             const auto label = NonEmptyString(ValueMark(ik, iv), iv, sub);
@@ -774,8 +788,10 @@ const char* ToString(ExperimentExecutor executor) {
 }
 
 const char* ToString(ExperimentTable table) {
-  const size_t i = static_cast<size_t>(table);
-  return i < kTableNames.size() ? kTableNames[i] : "unknown";
+  for (const TableName& t : kTableNames) {
+    if (t.table == table) return t.name;
+  }
+  return "unknown";
 }
 
 std::vector<std::string> PaperFigureKeys(ExperimentTable table) {
@@ -798,7 +814,9 @@ const PaperFigure* PaperFigures::Find(ExperimentTable table, const std::string& 
 }
 
 std::vector<std::string> ExperimentTableNames() {
-  return std::vector<std::string>(kTableNames.begin(), kTableNames.end());
+  std::vector<std::string> names;
+  for (const TableName& t : kTableNames) names.push_back(t.name);
+  return names;
 }
 
 std::string ResolveDatasetSpecPaths(const std::string& spec, const std::string& base_dir,
