@@ -769,6 +769,5 @@ std::string DescribeRosbag(const std::string& path, const RosbagOptions& options
   return os.str();
 }
 
-
 }  // namespace datasets
 }  // namespace stereobench

@@ -81,8 +81,7 @@ cv::Mat Convolve1D(const cv::Mat& a, const cv::Mat& b) {
 // x86-64 baseline, picked at load time by the CPU; no -march; the baseline alone without
 // STEREOBENCH_SIMD, plugins/common/simd.h): elementwise float arithmetic only,
 // no fused multiply-add (AVX2 does not enable FMA), so both versions give the same bits.
-#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && \
-    !defined(STEREOBENCH_NO_SIMD)
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && !defined(STEREOBENCH_NO_SIMD)
 #define SB_SHI_TOMASI_CLONES __attribute__((target_clones("avx2", "default")))
 #else
 #define SB_SHI_TOMASI_CLONES
