@@ -39,7 +39,7 @@ const Command kCommands[] = {
     {"eval", "eval --gt FILE --est FILE              trajectory metrics", &stereobench::CmdEval},
     {"compare", "compare EXPERIMENT --out DIR           run variants x sequences, write a report",
      &stereobench::CmdCompare},
-    {"dataset", "dataset synth --scenario NAME --seed N --out DIR  render a synthetic sequence",
+    {"dataset", "dataset synth|info ...                 render a synthetic sequence, list a bag",
      &stereobench::CmdDataset},
     {"render", "render RUN_DIR --out FILE.png          off-screen picture of a run (viewer)",
      &Render},
@@ -64,7 +64,8 @@ std::string Usage() {
   for (const Command& c : kCommands) usage += std::string("  ") + c.synopsis + "\n";
   usage +=
       "\nevery option takes its value as --name VALUE or --name=VALUE\n"
-      "dataset specs: synthetic:NAME?seed=N&key=value, native:DIR, kitti:DIR, euroc:DIR\n";
+      "dataset specs: synthetic:NAME?seed=N&key=value, native:DIR, kitti:DIR, euroc:DIR, "
+      "rosbag:BAG\n";
   return usage;
 }
 
