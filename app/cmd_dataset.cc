@@ -18,6 +18,8 @@
 #include "stereobench/datasets/rosbag.h"
 #include "stereobench/datasets/synthetic.h"
 #include "stereobench/error.h"
+#include "stereobench/host/dataset_spec.h"
+#include "stereobench/host/loader.h"
 
 #include <algorithm>
 #include <cstdio>
@@ -109,25 +111,28 @@ int Synth(const Args& args) {
 
 constexpr const char kInfoUsage[] =
     "usage: stereobench dataset info rosbag:BAG[?left=TOPIC&right=TOPIC&odometry=TOPIC&"
-    "groundtruth=TOPIC]\n"
+    "groundtruth=TOPIC] [--plugin-path DIR]\n"
     "  lists the topics, types, counts and rates of a ROS 1 bag or a ROS 2 sqlite3 bag, and the\n"
     "  topics a rosbag: run would read (the keys steer that choice as they do for a run)\n";
 
 int Info(const Args& args) {
-  std::string spec;
+  std::string spec_text;
+  std::vector<std::string> plugin_dirs;
   CommandLine cli("stereobench dataset info", kInfoUsage);
-  cli.Positional("SPEC", &spec);
+  cli.Positional("SPEC", &spec_text);
+  cli.Repeated("--plugin-path", &plugin_dirs);
   if (const int rc = cli.Parse(args); rc >= 0) return rc;
-  if (spec.empty()) return cli.UsageError("a dataset spec is required (rosbag:BAG)");
-  if (spec.rfind("rosbag:", 0) != 0) {
-    return cli.UsageError("'" + spec +
-                          "': only rosbag: specs are listed (other datasets: run "
-                          "`stereobench validate PIPELINE --dataset SPEC`)");
+  if (spec_text.empty()) return cli.UsageError("a dataset spec is required (rosbag:BAG)");
+  PluginRegistry registry;
+  registry.Scan(PluginRegistry::DefaultSearchPath(plugin_dirs));
+  // The spec as a run reads it: the rosbag source's declared keys, validated.
+  const DatasetSpec spec = ParseDatasetSpec(spec_text, registry);
+  if (spec.source_plugin != "rosbag") {
+    return cli.UsageError("'" + spec_text + "': only rosbag: specs are listed (other datasets: " +
+                          "run `stereobench validate PIPELINE --dataset SPEC`)");
   }
-  const std::string location = spec.substr(7);
-  const size_t q = location.find('?');
   datasets::RosbagOptions options;
-  const std::map<std::string, std::string*> keys = {
+  const std::pair<const char*, std::string*> topics[] = {
       {"left", &options.left},
       {"right", &options.right},
       {"left_info", &options.left_info},
@@ -135,25 +140,10 @@ int Info(const Args& args) {
       {"odometry", &options.odometry},
       {"groundtruth", &options.groundtruth},
       {"groundtruth_file", &options.groundtruth_file}};
-  if (q != std::string::npos) {
-    const std::string query = location.substr(q + 1);
-    size_t begin = 0;
-    while (begin <= query.size()) {
-      const size_t end = std::min(query.find('&', begin), query.size());
-      const std::string item = query.substr(begin, end - begin);
-      begin = end + 1;
-      if (item.empty()) continue;
-      const size_t eq = item.find('=');
-      const auto it = keys.find(item.substr(0, eq));
-      if (eq == std::string::npos || it == keys.end()) {
-        return cli.UsageError("'" + item +
-                              "': expected KEY=VALUE with KEY one of left, right, left_info, "
-                              "right_info, odometry, groundtruth, groundtruth_file");
-      }
-      *it->second = item.substr(eq + 1);
-    }
+  for (const auto& [key, value] : topics) {
+    if (spec.params.Has(key)) *value = spec.params.GetString(key);
   }
-  std::fputs(datasets::DescribeRosbag(location.substr(0, q), options).c_str(), stdout);
+  std::fputs(datasets::DescribeRosbag(spec.location, options).c_str(), stdout);
   return 0;
 }
 

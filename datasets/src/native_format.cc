@@ -1,5 +1,6 @@
 #include "stereobench/datasets/native_format.h"
 
+#include "stereobench/datasets/simulated_encoders.h"
 #include "stereobench/datasets/synthetic.h"
 #include "stereobench/error.h"
 #include "stereobench/host/atomic_file.h"
@@ -816,20 +817,7 @@ std::vector<WheelOdometrySample> NativeReader::OdometryBetween(int64_t after_t_n
 }
 
 std::optional<Eigen::Isometry3d> NativeReader::GroundTruthAt(int64_t t_ns) const {
-  if (groundtruth_.empty()) return std::nullopt;
-  auto it = std::lower_bound(groundtruth_.begin(), groundtruth_.end(), t_ns,
-                             [](const TimedPose& p, int64_t t) { return p.t_ns < t; });
-  if (it == groundtruth_.end()) return std::nullopt;
-  if (it->t_ns == t_ns) return it->pose;
-  if (it == groundtruth_.begin()) return std::nullopt;
-  const TimedPose& a = *(it - 1);
-  const TimedPose& b = *it;
-  const double s = static_cast<double>(t_ns - a.t_ns) / static_cast<double>(b.t_ns - a.t_ns);
-  Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
-  const Eigen::Quaterniond qa(a.pose.linear()), qb(b.pose.linear());
-  pose.linear() = qa.slerp(s, qb).toRotationMatrix();
-  pose.translation() = (1 - s) * a.pose.translation() + s * b.pose.translation();
-  return pose;
+  return InterpolateTrajectory(groundtruth_, t_ns);
 }
 
 // --------------------------------------------------------------------------------------------
