@@ -15,6 +15,10 @@ find_package(X11 REQUIRED)
 
 file(GLOB STEREOBENCH_VIEWER_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cc)
 add_library(stereobench_viewer SHARED ${STEREOBENCH_VIEWER_SOURCES})
+# display.cc includes Xlib, whose macros (Success, None, Status) break Eigen and VTK headers in
+# any file compiled after it: it stays out of unity builds (CMAKE_UNITY_BUILD=ON, .ci/sanitize.sh).
+set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/src/display.cc PROPERTIES
+  SKIP_UNITY_BUILD_INCLUSION ON)
 add_library(stereobench::viewer ALIAS stereobench_viewer)
 stereobench_target_defaults(stereobench_viewer)
 target_include_directories(stereobench_viewer

@@ -13,11 +13,7 @@
 namespace stereobench {
 namespace {
 
-std::string Join(const std::vector<std::string>& items) {
-  std::string out;
-  for (const std::string& s : items) out += (out.empty() ? "" : ", ") + s;
-  return out;
-}
+using internal::Join;
 
 std::string OrClosest(const std::string& name, const std::vector<std::string>& candidates) {
   const std::string closest = ClosestName(name, candidates);

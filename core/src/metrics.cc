@@ -1,6 +1,7 @@
 #include "stereobench/host/metrics.h"
 
 #include "stereobench/error.h"
+#include "strings.h"
 
 #include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
@@ -17,6 +18,8 @@
 
 namespace stereobench {
 namespace {
+
+using internal::Lower;
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr double kRadToDeg = 180.0 / M_PI;
@@ -66,11 +69,6 @@ Matched MatchOrThrow(const std::vector<TimedPose>& gt, const std::vector<TimedPo
     m.t_ns.push_back(gt[i].t_ns);
   }
   return m;
-}
-
-std::string Lower(std::string s) {
-  for (char& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  return s;
 }
 
 AxisErrorStats ToAxisStats(const std::vector<double>& errors_mm) {

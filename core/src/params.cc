@@ -1,6 +1,7 @@
 #include "stereobench/params.h"
 
 #include "stereobench/error.h"
+#include "strings.h"
 
 #include <algorithm>
 #include <cctype>
@@ -11,11 +12,7 @@
 namespace stereobench {
 namespace {
 
-std::string Lower(std::string s) {
-  std::transform(s.begin(), s.end(), s.begin(),
-                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-  return s;
-}
+using internal::Lower;
 
 std::string FormatNumber(double v) {
   if (v == static_cast<double>(static_cast<int64_t>(v)) && std::abs(v) < 1e15) {

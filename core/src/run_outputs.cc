@@ -5,6 +5,7 @@
 #include "stereobench/host/run_metrics.h"
 #include "stereobench/host/trajectory_io.h"
 #include "stereobench/plugin.h"
+#include "strings.h"
 #include "yaml_diagnostics.h"
 
 #include <opencv2/core/version.hpp>
@@ -27,6 +28,8 @@
 namespace stereobench {
 namespace {
 
+using internal::Fixed;
+
 namespace fs = std::filesystem;
 
 // The names of a run folder's files: the writer below, the manifest's file list and
@@ -48,12 +51,6 @@ constexpr char kMapPly[] = "map.ply";
 constexpr char kMapPcd[] = "map.pcd";
 // Every figure `eval` gives for the files above, the counts and timings (run_metrics.h).
 constexpr const char* kMetricsJson = kRunMetricsFile;
-
-std::string Fixed(double v, int digits) {
-  char buf[64];
-  std::snprintf(buf, sizeof(buf), "%.*f", digits, v);
-  return buf;
-}
 
 std::string UtcNow() {
   const std::time_t t = std::time(nullptr);

@@ -2,6 +2,7 @@
 
 #include "stereobench/error.h"
 #include "stereobench/text_table.h"
+#include "strings.h"
 
 #include <cmath>
 #include <cstdio>
@@ -11,13 +12,9 @@
 namespace stereobench {
 namespace {
 
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+using internal::Fixed;
 
-std::string Fixed(double v, int digits) {
-  char buf[64];
-  std::snprintf(buf, sizeof(buf), "%.*f", digits, v);
-  return buf;
-}
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 std::string Int(int64_t v) { return std::to_string(v); }
 std::string Flag(bool v) { return v ? "1" : "0"; }

@@ -3,6 +3,7 @@
 #include "stereobench/error.h"
 #include "stereobench/host/atomic_file.h"
 #include "stereobench/host_services.h"
+#include "strings.h"
 
 #include <algorithm>
 #include <cctype>
@@ -19,6 +20,8 @@
 
 namespace stereobench {
 namespace {
+
+using internal::Trim;
 
 namespace fs = std::filesystem;
 
@@ -52,14 +55,7 @@ CommandOutput Shell(const std::string& command, bool with_stderr) {
   return r;
 }
 
-std::string Trim(std::string s) {
-  const size_t b = s.find_first_not_of(" \t\r\n");
-  if (b == std::string::npos) return "";
-  const size_t e = s.find_last_not_of(" \t\r\n");
-  return s.substr(b, e - b + 1);
-}
-
-std::vector<std::string> Split(const std::string& text, char sep) {
+std::vector<std::string> SplitDroppingTrailingEmpty(const std::string& text, char sep) {
   std::vector<std::string> out;
   std::string cell;
   std::stringstream ss(text);
@@ -73,7 +69,7 @@ std::vector<long> ExpandTaskRange(std::string text) {
   if (!text.empty() && text.front() == '[') text = text.substr(1);
   if (!text.empty() && text.back() == ']') text.pop_back();
   text = text.substr(0, text.find('%'));
-  for (const std::string& part : Split(text, ',')) {
+  for (const std::string& part : SplitDroppingTrailingEmpty(text, ',')) {
     char* end = nullptr;
     const long a = std::strtol(part.c_str(), &end, 10);
     if (end == part.c_str()) continue;
@@ -158,7 +154,7 @@ std::map<std::string, SlurmTaskState> QueryStates(const std::vector<std::string>
   // squeue is the controller's live view: it wins for the tasks it still lists.
   const CommandOutput squeue = Shell("squeue -h -r -j " + list + " -o '%i|%T'", false);
   if (squeue.exit_code == 0) {
-    for (const std::string& row : Split(squeue.out, '\n')) {
+    for (const std::string& row : SplitDroppingTrailingEmpty(squeue.out, '\n')) {
       const size_t bar = row.find('|');
       if (bar == std::string::npos) continue;
       const std::string id = Trim(row.substr(0, bar));
@@ -177,7 +173,7 @@ std::map<std::string, SlurmTaskState> QueryStates(const std::vector<std::string>
 // The last `lines` non-empty lines of a file.
 std::vector<std::string> TailLines(const std::string& path, size_t lines) {
   std::vector<std::string> out;
-  for (const std::string& l : Split(FileTail(path, 8192), '\n')) {
+  for (const std::string& l : SplitDroppingTrailingEmpty(FileTail(path, 8192), '\n')) {
     if (!Trim(l).empty()) out.push_back(l.size() > 300 ? l.substr(0, 297) + "..." : l);
   }
   if (out.size() > lines) out.erase(out.begin(), out.end() - static_cast<std::ptrdiff_t>(lines));
@@ -264,8 +260,8 @@ std::string SavedCommandPath(const std::string& out_dir) {
 
 std::map<std::string, SlurmTaskState> ParseSacctStates(const std::string& text) {
   std::map<std::string, SlurmTaskState> states;
-  for (const std::string& row : Split(text, '\n')) {
-    const std::vector<std::string> cells = Split(row, '|');
+  for (const std::string& row : SplitDroppingTrailingEmpty(text, '\n')) {
+    const std::vector<std::string> cells = SplitDroppingTrailingEmpty(row, '|');
     if (cells.size() < 2) continue;
     const std::string id = Trim(cells[0]);
     const size_t underscore = id.find('_');
@@ -280,7 +276,7 @@ std::map<std::string, SlurmTaskState> ParseSacctStates(const std::string& text) 
 
 std::map<std::string, SlurmTaskState> ParseScontrolStates(const std::string& text) {
   std::map<std::string, SlurmTaskState> states;
-  for (const std::string& record : Split(text, '\n')) {
+  for (const std::string& record : SplitDroppingTrailingEmpty(text, '\n')) {
     std::map<std::string, std::string> f;
     std::istringstream words(record);
     std::string word;
@@ -471,7 +467,7 @@ bool RunCompareSlurm(const ExperimentConfig& experiment, const CompareOptions& o
         std::printf("%s", sub.script.c_str());
         std::printf("# --dry-run: nothing submitted. The task list %s would read:\n",
                     sub.task_file.c_str());
-        for (const std::string& l : Split(sub.tasks, '\n')) {
+        for (const std::string& l : SplitDroppingTrailingEmpty(sub.tasks, '\n')) {
           if (l.empty()) continue;
           std::string shown = l;
           std::replace(shown.begin(), shown.end(), '\t', ' ');
@@ -634,7 +630,7 @@ int RunSlurmArrayTask(const std::string& task_file) {
   std::string line;
   for (long i = 0; i <= id && std::getline(in, line); ++i) {
   }
-  const std::vector<std::string> fields = Split(line, '\t');
+  const std::vector<std::string> fields = SplitDroppingTrailingEmpty(line, '\t');
   if (!in || fields.size() < 4) {
     std::fprintf(stderr, "stereobench compare --slurm-task: %s has no task %ld\n",
                  task_file.c_str(), id);

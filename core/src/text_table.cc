@@ -2,6 +2,7 @@
 
 #include "stereobench/error.h"
 #include "stereobench/host/atomic_file.h"
+#include "strings.h"
 
 #include <cerrno>
 #include <cmath>
@@ -10,14 +11,9 @@
 namespace stereobench {
 namespace {
 
-std::string Trim(const std::string& s) {
-  size_t b = 0, e = s.size();
-  while (b < e && (s[b] == ' ' || s[b] == '\t' || s[b] == '\r')) ++b;
-  while (e > b && (s[e - 1] == ' ' || s[e - 1] == '\t' || s[e - 1] == '\r')) --e;
-  return s.substr(b, e - b);
-}
+using internal::Trim;
 
-std::vector<std::string> Split(const std::string& line, char separator) {
+std::vector<std::string> SplitRow(const std::string& line, char separator) {
   std::vector<std::string> out;
   if (separator == ' ') {
     std::string cur;
@@ -73,7 +69,7 @@ std::vector<TextRow> ParseTextTable(const std::string& text, const std::string& 
       header_pending = false;
       continue;
     }
-    rows.push_back(TextRow{line_no, Split(line, options.separator)});
+    rows.push_back(TextRow{line_no, SplitRow(line, options.separator)});
     if (end == text.size()) break;
   }
   return rows;

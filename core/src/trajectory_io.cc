@@ -3,6 +3,7 @@
 #include "stereobench/error.h"
 #include "stereobench/host/atomic_file.h"
 #include "stereobench/text_table.h"
+#include "strings.h"
 
 #include <Eigen/SVD>
 
@@ -16,14 +17,11 @@
 namespace stereobench {
 namespace {
 
+using internal::Lower;
+
 constexpr int64_t kKittiFramePeriodNs = 100'000'000;  // KITTI's cameras run at 10 Hz
 
-std::string Lower(std::string s) {
-  for (char& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  return s;
-}
-
-std::string Where(const std::string& file, const TextRow& row) {
+std::string RowWhere(const std::string& file, const TextRow& row) {
   return file + ":" + std::to_string(row.line);
 }
 
@@ -60,7 +58,7 @@ int64_t ParseSecondsField(const std::string& file, const TextRow& row, size_t co
   }
   const double v = ParseDoubleField(file, row, column, what);
   if (std::fabs(v) > 9.2e9) {
-    throw Error(ErrorCode::kInput, Where(file, row) + ": column " + std::to_string(column + 1) +
+    throw Error(ErrorCode::kInput, RowWhere(file, row) + ": column " + std::to_string(column + 1) +
                                        " (" + what + "): time " + s + " s is out of range");
   }
   return std::llround(v * 1e9);
@@ -74,7 +72,7 @@ Eigen::Quaterniond CheckedQuaternion(const std::string& file, const TextRow& row
     char buf[128];
     std::snprintf(buf, sizeof(buf), ": quaternion norm is %.6g, expected 1 (unit quaternion)",
                   norm);
-    throw Error(ErrorCode::kInput, Where(file, row) + buf);
+    throw Error(ErrorCode::kInput, RowWhere(file, row) + buf);
   }
   q.normalize();
   return q;
@@ -85,7 +83,7 @@ void CheckIncreasing(const std::string& file, const std::vector<TextRow>& rows,
   for (size_t i = 1; i < poses.size(); ++i) {
     if (poses[i].t_ns <= poses[i - 1].t_ns) {
       throw Error(ErrorCode::kInput,
-                  Where(file, rows[i]) +
+                  RowWhere(file, rows[i]) +
                       ": timestamps must strictly increase: " + std::to_string(poses[i].t_ns) +
                       " ns follows " + std::to_string(poses[i - 1].t_ns) + " ns (line " +
                       std::to_string(rows[i - 1].line) + ")");
@@ -132,7 +130,7 @@ std::vector<TimedPose> ParseKitti(const std::string& file, const std::vector<Tex
       std::snprintf(buf, sizeof(buf),
                     ": the 3x3 part is not a rotation (|R^T R - I| = %.3g, det = %.3g)", ortho_err,
                     r.determinant());
-      throw Error(ErrorCode::kInput, Where(file, row) + buf);
+      throw Error(ErrorCode::kInput, RowWhere(file, row) + buf);
     }
     // Nearest rotation (polar decomposition): the files carry 7 digits, so R is orthonormal only
     // to ~1e-7, and the metrics assume an exact rotation.
@@ -188,7 +186,7 @@ TrajectoryFormat DetectFromText(const std::string& text, const std::string& name
   if (first.fields.size() == 8) return TrajectoryFormat::kTum;
   if (first.fields.size() == 12) return TrajectoryFormat::kKitti;
   throw Error(ErrorCode::kInput,
-              Where(name, first) +
+              RowWhere(name, first) +
                   ": cannot tell the trajectory format: expected 8 columns (TUM: t_s x y z qx qy "
                   "qz qw), 12 (KITTI: 3x4 row-major) or a comma-separated EuRoC row, got " +
                   std::to_string(first.fields.size()) + " columns; pass the format explicitly");
@@ -348,7 +346,7 @@ std::vector<double> ReadCsvColumn(const std::string& path, const std::string& co
     names += (i ? ", " : "") + h;
   }
   if (index == header.size()) {
-    throw Error(ErrorCode::kInput, Where(path, rows.front()) + ": no column '" + column +
+    throw Error(ErrorCode::kInput, RowWhere(path, rows.front()) + ": no column '" + column +
                                        "' in the header; columns are: " + names);
   }
   std::vector<double> out;

@@ -8,12 +8,6 @@
 namespace stereobench {
 namespace internal {
 
-std::string Join(const std::vector<std::string>& items) {
-  std::string out;
-  for (const std::string& s : items) out += (out.empty() ? "" : ", ") + s;
-  return out;
-}
-
 std::string DidYouMean(const std::string& name, const std::vector<std::string>& candidates) {
   const std::string closest = ClosestName(name, candidates);
   return closest.empty() ? "" : "; did you mean '" + closest + "'?";

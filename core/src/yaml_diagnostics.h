@@ -4,6 +4,7 @@
 #define STEREOBENCH_CORE_SRC_YAML_DIAGNOSTICS_H_
 
 #include "stereobench/host/pipeline_config.h"
+#include "strings.h"
 
 #include <yaml-cpp/yaml.h>
 
@@ -14,8 +15,6 @@
 namespace stereobench {
 namespace internal {
 
-// "a, b, c".
-std::string Join(const std::vector<std::string>& items);
 // "; did you mean 'x'?" when a candidate is near `name`, else "".
 std::string DidYouMean(const std::string& name, const std::vector<std::string>& candidates);
 // What a node is, for "got ...": numbers bare (as in "got -3"), other text quoted (Shown).

@@ -39,7 +39,7 @@ bool IsIdentity(const CameraRectification& c) {
 
 bool Close(double a, double b) { return std::abs(a - b) <= 1e-6 * std::max(std::abs(a), 1.0); }
 
-std::string Num(double v) {
+std::string Digits9(double v) {
   char text[32];
   std::snprintf(text, sizeof(text), "%.9g", v);
   return text;
@@ -116,15 +116,16 @@ StereoRectifier StereoRectifier::FromCameraInfo(const CameraRectification& left,
                     ": the two projection matrices P do not describe one rectified pair: "
                     "expected the same fx, fy, cx, cy (no skew), Tx = Ty = 0 on the left one, "
                     "got left fx fy cx cy = " +
-                    Num(a(0, 0)) + " " + Num(a(1, 1)) + " " + Num(a(0, 2)) + " " + Num(a(1, 2)) +
-                    " (skew " + Num(a(0, 1)) + ", Tx " + Num(a(0, 3)) + ", Ty " + Num(a(1, 3)) +
-                    "), right " + Num(b(0, 0)) + " " + Num(b(1, 1)) + " " + Num(b(0, 2)) + " " +
-                    Num(b(1, 2)) + " (skew " + Num(b(0, 1)) + ")");
+                    Digits9(a(0, 0)) + " " + Digits9(a(1, 1)) + " " + Digits9(a(0, 2)) + " " +
+                    Digits9(a(1, 2)) + " (skew " + Digits9(a(0, 1)) + ", Tx " + Digits9(a(0, 3)) +
+                    ", Ty " + Digits9(a(1, 3)) + "), right " + Digits9(b(0, 0)) + " " +
+                    Digits9(b(1, 1)) + " " + Digits9(b(0, 2)) + " " + Digits9(b(1, 2)) + " (skew " +
+                    Digits9(b(0, 1)) + ")");
   }
   const double baseline = -b(0, 3) / b(0, 0);
   if (!(baseline > 0) || !std::isfinite(baseline)) {
     throw Error(ErrorCode::kInput, where + ": baseline from the right P (-P[3]/P[0]) is " +
-                                       Num(baseline) +
+                                       Digits9(baseline) +
                                        " m, expected > 0 (are left and right swapped?)");
   }
   StereoRectifier out;

@@ -2,6 +2,7 @@
 // the run plan and the start order.
 #include "stereobench/host/compare.h"
 #include "stereobench/host/loader.h"
+#include "tests/compare/compare_support.h"
 
 #include <gtest/gtest.h>
 
@@ -16,6 +17,7 @@ namespace stereobench {
 namespace {
 
 namespace fs = std::filesystem;
+using compare_test::Slurp;
 
 std::string TempDir(const std::string& name) {
   const char* build = std::getenv("STEREOBENCH_BUILD_DIR");
@@ -23,11 +25,6 @@ std::string TempDir(const std::string& name) {
   fs::remove_all(dir);
   fs::create_directories(dir);
   return dir;
-}
-
-std::string Slurp(const std::string& path) {
-  std::ifstream in(path);
-  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
 }
 
 ChildResult RunSh(const std::string& script, const std::string& log, double timeout_s = 0) {
@@ -101,7 +98,7 @@ TEST(ChildProcess, MissingProgramExits127) {
   EXPECT_NE(r.reason.find("cannot execute"), std::string::npos) << r.reason;
 }
 
-const PluginRegistry& Registry() {
+const PluginRegistry& BuildPlugins() {
   static const PluginRegistry* registry = [] {
     auto* r = new PluginRegistry;
     const char* build = std::getenv("STEREOBENCH_BUILD_DIR");
@@ -117,7 +114,7 @@ ExperimentConfig SmallExperiment() {
       "sequences: [ \"synthetic:straight?seed=1\", \"synthetic:straight?seed=2\", "
       "synthetic:loop ]\n"
       "variants: [ pipelines/encoder-only.yaml, pipelines/first-slice.yaml ]\n",
-      std::string(SB_SOURCE_DIR) + "/plan.yaml", Registry());
+      std::string(SB_SOURCE_DIR) + "/plan.yaml", BuildPlugins());
 }
 
 TEST(Compare, RunKeyChangesWithEveryInput) {

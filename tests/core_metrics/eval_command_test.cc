@@ -3,6 +3,7 @@
 #include "stereobench/host/metrics.h"
 #include "stereobench/host/trajectory_io.h"
 #include "stereobench/types.h"
+#include "tests/common/data_dir.h"
 #include "tests/common/run_command.h"
 
 #include <gtest/gtest.h>
@@ -17,6 +18,8 @@
 
 namespace stereobench {
 namespace {
+
+using test::DataDir;
 
 using EvalRun = ::stereobench::test::CommandResult;
 
@@ -44,11 +47,6 @@ double JsonNumberAt(const std::string& json, std::initializer_list<std::string> 
     pos += key.size() + 4;
   }
   return std::strtod(json.c_str() + pos, nullptr);
-}
-
-std::string DataDir() {
-  const char* env = std::getenv("STEREOBENCH_DATA");
-  return env && *env ? env : STEREOBENCH_SOURCE_DIR "/../shared/data";
 }
 
 // Skips the test when the real data is missing, or fails it when STEREOBENCH_REQUIRE_DATA=1.

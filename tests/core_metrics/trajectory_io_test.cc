@@ -3,6 +3,7 @@
 #include "stereobench/host/trajectory_io.h"
 
 #include "stereobench/error.h"
+#include "tests/common/data_dir.h"
 
 #include <gtest/gtest.h>
 
@@ -12,6 +13,8 @@
 
 namespace stereobench {
 namespace {
+
+using test::DataDir;
 
 // Runs `f`, expecting an Error(kInput) whose message contains `needle`.
 template <typename F>
@@ -23,11 +26,6 @@ void ExpectInputError(F f, const std::string& needle) {
     EXPECT_EQ(e.code(), ErrorCode::kInput) << e.what();
     EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
   }
-}
-
-std::string DataDir() {
-  const char* env = std::getenv("STEREOBENCH_DATA");
-  return env && *env ? env : STEREOBENCH_SOURCE_DIR "/../shared/data";
 }
 
 bool Exists(const std::string& path) { return std::ifstream(path).good(); }

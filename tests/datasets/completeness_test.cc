@@ -29,7 +29,7 @@ namespace fs = std::filesystem;
 using testing_util::SmallOptions;
 using testing_util::TempDir;
 
-std::string OpenError(const std::string& dir) {
+std::string NativeOpenError(const std::string& dir) {
   try {
     datasets::NativeReader reader(dir);
   } catch (const Error& e) {
@@ -78,7 +78,7 @@ TEST(Completeness, KilledDatasetSynthIsRefusedAsIncomplete) {
   ASSERT_TRUE(WIFSIGNALED(status));
 
   // Every frame it lists is whole, yet the sequence is refused.
-  const std::string message = OpenError(out);
+  const std::string message = NativeOpenError(out);
   EXPECT_NE(message.find(out + ": incomplete sequence: its generation was interrupted after "),
             std::string::npos)
       << message;
@@ -107,7 +107,7 @@ TEST(Completeness, WriterMarksTheSequenceIncompleteUntilClosed) {
     datasets::NativeWriter writer(tmp / "gen", calib, std::nullopt, meta);
     writer.AppendFrame(0, image, image);
     writer.AppendFrame(100, image, image);
-    const std::string message = OpenError(tmp / "gen");
+    const std::string message = NativeOpenError(tmp / "gen");
     EXPECT_NE(message.find("interrupted after 2 frames"), std::string::npos) << message;
     EXPECT_NE(message.find("stereobench dataset synth --scenario straight --seed 2 --frames 7 "
                            "--out " +

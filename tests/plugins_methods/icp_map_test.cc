@@ -2,6 +2,7 @@
 // drive along a corridor during which the map must stay bounded and the pose must not drift.
 #include "methods_test_util.h"
 #include "plugins/estimators/icp_map/point_tree.h"
+#include "tests/common/geometry.h"
 
 #include <Eigen/Geometry>
 #include <gtest/gtest.h>
@@ -17,11 +18,9 @@
 namespace stereobench {
 namespace {
 
-using methods_test::Create;
+using test::RotationErrorDeg;
 
-double RotationErrorDeg(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b) {
-  return Eigen::AngleAxisd(a.linear().transpose() * b.linear()).angle() * 180 / M_PI;
-}
+using methods_test::Create;
 
 // The features of one frame: world points (first camera frame) seen from `first_from_cam`,
 // within the field of view and depth range, with Gaussian noise of `sigma_m`. `kept` (when

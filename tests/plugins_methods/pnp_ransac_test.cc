@@ -1,5 +1,6 @@
 // pnp_ransac on synthetic 3D-2D correspondences with a known pose and a known outlier fraction.
 #include "methods_test_util.h"
+#include "tests/common/geometry.h"
 
 #include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
@@ -11,9 +12,11 @@
 namespace stereobench {
 namespace {
 
+using test::RotationErrorDeg;
+
 using methods_test::Create;
 
-StereoCalibration Calibration() {
+StereoCalibration PnpCalibration() {
   StereoCalibration c;
   c.rectified.fx = 700;
   c.rectified.fy = 700;
@@ -37,7 +40,7 @@ Eigen::Isometry3d TruePose() {
 // cam_prev_from_cam_cur = TruePose(); a fraction `outliers` get a random pixel instead.
 void MakeCorrespondences(int n, double outliers, uint32_t seed, FeatureSet* prev, FeatureSet* cur,
                          int* n_outliers) {
-  const StereoCalibration calib = Calibration();
+  const StereoCalibration calib = PnpCalibration();
   const PinholeStereo& k = calib.rectified;
   const Eigen::Isometry3d cur_from_prev = TruePose().inverse();
   std::mt19937 gen(seed);
@@ -81,14 +84,10 @@ void MakeCorrespondences(int n, double outliers, uint32_t seed, FeatureSet* prev
   cur->features.push_back(unknown);
 }
 
-double RotationErrorDeg(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b) {
-  return Eigen::AngleAxisd(a.linear().transpose() * b.linear()).angle() * 180 / M_PI;
-}
-
-// One pnp_ransac estimate with `params` from the correspondences prev -> cur, on Calibration().
+// One pnp_ransac estimate with `params` from the correspondences prev -> cur, on PnpCalibration().
 MotionEstimate EstimateOnce(const ParamValues& params, const FeatureSet& prev,
                             const FeatureSet& cur) {
-  const StereoCalibration calib = Calibration();
+  const StereoCalibration calib = PnpCalibration();
   StereoFrame frame;
   frame.calibration = &calib;
   EstimatorInput in;
@@ -132,7 +131,7 @@ TEST(PnpRansac, RecoversAKnownPoseWithAp3pAndCauchy) {
 // must give a smaller translation error in every scene and in sum than pixel noise alone, and a
 // covariance that admits the depth-driven uncertainty.
 TEST(PnpRansac, DepthUncertaintyWeightingResistsDepthErrors) {
-  const StereoCalibration calib = Calibration();
+  const StereoCalibration calib = PnpCalibration();
   const PinholeStereo& k = calib.rectified;
   double error[2] = {0, 0};
   double sigma_tz[2] = {0, 0};
@@ -169,7 +168,7 @@ TEST(PnpRansac, DepthUncertaintyWeightingResistsDepthErrors) {
 
 TEST(PnpRansac, InvalidWithAReason) {
   auto est = Create<Estimator>("pnp_ransac");
-  const StereoCalibration calib = Calibration();
+  const StereoCalibration calib = PnpCalibration();
   StereoFrame frame;
   frame.calibration = &calib;
   FeatureSet empty, prev, cur;

@@ -2,6 +2,7 @@
 // optics (1241x376, f 718 px, baseline 0.54 m) along a known trajectory (1 m and 2 degrees of
 // yaw a frame), with pixel noise and a known fraction of tracking outliers per frame.
 #include "methods_test_util.h"
+#include "tests/common/geometry.h"
 
 #include <Eigen/Geometry>
 #include <gtest/gtest.h>
@@ -14,9 +15,11 @@
 namespace stereobench {
 namespace {
 
+using test::RotationErrorDeg;
+
 using methods_test::Create;
 
-StereoCalibration Calibration() {
+StereoCalibration WindowCalibration() {
   StereoCalibration c;
   c.rectified.fx = 718;
   c.rectified.fy = 718;
@@ -56,7 +59,7 @@ struct Scene {
 // visible. In each frame after the first, a fraction `outliers` of the tracked features is moved
 // 5-40 px (a tracker that locked onto another corner), consistently in both images.
 Scene MakeScene(int frames, double outliers, double noise_px, uint32_t seed) {
-  const StereoCalibration calib = Calibration();
+  const StereoCalibration calib = WindowCalibration();
   const PinholeStereo& k = calib.rectified;
   Scene s;
   std::mt19937 gen(seed);
@@ -113,10 +116,6 @@ Scene MakeScene(int frames, double outliers, double noise_px, uint32_t seed) {
   return s;
 }
 
-double RotationErrorDeg(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b) {
-  return Eigen::AngleAxisd(a.linear().transpose() * b.linear()).angle() * 180 / M_PI;
-}
-
 struct RunResult {
   std::vector<MotionEstimate> estimates;  // one per frame (the first is invalid)
   Eigen::Isometry3d world_from_last = Eigen::Isometry3d::Identity();  // chained estimates
@@ -125,7 +124,7 @@ struct RunResult {
 // Feeds the scene frame by frame as the host does, with the constant-velocity prior (the
 // previous estimate; none on the first two frames).
 RunResult RunEstimator(const Scene& s, const ParamValues& params) {
-  const StereoCalibration calib = Calibration();
+  const StereoCalibration calib = WindowCalibration();
   StereoFrame frame;
   frame.calibration = &calib;
   auto est = Create<Estimator>("sliding_window_ba", params);
@@ -218,7 +217,7 @@ TEST(SlidingWindowBa, SchurSolverAgreesWithCeres) {
 }
 
 TEST(SlidingWindowBa, InvalidWithAReason) {
-  const StereoCalibration calib = Calibration();
+  const StereoCalibration calib = WindowCalibration();
   StereoFrame frame;
   frame.calibration = &calib;
   const Scene s = MakeScene(2, 0.0, 0.3, 5);

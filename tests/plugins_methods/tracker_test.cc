@@ -16,7 +16,7 @@ using methods_test::TexturedImage;
 
 constexpr double kFx = 500, kBaseline = 0.1, kDepth = 5.0;
 
-StereoCalibration Calibration() {
+StereoCalibration TrackerCalibration() {
   StereoCalibration c;
   c.rectified.fx = kFx;
   c.rectified.fy = kFx;
@@ -47,7 +47,7 @@ TrackingCase MakeCase(int dx, int dy) {
   auto orb = Create<Detector>("orb", p);
   orb->Detect(c.prev_image, cv::Mat(), 500, &c.prev);
   orb->Detect(c.image, cv::Mat(), 500, &c.detections);
-  const StereoCalibration k = Calibration();
+  const StereoCalibration k = TrackerCalibration();
   for (size_t i = 0; i < c.prev.size(); ++i) {
     Feature& f = c.prev.features[i];
     f.id = 1000 + static_cast<int64_t>(i);
@@ -66,7 +66,7 @@ struct Outcome {
 
 Outcome RunTracker(const TrackingCase& c, int dx, int dy, const ParamValues& params,
                    std::optional<Eigen::Isometry3d> prior) {
-  const StereoCalibration calib = Calibration();
+  const StereoCalibration calib = TrackerCalibration();
   auto tracker = Create<Tracker>("descriptor", params);
   TrackInput in;
   in.prev_image = &c.prev_image;
