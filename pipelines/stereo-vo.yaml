@@ -24,6 +24,10 @@ tracker:
   plugin: lk_pyramid
   window_px: 11
   max_level: 1
+  # A turn that starts under the constant-velocity prior (synthetic rough-road, 3 degrees a
+  # frame: 36 px off) loses most tracks at one level: then track again with 3 more levels.
+  retry_below_fraction: 0.3
+  retry_extra_levels: 3
 estimator:
   plugin: sliding_window_ba
   window_frames: 5

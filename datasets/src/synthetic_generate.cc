@@ -16,6 +16,7 @@
 #include <fcntl.h>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <string>
 #include <sys/file.h>
 #include <sys/types.h>
@@ -77,11 +78,22 @@ GenerateStats GenerateSequence(const SyntheticOptions& options, const std::strin
       {"odometry_note", OdometryNote(options)},
       {"notes", "images rendered by CPU ray casting of a procedurally textured world"},
   };
+  const bool encoders = options.encoders != 0;
+  if (!encoders) {
+    // A vision-only sequence: no robot model, no odometry file (the runner then has no wheel
+    // odometry, as kitti:...?simulate_encoders=false).
+    for (auto& field : meta.fields) {
+      if (field.first == "odometry_simulated") field.second = "false";
+      if (field.first == "odometry_note") field.second = "no wheel encoders (encoders = 0)";
+    }
+  }
   meta.parameters = SyntheticOptionValues(options);
-  NativeWriter writer(out_dir, calib, robot, meta);
+  NativeWriter writer(out_dir, calib, encoders ? std::optional<RobotModel>(robot) : std::nullopt,
+                      meta);
 
   const int64_t last_t_ns = plan.frame_t_ns.back();
-  const std::vector<WheelOdometrySample> odometry = SimulateEncoders(plan, options, last_t_ns);
+  // Without encoders the ground truth is still sampled at the encoder rate (and at each frame).
+  std::vector<WheelOdometrySample> odometry = SimulateEncoders(plan, options, last_t_ns);
   size_t next_sample = 0;
   SyntheticRenderer renderer(calib.rectified, options);
   Eigen::Isometry3d left_from_right = Eigen::Isometry3d::Identity();
@@ -97,14 +109,16 @@ GenerateStats GenerateSequence(const SyntheticOptions& options, const std::strin
     bool frame_pose_written = false;
     while (next_sample < odometry.size() && odometry[next_sample].t_ns <= t_ns) {
       const WheelOdometrySample& s = odometry[next_sample++];
-      writer.AppendOdometry(s);
+      if (encoders) writer.AppendOdometry(s);
       writer.AppendGroundTruth({s.t_ns, PlanPoseAt(plan, s.t_ns)});
       frame_pose_written = s.t_ns == t_ns;
     }
     const Eigen::Isometry3d world_from_robot = PlanPoseAt(plan, t_ns);
     if (!frame_pose_written) writer.AppendGroundTruth({t_ns, world_from_robot});
 
-    const Eigen::Isometry3d world_from_left = world_from_robot * calib.robot_from_cam;
+    // The camera mount's shake moves the cameras, not the robot (identity without shake).
+    const Eigen::Isometry3d world_from_left =
+        world_from_robot * calib.robot_from_cam * CameraShake(options, t_ns);
     const double gain =
         1.0 + options.exposure_change * std::sin(2.0 * M_PI * t_ns * 1e-9 / 7.0 + phase);
     const auto render_start = std::chrono::steady_clock::now();

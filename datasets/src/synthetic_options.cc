@@ -45,6 +45,9 @@ struct Field {
   double min_value = -1e300;
   double max_value = 1e300;
   bool min_exclusive = false;
+  // Added after generator version 2: listed in SyntheticOptionValues (metadata, cache key) only
+  // when it differs from SyntheticOptions' default, so older scenarios keep their cache keys.
+  bool listed_when_set = false;
 };
 
 const std::vector<Field>& Fields() {
@@ -67,7 +70,8 @@ const std::vector<Field>& Fields() {
       {"wheel_base_m", Field::kDouble, &O::wheel_base_m, nullptr, 0, 10, true},
       {"ticks_per_rev", Field::kDouble, &O::ticks_per_rev, nullptr, 0, 1e9, true},
       {"odometry_hz", Field::kDouble, &O::odometry_hz, nullptr, 0, 10000, true},
-      {"speed_m_per_s", Field::kDouble, &O::speed_m_per_s, nullptr, 0, 10, true},
+      // Up to 40 m/s (was 10; a range, not a value: no sequence changes).
+      {"speed_m_per_s", Field::kDouble, &O::speed_m_per_s, nullptr, 0, 40, true},
       {"tick_noise_sigma", Field::kDouble, &O::tick_noise_sigma, nullptr, 0, 1e6},
       {"slip_left", Field::kDouble, &O::slip_left, nullptr, -0.9, 10},
       {"slip_right", Field::kDouble, &O::slip_right, nullptr, -0.9, 10},
@@ -76,6 +80,12 @@ const std::vector<Field>& Fields() {
       {"bias_right_ticks_per_s", Field::kDouble, &O::bias_right_ticks_per_s, nullptr, -1e6, 1e6},
       {"slip_event_rate_hz", Field::kDouble, &O::slip_event_rate_hz, nullptr, 0, 100},
       {"slip_event_m", Field::kDouble, &O::slip_event_m, nullptr, 0, 10},
+      {"terrain_amplitude_m", Field::kDouble, &O::terrain_amplitude_m, nullptr, 0, 2, false, true},
+      {"terrain_wavelength_m", Field::kDouble, &O::terrain_wavelength_m, nullptr, 0.5, 1000, false,
+       true},
+      {"shake_deg", Field::kDouble, &O::shake_deg, nullptr, 0, 5, false, true},
+      {"texture_contrast", Field::kDouble, &O::texture_contrast, nullptr, 0, 1, true, true},
+      {"encoders", Field::kInt, nullptr, &O::encoders, 0, 1, false, true},
   };
   return kFields;
 }
@@ -152,7 +162,7 @@ double Rng::Normal() {
 }
 
 std::vector<std::string> ScenarioNames() {
-  return {"straight", "lab-wall", "loop", "corridor", "road-bend"};
+  return {"straight", "lab-wall", "loop", "corridor", "road-bend", "rough-road"};
 }
 
 SyntheticOptions ScenarioDefaults(const std::string& scenario, uint64_t seed) {
@@ -214,7 +224,7 @@ SyntheticOptions ScenarioDefaults(const std::string& scenario, uint64_t seed) {
     o.scale_error = rng.Uniform(-0.02, 0.02);
     o.tick_noise_sigma = 1.0;
     o.slip_event_rate_hz = 0.05;
-  } else if (scenario == "road-bend") {
+  } else if (scenario == "road-bend" || scenario == "rough-road") {
     // A car-like run at road speed with KITTI-like optics (issue #16): 1241x376, f = 718 px
     // (horizontal field of view 2 atan(620.5 / 718) = 81.68 deg), baseline 0.54 m, camera 1.65 m
     // above the road, 10 m/s at 10 Hz (1 m a frame) through a 90-degree left bend of radius
@@ -234,6 +244,18 @@ SyntheticOptions ScenarioDefaults(const std::string& scenario, uint64_t seed) {
     o.scale_error = rng.Uniform(-0.02, 0.02);
     o.tick_noise_sigma = 1.0;
     o.slip_event_rate_hz = 0.05;
+    if (scenario == "rough-road") {
+      // The road-bend's street and optics driven faster over uneven ground (issue #16: fast
+      // turns and moving cameras on uneven ground): 12 m/s at 10 Hz (1.2 m a frame) through a
+      // 90-degree bend of radius 23 m (2.9 degrees a frame), over bumps of 8 cm (and 4.8 cm)
+      // with wavelengths of 14 m (and 9.8 m): the robot's height varies by up to +-13 cm, its
+      // pitch and roll by up to about 3.5 degrees and by up to about 2 degrees a frame, and the
+      // camera mount shakes by 0.1 degree.
+      o.speed_m_per_s = 12.0;
+      o.terrain_amplitude_m = 0.08;
+      o.terrain_wavelength_m = 14.0;
+      o.shake_deg = 0.1;
+    }
   } else {
     std::string names;
     for (const std::string& n : ScenarioNames()) names += (names.empty() ? "" : ", ") + n;
@@ -286,7 +308,12 @@ void SetSyntheticOption(const std::string& name, const std::string& text,
 std::vector<std::pair<std::string, std::string>> SyntheticOptionValues(
     const SyntheticOptions& options) {
   std::vector<std::pair<std::string, std::string>> out;
+  static const SyntheticOptions kDefaults;
   for (const Field& f : Fields()) {
+    if (f.listed_when_set) {
+      if (f.type == Field::kInt && options.*f.i == kDefaults.*f.i) continue;
+      if (f.type == Field::kDouble && options.*f.d == kDefaults.*f.d) continue;
+    }
     switch (f.type) {
       case Field::kString:
         out.emplace_back(f.name, options.scenario);

@@ -189,9 +189,16 @@ cv::Mat MakeTextureLevel0(int kind, Rng* rng) {
   return out;
 }
 
-MipTexture MakeTexture(int kind, Rng* rng) {
+// `contrast` < 1 scales the texture's deviation from mid-gray (the low-contrast world); 1 leaves
+// the texture exactly as before the option existed.
+MipTexture MakeTexture(int kind, double contrast, Rng* rng) {
   MipTexture tex;
   tex.levels.push_back(MakeTextureLevel0(kind, rng));
+  if (contrast != 1.0) {
+    cv::Mat scaled;
+    tex.levels.back().convertTo(scaled, CV_8UC1, contrast, 128.0 * (1.0 - contrast));
+    tex.levels.back() = scaled;
+  }
   // 2x2 box mip chain (tiling is preserved because the side is a power of two).
   while (tex.levels.back().cols > 1) {
     const cv::Mat& src = tex.levels.back();
@@ -378,10 +385,12 @@ ScenarioPlan BuildScenario(const SyntheticOptions& o) {
   ValidateSyntheticOptions(o);
   ScenarioPlan plan;
   plan.world.texel_m = o.texel_m;
+  plan.terrain_amplitude_m = o.terrain_amplitude_m;
+  plan.terrain_wavelength_m = o.terrain_wavelength_m;
   // Textures come from the seed: each seed of a scenario is a different-looking world.
   Rng rng(o.seed * 0x9E3779B97F4A7C15ULL + 0x51ED);
   for (int kind = 0; kind < kNumTextureKinds; ++kind) {
-    plan.world.textures.push_back(MakeTexture(kind, &rng));
+    plan.world.textures.push_back(MakeTexture(kind, o.texture_contrast, &rng));
   }
   WorldBuilder b(&plan.world, &rng);
   const double v = o.speed_m_per_s;
@@ -502,18 +511,20 @@ ScenarioPlan BuildScenario(const SyntheticOptions& o) {
         "24 m along a corridor with a repetitive wall texture and a low-texture stretch at "
         "12-18 m";
     RegularFrames(o, &plan);
-  } else if (o.scenario == "road-bend") {
-    // A street at road speed: 30 m along +x, a 90-degree left bend of radius 20 m, 30 m along +y
-    // (start (0, 0), bend from (30, 0) to (50, 20), end (50, 50)). The road is 12 m wide; blocks
-    // of buildings (boxes 3-8 m wide, 3-12 m high) stand 8-24 m from its centre line on both
-    // sides, with gaps, over a textured ground.
+  } else if (o.scenario == "road-bend" || o.scenario == "rough-road") {
+    // A street at road speed: 30 m along +x, a 90-degree left bend of radius R (road-bend 20 m,
+    // rough-road 23 m), 30 m along +y (start (0, 0), bend from (30, 0) to (30 + R, R), end
+    // (30 + R, 30 + R)). The road is 12 m wide; blocks of buildings (boxes 3-8 m wide, 3-12 m
+    // high) stand 8-24 m from its centre line on both sides, with gaps, over a textured ground.
+    const bool rough = o.scenario == "rough-road";
+    const double radius = rough ? 23.0 : 20.0;
     b.Horizontal(0.0, -20.0, 85.0, -35.0, 85.0, kFloor, 1.0f);
-    auto road_distance = [](double x, double y) {
+    auto road_distance = [radius](double x, double y) {
       const double d1 = std::hypot(x - std::clamp(x, 0.0, 30.0), y);
-      const double d3 = std::hypot(x - 50.0, y - std::clamp(y, 20.0, 50.0));
-      const double a = std::atan2(y - 20.0, x - 30.0);  // the bend: -90 to 0 degrees
+      const double d3 = std::hypot(x - (30.0 + radius), y - std::clamp(y, radius, 30.0 + radius));
+      const double a = std::atan2(y - radius, x - 30.0);  // the bend: -90 to 0 degrees
       const double d2 = (a >= -M_PI / 2 && a <= 0.0)
-                            ? std::abs(std::hypot(x - 30.0, y - 20.0) - 20.0)
+                            ? std::abs(std::hypot(x - 30.0, y - radius) - radius)
                             : std::numeric_limits<double>::infinity();
       return std::min({d1, d2, d3});
     };
@@ -528,17 +539,97 @@ ScenarioPlan BuildScenario(const SyntheticOptions& o) {
       }
     }
     plan.segments.push_back(Straight(30.0, v));
-    plan.segments.push_back(Arc(M_PI / 2, 20.0, v));
+    plan.segments.push_back(Arc(M_PI / 2, radius, v));
     plan.segments.push_back(Straight(30.0, v));
     plan.description =
-        "road at 10 m/s with KITTI-like optics: 30 m straight, a 90-degree left bend of radius "
-        "20 m, 30 m straight, between blocks of buildings";
+        rough ? "road over uneven ground with KITTI-like optics: 30 m straight, a 90-degree "
+                "left bend of radius 23 m, 30 m straight, between blocks of buildings, over "
+                "bumps (two oblique sine waves) that the robot's height and attitude follow"
+              : "road at 10 m/s with KITTI-like optics: 30 m straight, a 90-degree left bend of "
+                "radius 20 m, 30 m straight, between blocks of buildings";
     RegularFrames(o, &plan);
   }
   return plan;
 }
 
+namespace {
+
+// The horizontal pose (x, y, heading) of the plan at t seconds.
+void PlanarPoseAt(const ScenarioPlan& plan, double t_s, double* x_out, double* y_out,
+                  double* theta_out) {
+  double x = plan.start_x_m, y = plan.start_y_m, theta = plan.start_theta_rad;
+  double remaining = std::max(t_s, 0.0);
+  for (const MotionSegment& s : plan.segments) {
+    if (remaining <= 0.0) break;
+    const double tau = std::min(remaining, s.duration_s);
+    double dx, dy, dth;
+    SegmentDisplacement(s, tau, &dx, &dy, &dth);
+    x += std::cos(theta) * dx - std::sin(theta) * dy;
+    y += std::sin(theta) * dx + std::cos(theta) * dy;
+    theta += dth;
+    remaining -= tau;
+  }
+  *x_out = x;
+  *y_out = y;
+  *theta_out = theta;
+}
+
+// The two waves of the ground: directions (deg from +x), amplitude and wavelength factors, phase.
+struct TerrainWave {
+  double direction_deg, amplitude, wavelength, phase;
+};
+// Phases of pi/2: the ground is level at the origin (a crest of both), so the first pose, to which
+// the trajectories are written relative, is level too.
+constexpr TerrainWave kTerrainWaves[2] = {{30.0, 1.0, 1.0, M_PI / 2}, {125.0, 0.6, 0.7, M_PI / 2}};
+
+}  // namespace
+
+double TerrainHeight(const ScenarioPlan& plan, double x, double y, Eigen::Vector2d* gradient) {
+  if (gradient != nullptr) gradient->setZero();
+  if (plan.terrain_amplitude_m == 0.0) return 0.0;
+  double h = 0.0;
+  for (const TerrainWave& w : kTerrainWaves) {
+    const double a = w.direction_deg * M_PI / 180.0;
+    const double k = 2.0 * M_PI / (w.wavelength * plan.terrain_wavelength_m);
+    const double amplitude = w.amplitude * plan.terrain_amplitude_m;
+    const double arg = k * (x * std::cos(a) + y * std::sin(a)) + w.phase;
+    h += amplitude * std::sin(arg);
+    if (gradient != nullptr) {
+      *gradient += amplitude * k * std::cos(arg) * Eigen::Vector2d(std::cos(a), std::sin(a));
+    }
+  }
+  return h;
+}
+
+Eigen::Isometry3d CameraShake(const SyntheticOptions& options, int64_t t_ns) {
+  Eigen::Isometry3d shake = Eigen::Isometry3d::Identity();
+  if (options.shake_deg == 0.0) return shake;
+  const double t = t_ns * 1e-9, a = options.shake_deg * M_PI / 180.0;
+  shake.linear() =
+      (Eigen::AngleAxisd(a * std::sin(2.0 * M_PI * 2.3 * t), Eigen::Vector3d::UnitX()) *
+       Eigen::AngleAxisd(a * std::sin(2.0 * M_PI * 3.7 * t + 1.0), Eigen::Vector3d::UnitY()))
+          .toRotationMatrix();
+  return shake;
+}
+
 Eigen::Isometry3d PlanPoseAt(const ScenarioPlan& plan, int64_t t_ns) {
+  if (plan.terrain_amplitude_m != 0.0) {
+    double x, y, theta;
+    PlanarPoseAt(plan, std::max<int64_t>(t_ns, 0) * 1e-9, &x, &y, &theta);
+    Eigen::Vector2d g;
+    const double z = TerrainHeight(plan, x, y, &g);
+    // z axis: the ground's normal; x axis: the heading's direction in the tangent plane.
+    const Eigen::Vector3d n = Eigen::Vector3d(-g.x(), -g.y(), 1.0).normalized();
+    const Eigen::Vector3d f = Eigen::Vector3d(std::cos(theta), std::sin(theta),
+                                              g.x() * std::cos(theta) + g.y() * std::sin(theta))
+                                  .normalized();
+    Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+    pose.linear().col(0) = f;
+    pose.linear().col(1) = n.cross(f);
+    pose.linear().col(2) = n;
+    pose.translation() = Eigen::Vector3d(x, y, z);
+    return pose;
+  }
   double x = plan.start_x_m, y = plan.start_y_m, theta = plan.start_theta_rad;
   double remaining = std::max<int64_t>(t_ns, 0) * 1e-9;
   for (const MotionSegment& s : plan.segments) {
@@ -604,6 +695,22 @@ std::vector<WheelOdometrySample> SimulateEncoders(const ScenarioPlan& plan,
     const double a = prev_ns * 1e-9, b = t_ns * 1e-9, dt = b - a;
     double left_m, right_m;
     travel(a, b, &left_m, &right_m);
+    if (plan.terrain_amplitude_m != 0.0) {
+      // Along the slope: the horizontal travel times the mean of sqrt(1 + slope^2) over the
+      // interval (midpoint rule), the slope along the heading under the robot's origin.
+      constexpr int kSubsteps = 8;
+      double factor = 0.0;
+      for (int j = 0; j < kSubsteps; ++j) {
+        double x, y, theta;
+        PlanarPoseAt(plan, a + (j + 0.5) * dt / kSubsteps, &x, &y, &theta);
+        Eigen::Vector2d g;
+        TerrainHeight(plan, x, y, &g);
+        const double slope = g.x() * std::cos(theta) + g.y() * std::sin(theta);
+        factor += std::sqrt(1.0 + slope * slope) / kSubsteps;
+      }
+      left_m *= factor;
+      right_m *= factor;
+    }
     double dl = left_m * (1.0 + o.scale_error) * (1.0 + o.slip_left) * ticks_per_m;
     double dr = right_m * (1.0 + o.scale_error) * (1.0 + o.slip_right) * ticks_per_m;
     const bool left_turns = std::abs(left_m) > 1e-12, right_turns = std::abs(right_m) > 1e-12;

@@ -56,6 +56,8 @@ class LkPyramid : public Tracker {
     min_eigenvalue_ = p.GetDouble("min_eigenvalue");
     use_prior_ = p.GetBool("use_prior");
     border_px_ = p.GetDouble("border_px");
+    retry_below_fraction_ = p.GetDouble("retry_below_fraction");
+    retry_extra_levels_ = static_cast<int>(p.GetInt("retry_extra_levels"));
   }
 
   void Track(const TrackInput& input, FeatureSet* tracked) override {
@@ -107,45 +109,37 @@ class LkPyramid : public Tracker {
       cv::buildOpticalFlowPyramid(prev_image, last_pyramid_, window, max_level_, true);
     }
     cv::buildOpticalFlowPyramid(image, pyramid_, window, max_level_, true);
+    const std::vector<cv::Point2f> initial = cur_pts_;
     const int flags = any_prior ? cv::OPTFLOW_USE_INITIAL_FLOW : 0;
-    cv::calcOpticalFlowPyrLK(last_pyramid_, pyramid_, prev_pts_, cur_pts_, status_, error_, window,
-                             max_level_, criteria, flags, min_eigenvalue_);
-    const bool fb = fb_max_px_ > 0;
-    if (fb) {
-      // Backward flow from the forward end points, started at the original positions.
-      back_pts_ = prev_pts_;
-      cv::calcOpticalFlowPyrLK(pyramid_, last_pyramid_, cur_pts_, back_pts_, back_status_,
-                               back_error_, window, max_level_, criteria,
-                               cv::OPTFLOW_USE_INITIAL_FLOW, min_eigenvalue_);
+    Flow(last_pyramid_, pyramid_, max_level_, flags, criteria);
+    size_t kept = Select(prev, image, nullptr);
+    // A prediction far off (a turn starting while the prior is the previous frame's motion: 3
+    // degrees of unexpected yaw are 36 px at f = 718 px) loses most tracks with a pyramid sized
+    // for the prediction's usual error. Then the flow is run once more from the same start with
+    // retry_extra_levels more levels, and the result that keeps more features is used.
+    if (retry_below_fraction_ > 0 && retry_extra_levels_ > 0 &&
+        kept < retry_below_fraction_ * prev.size()) {
+      const int level = max_level_ + retry_extra_levels_;
+      std::vector<cv::Mat> deep_prev, deep_cur;
+      cv::buildOpticalFlowPyramid(prev_image, deep_prev, window, level, true);
+      cv::buildOpticalFlowPyramid(image, deep_cur, window, level, true);
+      std::vector<cv::Point2f> first_pts = cur_pts_, first_back = back_pts_;
+      std::vector<uint8_t> first_status = status_, first_back_status = back_status_;
+      std::vector<float> first_error = error_;
+      cur_pts_ = initial;
+      Flow(deep_prev, deep_cur, level, flags, criteria);
+      const size_t retried = Select(prev, image, nullptr);
+      if (retried <= kept) {
+        cur_pts_.swap(first_pts);
+        back_pts_.swap(first_back);
+        status_.swap(first_status);
+        back_status_.swap(first_back_status);
+        error_.swap(first_error);
+      }
     }
     image.copyTo(last_image_);
     std::swap(last_pyramid_, pyramid_);
-
-    const float x_max = static_cast<float>(image.cols - 1 - border_px_);
-    const float y_max = static_cast<float>(image.rows - 1 - border_px_);
-    const float lo = static_cast<float>(border_px_);
-    tracked->features.reserve(tracked->features.size() + prev.size());
-    for (size_t i = 0; i < prev.size(); ++i) {
-      if (!status_[i]) continue;
-      const cv::Point2f& p = cur_pts_[i];
-      if (!(p.x >= lo && p.y >= lo && p.x <= x_max && p.y <= y_max)) continue;
-      if (max_residue_ > 0 && !(error_[i] <= max_residue_)) continue;
-      if (fb) {
-        if (!back_status_[i]) continue;
-        const cv::Point2f d = back_pts_[i] - prev_pts_[i];
-        if (d.x * d.x + d.y * d.y > fb_max_px_ * fb_max_px_) continue;
-      }
-      Feature f;
-      f.id = prev[i].id;
-      f.left = p;
-      f.response = prev[i].response;
-      f.tracked = true;
-      f.track_length = prev[i].track_length + 1;
-      f.origin = FeatureOrigin::kTracked;
-      f.has_right = false;
-      // The descriptor, if any, belongs to the previous image and is not carried over.
-      tracked->features.push_back(f);
-    }
+    Select(prev, image, tracked);
   }
 
  public:
@@ -163,6 +157,56 @@ class LkPyramid : public Tracker {
   }
 
  private:
+  // Forward (and with fb_max_px > 0 backward) flow of prev_pts_ from cur_pts_ (the start when
+  // flags has OPTFLOW_USE_INITIAL_FLOW) between two pyramids of `level` levels.
+  void Flow(const std::vector<cv::Mat>& from, const std::vector<cv::Mat>& to, int level, int flags,
+            const cv::TermCriteria& criteria) {
+    const cv::Size window(window_px_, window_px_);
+    cv::calcOpticalFlowPyrLK(from, to, prev_pts_, cur_pts_, status_, error_, window, level,
+                             criteria, flags, min_eigenvalue_);
+    if (fb_max_px_ > 0) {
+      // Backward flow from the forward end points, started at the original positions.
+      back_pts_ = prev_pts_;
+      cv::calcOpticalFlowPyrLK(to, from, cur_pts_, back_pts_, back_status_, back_error_, window,
+                               level, criteria, cv::OPTFLOW_USE_INITIAL_FLOW, min_eigenvalue_);
+    }
+  }
+
+  // The features the last Flow() kept (see the file comment for the rules), appended to
+  // `tracked` when non-null; returns their number.
+  size_t Select(const std::vector<Feature>& prev, const cv::Mat& image, FeatureSet* tracked) {
+    const bool fb = fb_max_px_ > 0;
+    const float x_max = static_cast<float>(image.cols - 1 - border_px_);
+    const float y_max = static_cast<float>(image.rows - 1 - border_px_);
+    const float lo = static_cast<float>(border_px_);
+    if (tracked != nullptr) tracked->features.reserve(tracked->features.size() + prev.size());
+    size_t kept = 0;
+    for (size_t i = 0; i < prev.size(); ++i) {
+      if (!status_[i]) continue;
+      const cv::Point2f& p = cur_pts_[i];
+      if (!(p.x >= lo && p.y >= lo && p.x <= x_max && p.y <= y_max)) continue;
+      if (max_residue_ > 0 && !(error_[i] <= max_residue_)) continue;
+      if (fb) {
+        if (!back_status_[i]) continue;
+        const cv::Point2f d = back_pts_[i] - prev_pts_[i];
+        if (d.x * d.x + d.y * d.y > fb_max_px_ * fb_max_px_) continue;
+      }
+      ++kept;
+      if (tracked == nullptr) continue;
+      Feature f;
+      f.id = prev[i].id;
+      f.left = p;
+      f.response = prev[i].response;
+      f.tracked = true;
+      f.track_length = prev[i].track_length + 1;
+      f.origin = FeatureOrigin::kTracked;
+      f.has_right = false;
+      // The descriptor, if any, belongs to the previous image and is not carried over.
+      tracked->features.push_back(f);
+    }
+    return kept;
+  }
+
   static bool SameContent(const cv::Mat& a, const cv::Mat& b) {
     for (int y = 0; y < a.rows; ++y) {
       if (std::memcmp(a.ptr(y), b.ptr(y), a.cols * a.elemSize()) != 0) return false;
@@ -179,6 +223,8 @@ class LkPyramid : public Tracker {
   double min_eigenvalue_;
   bool use_prior_;
   double border_px_;
+  double retry_below_fraction_;
+  int retry_extra_levels_;
   std::vector<cv::Point2f> prev_pts_, cur_pts_, back_pts_;
   std::vector<uint8_t> status_, back_status_;
   std::vector<float> error_, back_error_;
@@ -210,6 +256,13 @@ const StereobenchParamSpec kParams[] = {
               "start the flow at the previous 3D point projected through the odometry prior "
               "(thesis KLT: no, from the previous position)"),
     DoubleParam("border_px", 0, 0, 1000, "px", "drop features ending closer to the image edge"),
+    DoubleParam("retry_below_fraction", 0, 0, 1, "",
+                "when fewer than this fraction of the previous features are tracked, track "
+                "again from the same start with retry_extra_levels more pyramid levels and keep "
+                "the result with more features (a prediction far off: a turn that starts); "
+                "0 = never"),
+    IntParam("retry_extra_levels", 3, 0, 6, "",
+             "pyramid levels added for the retry (each doubles the search range)"),
 };
 
 }  // namespace

@@ -59,7 +59,8 @@ class Rng {
 // overridden by name with SetSyntheticOption() (the names are the field names, as on the command
 // line: --hfov_deg 70).
 struct SyntheticOptions {
-  std::string scenario = "straight";  // straight | lab-wall | loop | corridor | road-bend
+  std::string scenario = "straight";  // straight | lab-wall | loop | corridor | road-bend |
+                                      // rough-road
   uint64_t seed = 1;                  // selects textures, layout details and encoder errors
   int frames = 0;                     // number of stereo frames; 0 = the whole scenario
 
@@ -92,9 +93,29 @@ struct SyntheticOptions {
   double bias_right_ticks_per_s = 0.0;  // additive bias of the right wheel, ticks/s
   double slip_event_rate_hz = 0.0;      // rate of sudden slip events (Poisson), 1/s, >= 0
   double slip_event_m = 0.02;           // mean extra travel counted by one wheel per event, m
+
+  // Added after generator version 2. They are part of the sequence's parameters and cache key
+  // only where they differ from these defaults, so that the sequences of the scenarios that
+  // predate them (which leave them at the defaults) keep their files and cache keys.
+  //
+  // Uneven ground: the height of the ground under the robot is the sum of two oblique sine
+  // waves (TerrainHeight), of amplitudes terrain_amplitude_m and 0.6 of it, wavelengths
+  // terrain_wavelength_m and 0.7 of it; the robot's origin rides on it and its attitude follows
+  // the ground's normal (pitch and roll), and the encoders count the travel along the slope.
+  // The rendered floor stays the flat plane z = 0 (the renderer draws axis-aligned rectangles
+  // only): the bumps move the cameras, not the drawn ground, which is off by at most 1.6 times
+  // the amplitude under the robot.
+  double terrain_amplitude_m = 0.0;    // m, >= 0 (0 = flat ground, planar motion)
+  double terrain_wavelength_m = 14.0;  // m, > 0
+  // Camera shake: a small rotation of the camera mount relative to the robot (two sines of
+  // 2.3 and 3.7 Hz about the camera's x and y axes), seen by the images and not by the ground
+  // truth (which stays the robot's pose).
+  double shake_deg = 0.0;         // amplitude, deg, >= 0
+  double texture_contrast = 1.0;  // scales every texture's deviation from mid-gray, in (0, 1]
+  int encoders = 1;               // 1 = simulated wheel encoders; 0 = none (a vision-only sequence)
 };
 
-// The scenario names: "straight", "lab-wall", "loop", "corridor", "road-bend".
+// The scenario names: "straight", "lab-wall", "loop", "corridor", "road-bend", "rough-road".
 std::vector<std::string> ScenarioNames();
 
 // The options of `scenario` for `seed`: scenario-specific encoder errors, speeds and frame count.
@@ -163,16 +184,32 @@ struct ScenarioPlan {
   std::vector<MotionSegment> segments;
   std::vector<int64_t> frame_t_ns;  // increasing
   std::string description;          // one line for metadata.yaml
+  // The uneven ground (SyntheticOptions::terrain_*); amplitude 0 = flat, planar motion.
+  double terrain_amplitude_m = 0.0;
+  double terrain_wavelength_m = 14.0;
 };
 
 // Builds the world and the path of options.scenario. Throws Error(kConfig) on bad options.
 ScenarioPlan BuildScenario(const SyntheticOptions& options);
 
 // Exact world_from_robot of the plan at time t (after the last segment the robot stands still).
+// The segments give the horizontal path (x, y, heading); on uneven ground the origin is at the
+// ground's height there and the robot's z axis is the ground's normal, its x axis the heading
+// in the ground's tangent plane.
 Eigen::Isometry3d PlanPoseAt(const ScenarioPlan& plan, int64_t t_ns);
 
+// The ground's height (m) at (x, y) and its gradient (optional), 0 on flat ground.
+double TerrainHeight(const ScenarioPlan& plan, double x, double y,
+                     Eigen::Vector2d* gradient = nullptr);
+
+// The camera mount's shake at time t (a rotation, cam_nominal_from_cam; identity when
+// options.shake_deg is 0).
+Eigen::Isometry3d CameraShake(const SyntheticOptions& options, int64_t t_ns);
+
 // Encoder samples at options.odometry_hz from t = 0 to `until_t_ns` inclusive, with the error
-// model of `options` (and the segments' scripted errors) applied.
+// model of `options` (and the segments' scripted errors) applied. On uneven ground both wheels
+// count the travel along the slope under the robot's origin (the horizontal travel times
+// sqrt(1 + slope^2), the slope along the heading), so that dead reckoning sees the 3D arc.
 std::vector<WheelOdometrySample> SimulateEncoders(const ScenarioPlan& plan,
                                                   const SyntheticOptions& options,
                                                   int64_t until_t_ns);
