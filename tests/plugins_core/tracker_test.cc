@@ -131,6 +131,44 @@ TEST(LkPyramid, OdometryPriorPredictsLargeMotion) {
   EXPECT_LT(without_prior, static_cast<int>(0.3 * before.size()));
 }
 
+// retry_below_fraction: a start 40 px off (no prior here; in a run, a turn the constant-velocity
+// prior did not foresee) is out of reach of one level and an 11 px window, so most features are
+// lost; the retry with 3 more levels finds them at the true flow, and with the retry off nothing
+// changes.
+TEST(LkPyramid, RetryWithMoreLevelsWhenMostTracksAreLost) {
+  const cv::Mat prev = test::MultiScaleTexture(400, 240, 6, 2.0);
+  const double flow = 40;
+  const cv::Mat cur = test::Shifted(prev, flow, 0);
+  FeatureSet before = Grid(30, 320, 30, 210, 15);
+  auto count = [&](double retry_below_fraction, int* correct) {
+    ParamValues p;
+    p.Set("max_level", int64_t{1});
+    p.Set("window_px", int64_t{11});
+    p.Set("retry_below_fraction", retry_below_fraction);
+    p.Set("retry_extra_levels", int64_t{3});
+    auto lk = Make<Tracker>("lk_pyramid", p);
+    TrackInput in;
+    in.prev_image = &prev;
+    in.image = &cur;
+    in.prev = &before;
+    FeatureSet after;
+    lk->Track(in, &after);
+    *correct = 0;
+    for (const Feature& a : after.features) {
+      const Feature& b = before.features[a.id - 100];
+      if (std::hypot(a.left.x - b.left.x - flow, a.left.y - b.left.y) < 0.1) ++*correct;
+    }
+    return static_cast<int>(after.size());
+  };
+  int correct_off = 0, correct_on = 0;
+  const int kept_off = count(0.0, &correct_off);
+  const int kept_on = count(0.3, &correct_on);
+  EXPECT_LT(kept_off, static_cast<int>(0.3 * before.size()));
+  EXPECT_GE(correct_on, static_cast<int>(0.9 * before.size()));
+  EXPECT_GE(kept_on, correct_on);
+  EXPECT_LE(kept_on - correct_on, static_cast<int>(0.02 * before.size()));
+}
+
 // The thesis's KLT parameters. max_residue: a window whose final residue (mean absolute
 // difference per pixel) exceeds it is lost. The same 3 px shift tracks with a residue near 0;
 // with Gaussian noise of sigma 40 gray levels on the current image every residue is about 30, so
