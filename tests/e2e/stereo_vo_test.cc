@@ -254,7 +254,9 @@ TEST(StereoVo, RoughRoadVisionOnlySixDof) {
 // With the simulated encoders (counting the travel along the slopes, with the road-bend's slip
 // and scale errors), stereo-vo-ekf beats both the encoders alone and stereo-vo without encoders
 // on ATE and RPE. Measured (seed 1): fused 0.015 m / 0.0087 m, vision only 0.021 / 0.0094,
-// encoder-only 0.346 / 0.0206.
+// encoder-only 0.346 / 0.0206. Seed 2 too (0.011 / 0.0067, 0.025 / 0.0124, 0.916 / 0.0111); on
+// seed 3 the fused ATE is above vision's (0.040 against 0.032 m; RPE below, 0.0078 against
+// 0.0096): the EKF's fixed vision sigmas, set on KITTI, are not tuned here.
 TEST(StereoVo, RoughRoadFusionBeatsEncodersAndVision) {
   const SixDof fused = RunSynthetic("stereo-vo-ekf", "rough-road?seed=1", "rough-road-fused");
   const SixDof vision =
@@ -269,20 +271,20 @@ TEST(StereoVo, RoughRoadFusionBeatsEncodersAndVision) {
   EXPECT_LT(fused.tilt_rms_deg, 0.3);
 }
 
-// Low texture: every texture of the rough-road world at a quarter of its contrast (a mixed
-// texture's +-100 gray levels become +-25, the floor's tiles +-6), with the same 1-gray-level
-// image noise, vision only. Measured: ATE 0.025 m, RPE 0.0087 m, t_err 0.24 %. At a tenth of the
-// contrast stereo-vo fails (ATE 7.9 m, 17 invalid frames: FAST at threshold 15 finds too few
-// corners); not covered.
+// Low texture: every texture of the rough-road world at 15 % of its contrast (a mixed texture's
+// +-100 gray levels become +-15, the floor's tile shades +-4), with the same 1-gray-level image
+// noise, vision only. Measured: ATE 0.031 m, RPE 0.0155 m, t_err 0.28 %, z 0.027 m, tilt
+// 0.16 deg (at 25 %: 0.031 m, 0.0089 m, 0.26 %; at 10 %: 0.049 m, 0.027 m, 0.53 %, z 0.086 m,
+// tilt 0.39 deg; at 10 % before lk_pyramid's retry: ATE 7.9 m, 17 invalid frames).
 TEST(StereoVo, RoughRoadLowContrastVisionOnly) {
   const SixDof vo =
-      RunSynthetic("stereo-vo", "rough-road?seed=1&options=encoders=0,texture_contrast=0.25",
+      RunSynthetic("stereo-vo", "rough-road?seed=1&options=encoders=0,texture_contrast=0.15",
                    "rough-road-low-contrast");
   EXPECT_EQ(vo.invalid, 0);
   EXPECT_LT(vo.ate_m, 0.06);
-  EXPECT_LT(vo.rpe_m, 0.02);
+  EXPECT_LT(vo.rpe_m, 0.025);
   EXPECT_LT(vo.t_err_percent, 0.5);
-  EXPECT_LT(vo.z_rms_m, 0.04);
+  EXPECT_LT(vo.z_rms_m, 0.05);
   EXPECT_LT(vo.tilt_rms_deg, 0.3);
 }
 
