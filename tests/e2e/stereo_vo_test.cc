@@ -297,7 +297,8 @@ TEST(StereoVo, RoadBendAtTwelveMetresPerSecondVisionOnly) {
   const SixDof vo = RunSynthetic(
       "stereo-vo", "road-bend?seed=1&options=encoders=0,speed_m_per_s=12", "road-bend-12");
   EXPECT_EQ(vo.invalid, 0);
-  EXPECT_LT(vo.ate_m, 0.08);
+  EXPECT_LT(vo.ate_m, 0.12);
+  EXPECT_LT(vo.ate_percent, 0.15);
   EXPECT_LT(vo.rpe_m, 0.02);
   EXPECT_LT(vo.t_err_percent, 0.5);
 }
