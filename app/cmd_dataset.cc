@@ -13,8 +13,16 @@
 //
 // lists a bag's topics, types, counts and rates and the topics a run would read (rosbag.h,
 // DescribeRosbag).
+//
+//   stereobench dataset import SPEC --out DIR [--frames N] [--force] [--plugin-path D]
+//   stereobench dataset export native:DIR --format kitti|euroc|rosbag --out OUT [--force]
+//
+// convert any readable dataset into the native format, and a native sequence into the KITTI,
+// EuRoC or ROS 1 bag layout (dataset_convert.h); both write a temporary folder beside the output
+// and rename it at the end.
 #include "cli.h"
 #include "commands.h"
+#include "stereobench/datasets/dataset_convert.h"
 #include "stereobench/datasets/rosbag.h"
 #include "stereobench/datasets/synthetic.h"
 #include "stereobench/error.h"
@@ -147,6 +155,140 @@ int Info(const Args& args) {
   return 0;
 }
 
+constexpr const char kImportUsage[] =
+    "usage: stereobench dataset import SPEC --out DIR [--frames N] [--force] [--plugin-path D]\n"
+    "  reads SPEC through its source plugin, as `stereobench run` does, and writes it into DIR\n"
+    "  in the native format: rectified images (PNG), calib.yaml, robot.yaml and odometry.csv\n"
+    "  (wheel ticks, when the source has them), groundtruth.csv (when it has ground truth),\n"
+    "  frames.csv, and metadata.yaml (the spec, whether the odometry was simulated, the frame of\n"
+    "  the trajectory files). A run on DIR gives the trajectory of a run on SPEC.\n"
+    "  --frames N  the first N frames only\n"
+    "  --force     replace a DIR that is not empty\n"
+    "  DIR is written as a temporary folder beside it and renamed at the end.\n";
+
+// The source of `spec`, opened as a run opens it (runner.cc: the registry's instance, Open on
+// the location); a failure names the plugin, as a run's does.
+PluginInstance<Source> OpenSource(const DatasetSpec& spec, const PluginRegistry& registry) {
+  PluginInstance<Source> source =
+      registry.Create<Source>(spec.source_plugin, spec.params, DefaultHostServices());
+  try {
+    source->Open(spec.location);
+  } catch (const Error& e) {
+    if (e.code() != ErrorCode::kInput && e.code() != ErrorCode::kConfig) {
+      throw Error(ErrorCode::kPlugin,
+                  "source plugin '" + spec.source_plugin + "' failed: " + e.what());
+    }
+    throw Error(e.code(), "source plugin '" + spec.source_plugin + "': " + e.what());
+  } catch (const std::exception& e) {
+    throw Error(ErrorCode::kPlugin,
+                "source plugin '" + spec.source_plugin + "' failed: " + e.what());
+  }
+  return source;
+}
+
+// The existing folder a spec reads (native, kitti, euroc, a bag's folder), to keep --out out of it.
+std::vector<InputLocation> SpecInputs(const DatasetSpec& spec) {
+  std::error_code ec;
+  if (spec.location.empty() || !std::filesystem::exists(spec.location, ec)) return {};
+  std::filesystem::path p(spec.location);
+  if (!std::filesystem::is_directory(p, ec)) p = p.parent_path();
+  return {{"the dataset " + spec.text, p.string()}};
+}
+
+int Import(const Args& args) {
+  std::string spec_text, out_dir;
+  std::vector<std::string> plugin_dirs;
+  std::optional<std::string> frames_text;
+  bool force = false;
+  CommandLine cli("stereobench dataset import", kImportUsage);
+  cli.Positional("SPEC", &spec_text);
+  cli.Value("--out", &out_dir);
+  cli.Value("--frames", &frames_text);
+  cli.Flag("--force", &force);
+  cli.Repeated("--plugin-path", &plugin_dirs);
+  if (const int rc = cli.Parse(args); rc >= 0) return rc;
+  if (spec_text.empty()) return cli.UsageError("a dataset spec is required");
+  if (out_dir.empty()) return cli.UsageError("--out DIR is required");
+  datasets::ImportOptions options;
+  options.spec = spec_text;
+  if (frames_text &&
+      !ParseIntegerFlag("dataset import", "--frames", *frames_text, 1, &options.max_frames)) {
+    return 2;
+  }
+  PluginRegistry registry;
+  registry.Scan(PluginRegistry::DefaultSearchPath(plugin_dirs));
+  const DatasetSpec spec = ParseDatasetSpec(spec_text, registry);
+  if (!spec.faults.values().empty()) {
+    return cli.UsageError("'" + spec_text +
+                          "': fault.* keys inject faults into a run; an import copies the "
+                          "dataset as it is (leave them out)");
+  }
+  RefuseOutputOverlappingInputs("--out", out_dir, SpecInputs(spec));
+  datasets::ImportStats stats;
+  datasets::WriteFolderAtomically(out_dir, force, [&](const std::string& tmp) {
+    PluginInstance<Source> source = OpenSource(spec, registry);
+    stats = datasets::ImportToNative(source.get(), tmp, options);
+  });
+  for (const std::string& note : stats.notes) std::printf("note: %s\n", note.c_str());
+  std::printf("%s: %lld frames, %lld wheel odometry samples, %lld ground-truth poses from %s\n",
+              out_dir.c_str(), static_cast<long long>(stats.frames),
+              static_cast<long long>(stats.odometry_samples),
+              static_cast<long long>(stats.groundtruth_poses), spec_text.c_str());
+  return 0;
+}
+
+constexpr const char kExportUsage[] =
+    "usage: stereobench dataset export native:DIR --format kitti|euroc|rosbag --out OUT "
+    "[--force]\n"
+    "  writes a native sequence into OUT in another dataset's layout:\n"
+    "  kitti   sequences/00/{image_0,image_1,calib.txt,times.txt}, poses/00.txt (camera 0 in\n"
+    "          the first camera 0's frame; when every frame has ground truth)\n"
+    "  euroc   mav0/cam0|cam1/{data/*.png,data.csv,sensor.yaml} (rectified, zero distortion,\n"
+    "          T_BS), mav0/state_groundtruth_estimate0/data.csv\n"
+    "  rosbag  sequence.bag (ROS 1, uncompressed, indexed): /stereo/left|right/image_raw (mono8)\n"
+    "          and camera_info (rectified P), /wheel_ticks (Int64MultiArray), /groundtruth\n"
+    "          (PoseStamped), /tf_static (base_link -> cam0); robot.yaml beside it\n"
+    "  What a format cannot hold (wheel odometry in kitti and euroc) is dropped with a note;\n"
+    "  the last line names the spec that reads OUT back.\n"
+    "  --force  replace an OUT that is not empty\n";
+
+int Export(const Args& args) {
+  std::string spec_text, out_dir, format_text;
+  bool force = false;
+  std::vector<std::string> plugin_dirs;
+  CommandLine cli("stereobench dataset export", kExportUsage);
+  cli.Positional("SPEC", &spec_text);
+  cli.Value("--format", &format_text);
+  cli.Value("--out", &out_dir);
+  cli.Flag("--force", &force);
+  cli.Repeated("--plugin-path", &plugin_dirs);
+  if (const int rc = cli.Parse(args); rc >= 0) return rc;
+  if (spec_text.empty()) return cli.UsageError("a native sequence is required (native:DIR)");
+  if (format_text.empty()) return cli.UsageError("--format kitti|euroc|rosbag is required");
+  if (out_dir.empty()) return cli.UsageError("--out OUT is required");
+  const datasets::ExportFormat format = datasets::ParseExportFormat(format_text);
+  PluginRegistry registry;
+  registry.Scan(PluginRegistry::DefaultSearchPath(plugin_dirs));
+  const DatasetSpec spec = ParseDatasetSpec(spec_text, registry);
+  if (spec.source_plugin != "native") {
+    return cli.UsageError("'" + spec_text +
+                          "': only native sequences are exported (import another dataset "
+                          "first: stereobench dataset import SPEC --out DIR)");
+  }
+  if (!spec.params.values().empty() || !spec.faults.values().empty()) {
+    return cli.UsageError("'" + spec_text + "': an export copies the folder as it is: no keys");
+  }
+  RefuseOutputOverlappingInputs("--out", out_dir, SpecInputs(spec));
+  datasets::ExportStats stats;
+  datasets::WriteFolderAtomically(out_dir, force, [&](const std::string& tmp) {
+    stats = datasets::ExportNative(spec.location, format, tmp, out_dir);
+  });
+  for (const std::string& note : stats.notes) std::printf("note: %s\n", note.c_str());
+  std::printf("%s: %lld frames as %s; read back with --dataset '%s'\n", out_dir.c_str(),
+              static_cast<long long>(stats.frames), format_text.c_str(), stats.spec.c_str());
+  return 0;
+}
+
 struct Subcommand {
   const char* name;
   const char* synopsis;  // its line in `stereobench dataset --help`
@@ -158,6 +300,14 @@ const Subcommand kSubcommands[] = {
     {"synth", "synth --scenario NAME --seed N --out DIR  render a synthetic sequence", &Synth},
     {"info", "info rosbag:BAG                           a bag's topics, types, counts, rates",
      &Info},
+    {"import",
+     "import SPEC --out DIR                     any readable dataset into the native "
+     "format",
+     &Import},
+    {"export",
+     "export native:DIR --format F --out OUT    a native sequence as kitti, euroc or "
+     "rosbag",
+     &Export},
 };
 
 std::string Usage() {

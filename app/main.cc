@@ -39,7 +39,7 @@ const Command kCommands[] = {
     {"eval", "eval --gt FILE --est FILE              trajectory metrics", &stereobench::CmdEval},
     {"compare", "compare EXPERIMENT --out DIR           run variants x sequences, write a report",
      &stereobench::CmdCompare},
-    {"dataset", "dataset synth|info ...                 render a synthetic sequence, list a bag",
+    {"dataset", "dataset synth|info|import|export ...   synthetic sequences, bags, conversions",
      &stereobench::CmdDataset},
     {"render", "render RUN_DIR --out FILE.png          off-screen picture of a run (viewer)",
      &Render},

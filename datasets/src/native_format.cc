@@ -132,7 +132,16 @@ struct CsvFile {
   int last_line = 0;
 };
 
-CsvFile ReadCsv(const std::string& path, const std::string& expected_header) {
+// The header with the rotation matrix beside the quaternion (NativeWriterOptions::
+// groundtruth_full_precision): the exact rotation, which a quaternion does not give back bit for
+// bit.
+constexpr char kGroundTruthHeader[] = "t_ns,x,y,z,qx,qy,qz,qw";
+constexpr char kGroundTruthMatrixHeader[] =
+    "t_ns,x,y,z,qx,qy,qz,qw,r00,r01,r02,r10,r11,r12,r20,r21,r22";
+
+// `expected_header`, or `other_header` when not empty; *which = 1 for the other one.
+CsvFile ReadCsv(const std::string& path, const std::string& expected_header,
+                const std::string& other_header = "", int* which = nullptr) {
   CsvFile csv;
   csv.path = path;
   const std::string text = ReadFileOrThrow(path);
@@ -148,10 +157,12 @@ CsvFile ReadCsv(const std::string& path, const std::string& expected_header) {
   for (size_t i = 0; i < csv.rows[0].fields.size(); ++i) {
     header += (i ? "," : "") + csv.rows[0].fields[i];
   }
-  if (header != expected_header) {
+  if (which != nullptr) *which = header == expected_header ? 0 : 1;
+  if (header != expected_header && (other_header.empty() || header != other_header)) {
     throw Error(ErrorCode::kInput, path + ":" + std::to_string(csv.rows[0].line) +
-                                       ": expected the header '" + expected_header + "', got '" +
-                                       header + "'");
+                                       ": expected the header '" + expected_header + "'" +
+                                       (other_header.empty() ? "" : " or '" + other_header + "'") +
+                                       ", got '" + header + "'");
   }
   csv.last_line = csv.rows.back().line;
   csv.rows.erase(csv.rows.begin());
@@ -553,7 +564,9 @@ void NativeWriter::AppendOdometry(const WheelOdometrySample& s) {
 void NativeWriter::AppendGroundTruth(const TimedPose& p) {
   if (groundtruth_ == nullptr) {
     if (frames_ == nullptr) throw Error(ErrorCode::kInternal, dir_ + ": writer is closed");
-    groundtruth_ = OpenCsv(dir_ + "/groundtruth.csv", "t_ns,x,y,z,qx,qy,qz,qw");
+    groundtruth_ = OpenCsv(dir_ + "/groundtruth.csv", options_.groundtruth_full_precision
+                                                          ? kGroundTruthMatrixHeader
+                                                          : kGroundTruthHeader);
   }
   if (any_groundtruth_ && p.t_ns <= last_groundtruth_t_ns_) {
     throw Error(ErrorCode::kInput, dir_ + "/groundtruth.csv: t_ns " + std::to_string(p.t_ns) +
@@ -565,8 +578,15 @@ void NativeWriter::AppendGroundTruth(const TimedPose& p) {
   if (q.w() < 0) q.coeffs() = -q.coeffs();  // one canonical sign
   const Eigen::Vector3d t = p.pose.translation();
   std::string line = std::to_string(p.t_ns);
-  for (double v : {t.x(), t.y(), t.z()}) line += "," + FormatFixed(v, 9);
-  for (double v : {q.x(), q.y(), q.z(), q.w()}) line += "," + FormatFixed(v, 12);
+  if (options_.groundtruth_full_precision) {
+    for (double v : {t.x(), t.y(), t.z(), q.x(), q.y(), q.z(), q.w()}) {
+      line += "," + FormatDouble(v);
+    }
+    for (int k = 0; k < 9; ++k) line += "," + FormatDouble(p.pose.linear()(k / 3, k % 3));
+  } else {
+    for (double v : {t.x(), t.y(), t.z()}) line += "," + FormatFixed(v, 9);
+    for (double v : {q.x(), q.y(), q.z(), q.w()}) line += "," + FormatFixed(v, 12);
+  }
   WriteAll(groundtruth_, line + "\n", dir_ + "/groundtruth.csv");
   any_groundtruth_ = true;
   last_groundtruth_t_ns_ = p.t_ns;
@@ -743,11 +763,15 @@ NativeReader::NativeReader(const std::string& dir, const NativeReadOptions& opti
   // groundtruth.csv
   const std::string gt_path = dir + "/groundtruth.csv";
   if (fs::exists(gt_path)) {
-    const CsvFile csv = ReadCsv(gt_path, "t_ns,x,y,z,qx,qy,qz,qw");
-    static const char* kNames[] = {"t_ns", "x", "y", "z", "qx", "qy", "qz", "qw"};
+    int with_matrix = 0;
+    const CsvFile csv =
+        ReadCsv(gt_path, kGroundTruthHeader, kGroundTruthMatrixHeader, &with_matrix);
+    static const char* kNames[] = {"t_ns", "x",   "y",   "z",   "qx",  "qy",  "qz",  "qw", "r00",
+                                   "r01",  "r02", "r10", "r11", "r12", "r20", "r21", "r22"};
+    const char* header = with_matrix ? kGroundTruthMatrixHeader : kGroundTruthHeader;
     for (const TextRow& row : csv.rows) {
       try {
-        ExpectColumns(gt_path, row, 8, "t_ns,x,y,z,qx,qy,qz,qw");
+        ExpectColumns(gt_path, row, with_matrix ? 17 : 8, header);
         TimedPose p;
         p.t_ns = ParseIntField(gt_path, row, 0, "t_ns");
         double v[7];
@@ -759,6 +783,20 @@ NativeReader::NativeReader(const std::string& dir, const NativeReadOptions& opti
                                              FormatDouble(q.norm()));
         }
         p.pose.linear() = q.normalized().toRotationMatrix();
+        if (with_matrix) {
+          // The exact rotation; it must be one, and the quaternion's.
+          Eigen::Matrix3d r;
+          for (int k = 0; k < 9; ++k) {
+            r(k / 3, k % 3) = ParseDoubleField(gt_path, row, 8 + k, kNames[8 + k]);
+          }
+          if ((r * r.transpose() - Eigen::Matrix3d::Identity()).norm() > 1e-6 ||
+              r.determinant() < 0 || (r - p.pose.linear()).norm() > 1e-6) {
+            throw Error(ErrorCode::kInput, Where(gt_path, row.line) +
+                                               ": r00..r22: expected the rotation matrix of the "
+                                               "row's quaternion (orthonormal, within 1e-6)");
+          }
+          p.pose.linear() = r;
+        }
         p.pose.translation() = Eigen::Vector3d(v[0], v[1], v[2]);
         if (!groundtruth_.empty() && p.t_ns <= groundtruth_.back().t_ns) {
           throw Error(ErrorCode::kInput,
@@ -838,6 +876,7 @@ NativePlayer::NativePlayer(const std::string& dir, const NativeReadOptions& opti
   auto name = meta.find("name");
   if (name != meta.end() && !name->second.empty()) info_.name = name->second;
   info_.num_frames = static_cast<int64_t>(reader_.frames().size());
+  info_.trajectory = TrajectoryConventionFromMetadata(meta, dir + "/metadata.yaml");
   info_.metadata = meta;
   info_.metadata["path"] = fs::absolute(dir).lexically_normal().string();
   info_.metadata["format"] = "stereobench-native";
@@ -874,6 +913,90 @@ std::vector<std::string> NativePlayer::Skipped() const {
   std::vector<std::string> all = reader_.skipped();
   all.insert(all.end(), decode_skipped_.begin(), decode_skipped_.end());
   return all;
+}
+
+namespace {
+
+std::string MatrixText(const Eigen::Isometry3d& pose) {
+  std::string out;
+  for (int r = 0; r < 4; ++r) {
+    for (int c = 0; c < 4; ++c) out += (out.empty() ? "" : " ") + FormatDouble(pose.matrix()(r, c));
+  }
+  return out;
+}
+
+Eigen::Isometry3d MatrixFromText(const std::string& text, const std::string& where) {
+  std::istringstream in(text);
+  Eigen::Matrix4d m;
+  std::string word;
+  int n = 0;
+  while (in >> word) {
+    char* end = nullptr;
+    const double v = std::strtod(word.c_str(), &end);
+    if (n >= 16 || end == word.c_str() || *end != '\0' || !std::isfinite(v)) {
+      n = -1;
+      break;
+    }
+    m(n / 4, n % 4) = v;
+    ++n;
+  }
+  const Eigen::Matrix3d rot =
+      n == 16 ? Eigen::Matrix3d(m.topLeftCorner<3, 3>()) : Eigen::Matrix3d::Zero();
+  if (n != 16 || (rot * rot.transpose() - Eigen::Matrix3d::Identity()).norm() > 1e-6 ||
+      rot.determinant() < 0 || m.row(3) != Eigen::RowVector4d(0, 0, 0, 1)) {
+    throw Error(ErrorCode::kInput, where +
+                                       ": expected 16 numbers, a rigid 4x4 matrix row-major "
+                                       "(rotation orthonormal, last row 0 0 0 1), got '" +
+                                       text + "'");
+  }
+  Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+  pose.linear() = rot;
+  pose.translation() = m.topRightCorner<3, 1>();
+  return pose;
+}
+
+}  // namespace
+
+void TrajectoryConventionToMetadata(const TrajectoryConvention& convention,
+                                    NativeMetadata* metadata) {
+  metadata->fields.emplace_back("trajectory_frame", convention.frame);
+  metadata->fields.emplace_back("trajectory_description", convention.description);
+  metadata->fields.emplace_back("trajectory_robot_from_body",
+                                MatrixText(convention.robot_from_body));
+  metadata->fields.emplace_back("trajectory_groundtruth_world",
+                                convention.groundtruth_world ? "true" : "false");
+  metadata->fields.emplace_back("trajectory_file_world_from_source_world",
+                                MatrixText(convention.file_world_from_source_world));
+}
+
+TrajectoryConvention TrajectoryConventionFromMetadata(
+    const std::map<std::string, std::string>& metadata, const std::string& file) {
+  TrajectoryConvention c;
+  const auto get = [&metadata](const char* key) -> const std::string* {
+    const auto it = metadata.find(key);
+    return it == metadata.end() ? nullptr : &it->second;
+  };
+  const std::string* frame = get("trajectory_frame");
+  if (frame == nullptr) return c;  // the robot frame, relative to the first frame
+  c.frame = *frame;
+  if (const std::string* d = get("trajectory_description")) c.description = *d;
+  if (const std::string* m = get("trajectory_robot_from_body")) {
+    c.robot_from_body = MatrixFromText(*m, file + ": trajectory_robot_from_body");
+  }
+  if (const std::string* g = get("trajectory_groundtruth_world")) {
+    const std::string v = Lower(*g);
+    if (v != "true" && v != "false") {
+      throw Error(
+          ErrorCode::kInput,
+          file + ": trajectory_groundtruth_world: expected true or false, got '" + *g + "'");
+    }
+    c.groundtruth_world = v == "true";
+  }
+  if (const std::string* m = get("trajectory_file_world_from_source_world")) {
+    c.file_world_from_source_world =
+        MatrixFromText(*m, file + ": trajectory_file_world_from_source_world");
+  }
+  return c;
 }
 
 OnError ParseOnError(const std::string& text) {

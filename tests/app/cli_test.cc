@@ -233,8 +233,9 @@ TEST_F(TempFolder, DatasetSynthWritesASequence) {
   EXPECT_FALSE(fs::exists(dir_ + "/x"));
   const Result sub = Stereobench("dataset frobnicate");
   EXPECT_EQ(sub.exit_code, 2);
-  EXPECT_NE(sub.output.find("unknown subcommand 'frobnicate' (expected synth, info)"),
-            std::string::npos)
+  EXPECT_NE(
+      sub.output.find("unknown subcommand 'frobnicate' (expected synth, info, import, export)"),
+      std::string::npos)
       << sub.output;
 }
 

@@ -52,6 +52,11 @@ struct NativeWriterOptions {
   // is about 30% faster and 15% smaller than the default strategy on them.
   bool png_huffman_only = true;
   bool fsync_each_frame = false;  // fsync images and CSV files per frame (slow; power-loss safe)
+  // groundtruth.csv with every double in its shortest exact form (%.15g..%.17g) instead of 9
+  // decimals for positions and 12 for quaternions, and the rotation matrix r00..r22 after qw
+  // (a quaternion does not give a matrix back bit for bit): `dataset import` keeps another
+  // dataset's ground truth exactly as the source gave it. The reader takes both forms.
+  bool groundtruth_full_precision = false;
 };
 
 // Records one sequence. The constructor creates `dir`, left/ and right/, writes calib.yaml,
@@ -171,8 +176,8 @@ class NativePlayer {
   NativePlayer(const std::string& dir, const NativeReadOptions& options);
 
   // Fills name, calibration, robot, has_groundtruth, odometry_simulated/note (from metadata.yaml
-  // keys `odometry_simulated` and `odometry_note`), num_frames and metadata (every metadata.yaml
-  // entry plus `path`).
+  // keys `odometry_simulated` and `odometry_note`), num_frames, trajectory (the trajectory_* keys,
+  // TrajectoryConventionFromMetadata) and metadata (every metadata.yaml entry plus `path`).
   const SequenceInfo& Info() const { return info_; }
   bool Next(SourceFrame* out);
   std::vector<std::string> Skipped() const;
@@ -189,6 +194,18 @@ class NativePlayer {
   int64_t prev_t_ns_ = 0;
   std::vector<std::string> decode_skipped_;
 };
+
+// The frame of a sequence's trajectory files (SequenceInfo::trajectory) as metadata.yaml keys:
+// trajectory_frame, trajectory_description, trajectory_robot_from_body and
+// trajectory_file_world_from_source_world (16 numbers each, a 4x4 row-major matrix in shortest
+// exact form), trajectory_groundtruth_world (true | false). `dataset import` writes them so that
+// a run on the imported folder writes its files in the original dataset's convention.
+void TrajectoryConventionToMetadata(const TrajectoryConvention& convention,
+                                    NativeMetadata* metadata);
+// The convention those keys give; without trajectory_frame the default (robot frame, relative to
+// the first frame). Throws Error(kInput) "FILE: KEY: expected ..." on a malformed value.
+TrajectoryConvention TrajectoryConventionFromMetadata(
+    const std::map<std::string, std::string>& metadata, const std::string& file);
 
 // "on_error" parameter text ("fail" | "skip", any case) to OnError; throws Error(kConfig).
 OnError ParseOnError(const std::string& text);
