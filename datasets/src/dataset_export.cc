@@ -12,6 +12,8 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <limits>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -109,6 +111,13 @@ void ExportKitti(const NativeReader& reader, const fs::path& out, const std::str
     times += Seconds(frames[i].t_ns) + "\n";
   }
   WriteFileAtomic((seq / "times.txt").string(), times);
+  // The kitti source reads a time as a double of seconds: exact to the nanosecond below about
+  // 4.5e6 s, not for epoch stamps (1.4e9 s: a double's step there is 238 ns).
+  if (frames.back().t_ns > 4'000'000'000'000'000) {
+    stats->notes.push_back(
+        "times.txt holds epoch-like times: the kitti source reads them as doubles of seconds, "
+        "which come back within 0.25 us, not to the nanosecond");
+  }
 
   // poses/00.txt: camera 0 in the first camera 0's frame, one row per frame.
   const Eigen::Isometry3d robot_from_cam = reader.calibration().robot_from_cam;

@@ -4,8 +4,9 @@
 #include "stereobench/datasets/native_format.h"
 #include "stereobench/error.h"
 
+#include <exception>
 #include <filesystem>
-#include <optional>
+#include <functional>
 #include <string>
 #include <system_error>
 #include <unistd.h>

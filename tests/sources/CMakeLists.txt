@@ -18,7 +18,7 @@ add_dependencies(sources_rosbag_test sb_source_rosbag sb_sources_native sb_sourc
 # `dataset import` (synthetic, KITTI, EuRoC, a python3-rosbag bag) and `dataset export` (kitti,
 # euroc, rosbag; the bag read by python3-rosbag): same trajectories as the originals.
 stereobench_add_test(sources_dataset_convert_test SOURCES dataset_convert_test.cc
-  LIBS stereobench::core opencv_imgcodecs)
+  LIBS stereobench::core stereobench::datasets opencv_imgcodecs)
 add_dependencies(sources_dataset_convert_test stereobench sb_source_rosbag sb_sources_native
   sb_source_kitti sb_source_euroc sb_sources_synthetic)
 foreach(t sources_kitti_test sources_euroc_test sources_encoders_test sources_rosbag_test

@@ -3,6 +3,8 @@
 // KITTI clip, the EuRoC clip, a bag written by python3-rosbag), for a vision-only and a fused
 // pipeline; an export read back by our own source plugin gives the native original's trajectory;
 // the exported bag is read by ROS's own reader (python3-rosbag).
+#include "stereobench/datasets/native_format.h"
+#include "stereobench/error.h"
 #include "tests/common/run_command.h"
 
 #include <gtest/gtest.h>
@@ -403,6 +405,57 @@ TEST_F(DatasetConvertTest, BadArgumentsAndInputsGiveClearErrors) {
   r = Stereo("help dataset export");
   EXPECT_EQ(r.exit_code, 0) << r.output;
   EXPECT_NE(r.output.find("--format kitti|euroc|rosbag"), std::string::npos);
+}
+
+// ---------------------------------------------------------------------------------------------
+// The native format's additions an import writes, read with their checks.
+
+TEST_F(DatasetConvertTest, TrajectoryKeysAndExactGroundTruthAreCheckedOnRead) {
+  const std::string dir = Import("imp-checked", "native:" + native_, "--frames 4");
+  const std::string gt = ReadFile(dir + "/groundtruth.csv");
+  ASSERT_EQ(gt.substr(0, gt.find('\n')),
+            "t_ns,x,y,z,qx,qy,qz,qw,r00,r01,r02,r10,r11,r12,r20,r21,r22");
+  {
+    const datasets::NativePlayer player(dir, {});
+    EXPECT_EQ(player.Info().trajectory.frame, "robot");
+    EXPECT_EQ(player.reader().groundtruth().size(), 4u);
+  }
+  // A rotation matrix that is not the row's quaternion's.
+  std::string bad = gt;
+  const size_t row = bad.find('\n') + 1;
+  const size_t r00 = [&] {
+    size_t at = row;
+    for (int i = 0; i < 8; ++i) at = bad.find(',', at) + 1;
+    return at;
+  }();
+  bad.replace(r00, bad.find(',', r00) - r00, "0.5");
+  std::ofstream(dir + "/groundtruth.csv", std::ios::trunc) << bad;
+  try {
+    datasets::NativeReader reader(dir);
+    ADD_FAILURE() << "a matrix that is not the quaternion's was accepted";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.code(), ErrorCode::kInput);
+    EXPECT_NE(std::string(e.what()).find("groundtruth.csv:2: r00..r22"), std::string::npos)
+        << e.what();
+  }
+  std::ofstream(dir + "/groundtruth.csv", std::ios::trunc) << gt;
+  // A trajectory matrix that is not rigid.
+  std::string meta = ReadFile(dir + "/metadata.yaml");
+  const std::string key = "trajectory_robot_from_body: \"";
+  const size_t at = meta.find(key);
+  ASSERT_NE(at, std::string::npos) << meta;
+  meta.replace(at + key.size(), 1, "2");  // r00 = 2
+  std::ofstream(dir + "/metadata.yaml", std::ios::trunc) << meta;
+  try {
+    datasets::NativePlayer player(dir, {});
+    ADD_FAILURE() << "a non-rigid trajectory_robot_from_body was accepted";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.code(), ErrorCode::kInput);
+    EXPECT_NE(std::string(e.what()).find("metadata.yaml: trajectory_robot_from_body: expected 16 "
+                                         "numbers, a rigid 4x4 matrix"),
+              std::string::npos)
+        << e.what();
+  }
 }
 
 }  // namespace
