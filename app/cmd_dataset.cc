@@ -227,7 +227,15 @@ int Import(const Args& args) {
   datasets::ImportStats stats;
   datasets::WriteFolderAtomically(out_dir, force, [&](const std::string& tmp) {
     PluginInstance<Source> source = OpenSource(spec, registry);
-    stats = datasets::ImportToNative(source.get(), tmp, options);
+    try {
+      stats = datasets::ImportToNative(source.get(), tmp, options);
+    } catch (const Error&) {
+      throw;
+    } catch (const std::exception& e) {
+      // Not ours: what the source's Next threw beyond stereobench::Error.
+      throw Error(ErrorCode::kPlugin,
+                  "source plugin '" + spec.source_plugin + "' failed: " + e.what());
+    }
   });
   for (const std::string& note : stats.notes) std::printf("note: %s\n", note.c_str());
   std::printf("%s: %lld frames, %lld wheel odometry samples, %lld ground-truth poses from %s\n",
