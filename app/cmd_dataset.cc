@@ -47,7 +47,7 @@ constexpr const char kSynthUsage[] =
     "       stereobench dataset synth --scenario NAME --seed N --list-options\n"
     "  renders a synthetic sequence into DIR (native format); every generator option\n"
     "  (--list-options prints them with the scenario's defaults) is given as --key value\n"
-    "scenarios: straight, lab-wall, loop, corridor, road-bend\n";
+    "scenarios: straight, lab-wall, loop, corridor, road-bend, rough-road\n";
 
 int Synth(const Args& args) {
   std::string scenario, out_dir;

@@ -178,7 +178,7 @@ const StereobenchParamSpec kParams[] = {
                              "common wheel-radius error (0.01 = 1%); -1 = scenario default"),
     stereobench::DoubleParam("slip_event_rate_hz", kScenarioDefault, -1, 100, "1/s",
                              "rate of sudden slip events; -1 = scenario default"),
-    stereobench::DoubleParam("speed_m_per_s", kScenarioDefault, -1, 10, "m/s",
+    stereobench::DoubleParam("speed_m_per_s", kScenarioDefault, -1, 40, "m/s",
                              "cruise speed; -1 = scenario default"),
     stereobench::DoubleParam("camera_height_m", kScenarioDefault, -1, 2.5, "m",
                              "camera height above the floor; -1 = scenario default"),
