@@ -63,7 +63,10 @@ live='^live_e2e_test\.'
 # (NoPipelineWritesGarbageWithoutEncoders, FirstSliceOnKitti06), stereo-vo and its fused variant
 # (StereoVo.KittiVisionOnlyBeatsLibviso2AndFusionBeatsBoth), the road-bend generator
 # (road_bend_test). In the release stage they take 240 s of the suite's 1430 s of test time.
-accuracy='^(e2e_test\.EndToEnd\.FeatureMapPaperRelationsOn(StraightRuns|Kitti06)|e2e_stereo_vo_test\.StereoVo\.RoadBendAtRoadSpeed)$'
+# The rough-road runs (uneven ground at 1.2 m a frame, its low-contrast variant, road-bend at
+# 12 m/s; about 90 s in the release stage) likewise: the generator's terrain, shake and contrast
+# code runs here in the RoughRoad generator tests, lk_pyramid's retry in its unit test.
+accuracy='^(e2e_test\.EndToEnd\.FeatureMapPaperRelationsOn(StraightRuns|Kitti06)|e2e_stereo_vo_test\.StereoVo\.(RoadBendAtRoadSpeed|RoughRoad(VisionOnlySixDof|FusionBeatsEncodersAndVision|LowContrastVisionOnly)|RoadBendAtTwelveMetresPerSecondVisionOnly))$'
 cat "$build_dir/lsan.supp" - > "$build_dir/lsan-tls.supp" <<'SUPP'
 leak:libgdal
 leak:g_malloc0
