@@ -145,7 +145,7 @@ std::vector<std::string> UnmetNeeds(const std::vector<PluginNeeds>& plugins,
   std::vector<std::string> out;
   for (const PluginNeeds& p : plugins) {
     const std::string who = p.stage + " " + p.plugin;
-    if ((p.flags & SB_FLAG_NEEDS_ODOMETRY) && !info.robot) {
+    if ((p.flags & SB_FLAG_NEEDS_ODOMETRY) && !info.robot && !info.has_pose_odometry) {
       out.push_back(who + " needs wheel odometry; " + dataset_text +
                     " has none (a source that simulates encoders takes simulate_encoders=true)");
     }
@@ -215,6 +215,9 @@ class PipelineRun {
     bool first = false;
     SourceFrame item;
     std::optional<Eigen::Isometry3d> cam_prior;  // cam_prev_from_cam_cur
+    // The odometry's motion since the previous frame (either kind), when there is one.
+    OdometryIncrement odometry;
+    bool have_odometry = false;
     FeatureSet features;
     RobotMotionEstimate vision;
     bool have_vision = false;
@@ -229,6 +232,7 @@ class PipelineRun {
   }
   // Stages, in the order they run on a frame.
   bool ReadFrame(int64_t frame_start_ns, internal::FramePrefetcher* prefetcher, FrameState* s);
+  void MeasureOdometry(FrameState* s) const;
   void PredictMotion(FrameState* s) const;
   void DetectAndTrack(FrameState* s);
   void MatchStereo(const FeatureSet& right_features, FrameState* s);
@@ -264,6 +268,7 @@ class PipelineRun {
   FeatureSet prev_features_;
   cv::Mat prev_left_;
   std::optional<WheelOdometrySample> last_odometry_;
+  std::optional<PoseOdometrySample> last_pose_odometry_;
   std::optional<Eigen::Isometry3d> gt_origin_inv_;
   Eigen::Isometry3d last_pose_ = Eigen::Isometry3d::Identity();
   // The robot's motion over the previous frame, for the constant-velocity prior of sequences
@@ -291,9 +296,10 @@ PipelineRun::PipelineRun(const PipelineConfig& pipeline, const DatasetSpec& data
   summary_.has_groundtruth = info_.has_groundtruth;
   summary_.odometry_note = info_.odometry_simulated ? info_.odometry_note : "";
   summary_.convention = info_.trajectory;
-  summary_.motion_prior = info_.robot ? "wheel odometry"
-                                      : "constant velocity (no wheel odometry: the previous "
-                                        "frame's motion)";
+  summary_.motion_prior = info_.robot               ? "wheel odometry"
+                          : info_.has_pose_odometry ? "odometry poses (their increments)"
+                                                    : "constant velocity (no wheel odometry: the "
+                                                      "previous frame's motion)";
   for (const StageConfig& s : pipeline.stereo) summary_.stage_names.push_back(s.plugin);
 }
 
@@ -355,16 +361,36 @@ bool PipelineRun::ReadFrame(int64_t frame_start_ns, internal::FramePrefetcher* p
   return true;
 }
 
-// Prior of the camera motion since the previous frame: the wheel odometry's, or without wheel
-// odometry the previous frame's motion (constant velocity; none on the first two frames).
-void PipelineRun::PredictMotion(FrameState* s) const {
-  if (info_.robot && !s->item.odometry.empty()) {
-    if (last_odometry_ && !s->first) {
-      s->cam_prior = CamMotionFromRobotMotion(
-          calib_->robot_from_cam,
-          IntegrateOdometry(*info_.robot, *last_odometry_, s->item.odometry));
+// The odometry's increment since the previous frame, whichever kind the sequence has: from the
+// previous frame's last sample through this frame's. None on the first frame and until a first
+// sample has been seen; the identity (samples = 0) for a frame that brought none.
+void PipelineRun::MeasureOdometry(FrameState* s) const {
+  if (s->first) return;
+  if (info_.robot) {
+    if (!last_odometry_) return;
+    s->have_odometry = true;
+    s->odometry.kind = OdometryIncrement::Kind::kTicks;
+    s->odometry.samples = static_cast<int>(s->item.odometry.size());
+    if (!s->item.odometry.empty()) {
+      s->odometry.robot_prev_from_robot_cur =
+          IntegrateOdometry(*info_.robot, *last_odometry_, s->item.odometry);
     }
-  } else if (!info_.robot && !s->first && last_motion_) {
+  } else if (info_.has_pose_odometry && last_pose_odometry_) {
+    s->have_odometry = true;
+    s->odometry = PoseOdometryIncrement(*last_pose_odometry_, s->item.pose_odometry);
+  }
+}
+
+// Prior of the camera motion since the previous frame: the odometry's (a frame that brought no
+// odometry sample gets none), or without odometry the previous frame's motion (constant
+// velocity; none on the first two frames).
+void PipelineRun::PredictMotion(FrameState* s) const {
+  if (info_.robot || info_.has_pose_odometry) {
+    if (s->have_odometry && s->odometry.samples > 0) {
+      s->cam_prior =
+          CamMotionFromRobotMotion(calib_->robot_from_cam, s->odometry.robot_prev_from_robot_cur);
+    }
+  } else if (!s->first && last_motion_) {
     s->cam_prior = CamMotionFromRobotMotion(calib_->robot_from_cam, *last_motion_);
   }
 }
@@ -498,6 +524,7 @@ void PipelineRun::Fuse(FrameState* s) {
   fin.odometry = &item.odometry;
   fin.robot = info_.robot ? &*info_.robot : nullptr;
   fin.vision = s->have_vision ? &s->vision : nullptr;
+  fin.odometry_increment = s->have_odometry ? &s->odometry : nullptr;
   std::vector<WheelOdometrySample> with_last;
   if (last_odometry_ && !item.odometry.empty()) {
     // Fusion integrates from the previous frame's last sample: hand it the full chain.
@@ -518,10 +545,8 @@ void PipelineRun::Fuse(FrameState* s) {
     // Never a non-finite pose in the trajectory: fall back to the odometry prediction from
     // the last good pose (or hold it without odometry), and count the frame.
     rec.fusion_fallback = true;
-    Eigen::Isometry3d increment = Eigen::Isometry3d::Identity();
-    if (info_.robot && last_odometry_ && !item.odometry.empty()) {
-      increment = IntegrateOdometry(*info_.robot, *last_odometry_, item.odometry);
-    }
+    const Eigen::Isometry3d increment =
+        s->have_odometry ? s->odometry.robot_prev_from_robot_cur : Eigen::Isometry3d::Identity();
     s->world_from_robot = last_pose_ * increment;
   }
 }
@@ -556,6 +581,7 @@ void PipelineRun::Record(FrameState* s) {
   }
 
   if (!item.odometry.empty()) last_odometry_ = item.odometry.back();
+  if (!item.pose_odometry.empty()) last_pose_odometry_ = item.pose_odometry.back();
   prev_features_ = std::move(s->features);
   prev_left_ = item.frame.left;
 }
@@ -576,10 +602,13 @@ RunSummary PipelineRun::Run() {
     s.first = (n == 0);
     s.rec = FrameRecord();
     s.cam_prior.reset();
+    s.odometry = OdometryIncrement();
+    s.have_odometry = false;
     s.features = FeatureSet();
     s.vision = RobotMotionEstimate();
     s.have_vision = false;
     if (!ReadFrame(frame_start_ns, &prefetcher, &s)) break;
+    MeasureOdometry(&s);
     PredictMotion(&s);
     if (detector_) DetectAndTrack(&s);
     if (estimator_) Estimate(&s);

@@ -4,6 +4,7 @@
 #include "stereobench/datasets/rosbag.h"
 #include "stereobench/datasets/simulated_encoders.h"
 #include "stereobench/error.h"
+#include "stereobench/kinematics.h"
 
 #include <algorithm>
 #include <cctype>
@@ -226,12 +227,11 @@ RosbagTopics PickRosbagTopics(const BagFile& bag, const RosbagOptions& o) {
     } else {
       const std::vector<std::string> odom =
           TopicsWhere(bag, [](const std::string& t) { return t == kOdometry; });
-      out.notes.push_back(
-          "odometry: none (no JointState or ticks topic" +
-          (odom.empty() ? std::string(")")
-                        : "; nav_msgs/Odometry " + Join(odom) +
-                              " is decoded only when named with odometry=, and not fed to the "
-                              "pipelines yet)"));
+      // Never picked: nav_msgs/Odometry is as often the ground truth as the robot's odometry.
+      out.notes.push_back("odometry: none (no JointState or ticks topic" +
+                          (odom.empty() ? std::string(")")
+                                        : "; nav_msgs/Odometry " + Join(odom) +
+                                              " is read as odometry when named with odometry=)"));
     }
   }
 
@@ -441,21 +441,7 @@ void RosbagSequence::ReadOdometry() {
   const int topic = bag_->FindTopic(topics_.odometry);
   const BagTopic& t = bag_->topics()[topic];
   if (t.type == kOdometry) {
-    for (size_t i = 0; i < bag_->messages().size(); ++i) {
-      if (bag_->messages()[i].topic != topic) continue;
-      try {
-        RosbagOdometryPose p;
-        p.message = DecodeOdometry(bag_->Read(i), t.encoding);
-        p.t_ns =
-            p.message.header.stamp_ns != 0 ? p.message.header.stamp_ns : bag_->messages()[i].t_ns;
-        odometry_poses_.push_back(p);
-      } catch (const Error& e) {
-        Problem(Where(i) + ": " + e.what());
-      }
-    }
-    topics_.notes.push_back(topics_.odometry + ": " + std::to_string(odometry_poses_.size()) +
-                            " nav_msgs/Odometry poses decoded, not fed to the pipelines (the "
-                            "host takes wheel ticks)");
+    ReadNavOdometry(topic);
     return;
   }
 
@@ -490,6 +476,10 @@ void RosbagSequence::ReadOdometry() {
   }
 
   int64_t skipped_messages = 0;
+  char joint_mode = 0;  // JointState: 'p' positions, 'v' velocities integrated
+  double wheel_rad[2] = {0.0, 0.0};
+  bool have_velocity_stamp = false;
+  int64_t velocity_stamp_ns = 0;
   for (size_t i = 0; i < bag_->messages().size(); ++i) {
     if (bag_->messages()[i].topic != topic) continue;
     WheelOdometrySample s;
@@ -518,18 +508,44 @@ void RosbagSequence::ReadOdometry() {
           ++skipped_messages;  // another publisher's joints
           continue;
         }
-        if (static_cast<size_t>(std::max(li, ri)) >= js.position.size()) {
+        const size_t need = static_cast<size_t>(std::max(li, ri)) + 1;
+        s.t_ns = js.header.stamp_ns != 0 ? js.header.stamp_ns : bag_->messages()[i].t_ns;
+        // Positions when the topic has them; a topic that publishes wheel speeds only (empty
+        // positions, from its first message on) is integrated: each message's velocity is the
+        // mean over the interval since the previous message, from position 0 at the first.
+        if (!joint_mode) joint_mode = js.position.empty() && js.velocity.size() >= need ? 'v' : 'p';
+        if (joint_mode == 'p' && js.position.size() < need) {
           throw Error(ErrorCode::kInput, std::to_string(js.name.size()) + " names but " +
                                              std::to_string(js.position.size()) + " positions");
         }
+        if (joint_mode == 'v') {
+          if (js.velocity.size() < need) {
+            throw Error(ErrorCode::kInput,
+                        std::to_string(js.name.size()) + " names but " +
+                            std::to_string(js.velocity.size()) +
+                            " velocities (the topic publishes wheel velocities, not positions)");
+          }
+          if (have_velocity_stamp) {
+            if (s.t_ns <= velocity_stamp_ns) {
+              throw Error(ErrorCode::kInput, "stamp " + std::to_string(s.t_ns) +
+                                                 " ns is not after the previous message's: "
+                                                 "wheel velocities out of order");
+            }
+            const double dt = (s.t_ns - velocity_stamp_ns) * 1e-9;
+            wheel_rad[0] += js.velocity[li] * dt;
+            wheel_rad[1] += js.velocity[ri] * dt;
+          }
+          have_velocity_stamp = true;
+          velocity_stamp_ns = s.t_ns;
+        }
         const double scale = robot.ticks_per_rev / (2 * M_PI);
-        const double lp = js.position[li] * scale, rp = js.position[ri] * scale;
+        const double lp = (joint_mode == 'v' ? wheel_rad[0] : js.position[li]) * scale;
+        const double rp = (joint_mode == 'v' ? wheel_rad[1] : js.position[ri]) * scale;
         if (!(std::abs(lp) < 9e18) || !(std::abs(rp) < 9e18)) {
           throw Error(ErrorCode::kInput, "a wheel position is not finite or too large");
         }
         s.left_ticks = std::llround(lp);
         s.right_ticks = std::llround(rp);
-        s.t_ns = js.header.stamp_ns != 0 ? js.header.stamp_ns : bag_->messages()[i].t_ns;
       } else {
         const RosTicks ticks = DecodeTicks(bytes, t.encoding, t.type);
         if (ticks.data.size() < 2) {
@@ -556,12 +572,98 @@ void RosbagSequence::ReadOdometry() {
     topics_.notes.push_back(topics_.odometry + ": " + std::to_string(skipped_messages) +
                             " JointState messages without both wheel joints ignored");
   }
+  if (joint_mode == 'v') {
+    topics_.notes.push_back(topics_.odometry +
+                            ": JointState without positions: the wheel velocities are integrated");
+  }
   if (ticks_.empty()) {
     throw Error(ErrorCode::kInput, bag_->path() + ": odometry topic " + topics_.odometry +
                                        ": no usable sample (JointState needs a left and a right "
                                        "wheel joint; ticks need [left, right])");
   }
   info_.robot = robot;
+}
+
+namespace {
+
+// A message covariance as a matrix; false when it is all zeros (ROS: unknown).
+bool CovarianceFromRos(const std::array<double, 36>& c, Eigen::Matrix<double, 6, 6>* out) {
+  bool any = false;
+  for (int i = 0; i < 36; ++i) {
+    (*out)(i / 6, i % 6) = c[i];
+    any |= c[i] != 0.0;
+  }
+  return any;
+}
+
+}  // namespace
+
+// nav_msgs/Odometry: every message decoded (odometry_poses_) and turned into odometry poses, as
+// published (odometry_from: pose) or from the twists (odometry_from: twist). The host checks
+// whether the covariances are usable (IsUsableCovariance) before it takes them.
+void RosbagSequence::ReadNavOdometry(int topic) {
+  const BagTopic& t = bag_->topics()[topic];
+  const bool from_twist = options_.odometry_from == OdometryFrom::kTwist;
+  for (size_t i = 0; i < bag_->messages().size(); ++i) {
+    if (bag_->messages()[i].topic != topic) continue;
+    RosbagOdometryPose p;
+    try {
+      p.message = DecodeOdometry(bag_->Read(i), t.encoding);
+    } catch (const Error& e) {
+      Problem(Where(i) + ": " + e.what());
+      continue;
+    }
+    p.t_ns = p.message.header.stamp_ns != 0 ? p.message.header.stamp_ns : bag_->messages()[i].t_ns;
+    const RosOdometry& m = p.message;
+    if (!pose_odometry_.empty() && p.t_ns <= pose_odometry_.back().t_ns) {
+      Problem(Where(i) + ": stamp " + std::to_string(p.t_ns) +
+              " ns is not after the previous message's " +
+              std::to_string(pose_odometry_.back().t_ns) +
+              " ns: odometry out of order, the message is dropped");
+      continue;
+    }
+    if (!m.linear_velocity.allFinite() || !m.angular_velocity.allFinite() ||
+        !m.pose.matrix().allFinite()) {
+      Problem(Where(i) + ": a pose or twist that is not finite: the message is dropped");
+      continue;
+    }
+    PoseOdometrySample s;
+    s.t_ns = p.t_ns;
+    s.has_twist = true;
+    s.linear_velocity_mps = m.linear_velocity;
+    s.angular_velocity_radps = m.angular_velocity;
+    s.has_twist_covariance = CovarianceFromRos(m.twist_covariance, &s.twist_covariance);
+    if (from_twist) {
+      // The twist of a message is the mean velocity over the interval it closes.
+      if (!pose_odometry_.empty()) {
+        const PoseOdometrySample& prev = pose_odometry_.back();
+        s.odom_from_robot =
+            prev.odom_from_robot *
+            MotionFromTwist(m.linear_velocity, m.angular_velocity, (s.t_ns - prev.t_ns) * 1e-9);
+      }
+    } else {
+      s.odom_from_robot = m.pose;
+      s.has_pose_covariance = CovarianceFromRos(m.pose_covariance, &s.pose_covariance);
+    }
+    odometry_poses_.push_back(p);
+    pose_odometry_.push_back(s);
+  }
+  if (pose_odometry_.empty()) {
+    throw Error(ErrorCode::kInput, bag_->path() + ": odometry topic " + topics_.odometry +
+                                       ": no usable nav_msgs/Odometry message");
+  }
+  int usable_pose = 0, usable_twist = 0;
+  for (const PoseOdometrySample& s : pose_odometry_) {
+    usable_pose += s.has_pose_covariance && IsUsableCovariance(s.pose_covariance);
+    usable_twist += s.has_twist_covariance && IsUsableCovariance(s.twist_covariance);
+  }
+  topics_.notes.push_back(
+      topics_.odometry + ": " + std::to_string(pose_odometry_.size()) +
+      " nav_msgs/Odometry messages as odometry poses (" +
+      (from_twist ? "the twists integrated" : "their poses") +
+      "; usable covariances: " + (from_twist ? "" : std::to_string(usable_pose) + " pose, ") +
+      std::to_string(usable_twist) + " twist)");
+  info_.has_pose_odometry = true;
 }
 
 void RosbagSequence::ReadGroundTruth() {
@@ -702,6 +804,13 @@ bool RosbagSequence::Next(SourceFrame* out) {
     for (auto it = first; it != ticks_.end() && it->t_ns <= pair.t_ns; ++it) {
       out->odometry.push_back(*it);
     }
+    out->pose_odometry.clear();
+    auto first_pose =
+        std::upper_bound(pose_odometry_.begin(), pose_odometry_.end(), after,
+                         [](int64_t t, const PoseOdometrySample& s) { return t < s.t_ns; });
+    for (auto it = first_pose; it != pose_odometry_.end() && it->t_ns <= pair.t_ns; ++it) {
+      out->pose_odometry.push_back(*it);
+    }
     out->world_from_robot_gt = GroundTruthAt(pair.t_ns);
     out->left_depth_gt.release();
     have_prev_ = true;
@@ -712,6 +821,14 @@ bool RosbagSequence::Next(SourceFrame* out) {
 }
 
 // --------------------------------------------------------------------------------------------
+
+OdometryFrom ParseOdometryFrom(const std::string& text) {
+  const std::string t = Lower(text);
+  if (t == "pose") return OdometryFrom::kPose;
+  if (t == "twist") return OdometryFrom::kTwist;
+  throw Error(ErrorCode::kConfig,
+              "odometry_from: expected pose or twist, got '" + Printable(text) + "'");
+}
 
 std::string DescribeRosbag(const std::string& path, const RosbagOptions& options) {
   BagOpenOptions open;

@@ -1,4 +1,5 @@
-// dead_reckoning: known ticks integrate to the analytic pose; auto mode prefers vision.
+// dead_reckoning: known ticks integrate to the analytic pose; auto mode prefers vision; odometry
+// increments (poses, no ticks) compose like ticks and the ekf weighs them by their covariance.
 // ekf, both filters (planar: true, the papers'; the 6-DoF default): vision corrects biased
 // encoders; the gate rejects a wild measurement; the covariance grows without updates. planar:
 // true reproduces the old plugin's numbers. 6-DoF: encoders alone equal dead reckoning in the
@@ -741,6 +742,119 @@ TEST(Ekf, SixDofFollowsVisionHeadingAgainstScaledEncoders) {
     EXPECT_LT(std::abs(rel.translation().y()), 0.01);
     EXPECT_LT(RotationError(outs[1].world_from_robot, outs.back().world_from_robot), 2e-4);
   }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Odometry poses (no ticks): FusionInput::odometry_increment.
+
+// Drives a fusion plugin with one odometry increment per frame (no RobotModel, no ticks):
+// `increment` for every frame after the first, with or without `covariance`.
+template <class VisionFn>
+std::vector<FusionOutput> DriveIncrements(Fusion* fusion, int frames,
+                                          const Eigen::Isometry3d& increment,
+                                          const Eigen::Matrix<double, 6, 6>* covariance,
+                                          VisionFn vision) {
+  std::vector<FusionOutput> outs;
+  for (int k = 0; k < frames; ++k) {
+    OdometryIncrement inc;
+    inc.kind = OdometryIncrement::Kind::kPoses;
+    inc.samples = 1;
+    inc.robot_prev_from_robot_cur = increment;
+    if (covariance != nullptr) {
+      inc.covariance = *covariance;
+      inc.has_covariance = true;
+    }
+    FusionInput in;
+    in.t_ns = k * kFrameNs;
+    in.first_frame = k == 0;
+    in.odometry_increment = k == 0 ? nullptr : &inc;
+    in.vision = k == 0 ? nullptr : vision(k);
+    outs.push_back(fusion->Update(in));
+  }
+  return outs;
+}
+
+TEST(OdometryIncrement, DeadReckoningAndEkfWithoutVisionComposeTheIncrements) {
+  // An arc: 5 cm forward turning 0.02 rad per frame, 30 frames.
+  const Eigen::Isometry3d arc = ToIsometry(PlanarDelta{0.05, 0.0005, 0.02});
+  Eigen::Isometry3d expected = Eigen::Isometry3d::Identity();
+  for (int k = 1; k < 30; ++k) expected = expected * arc;
+  ParamValues enc;
+  enc.Set("source", std::string("encoders"));
+  auto dr = Make<Fusion>("dead_reckoning", enc);
+  EXPECT_TRUE(DriveIncrements(dr.get(), 30, arc, nullptr, NoVision)
+                  .back()
+                  .world_from_robot.isApprox(expected, 1e-12));
+  for (const bool planar : {true, false}) {
+    for (const bool velocity : {false, true}) {
+      if (velocity && !planar) continue;
+      SCOPED_TRACE(std::string(FilterName(planar)) + (velocity ? " pose_velocity" : ""));
+      ParamValues p;
+      if (velocity) p.Set("state", std::string("pose_velocity"));
+      auto ekf = Make<Fusion>("ekf", EkfParams(planar, p));
+      const auto outs = DriveIncrements(ekf.get(), 30, arc, nullptr, NoVision);
+      EXPECT_TRUE(outs.back().world_from_robot.isApprox(expected, 1e-9));
+      // The parameters' noise (no covariance given) accumulates.
+      EXPECT_GT(outs.back().covariance_xy_theta(1, 1), outs[5].covariance_xy_theta(1, 1));
+      EXPECT_GT(outs[5].covariance_xy_theta(2, 2), 0.0);
+    }
+  }
+}
+
+TEST(OdometryIncrement, EkfWeighsTheIncrementByItsCovariance) {
+  // The odometry says 5 cm per frame, vision 6 cm (noise-free, sigma 1 cm / 0.01 rad): with the
+  // default odometry noise (no covariance) the fused step lies between them, with a tight
+  // covariance (1 mm) it stays at the odometry's, with a loose one (10 cm) it goes to vision's.
+  Eigen::Isometry3d step = Eigen::Isometry3d::Identity();
+  step.translation().x() = 0.05;
+  RobotMotionEstimate vision;
+  vision.valid = true;
+  vision.robot_prev_from_robot_cur.translation().x() = 0.06;
+  ParamValues vp;
+  vp.Set("vision_sigma_m", 0.01);
+  vp.Set("vision_sigma_rad", 0.01);
+  const Eigen::Matrix<double, 6, 6> tight = Eigen::Matrix<double, 6, 6>::Identity() * 1e-6;
+  const Eigen::Matrix<double, 6, 6> loose = Eigen::Matrix<double, 6, 6>::Identity() * 1e-2;
+  const auto v = [&](int) { return &vision; };
+  for (const bool planar : {true, false}) {
+    SCOPED_TRACE(FilterName(planar));
+    auto a = Make<Fusion>("ekf", EkfParams(planar, vp));
+    auto b = Make<Fusion>("ekf", EkfParams(planar, vp));
+    auto c = Make<Fusion>("ekf", EkfParams(planar, vp));
+    const double x_default =
+        DriveIncrements(a.get(), 11, step, nullptr, v).back().world_from_robot.translation().x();
+    const double x_tight =
+        DriveIncrements(b.get(), 11, step, &tight, v).back().world_from_robot.translation().x();
+    const double x_loose =
+        DriveIncrements(c.get(), 11, step, &loose, v).back().world_from_robot.translation().x();
+    EXPECT_NEAR(x_tight, 0.5, 0.01);
+    EXPECT_NEAR(x_loose, 0.6, 0.01);
+    EXPECT_GT(x_default, 0.5 + 0.02);
+    EXPECT_LT(x_default, 0.6 - 0.005);
+    // use_odometry_covariance: false ignores the tight covariance: the default run again.
+    ParamValues ignore = vp;
+    ignore.Set("use_odometry_covariance", false);
+    auto d = Make<Fusion>("ekf", EkfParams(planar, ignore));
+    EXPECT_DOUBLE_EQ(
+        DriveIncrements(d.get(), 11, step, &tight, v).back().world_from_robot.translation().x(),
+        x_default);
+  }
+}
+
+TEST(OdometryIncrement, EkfRefusesNoiselessOdometryParameters) {
+  ParamValues p;
+  p.Set("odometry_var_m2_per_m", 0.0);
+  p.Set("odometry_sigma_floor_m", 0.0);
+  EXPECT_THROW(Make<Fusion>("ekf", EkfParams(false, p)), std::exception);
+  ParamValues r;
+  r.Set("odometry_var_rad2_per_rad", 0.0);
+  r.Set("odometry_var_rad2_per_m", 0.0);
+  r.Set("odometry_sigma_floor_rad", 0.0);
+  EXPECT_THROW(Make<Fusion>("ekf", EkfParams(true, r)), std::exception);
+  // One rate left is enough.
+  ParamValues ok;
+  ok.Set("odometry_sigma_floor_m", 0.0);
+  EXPECT_NO_THROW(Make<Fusion>("ekf", EkfParams(false, ok)));
 }
 
 }  // namespace

@@ -12,7 +12,11 @@ XCDR1, as ROS 2's Fast-CDR emits it) independently of the C++ reader.
   rosbag_make_bags.py ros1-kitti KITTI_SEQUENCE_DIR OUT.bag --frames N
 
 Options (native): --encoding mono8|bgr8|rgb8|png|mono16, --compression none|bz2|lz4,
---odometry joints|ticks|none, --groundtruth pose|odom|tum|none (odom: nav_msgs/Odometry), --frames N, --swap-left K (swaps the
+--odometry joints|ticks|navodom|velocities|none (navodom: nav_msgs/Odometry on /odom whose poses
+are the wheel ticks integrated with the source's kinematics, twists the mean velocities over each
+tick interval; velocities: JointState with wheel velocities only, no positions),
+--odom-covariance none|twist (navodom: twist covariance diag 1e-4, else zeros = unknown),
+--groundtruth pose|odom|tum|none (odom: nav_msgs/Odometry), --frames N, --swap-left K (swaps the
 stamps of left images K and K+1: out of order), --drop-right K,... (right images left out:
 unpaired), --no-tf, --distortion K1 (camera_info with radial distortion k1: the reader remaps).
 """
@@ -122,6 +126,41 @@ def robot_from_cam(calib):
     return rc['translation'], rc['quaternion']
 
 
+def wheel_delta(robot, d_left, d_right):
+    """(dx, dy, dtheta) of an encoder increment: the exact arc, as kinematics.cc's WheelDelta."""
+    m_per_tick = 2.0 * math.pi * robot['wheel_radius_m'] / robot['ticks_per_rev']
+    dl, dr = d_left * m_per_tick, d_right * m_per_tick
+    ds = 0.5 * (dl + dr)
+    dtheta = (dr - dl) / robot['wheel_base_m']
+    if abs(dtheta) < 1e-9:
+        return ds, 0.0, dtheta, ds
+    radius = ds / dtheta
+    return radius * math.sin(dtheta), radius * (1.0 - math.cos(dtheta)), dtheta, ds
+
+
+def integrated_odometry(seq):
+    """Per tick sample (t, x, y, theta, v, w, dl_rad_per_s, dr_rad_per_s): the ticks integrated
+    from the first sample (the pose), the mean robot and wheel velocities over the interval that
+    closes at the sample (0 at the first)."""
+    robot = seq['robot']
+    out = []
+    x = y = theta = 0.0
+    prev = None
+    rad_per_tick = 2.0 * math.pi / robot['ticks_per_rev']
+    for t, lt, rt in seq['odometry']:
+        v = w = wl = wr = 0.0
+        if prev is not None:
+            dx, dy, dth, ds = wheel_delta(robot, lt - prev[1], rt - prev[2])
+            c, s = math.cos(theta), math.sin(theta)
+            x, y, theta = x + c * dx - s * dy, y + s * dx + c * dy, theta + dth
+            dt = (t - prev[0]) * 1e-9
+            v, w = ds / dt, dth / dt
+            wl, wr = (lt - prev[1]) * rad_per_tick / dt, (rt - prev[2]) * rad_per_tick / dt
+        out.append((t, x, y, theta, v, w, wl, wr))
+        prev = (t, lt, rt)
+    return out
+
+
 def plan(seq, args):
     """Per frame: (left stamp, right stamp or None); the test options applied."""
     stamps = [[t, t] for t, _, _ in seq['frames']]
@@ -169,13 +208,34 @@ def write_ros1_native(seq, out, args):
             k = args.swap_left
             stamps[k][0], stamps[k + 1][0] = stamps[k + 1][0], stamps[k][0]
         odometry = list(seq['odometry'])
+        integrated = {row[0]: row for row in integrated_odometry(seq)}
         gt = list(seq['groundtruth'])
         suffix = '/compressed' if args.encoding == 'png' else ''
         for i, (t, left_png, right_png) in enumerate(seq['frames']):
             # Odometry and ground truth up to this frame go first, as a recorder would see them.
             while odometry and odometry[0][0] <= t:
                 ot, lt, rt = odometry.pop(0)
-                if args.odometry == 'joints':
+                if args.odometry == 'navodom':
+                    from nav_msgs.msg import Odometry
+                    _, x, y, theta, v, w, _, _ = integrated[ot]
+                    o = Odometry()
+                    header(o, ot, 'odom')
+                    o.child_frame_id = 'base_link'
+                    o.pose.pose.position.x, o.pose.pose.position.y = x, y
+                    o.pose.pose.orientation.z = math.sin(0.5 * theta)
+                    o.pose.pose.orientation.w = math.cos(0.5 * theta)
+                    o.twist.twist.linear.x, o.twist.twist.angular.z = v, w
+                    if args.odom_covariance == 'twist':
+                        o.twist.covariance = [1e-4 if k % 7 == 0 else 0.0 for k in range(36)]  # 1 cm/s
+                    bag.write('/odom', o, time(ot))
+                elif args.odometry == 'velocities':
+                    _, _, _, _, _, _, wl, wr = integrated[ot]
+                    js = JointState()
+                    header(js, ot, '')
+                    js.name = ['left_wheel_joint', 'right_wheel_joint']
+                    js.velocity = [wl, wr]
+                    bag.write('/joint_states', js, time(ot))
+                elif args.odometry == 'joints':
                     js = JointState()
                     header(js, ot, '')
                     js.name = ['left_wheel_joint', 'right_wheel_joint']
@@ -484,7 +544,9 @@ def main():
     ap.add_argument('output')
     ap.add_argument('--encoding', default='mono8')
     ap.add_argument('--compression', default='none', choices=['none', 'bz2', 'lz4'])
-    ap.add_argument('--odometry', default='joints', choices=['joints', 'ticks', 'none'])
+    ap.add_argument('--odometry', default='joints',
+                    choices=['joints', 'ticks', 'navodom', 'velocities', 'none'])
+    ap.add_argument('--odom-covariance', default='none', choices=['none', 'twist'])
     ap.add_argument('--groundtruth', default='pose', choices=['pose', 'odom', 'tum', 'none'])
     ap.add_argument('--frames', type=int, default=0)
     ap.add_argument('--swap-left', type=int, default=None)
@@ -505,7 +567,7 @@ def main():
     else:
         write_ros2_native(seq, args.output, args)
     # The wheel model goes beside the bag (the rosbag source reads robot.yaml there).
-    if args.odometry != 'none':
+    if args.odometry not in ('none', 'navodom'):
         shutil.copy(os.path.join(args.input, 'robot.yaml'), os.path.join(out_dir, 'robot.yaml'))
     if args.groundtruth == 'tum':
         with open(os.path.join(out_dir, 'groundtruth.tum'), 'w') as f:

@@ -4,14 +4,18 @@
 // refused or counted with a message naming the bag, topic and message.
 #include "stereobench/datasets/rosbag.h"
 #include "stereobench/error.h"
+#include "stereobench/kinematics.h"
 #include "tests/common/run_command.h"
 
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <iostream>
+#include <limits>
 #include <map>
 #include <sstream>
 #include <string>
@@ -279,9 +283,16 @@ TEST_F(RosbagTest, NavOdometryDecodedAndExposed) {
     EXPECT_DOUBLE_EQ(p.message.pose_covariance[35], 0.35);
     EXPECT_DOUBLE_EQ(p.message.linear_velocity.x(), 0.4);
     EXPECT_DOUBLE_EQ(p.message.angular_velocity.z(), 0.2);
-    // Not fed as ticks: the sequence has no wheel odometry for the host.
+    // Not ticks: odometry poses, as published (the host takes their increments).
     EXPECT_TRUE(seq.ticks().empty());
     EXPECT_FALSE(seq.Info().robot.has_value());
+    EXPECT_TRUE(seq.Info().has_pose_odometry);
+    ASSERT_EQ(seq.pose_odometry().size(), 76u) << kind;
+    EXPECT_EQ(seq.pose_odometry()[10].t_ns, 200000000);
+    EXPECT_TRUE(seq.pose_odometry()[10].odom_from_robot.isApprox(p.message.pose, 1e-15));
+    // The script's placeholder covariance (0.01 * index: not symmetric) is kept but not usable.
+    EXPECT_TRUE(seq.pose_odometry()[10].has_pose_covariance);
+    EXPECT_FALSE(IsUsableCovariance(seq.pose_odometry()[10].pose_covariance));
     // The same topic as ground truth: its poses at the frame times.
     ds::RosbagOptions gt;
     gt.groundtruth = "/odom";
@@ -464,6 +475,276 @@ TEST(RosbagFormats, McapAndNonBagsRefusedWithTheirName) {
   }
   fs::remove(mcap);
   fs::remove(text);
+}
+
+}  // namespace
+}  // namespace stereobench
+
+// --------------------------------------------------------------------------------------------
+// Odometry as robots publish it: nav_msgs/Odometry (poses or twists) and JointState velocities.
+
+namespace stereobench {
+namespace {
+
+using Matrix6d = Eigen::Matrix<double, 6, 6>;
+
+// The poses of a trajectory.tum, by line.
+std::vector<std::vector<double>> ReadTum(const std::string& path) {
+  std::vector<std::vector<double>> rows;
+  std::istringstream lines(ReadFile(path));
+  std::string line;
+  while (std::getline(lines, line)) {
+    if (line.empty() || line[0] == '#') continue;
+    std::istringstream fields(line);
+    std::vector<double> row;
+    for (double v; fields >> v;) row.push_back(v);
+    rows.push_back(row);
+  }
+  return rows;
+}
+
+// Largest position difference (m) between two trajectory files with the same stamps; fails when
+// the stamps or the counts differ.
+double MaxPositionDifference(const std::string& a, const std::string& b) {
+  const auto ra = ReadTum(a), rb = ReadTum(b);
+  EXPECT_EQ(ra.size(), rb.size()) << a << " vs " << b;
+  EXPECT_FALSE(ra.empty()) << a;
+  double worst = 0;
+  for (size_t i = 0; i < std::min(ra.size(), rb.size()); ++i) {
+    EXPECT_EQ(ra[i].size(), 8u);
+    EXPECT_EQ(ra[i][0], rb[i][0]) << "line " << i;
+    for (int k = 1; k <= 3; ++k) worst = std::max(worst, std::abs(ra[i][k] - rb[i][k]));
+  }
+  return ra.empty() ? 1e9 : worst;
+}
+
+// The ATE RMSE (m) of a run folder's metrics.json.
+double AteRmse(const std::string& run) {
+  const std::string text = ReadFile(run + "/metrics.json");
+  const size_t ate = text.find("\"ate\"");
+  const size_t rmse = text.find("\"rmse\":", ate);
+  EXPECT_NE(rmse, std::string::npos) << run;
+  return rmse == std::string::npos ? 1e9 : std::atof(text.c_str() + rmse + 7);
+}
+
+// frames.csv rows whose column `name` is 1.
+int CountTrue(const std::string& run, const std::string& name) {
+  std::istringstream lines(ReadFile(run + "/frames.csv"));
+  std::string line;
+  int column = -1, count = 0;
+  while (std::getline(lines, line)) {
+    if (line.empty() || line[0] == '#') continue;
+    std::vector<std::string> cells;
+    std::istringstream fields(line);
+    for (std::string c; std::getline(fields, c, ',');) cells.push_back(c);
+    if (column < 0) {
+      column = static_cast<int>(std::find(cells.begin(), cells.end(), name) - cells.begin());
+      continue;
+    }
+    if (column < static_cast<int>(cells.size()) && cells[column] == "1") ++count;
+  }
+  return count;
+}
+
+// /odom whose poses are the run's wheel ticks integrated with the same kinematics (exact arcs):
+// the dead-reckoned trajectory is the ticks run's, to rounding.
+TEST_F(RosbagTest, NavOdometryPosesDeadReckonLikeTheTicks) {
+  const std::string bag = MakeBag("navodom", "ros1-native", "--odometry navodom");
+  const std::string ticks = Run("encoders-native", "native:" + native_, "encoder-only.yaml");
+  const std::string poses =
+      Run("encoders-navodom", "rosbag:" + bag + "?odometry=/odom", "encoder-only.yaml");
+  // Refused needs would have failed the run: pose odometry is odometry.
+  EXPECT_LT(MaxPositionDifference(ticks + "/trajectory.tum", poses + "/trajectory.tum"), 1e-6);
+  // And it moved (a run that ignored the odometry would stand at the origin).
+  const auto rows = ReadTum(poses + "/trajectory.tum");
+  ASSERT_EQ(rows.size(), 16u);
+  EXPECT_GT(std::hypot(rows.back()[1] - rows.front()[1], rows.back()[2] - rows.front()[2]), 0.3);
+  // The twists integrated instead of the poses: the same arcs.
+  const std::string twists =
+      Run("encoders-navodom-twist", "rosbag:" + bag + "?odometry=/odom&odometry_from=twist",
+          "encoder-only.yaml");
+  EXPECT_LT(MaxPositionDifference(ticks + "/trajectory.tum", twists + "/trajectory.tum"), 1e-6);
+  // The manifest says what the motion prior was.
+  EXPECT_NE(ReadFile(poses + "/manifest.yaml").find("odometry poses"), std::string::npos);
+}
+
+// The EKF fuses /odom with vision: vision is used, and the fused trajectory beats the odometry
+// alone (the synthetic encoders have a 23 % scale error that vision corrects), in both filters
+// and with the covariance from the twists.
+TEST_F(RosbagTest, EkfFusesNavOdometryWithVision) {
+  const std::string bag = MakeBag("navodom", "ros1-native", "--odometry navodom");
+  const std::string spec = "rosbag:" + bag + "?odometry=/odom";
+  const double alone = AteRmse(Run("navodom-alone", spec, "encoder-only.yaml"));
+  const std::string fused = Run("navodom-ekf", spec, "stereo-vo-ekf.yaml");
+  EXPECT_GE(CountTrue(fused, "vision_used"), 10) << "of 15 frames after the first";
+  const double ekf = AteRmse(fused);
+  EXPECT_LT(ekf, 0.8 * alone) << "ekf " << ekf << " m, odometry alone " << alone << " m";
+  // The ticks run's EKF, for scale: the pose odometry's default noise is of the same order.
+  ASSERT_FALSE(NativeTrajectory().empty());
+  const double ticks_ekf = AteRmse(root_ + "/runs/native");
+  EXPECT_LT(ekf, 3 * ticks_ekf + 0.01) << "ticks ekf " << ticks_ekf;
+  std::cout << "ATE RMSE: odometry alone " << alone << " m, ekf with /odom " << ekf
+            << " m, ekf with the ticks " << ticks_ekf << " m\n";
+
+  const std::string cov_bag =
+      MakeBag("navodom-cov", "ros1-native", "--odometry navodom --odom-covariance twist");
+  const std::string twist_run =
+      Run("navodom-ekf-twistcov", "rosbag:" + cov_bag + "?odometry=/odom&odometry_from=twist",
+          "stereo-vo-ekf.yaml");
+  EXPECT_GE(CountTrue(twist_run, "vision_used"), 10);
+  // The twist covariance (1 cm/s per axis, over 20 ms intervals) reached the filter: it trusts the
+  // odometry far more than its default noise would, and so ends near the odometry alone (a filter
+  // that ignored the covariance would give the run above).
+  EXPECT_GT(AteRmse(twist_run), 2 * ekf);
+  EXPECT_LT(AteRmse(twist_run), alone);
+  std::cout << "ATE RMSE: ekf with /odom twists and their covariance " << AteRmse(twist_run)
+            << " m\n";
+}
+
+// JointState with wheel velocities only: integrated back into the same ticks (robot.yaml's
+// resolution), so the run is the positions run exactly.
+TEST_F(RosbagTest, JointStateVelocitiesIntegrateToThePositionsRun) {
+  const std::string bag = MakeBag("velocities", "ros1-native", "--odometry velocities");
+  ds::RosbagSequence seq(bag, {});
+  ASSERT_EQ(seq.ticks().size(), 76u);
+  ds::RosbagSequence positions(MakeBag("mono8", "ros1-native"), {});
+  ASSERT_EQ(positions.ticks().size(), 76u);
+  for (size_t i = 0; i < 76; ++i) {
+    // From 0 at the first message: the positions minus the first sample's.
+    EXPECT_EQ(seq.ticks()[i].left_ticks,
+              positions.ticks()[i].left_ticks - positions.ticks()[0].left_ticks)
+        << i;
+    EXPECT_EQ(seq.ticks()[i].right_ticks,
+              positions.ticks()[i].right_ticks - positions.ticks()[0].right_ticks)
+        << i;
+  }
+  EXPECT_EQ(ReadFile(Run("velocities", "rosbag:" + bag) + "/trajectory.tum"), NativeTrajectory());
+}
+
+// ---------------------------------------------------------------------------------------------
+// The increment covariance conversions (kinematics.h), with answers worked by hand.
+
+Eigen::Isometry3d Pose(double x, double y, double z, double roll, double pitch, double yaw) {
+  Eigen::Isometry3d p = Eigen::Isometry3d::Identity();
+  p.linear() = (Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()) *
+                Eigen::AngleAxisd(pitch, Eigen::Vector3d::UnitY()) *
+                Eigen::AngleAxisd(roll, Eigen::Vector3d::UnitX()))
+                   .toRotationMatrix();
+  p.translation() = Eigen::Vector3d(x, y, z);
+  return p;
+}
+
+TEST(OdometryIncrement, TwistOfAnArcIsTheWheelArc) {
+  const RobotModel robot{0.1, 0.5, 1000};
+  const PlanarDelta d = WheelDelta(robot, 100, 140);
+  const double ds = 0.5 * (100 + 140) * 2 * M_PI * 0.1 / 1000;
+  const double dt = 0.1;
+  const Eigen::Isometry3d m =
+      MotionFromTwist(Eigen::Vector3d(ds / dt, 0, 0), Eigen::Vector3d(0, 0, d.dtheta_rad / dt), dt);
+  EXPECT_NEAR(m.translation().x(), d.dx_m, 1e-12);
+  EXPECT_NEAR(m.translation().y(), d.dy_m, 1e-12);
+  EXPECT_NEAR(m.translation().z(), 0.0, 1e-15);
+  EXPECT_TRUE(m.linear().isApprox(ToIsometry(d).linear(), 1e-12));
+  // No rotation: a straight line.
+  const Eigen::Isometry3d straight =
+      MotionFromTwist(Eigen::Vector3d(1, 2, 3), Eigen::Vector3d::Zero(), 0.5);
+  EXPECT_TRUE(straight.translation().isApprox(Eigen::Vector3d(0.5, 1, 1.5)));
+}
+
+TEST(OdometryIncrement, PoseCovariancesGiveTheIncrementsBack) {
+  // Hand-worked: from the origin, 1 m forward. A heading error of the start (variance 4e-4) moves
+  // the end sideways by 1 m x the error: y variance + 4e-4, and y and yaw correlate by 4e-4.
+  PoseOdometrySample prev, cur;
+  prev.pose_covariance = Matrix6d::Identity() * 1e-4;
+  prev.pose_covariance(5, 5) = 4e-4;
+  prev.has_pose_covariance = true;
+  const Eigen::Isometry3d inc = Pose(1, 0, 0, 0, 0, 0);
+  Matrix6d inc_cov = Matrix6d::Identity() * 1e-5;
+  cur.odom_from_robot = inc;
+  cur.pose_covariance =
+      ComposeMotionCovariance(prev.odom_from_robot, prev.pose_covariance, inc, inc_cov);
+  cur.has_pose_covariance = true;
+  EXPECT_NEAR(cur.pose_covariance(1, 1), 1e-4 + 4e-4 + 1e-5, 1e-15);
+  EXPECT_NEAR(cur.pose_covariance(1, 5), 4e-4, 1e-15);
+  EXPECT_NEAR(cur.pose_covariance(0, 0), 1e-4 + 1e-5, 1e-15);
+  Matrix6d back;
+  ASSERT_TRUE(IncrementCovarianceFromPoses(prev, cur, &back));
+  EXPECT_TRUE(back.isApprox(inc_cov, 1e-9)) << back;
+
+  // A general case: a tilted, turned start and a correlated increment covariance come back.
+  prev.odom_from_robot = Pose(3, -2, 0.5, 0.1, -0.2, 0.9);
+  Eigen::Matrix<double, 6, 6> a = Eigen::Matrix<double, 6, 6>::Random() * 0.01;
+  prev.pose_covariance = a * a.transpose() + Matrix6d::Identity() * 1e-4;
+  a = Eigen::Matrix<double, 6, 6>::Random() * 0.003;
+  inc_cov = a * a.transpose() + Matrix6d::Identity() * 1e-6;
+  const Eigen::Isometry3d step = Pose(0.4, 0.05, 0.01, 0.02, 0.01, 0.3);
+  cur.odom_from_robot = prev.odom_from_robot * step;
+  cur.pose_covariance =
+      ComposeMotionCovariance(prev.odom_from_robot, prev.pose_covariance, step, inc_cov);
+  ASSERT_TRUE(IncrementCovarianceFromPoses(prev, cur, &back));
+  EXPECT_TRUE(back.isApprox(inc_cov, 1e-8)) << back << "\nexpected\n" << inc_cov;
+  const OdometryIncrement increment = PoseOdometryIncrement(prev, {cur});
+  EXPECT_TRUE(increment.has_covariance);
+  EXPECT_TRUE(increment.covariance.isApprox(inc_cov, 1e-8));
+  EXPECT_TRUE(increment.robot_prev_from_robot_cur.isApprox(step, 1e-12));
+  EXPECT_EQ(increment.kind, OdometryIncrement::Kind::kPoses);
+  EXPECT_EQ(increment.samples, 1);
+
+  // A publisher's constant covariance says nothing about the increments: refused.
+  cur.pose_covariance = prev.pose_covariance;
+  EXPECT_FALSE(IncrementCovarianceFromPoses(prev, cur, &back));
+}
+
+TEST(OdometryIncrement, UnusableCovariancesAreRecognised) {
+  EXPECT_TRUE(IsUsableCovariance(Matrix6d::Identity()));
+  EXPECT_FALSE(IsUsableCovariance(Matrix6d::Zero()));  // ROS: unknown
+  Matrix6d unknown = Matrix6d::Identity();
+  unknown(0, 0) = -1;  // REP 145: unknown
+  EXPECT_FALSE(IsUsableCovariance(unknown));
+  Matrix6d placeholder;
+  for (int k = 0; k < 36; ++k) placeholder(k / 6, k % 6) = 0.01 * k;
+  EXPECT_FALSE(IsUsableCovariance(placeholder));  // not symmetric
+  Matrix6d nan = Matrix6d::Identity();
+  nan(2, 2) = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_FALSE(IsUsableCovariance(nan));
+  Matrix6d indefinite = Matrix6d::Identity();
+  indefinite(0, 1) = indefinite(1, 0) = 2;  // |correlation| > 1
+  EXPECT_FALSE(IsUsableCovariance(indefinite));
+}
+
+TEST(OdometryIncrement, TwistCovariancesScaleWithTheIntervalSquared) {
+  // Two intervals of 0.5 s at 1 m/s straight ahead, twist variance 0.04 on every axis: each
+  // interval's motion has variance 0.04 x 0.25 = 0.01 per axis; the second interval's start
+  // heading error (0.01) moves its 0.5 m sideways: y variance 2 x 0.01 + 0.01 x 0.5^2.
+  PoseOdometrySample last, s1, s2;
+  last.t_ns = 0;
+  s1.t_ns = 500000000;
+  s2.t_ns = 1000000000;
+  s1.odom_from_robot = Pose(0.5, 0, 0, 0, 0, 0);
+  s2.odom_from_robot = Pose(1.0, 0, 0, 0, 0, 0);
+  for (PoseOdometrySample* s : {&s1, &s2}) {
+    s->has_twist = s->has_twist_covariance = true;
+    s->linear_velocity_mps = Eigen::Vector3d(1, 0, 0);
+    s->twist_covariance = Matrix6d::Identity() * 0.04;
+  }
+  Matrix6d cov;
+  ASSERT_TRUE(IncrementCovarianceFromTwists(last, {s1, s2}, &cov));
+  EXPECT_NEAR(cov(0, 0), 0.02, 1e-15);
+  EXPECT_NEAR(cov(1, 1), 0.02 + 0.01 * 0.25, 1e-15);
+  EXPECT_NEAR(cov(1, 5), 0.01 * 0.5, 1e-15);
+  EXPECT_NEAR(cov(5, 5), 0.02, 1e-15);
+  // Without pose covariances the increment takes the twists'.
+  const OdometryIncrement inc = PoseOdometryIncrement(last, {s1, s2});
+  EXPECT_TRUE(inc.has_covariance);
+  EXPECT_TRUE(inc.covariance.isApprox(cov));
+  EXPECT_EQ(inc.samples, 2);
+  // One sample without a usable twist covariance: none, the fusion plugin's own noise applies.
+  s2.twist_covariance = Matrix6d::Zero();
+  EXPECT_FALSE(PoseOdometryIncrement(last, {s1, s2}).has_covariance);
+  // No sample this frame: the identity.
+  const OdometryIncrement still = PoseOdometryIncrement(s2, {});
+  EXPECT_EQ(still.samples, 0);
+  EXPECT_TRUE(still.robot_prev_from_robot_cur.isApprox(Eigen::Isometry3d::Identity()));
 }
 
 }  // namespace

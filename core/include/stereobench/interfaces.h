@@ -21,10 +21,10 @@
 //   - Every other method (Detect of the first instance, Track, Match, Estimate, Update) runs on
 //     the processing thread, one call at a time, frames in order.
 //
-// The frame, in order: motion prior (wheel odometry, or the previous frame's motion without it)
-// -> Detector::Detect (left; right on its thread) -> Tracker::Track (not on the first frame) ->
-// disparity prediction -> replenishment -> each StereoMatcher::Match of the chain -> host
-// triangulation -> Estimator::Estimate -> Fusion::Update.
+// The frame, in order: motion prior (the odometry increment, or the previous frame's motion
+// without odometry) -> Detector::Detect (left; right on its thread) -> Tracker::Track (not on the
+// first frame) -> disparity prediction -> replenishment -> each StereoMatcher::Match of the chain
+// -> host triangulation -> Estimator::Estimate -> Fusion::Update.
 //
 // Feature fields the host owns (a plugin reads them; what it writes there is overwritten):
 //   - After Track, on every tracked feature the host resets has_right = false, has_point = false,
@@ -73,7 +73,7 @@ class Plugin {
 };
 
 // ---------------------------------------------------------------------------------------------
-// Source: frames, wheel odometry, ground truth and calibration of one sequence.
+// Source: frames, odometry, ground truth and calibration of one sequence.
 
 // The frame a sequence's ground truth is given in, so that a run writes its trajectory files in
 // it (evo and the KITTI devkit then give on them what `stereobench eval` gives). The host
@@ -101,7 +101,10 @@ struct TrajectoryConvention {
 struct SequenceInfo {
   std::string name;  // e.g. "kitti-06", "straight-seed1"
   StereoCalibration calibration;
-  std::optional<RobotModel> robot;  // present when the sequence has wheel odometry
+  std::optional<RobotModel> robot;  // present when the sequence has wheel ticks
+  // True when the sequence delivers PoseOdometrySample (SourceFrame::pose_odometry) instead of
+  // ticks. A sequence has odometry (SB_FLAG_NEEDS_ODOMETRY is met) with either.
+  bool has_pose_odometry = false;
   bool has_groundtruth = false;
   // True when the encoder ticks were derived from ground truth rather than measured; the note
   // says how (noise model), and every report built on the sequence repeats it.
@@ -119,6 +122,9 @@ struct SourceFrame {
   // Encoder samples with t_ns in (previous frame's t_ns, this frame's t_ns]; the first frame
   // gets every sample up to its time.
   std::vector<WheelOdometrySample> odometry;
+  // Odometry poses (a sequence without ticks: SequenceInfo::has_pose_odometry) with t_ns in the
+  // same interval; empty for every other source.
+  std::vector<PoseOdometrySample> pose_odometry;
   // Ground-truth pose of the robot at frame time, when known.
   std::optional<Eigen::Isometry3d> world_from_robot_gt;
   // Ground-truth depth of the left (rectified) image, when known (a synthetic world): CV_32FC1,
@@ -131,7 +137,9 @@ struct SourceFrame {
 class Source : public Plugin {
  public:
   static constexpr uint32_t kKind = SB_KIND_SOURCE;
-  static constexpr uint32_t kInterfaceVersion = 3;  // 3: SourceFrame::left_depth_gt
+  // 3: SourceFrame::left_depth_gt. 4: SourceFrame::pose_odometry and
+  // SequenceInfo::has_pose_odometry (odometry as robots publish it).
+  static constexpr uint32_t kInterfaceVersion = 4;
 
   // Opens the sequence at `location` (the part of a dataset spec after "name:"; for
   // "kitti:/data/sequences/06" it is "/data/sequences/06"). Throws stereobench::Error with the
@@ -173,8 +181,8 @@ struct StereoInput {
   // Features detected in the right image; non-null when the plugin declares
   // SB_FLAG_NEEDS_RIGHT_FEATURES.
   const FeatureSet* right_features = nullptr;
-  // Camera motion since the previous frame predicted from wheel odometry, when the sequence has
-  // it (the same prior the tracker and the estimator get).
+  // Camera motion since the previous frame predicted from the odometry (ticks or poses), when
+  // the sequence has it (the same prior the tracker and the estimator get).
   std::optional<Eigen::Isometry3d> cam_prev_from_cam_cur_prior;
 };
 
@@ -200,7 +208,7 @@ struct TrackInput {
   // Features detected in the current left image (with descriptors when the detector has them).
   const FeatureSet* detections = nullptr;
   const StereoCalibration* calibration = nullptr;
-  // Camera motion predicted from wheel odometry, when the sequence has it.
+  // Camera motion predicted from the odometry (ticks or poses), when the sequence has it.
   std::optional<Eigen::Isometry3d> cam_prev_from_cam_cur_prior;
 };
 
@@ -223,7 +231,7 @@ struct EstimatorInput {
   const StereoFrame* frame = nullptr;
   const FeatureSet* prev = nullptr;  // previous frame's features (empty on the first frame)
   const FeatureSet* cur = nullptr;   // current features: tracked ones share ids with prev
-  // Camera motion predicted from wheel odometry, when the sequence has it.
+  // Camera motion predicted from the odometry (ticks or poses), when the sequence has it.
   std::optional<Eigen::Isometry3d> cam_prev_from_cam_cur_prior;
   // The previous frame's fused pose (the fusion plugin's output) as the left camera's pose in
   // the first left camera's frame: cam_from_robot * world_from_robot_prev * robot_from_cam (the
@@ -250,7 +258,7 @@ class Estimator : public Plugin {
 };
 
 // ---------------------------------------------------------------------------------------------
-// Fusion: the robot's pose from wheel odometry and the vision estimate.
+// Fusion: the robot's pose from the odometry and the vision estimate.
 
 // A camera MotionEstimate expressed in the robot frame.
 struct RobotMotionEstimate {
@@ -267,7 +275,11 @@ struct FusionInput {
   bool first_frame = false;
   // Encoder samples since the previous frame (see SourceFrame::odometry).
   const std::vector<WheelOdometrySample>* odometry = nullptr;
-  const RobotModel* robot = nullptr;  // null when the sequence has no wheel odometry
+  const RobotModel* robot = nullptr;  // null when the sequence has no wheel ticks
+  // The odometry's motion since the previous frame, either kind; null on the first frame and
+  // while no odometry sample has been seen. With ticks a plugin may use `odometry` and `robot`
+  // instead (the EKF does: its per-wheel noise model), without ticks this is the odometry.
+  const OdometryIncrement* odometry_increment = nullptr;
   // Vision estimate of the robot's motion since the previous frame (the host converts it from
   // the camera frame with robot_from_cam); null when the pipeline has no estimator, or on the
   // first frame. May be present with valid == false.
@@ -286,7 +298,8 @@ struct FusionOutput {
 class Fusion : public Plugin {
  public:
   static constexpr uint32_t kKind = SB_KIND_FUSION;
-  static constexpr uint32_t kInterfaceVersion = 2;
+  // 3: FusionInput::odometry_increment (odometry of either kind as one relative motion).
+  static constexpr uint32_t kInterfaceVersion = 3;
 
   // Called once per frame in time order. The pose starts at the identity on the first frame.
   virtual FusionOutput Update(const FusionInput& input) = 0;

@@ -59,6 +59,56 @@ Eigen::Matrix<double, 6, 6> RobotMotionCovarianceFromCam(
     const Eigen::Isometry3d& robot_from_cam, const Eigen::Isometry3d& robot_motion,
     const Eigen::Matrix<double, 6, 6>& cam_covariance);
 
+// ---------------------------------------------------------------------------------------------
+// Odometry as robots publish it (PoseOdometrySample) turned into OdometryIncrement. Covariances of
+// motions are of [translation (m); rotation vector (rad)] with the perturbation t + dt,
+// Exp(dw) R in the motion's start frame (RobotMotionEstimate's convention).
+
+// The motion of a constant twist (robot-frame linear and angular velocity) held for dt_s: the
+// SE(3) exponential. For a planar twist (v, 0, 0; 0, 0, w) it is the exact arc WheelDelta gives
+// for wheels turning at constant speed.
+Eigen::Isometry3d MotionFromTwist(const Eigen::Vector3d& linear_mps,
+                                  const Eigen::Vector3d& angular_radps, double dt_s);
+
+// The covariance of the composed motion a * b, a and b independent:
+//   cov_ab = F cov_a F^T + A cov_b A^T,  F = [I, -[R_a t_b]x; 0, I],  A = diag(R_a, R_a).
+Eigen::Matrix<double, 6, 6> ComposeMotionCovariance(const Eigen::Isometry3d& a,
+                                                    const Eigen::Matrix<double, 6, 6>& cov_a,
+                                                    const Eigen::Isometry3d& b,
+                                                    const Eigen::Matrix<double, 6, 6>& cov_b);
+
+// Whether a message covariance can be used as one: finite, symmetric (to 1e-9 of its largest
+// entry) and positive definite. The ROS conventions for "unknown" (all zeros, or -1 in the first
+// entry) and publishers' placeholders (e.g. a matrix of 0.01 * index) fail it.
+bool IsUsableCovariance(const Eigen::Matrix<double, 6, 6>& covariance);
+
+// The covariance of the increment prev^-1 * cur from the two absolute pose covariances of a
+// dead-reckoning odometry (the pose a random walk of independent increments): inverts
+// cov_cur = F cov_prev F^T + A cov_inc A^T (ComposeMotionCovariance with a = odom_from_prev,
+// b = the increment) for cov_inc. False, and `out` untouched, when either covariance is missing
+// or unusable, or the difference is not positive definite with every variance above 1e-9 of the
+// current one: an odometry that publishes a constant covariance (many do) says nothing about its
+// increments.
+bool IncrementCovarianceFromPoses(const PoseOdometrySample& prev, const PoseOdometrySample& cur,
+                                  Eigen::Matrix<double, 6, 6>* out);
+
+// The covariance of the increment from `last` through `samples` from the twist covariances: each
+// sample's velocity is the mean over its interval dt (since the previous sample), independent from
+// one message to the next, so that interval's motion has covariance cov_twist * dt^2 (first order;
+// the variance of a distance, m^2: cov_twist * dt, robot_localization's, is a rate); the
+// intervals are composed with ComposeMotionCovariance along the measured poses. False, and `out`
+// untouched, when a sample has no usable twist covariance or `samples` is empty.
+bool IncrementCovarianceFromTwists(const PoseOdometrySample& last,
+                                   const std::vector<PoseOdometrySample>& samples,
+                                   Eigen::Matrix<double, 6, 6>* out);
+
+// The increment from `last` (the previous frame's last sample) through `samples` (this frame's,
+// in time order): last.odom_from_robot^-1 * samples.back().odom_from_robot (the identity when
+// `samples` is empty), kind kPoses. Covariance: from the pose covariances when usable, else from
+// the twist covariances, else none (has_covariance false).
+OdometryIncrement PoseOdometryIncrement(const PoseOdometrySample& last,
+                                        const std::vector<PoseOdometrySample>& samples);
+
 }  // namespace stereobench
 
 #endif  // STEREOBENCH_KINEMATICS_H_

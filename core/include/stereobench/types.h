@@ -76,6 +76,47 @@ struct WheelOdometrySample {
   int64_t right_ticks = 0;
 };
 
+// One odometry message as robots publish it (nav_msgs/Odometry): the robot's pose in the
+// odometry frame (the frame the odometry started in, which drifts) and, when known, its velocity.
+// Unlike WheelOdometrySample it needs no wheel model: whatever integrates the robot's motion
+// (wheels, a legged robot's kinematics, a visual-inertial odometry) can publish it. The host turns
+// consecutive samples into a relative motion (OdometryIncrement below).
+struct PoseOdometrySample {
+  int64_t t_ns = 0;
+  Eigen::Isometry3d odom_from_robot = Eigen::Isometry3d::Identity();
+  // Covariance of [translation (m); rotation vector (rad)] of odom_from_robot, both perturbations
+  // in the odometry frame (t + dt, Exp(dw) R: nav_msgs/Odometry's pose covariance, rotations
+  // about the fixed axes). It is absolute: a dead-reckoning odometry's grows with the distance.
+  Eigen::Matrix<double, 6, 6> pose_covariance = Eigen::Matrix<double, 6, 6>::Zero();
+  bool has_pose_covariance = false;
+  // Velocity of the robot in its own frame (nav_msgs/Odometry's twist, in child_frame_id), taken
+  // as the mean velocity over the interval since the previous sample.
+  bool has_twist = false;
+  Eigen::Vector3d linear_velocity_mps = Eigen::Vector3d::Zero();
+  Eigen::Vector3d angular_velocity_radps = Eigen::Vector3d::Zero();
+  // Covariance of [linear (m/s); angular (rad/s)] velocity, robot frame.
+  Eigen::Matrix<double, 6, 6> twist_covariance = Eigen::Matrix<double, 6, 6>::Zero();
+  bool has_twist_covariance = false;
+};
+
+// The robot's motion since the previous frame as the odometry measured it, whichever kind the
+// sequence has (the host's conversion: PoseOdometryIncrement in kinematics.h for poses):
+//   - ticks: IntegrateOdometry() from the previous frame's last sample (exact arcs), no
+//     covariance (a fusion plugin has the wheel model and its own per-wheel noise);
+//   - poses: odom_from_robot(previous frame's last sample)^-1 * odom_from_robot(this frame's last
+//     sample), identity when the frame brought no sample; covariance from the messages when they
+//     carry usable ones (IncrementCovarianceFromPoses, IncrementCovarianceFromTwists in
+//     kinematics.h), else none and the fusion plugin's own noise model applies.
+struct OdometryIncrement {
+  Eigen::Isometry3d robot_prev_from_robot_cur = Eigen::Isometry3d::Identity();
+  // Covariance of [translation (m); rotation vector (rad)] in the previous robot frame, the
+  // convention of RobotMotionEstimate::covariance.
+  Eigen::Matrix<double, 6, 6> covariance = Eigen::Matrix<double, 6, 6>::Zero();
+  bool has_covariance = false;
+  enum class Kind { kTicks, kPoses } kind = Kind::kTicks;
+  int samples = 0;  // odometry samples of this frame (0: the identity, the robot did not move)
+};
+
 struct StereoFrame {
   int64_t index = 0;  // 0-based position in the sequence
   int64_t t_ns = 0;

@@ -1,18 +1,19 @@
 // Fusion `dead_reckoning`: the pose as the composition of per-frame motion increments, taken from
 // the vision estimate, the wheel encoders, or the vision estimate with the encoders as fallback.
 //
-// source: auto      vision increment when the frame's estimate is valid, else the encoder one;
-//         encoders  the differential-drive encoder increment only (the encoder-only baseline);
+// source: auto      vision increment when the frame's estimate is valid, else the odometry one;
+//         encoders  the odometry increment only (the encoder-only baseline);
 //         vision    the vision increment only (identity when it is invalid).
-// The encoder increment is IntegrateOdometry() (exact arcs) from the last sample of the previous
-// frame through this frame's samples. By default the increments are composed in SE(3), so a
-// vision-only run follows slopes and flying vehicles; with planar: true every increment is
+// The odometry increment, with wheel ticks, is IntegrateOdometry() (exact arcs) from the last
+// sample of the previous frame through this frame's samples; without ticks it is the host's
+// FusionInput::odometry_increment (a sequence with odometry poses, e.g. nav_msgs/Odometry), the
+// motion between the last poses of the two frames. By default the increments are composed in SE(3),
+// so a vision-only run follows slopes and flying vehicles; with planar: true every increment is
 // projected onto the ground plane (x, y, yaw) before it is composed, so the pose stays at z = 0
 // with no roll or pitch: the model of a ground robot on a flat floor (the thesis's), which
 // removes the vision estimate's out-of-plane noise there and is wrong anywhere else.
 //
 // No uncertainty model: covariance_xy_theta stays zero (the ekf plugin propagates one).
-#include "stereobench/error.h"
 #include "stereobench/kinematics.h"
 #include "stereobench/plugin.h"
 
@@ -37,8 +38,8 @@ class DeadReckoning : public Fusion {
     planar_ = p.GetBool("planar");
   }
 
-  // source: encoders integrates the wheel odometry alone: refused before the first frame on a
-  // sequence without it.
+  // source: encoders integrates the odometry alone (ticks or poses): refused before the first
+  // frame on a sequence without either.
   uint32_t Needs() const override {
     return source_ == Source::kEncoders ? SB_FLAG_NEEDS_ODOMETRY : SB_FLAG_NONE;
   }
@@ -47,11 +48,9 @@ class DeadReckoning : public Fusion {
     FusionOutput out;
     const bool has_samples =
         input.robot != nullptr && input.odometry != nullptr && !input.odometry->empty();
-    if (source_ == Source::kEncoders && input.robot == nullptr) {
-      throw Error(ErrorCode::kInput,
-                  "dead_reckoning: source: encoders needs wheel odometry, and this sequence has "
-                  "none; use source: vision or auto");
-    }
+    // Neither ticks nor poses: the host refuses such a sequence before the first frame
+    // (Needs()); a sequence whose odometry starts late holds the pose until it does (the
+    // warning below).
     // The encoder increment since the previous frame; the first sample ever seen is the origin.
     Eigen::Isometry3d encoder_motion = Eigen::Isometry3d::Identity();
     bool encoder_valid = false;
@@ -63,6 +62,9 @@ class DeadReckoning : public Fusion {
       encoder_valid = true;
     } else if (input.robot != nullptr && has_last_) {
       encoder_valid = true;  // no new samples: the robot did not move
+    } else if (input.robot == nullptr && input.odometry_increment != nullptr) {
+      encoder_motion = input.odometry_increment->robot_prev_from_robot_cur;
+      encoder_valid = true;
     }
     if (input.first_frame) {
       world_from_robot_ = Eigen::Isometry3d::Identity();
@@ -80,7 +82,7 @@ class DeadReckoning : public Fusion {
     } else if (encoder_valid) {
       motion = encoder_motion;
     } else if (!warned_) {
-      host_.Warn("dead_reckoning: neither a valid vision estimate nor wheel odometry at t_ns " +
+      host_.Warn("dead_reckoning: neither a valid vision estimate nor odometry at t_ns " +
                  std::to_string(input.t_ns) + "; holding the pose");
       warned_ = true;
     }
@@ -111,6 +113,6 @@ const StereobenchParamSpec kParams[] = {
 }  // namespace
 }  // namespace stereobench
 
-STEREOBENCH_REGISTER_PLUGIN(stereobench::DeadReckoning, "dead_reckoning", "1.0.0",
-                            "pose by composing vision or wheel-encoder increments",
+STEREOBENCH_REGISTER_PLUGIN(stereobench::DeadReckoning, "dead_reckoning", "1.1.0",
+                            "pose by composing vision or odometry (ticks or poses) increments",
                             stereobench::kParams, SB_FLAG_NONE)

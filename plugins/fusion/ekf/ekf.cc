@@ -52,6 +52,10 @@
 //   estimate), z is that chain re-based on the fused pose: a relative measurement treated as an
 //   absolute one (no cross-correlation with the previous pose); use vision_model: increment there.
 //   vision_model: increment (default) is the update below.
+// - Prediction from odometry poses (a sequence without ticks: FusionInput::odometry_increment,
+//   e.g. a robot's nav_msgs/Odometry): the increment M = [R_M | t_M] applied in the robot frame,
+//   p += R t_M, R <- R R_M, with the increment's noise (below) mapped into the state. Ticks, when
+//   the sequence has them, keep the per-wheel model above.
 // state: pose_velocity is refused here: with encoders v and omega are only re-derived from the
 // wheel travel (they feed nothing back into the pose), and without encoders the previous fused
 // 6-DoF increment already is the constant-velocity prediction that the planar v, omega provide.
@@ -66,6 +70,17 @@
 // frame from the same wheel travel divided by the frame interval (so they share its noise);
 // without encoders they follow a constant-velocity model with random-walk accelerations, and a
 // pose-only filter without encoders grows its covariance by no_odometry_sigma_* per frame.
+//
+// Prediction from odometry poses (no ticks): the planar part (dx, dy, dtheta) of the increment
+// applied like an encoder arc, its noise the (tx, ty, rz) block of the increment noise below;
+// with pose_velocity, v = dx / dt and omega = dtheta / dt.
+//
+// Odometry increment noise, both filters: the increment's own covariance (the host's, from the
+// messages' pose or twist covariances when they are usable, docs/rosbag.md) when it has one and
+// use_odometry_covariance is set; else from the parameters, for an increment of length d (m)
+// turning by a (rad): variance odometry_var_m2_per_m d + odometry_sigma_floor_m^2 on each
+// translation axis, odometry_var_rad2_per_rad a + odometry_var_rad2_per_m d +
+// odometry_sigma_floor_rad^2 on each rotation axis (uncorrelated).
 //
 // vision_model: absolute, planar: z = (x, y, theta) of world_from_robot_prev_fused *
 // increment, h = the current pose (x, y, theta), noise diag(vision_sigma_m^2, vision_sigma_m^2,
@@ -166,11 +181,29 @@ class Ekf : public Fusion {
  public:
   // What the schema cannot say; `stereobench validate` reports it at the key (plugin.h).
   static std::vector<ParamProblem> Validate(const ParamValues& p) {
-    if (p.GetBool("planar") || p.GetString("state") != "pose_velocity") return {};
-    return {{"state",
-             "pose_velocity (x, y, theta, v, omega) is the planar filter's; set planar: true, or "
-             "keep state: pose for the 6-DoF filter, whose prediction without encoders is the "
-             "previous frame's fused increment"}};
+    std::vector<ParamProblem> problems;
+    if (!p.GetBool("planar") && p.GetString("state") == "pose_velocity") {
+      problems.push_back(
+          {"state",
+           "pose_velocity (x, y, theta, v, omega) is the planar filter's; set planar: true, or "
+           "keep state: pose for the 6-DoF filter, whose prediction without encoders is the "
+           "previous frame's fused increment"});
+    }
+    // A standing robot's increment would be exact, and a straight run's heading too: the filter
+    // would then never let vision correct the odometry.
+    if (p.GetDouble("odometry_var_m2_per_m") == 0 && p.GetDouble("odometry_sigma_floor_m") == 0) {
+      problems.push_back({"odometry_sigma_floor_m",
+                          "is 0 with odometry_var_m2_per_m = 0: odometry increments would have no "
+                          "translation noise; set either > 0"});
+    }
+    if (p.GetDouble("odometry_var_rad2_per_rad") == 0 &&
+        p.GetDouble("odometry_var_rad2_per_m") == 0 &&
+        p.GetDouble("odometry_sigma_floor_rad") == 0) {
+      problems.push_back({"odometry_sigma_floor_rad",
+                          "is 0 with odometry_var_rad2_per_rad = odometry_var_rad2_per_m = 0: "
+                          "odometry increments would have no rotation noise; set one > 0"});
+    }
+    return problems;
   }
 
   Ekf(const ParamValues& p, const HostServices& /*host*/) {
@@ -193,6 +226,12 @@ class Ekf : public Fusion {
     accel_sigma_mps2_ = p.GetDouble("accel_sigma_mps2");
     alpha_sigma_radps2_ = p.GetDouble("alpha_sigma_radps2");
     initial_velocity_sigma_ = p.GetDouble("initial_velocity_sigma");
+    use_odometry_covariance_ = p.GetBool("use_odometry_covariance");
+    odometry_var_m2_per_m_ = p.GetDouble("odometry_var_m2_per_m");
+    odometry_var_rad2_per_rad_ = p.GetDouble("odometry_var_rad2_per_rad");
+    odometry_var_rad2_per_m_ = p.GetDouble("odometry_var_rad2_per_m");
+    odometry_floor_m_ = p.GetDouble("odometry_sigma_floor_m");
+    odometry_floor_rad_ = p.GetDouble("odometry_sigma_floor_rad");
     x_ = Eigen::VectorXd::Zero(n_);
     p_ = Eigen::MatrixXd::Zero(n_, n_);
   }
@@ -238,6 +277,8 @@ class Ekf : public Fusion {
 
     if (input.robot != nullptr && (has_samples || has_last_)) {
       PredictEncoders(*input.robot, has_samples ? *input.odometry : no_samples_, dt);
+    } else if (input.robot == nullptr && input.odometry_increment != nullptr) {
+      PredictIncrement(*input.odometry_increment, dt);
     } else {
       PredictWithoutEncoders(dt);
     }
@@ -324,6 +365,67 @@ class Ekf : public Fusion {
       last_ = samples.back();
       has_last_ = true;
     }
+  }
+
+  // The odometry increment's noise, 6x6 (see the header): its covariance, or the parameters'.
+  Matrix6d OdometryNoise6(const OdometryIncrement& inc) const {
+    if (use_odometry_covariance_ && inc.has_covariance) {
+      return 0.5 * (inc.covariance + inc.covariance.transpose());
+    }
+    const double d = inc.robot_prev_from_robot_cur.translation().norm();
+    const double a = Eigen::AngleAxisd(inc.robot_prev_from_robot_cur.linear()).angle();
+    const double vt = odometry_var_m2_per_m_ * d + odometry_floor_m_ * odometry_floor_m_;
+    const double vr = odometry_var_rad2_per_rad_ * std::abs(a) + odometry_var_rad2_per_m_ * d +
+                      odometry_floor_rad_ * odometry_floor_rad_;
+    return (Vector6d() << vt, vt, vt, vr, vr, vr).finished().asDiagonal();
+  }
+
+  // Planar prediction from an odometry increment (no ticks): its (dx, dy, dtheta) applied at the
+  // current heading, like an encoder arc.
+  void PredictIncrement(const OdometryIncrement& inc, double dt) {
+    const int o = 3;
+    const int m = 3 + n_;
+    double dx, dy, dtheta;
+    PlanarFromPose(inc.robot_prev_from_robot_cur, &dx, &dy, &dtheta);
+    const Matrix6d q6 = OdometryNoise6(inc);
+    const int idx[3] = {0, 1, 5};  // tx, ty, rotation about z
+    Eigen::Matrix3d q;
+    for (int i = 0; i < 3; ++i) {
+      for (int j = 0; j < 3; ++j) q(i, j) = q6(idx[i], idx[j]);
+    }
+    const double theta = xa_(o + 2);
+    const double c = std::cos(theta), sn = std::sin(theta);
+    xa_(o + 0) += c * dx - sn * dy;
+    xa_(o + 1) += sn * dx + c * dy;
+    xa_(o + 2) += dtheta;
+    Eigen::MatrixXd f = Eigen::MatrixXd::Identity(m, m);
+    f(o + 0, o + 2) = -sn * dx - c * dy;
+    f(o + 1, o + 2) = c * dx - sn * dy;
+    Eigen::MatrixXd g = Eigen::MatrixXd::Zero(m, 3);
+    g(o + 0, 0) = c;
+    g(o + 0, 1) = -sn;
+    g(o + 1, 0) = sn;
+    g(o + 1, 1) = c;
+    g(o + 2, 2) = 1.0;
+    if (n_ == 5) {
+      // v and omega re-derived from the increment, as from the wheel travel.
+      for (int k : {o + 3, o + 4}) {
+        xa_(k) = 0.0;
+        pa_.row(k).setZero();
+        pa_.col(k).setZero();
+        f(k, k) = 0.0;
+      }
+      if (dt > 0) {
+        xa_(o + 3) = dx / dt;
+        xa_(o + 4) = dtheta / dt;
+        g(o + 3, 0) = 1.0 / dt;
+        g(o + 4, 2) = 1.0 / dt;
+      } else {
+        pa_(o + 3, o + 3) = pa_(o + 4, o + 4) = initial_velocity_sigma_ * initial_velocity_sigma_;
+        f(o + 3, o + 3) = f(o + 4, o + 4) = 1.0;
+      }
+    }
+    pa_ = f * pa_ * f.transpose() + g * q * g.transpose();
   }
 
   void PredictWithoutEncoders(double dt) {
@@ -463,6 +565,8 @@ class Ekf : public Fusion {
 
     if (input.robot != nullptr && (has_samples || has_last_)) {
       PredictEncoders3d(*input.robot, has_samples ? *input.odometry : no_samples_);
+    } else if (input.robot == nullptr && input.odometry_increment != nullptr) {
+      PredictIncrement3d(*input.odometry_increment);
     } else {
       PredictConstantVelocity3d(dt);
     }
@@ -563,6 +667,29 @@ class Ekf : public Fusion {
       last_ = samples.back();
       has_last_ = true;
     }
+  }
+
+  // 6-DoF prediction from an odometry increment (no ticks): the pose moved by it in the robot
+  // frame, its noise [dt; dw] (previous robot frame) mapped to the state: the position by the
+  // current attitude R, the rotation as Exp(R dw) on the world side, then into the Euler angles
+  // at the new attitude (central differences).
+  void PredictIncrement3d(const OdometryIncrement& inc) {
+    const Eigen::Matrix3d world_r = RotationFromRpy(sa_.segment<3>(kCur + kAng));
+    const Matrix12d f = MoveCurrentPose(inc.robot_prev_from_robot_cur.translation(),
+                                        inc.robot_prev_from_robot_cur.linear());
+    const Eigen::Matrix3d r_new = RotationFromRpy(sa_.segment<3>(kCur + kAng));
+    Eigen::Matrix3d e;  // d(roll, pitch, yaw) / d(world rotation vector) at the new attitude
+    for (int i = 0; i < 3; ++i) {
+      const Eigen::Matrix3d turn =
+          Eigen::AngleAxisd(kStepRad, Eigen::Vector3d::Unit(i)).toRotationMatrix();
+      e.col(i) =
+          RpyMinus(RpyFromRotation(turn * r_new), RpyFromRotation(turn.transpose() * r_new)) /
+          (2 * kStepRad);
+    }
+    Eigen::Matrix<double, 12, 6> g = Eigen::Matrix<double, 12, 6>::Zero();
+    g.block<3, 3>(kCur + kPos, 0) = world_r;
+    g.block<3, 3>(kCur + kAng, 3) = e * world_r;
+    pa3_ = f * pa3_ * f.transpose() + g * OdometryNoise6(inc) * g.transpose();
   }
 
   void PredictConstantVelocity3d(double dt) {
@@ -778,6 +905,9 @@ class Ekf : public Fusion {
   double accel_sigma_mps2_, alpha_sigma_radps2_;
   double initial_velocity_sigma_;
   double z_var_m2_per_m_, tilt_var_rad2_per_m_, gate_chi2_6dof_;
+  bool use_odometry_covariance_;
+  double odometry_var_m2_per_m_, odometry_var_rad2_per_rad_, odometry_var_rad2_per_m_;
+  double odometry_floor_m_, odometry_floor_rad_;
   // Planar filter: state and covariance, augmented ones during a frame.
   Eigen::VectorXd x_, xa_;
   Eigen::MatrixXd p_, pa_;
@@ -838,12 +968,25 @@ const StereobenchParamSpec kParams[] = {
                 "planar pose_velocity without encoders: angular acceleration noise"),
     DoubleParam("initial_velocity_sigma", 1.0, 0, 100, "m/s, rad/s",
                 "planar pose_velocity: initial standard deviation of v and omega"),
+    BoolParam("use_odometry_covariance", true,
+              "odometry poses (no ticks): use the increment covariance derived from the messages "
+              "when they carry a usable one, instead of odometry_var_* / odometry_sigma_floor_*"),
+    DoubleParam("odometry_var_m2_per_m", 0.001, 0, 10, "m^2/m",
+                "odometry poses: translation variance (each axis) per metre of the increment"),
+    DoubleParam("odometry_var_rad2_per_rad", 0.001, 0, 10, "rad^2/rad",
+                "odometry poses: rotation variance (each axis) per radian the increment turns"),
+    DoubleParam("odometry_var_rad2_per_m", 0.001, 0, 10, "rad^2/m",
+                "odometry poses: rotation variance (each axis) per metre of the increment"),
+    DoubleParam("odometry_sigma_floor_m", 0.0001, 0, 10, "m",
+                "odometry poses: translation standard deviation added to every increment"),
+    DoubleParam("odometry_sigma_floor_rad", 0.0001, 0, 10, "rad",
+                "odometry poses: rotation standard deviation added to every increment"),
 };
 
 }  // namespace
 }  // namespace stereobench
 
-STEREOBENCH_REGISTER_PLUGIN(
-    stereobench::Ekf, "ekf", "2.0.0",
-    "EKF fusing differential-drive encoders with the vision motion estimate (6-DoF or planar)",
-    stereobench::kParams, SB_FLAG_NONE)
+STEREOBENCH_REGISTER_PLUGIN(stereobench::Ekf, "ekf", "2.1.0",
+                            "EKF fusing odometry (encoder ticks or poses) with the vision motion "
+                            "estimate (6-DoF or planar)",
+                            stereobench::kParams, SB_FLAG_NONE)

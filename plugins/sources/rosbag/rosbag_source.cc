@@ -24,6 +24,7 @@ class RosbagSource : public stereobench::Source {
     options_.left_info = p.GetString("left_info");
     options_.right_info = p.GetString("right_info");
     options_.odometry = p.GetString("odometry");
+    options_.odometry_from = ds::ParseOdometryFrom(p.GetString("odometry_from"));
     options_.groundtruth = p.GetString("groundtruth");
     options_.groundtruth_file = p.GetString("groundtruth_file");
     options_.pair_tolerance_ns = std::llround(p.GetDouble("pair_tolerance_ms") * 1e6);
@@ -80,8 +81,11 @@ const StereobenchParamSpec kParams[] = {
     stereobench::StringParam("left_info", "", "left CameraInfo topic; empty: beside the image"),
     stereobench::StringParam("right_info", "", "right CameraInfo topic; empty: beside the image"),
     stereobench::StringParam("odometry", "",
-                             "JointState or Int32/Int64MultiArray ticks topic (nav_msgs/Odometry "
-                             "is decoded, not fed yet); empty: the only one"),
+                             "JointState (positions or velocities), Int32/Int64MultiArray ticks "
+                             "or nav_msgs/Odometry topic; empty: the only JointState or ticks one"),
+    stereobench::EnumParam("odometry_from", "pose", "pose,twist",
+                           "nav_msgs/Odometry: its poses (and pose covariances), or its twists "
+                           "integrated (and twist covariances)"),
     stereobench::StringParam("groundtruth", "",
                              "PoseStamped or nav_msgs/Odometry topic of world_from_robot; "
                              "empty: the only PoseStamped topic"),
@@ -116,7 +120,7 @@ const StereobenchParamSpec kParams[] = {
 
 }  // namespace
 
-STEREOBENCH_REGISTER_PLUGIN(RosbagSource, "rosbag", "1.0.0",
+STEREOBENCH_REGISTER_PLUGIN(RosbagSource, "rosbag", "1.1.0",
                             "stereo images, camera_info, wheel odometry and ground truth from a "
                             "ROS 1 bag or a ROS 2 sqlite3 bag",
                             kParams, SB_FLAG_NONE)

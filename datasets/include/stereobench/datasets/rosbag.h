@@ -1,7 +1,7 @@
 // A ROS recording (rosbag_file.h) as a stereobench sequence: the stereo image topics paired by
-// time stamp, the calibration from their camera_info, wheel odometry as cumulative ticks, and
-// ground truth. The `rosbag` source plugin is a thin wrapper over RosbagSequence; docs/rosbag.md
-// says what is read and how topics are chosen.
+// time stamp, the calibration from their camera_info, odometry (cumulative wheel ticks, or the
+// poses of a nav_msgs/Odometry topic), and ground truth. The `rosbag` source plugin is a thin
+// wrapper over RosbagSequence; docs/rosbag.md says what is read and how topics are chosen.
 #ifndef STEREOBENCH_DATASETS_ROSBAG_H_
 #define STEREOBENCH_DATASETS_ROSBAG_H_
 
@@ -20,13 +20,22 @@
 namespace stereobench {
 namespace datasets {
 
+// How a nav_msgs/Odometry topic becomes odometry poses (PoseOdometrySample).
+enum class OdometryFrom {
+  kPose,   // the messages' poses and pose covariances, as published
+  kTwist,  // the twists integrated (MotionFromTwist over each interval), twist covariances kept
+};
+// "pose" | "twist" (case-insensitive); throws Error(kConfig) naming the valid names.
+OdometryFrom ParseOdometryFrom(const std::string& text);
+
 struct RosbagOptions {
   // Topics; empty = picked automatically when unambiguous (PickRosbagTopics).
   std::string left;  // sensor_msgs/Image or CompressedImage
   std::string right;
   std::string left_info;  // sensor_msgs/CameraInfo; empty: beside the image topic
   std::string right_info;
-  std::string odometry;     // JointState, Int32/Int64MultiArray ticks, or nav_msgs/Odometry
+  std::string odometry;  // JointState, Int32/Int64MultiArray ticks, or nav_msgs/Odometry
+  OdometryFrom odometry_from = OdometryFrom::kPose;  // for a nav_msgs/Odometry topic
   std::string groundtruth;  // geometry_msgs/PoseStamped or nav_msgs/Odometry
   // A TUM file (t x y z qx qy qz qw, t in s) instead of a topic; with neither, BAG.tum,
   // STEM.tum or groundtruth.tum beside the bag when present.
@@ -67,8 +76,8 @@ struct RosbagTopics {
 // key to set when a choice is ambiguous or a topic has the wrong type.
 RosbagTopics PickRosbagTopics(const BagFile& bag, const RosbagOptions& options);
 
-// One nav_msgs/Odometry message, decoded (pose and twist). Not fed to the pipelines yet: the host
-// takes wheel ticks (WheelOdometrySample); relative-pose odometry needs an interface change.
+// One nav_msgs/Odometry message, decoded (pose and twist), as it is in the bag; what the
+// pipelines get of it is RosbagSequence::pose_odometry().
 struct RosbagOdometryPose {
   int64_t t_ns = 0;  // header stamp
   RosOdometry message;
@@ -92,9 +101,12 @@ class RosbagSequence {
   const RosbagTopics& topics() const { return topics_; }
   int64_t unpaired_left() const { return unpaired_left_; }
   int64_t unpaired_right() const { return unpaired_right_; }
-  // Odometry as ticks (what the pipelines get) and, for a nav_msgs/Odometry topic, every pose.
+  // Odometry as ticks (JointState, ticks topics: what the pipelines get) or, for a
+  // nav_msgs/Odometry topic, every message decoded and the odometry poses the pipelines get
+  // (odometry_from: the poses, or the twists integrated).
   const std::vector<WheelOdometrySample>& ticks() const { return ticks_; }
   const std::vector<RosbagOdometryPose>& odometry_poses() const { return odometry_poses_; }
+  const std::vector<PoseOdometrySample>& pose_odometry() const { return pose_odometry_; }
   const std::vector<TimedPose>& groundtruth() const { return groundtruth_; }
 
  private:
@@ -109,6 +121,7 @@ class RosbagSequence {
   void ReadCalibration();
   void ReadImages();
   void ReadOdometry();
+  void ReadNavOdometry(int topic);
   void ReadGroundTruth();
   cv::Mat LoadImage(size_t message, bool left) const;
   std::optional<Eigen::Isometry3d> GroundTruthAt(int64_t t_ns) const;
@@ -123,6 +136,7 @@ class RosbagSequence {
   std::vector<Pair> pairs_;
   std::vector<WheelOdometrySample> ticks_;
   std::vector<RosbagOdometryPose> odometry_poses_;
+  std::vector<PoseOdometrySample> pose_odometry_;
   std::vector<TimedPose> groundtruth_;
   std::vector<std::string> skipped_;
   int64_t unpaired_left_ = 0, unpaired_right_ = 0;
