@@ -147,7 +147,8 @@ std::vector<std::string> UnmetNeeds(const std::vector<PluginNeeds>& plugins,
     const std::string who = p.stage + " " + p.plugin;
     if ((p.flags & SB_FLAG_NEEDS_ODOMETRY) && !info.robot && !info.has_pose_odometry) {
       out.push_back(who + " needs wheel odometry; " + dataset_text +
-                    " has none (a source that simulates encoders takes simulate_encoders=true)");
+                    " has none (a source that simulates encoders takes simulate_encoders=true; a "
+                    "bag's nav_msgs/Odometry is odometry when named with odometry=TOPIC)");
     }
     if ((p.flags & SB_FLAG_NEEDS_PRIOR_DEPTH) && !pipeline.tracker) {
       out.push_back(who +

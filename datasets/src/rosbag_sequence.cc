@@ -867,6 +867,15 @@ std::string DescribeRosbag(const std::string& path, const RosbagOptions& options
        << " left_info=" << picked.left_info << " right_info=" << picked.right_info
        << " odometry=" << (picked.odometry.empty() ? "(none)" : picked.odometry)
        << " groundtruth=" << (picked.groundtruth.empty() ? "(none)" : picked.groundtruth) << "\n";
+    if (!picked.odometry.empty()) {
+      const std::string& type = bag->topics()[bag->FindTopic(picked.odometry)].type;
+      os << "odometry: " << picked.odometry << " (" << type << ") as "
+         << (type == kOdometry ? "odometry poses (odometry_from=pose|twist): fusion takes their "
+                                 "increments"
+                               : "cumulative wheel ticks")
+         << "\n";
+    }
+    for (const std::string& note : picked.notes) os << "note: " << note << "\n";
   } catch (const Error& e) {
     os << "topics not picked: " << e.what() << "\n";
   }

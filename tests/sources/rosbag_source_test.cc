@@ -553,6 +553,18 @@ TEST_F(RosbagTest, NavOdometryPosesDeadReckonLikeTheTicks) {
   const std::string ticks = Run("encoders-native", "native:" + native_, "encoder-only.yaml");
   const std::string poses =
       Run("encoders-navodom", "rosbag:" + bag + "?odometry=/odom", "encoder-only.yaml");
+  // dataset info says how the topic is read: never picked alone (it is as often ground truth),
+  // read as odometry poses when named.
+  const std::string unnamed = ds::DescribeRosbag(bag);
+  EXPECT_NE(unnamed.find("note: odometry: none (no JointState or ticks topic; nav_msgs/Odometry "
+                         "/odom is read as odometry when named with odometry=)"),
+            std::string::npos)
+      << unnamed;
+  ds::RosbagOptions named;
+  named.odometry = "/odom";
+  const std::string info = ds::DescribeRosbag(bag, named);
+  EXPECT_NE(info.find("odometry: /odom (nav_msgs/Odometry) as odometry poses"), std::string::npos)
+      << info;
   // Refused needs would have failed the run: pose odometry is odometry.
   EXPECT_LT(MaxPositionDifference(ticks + "/trajectory.tum", poses + "/trajectory.tum"), 1e-6);
   // And it moved (a run that ignored the odometry would stand at the origin).
