@@ -73,6 +73,12 @@ void NoteDroppedConvention(const NativeReader& reader, const std::string& format
 
 void NoteDroppedOdometry(const NativeReader& reader, const std::string& format,
                          ExportStats* stats) {
+  if (!reader.pose_odometry().empty()) {
+    stats->notes.push_back(std::to_string(reader.pose_odometry().size()) +
+                           " odometry poses (odometry_pose.csv) dropped: the " + format +
+                           " format has no odometry (--format rosbag keeps them as "
+                           "nav_msgs/Odometry)");
+  }
   if (reader.odometry().empty()) return;
   stats->notes.push_back(std::to_string(reader.odometry().size()) +
                          " wheel odometry samples dropped: the " + format +
@@ -240,8 +246,11 @@ void ExportRosbag(const NativeReader& reader, const fs::path& out, const std::st
   const uint32_t ticks =
       has_odometry ? bag.AddConnection("/wheel_ticks", RosInt64MultiArrayType()) : 0;
   const uint32_t gt = has_gt ? bag.AddConnection("/groundtruth", RosPoseStampedType()) : 0;
+  const bool has_pose_odometry = !reader.pose_odometry().empty();
+  const uint32_t odom = has_pose_odometry ? bag.AddConnection("/odom", RosOdometryType()) : 0;
   const auto& frames = reader.frames();
   const auto& odometry = reader.odometry();
+  const auto& pose_odometry = reader.pose_odometry();
   const auto& groundtruth = reader.groundtruth();
   for (const NativeFrameEntry& f : frames) {
     if (f.t_ns < 0) {
@@ -252,7 +261,7 @@ void ExportRosbag(const NativeReader& reader, const fs::path& out, const std::st
   const int64_t first_t = frames.front().t_ns;
   bag.Write(tf, first_t,
             SerializeTfMessage(first_t, "base_link", "cam0", reader.calibration().robot_from_cam));
-  size_t next_odometry = 0, next_gt = 0;
+  size_t next_odometry = 0, next_gt = 0, next_pose = 0;
   // Odometry and ground truth up to each frame go first, as a recorder would have received them.
   auto samples_upto = [&](int64_t t_ns) {
     while (next_odometry < odometry.size() && odometry[next_odometry].t_ns <= t_ns) {
@@ -263,6 +272,15 @@ void ExportRosbag(const NativeReader& reader, const fs::path& out, const std::st
                                            "at 0");
       }
       bag.Write(ticks, s.t_ns, SerializeInt64MultiArray({s.left_ticks, s.right_ticks}));
+    }
+    while (next_pose < pose_odometry.size() && pose_odometry[next_pose].t_ns <= t_ns) {
+      const PoseOdometrySample& s = pose_odometry[next_pose++];
+      if (s.t_ns < 0) {
+        throw Error(ErrorCode::kInput, reader.dir() +
+                                           "/odometry_pose.csv: negative time: a ROS 1 time "
+                                           "starts at 0");
+      }
+      bag.Write(odom, s.t_ns, SerializeOdometry(s.t_ns, "odom", "base_link", s));
     }
     while (next_gt < groundtruth.size() && groundtruth[next_gt].t_ns <= t_ns) {
       const TimedPose& p = groundtruth[next_gt++];
@@ -288,6 +306,15 @@ void ExportRosbag(const NativeReader& reader, const fs::path& out, const std::st
   bag.Close();
   if (reader.robot()) {
     WriteFileAtomic((out / "robot.yaml").string(), RobotToYaml(*reader.robot()));
+  }
+  if (has_pose_odometry) {
+    int64_t without_twist = 0;
+    for (const PoseOdometrySample& s : pose_odometry) without_twist += !s.has_twist;
+    if (without_twist > 0) {
+      stats->notes.push_back(std::to_string(without_twist) +
+                             " odometry poses have no twist: /odom carries a zero twist with a "
+                             "zero (unknown) covariance for them");
+    }
   }
   NoteDroppedConvention(reader, "rosbag", stats);
   stats->spec = "rosbag:" + (fs::path(final_dir) / "sequence.bag").string();

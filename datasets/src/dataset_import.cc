@@ -75,7 +75,8 @@ ImportStats ImportToNative(Source* source, const std::string& dir, const ImportO
       {"odometry_note", info.odometry_note},
       {"odometry", info.robot ? (info.odometry_simulated ? "wheel ticks, simulated by the source"
                                                          : "wheel ticks from the source")
-                              : "none"},
+                   : info.has_pose_odometry ? "odometry poses from the source (odometry_pose.csv)"
+                                            : "none"},
   };
   TrajectoryConventionToMetadata(info.trajectory, &metadata);
   for (const auto& [key, value] : info.metadata) metadata.parameters.emplace_back(key, value);
@@ -96,6 +97,10 @@ ImportStats ImportToNative(Source* source, const std::string& dir, const ImportO
       writer.AppendOdometry(s);
       ++stats.odometry_samples;
     }
+    for (const PoseOdometrySample& s : frame.pose_odometry) {
+      writer.AppendPoseOdometry(s);
+      ++stats.pose_odometry_samples;
+    }
     if (frame.world_from_robot_gt) {
       writer.AppendGroundTruth({frame.frame.t_ns, *frame.world_from_robot_gt});
       ++stats.groundtruth_poses;
@@ -112,6 +117,10 @@ ImportStats ImportToNative(Source* source, const std::string& dir, const ImportO
     stats.notes.push_back(
         "the per-pixel depth truth of the synthetic world is not kept (the native format has "
         "none): a run on the import writes no feature_truth.csv");
+  }
+  if (stats.pose_odometry_samples > 0) {
+    stats.notes.push_back(std::to_string(stats.pose_odometry_samples) +
+                          " odometry poses written to odometry_pose.csv");
   }
   for (const std::string& s : source->Skipped())
     stats.notes.push_back("skipped by the source: " + s);

@@ -51,6 +51,16 @@ std::string FormatFixed(double v, int digits) {
   return buf;
 }
 
+// The shortest of %.15g..%.17g that reads back as `v`: exact, and 0.1 stays "0.1".
+std::string FormatShortest(double v) {
+  char buf[64];
+  for (int digits = 15; digits <= 17; ++digits) {
+    std::snprintf(buf, sizeof(buf), "%.*g", digits, v);
+    if (std::strtod(buf, nullptr) == v) break;
+  }
+  return buf;
+}
+
 // ------------------------------------------------------------------------------------------
 // YAML reading: core's YamlReader, which collects every problem of a file with its line.
 
@@ -138,6 +148,14 @@ struct CsvFile {
 constexpr char kGroundTruthHeader[] = "t_ns,x,y,z,qx,qy,qz,qw";
 constexpr char kGroundTruthMatrixHeader[] =
     "t_ns,x,y,z,qx,qy,qz,qw,r00,r01,r02,r10,r11,r12,r20,r21,r22";
+// odometry_pose.csv (datasets/README.md): the pose as in the exact ground truth (r00..r22 may be
+// left empty: the quaternion's rotation), then three optional groups, each all empty when absent:
+// the 6x6 pose covariance (36 numbers row-major, or 21 of the upper triangle, separated by
+// spaces), the twist vx..wz and the twist's 6x6 covariance.
+constexpr char kPoseOdometryHeader[] =
+    "t_ns,x,y,z,qx,qy,qz,qw,r00,r01,r02,r10,r11,r12,r20,r21,r22,pose_covariance,vx,vy,vz,wx,wy,wz,"
+    "twist_covariance";
+constexpr int kPoseOdometryColumns = 25;
 
 // `expected_header`, or `other_header` when not empty; *which = 1 for the other one.
 CsvFile ReadCsv(const std::string& path, const std::string& expected_header,
@@ -497,7 +515,7 @@ NativeWriter::NativeWriter(const std::string& dir, const StereoCalibration& cali
 }
 
 NativeWriter::~NativeWriter() {
-  for (std::FILE* f : {frames_, odometry_, groundtruth_}) {
+  for (std::FILE* f : {frames_, odometry_, groundtruth_, pose_odometry_}) {
     if (f != nullptr) std::fclose(f);
   }
 }
@@ -592,8 +610,62 @@ void NativeWriter::AppendGroundTruth(const TimedPose& p) {
   last_groundtruth_t_ns_ = p.t_ns;
 }
 
+namespace {
+
+std::string CovarianceText(const Eigen::Matrix<double, 6, 6>& c) {
+  std::string out;
+  for (int i = 0; i < 36; ++i) out += (i ? " " : "") + FormatShortest(c(i / 6, i % 6));
+  return out;
+}
+
+}  // namespace
+
+void NativeWriter::AppendPoseOdometry(const PoseOdometrySample& s) {
+  const std::string path = dir_ + "/odometry_pose.csv";
+  if (pose_odometry_ == nullptr) {
+    if (frames_ == nullptr) throw Error(ErrorCode::kInternal, dir_ + ": writer is closed");
+    pose_odometry_ = OpenCsv(path, kPoseOdometryHeader);
+  }
+  if (any_pose_odometry_ && s.t_ns <= last_pose_odometry_t_ns_) {
+    throw Error(ErrorCode::kInput, path + ": t_ns " + std::to_string(s.t_ns) +
+                                       " is not after the previous sample's " +
+                                       std::to_string(last_pose_odometry_t_ns_));
+  }
+  if (!s.odom_from_robot.matrix().allFinite() ||
+      (s.has_pose_covariance && !s.pose_covariance.allFinite()) ||
+      (s.has_twist &&
+       (!s.linear_velocity_mps.allFinite() || !s.angular_velocity_radps.allFinite())) ||
+      (s.has_twist && s.has_twist_covariance && !s.twist_covariance.allFinite())) {
+    throw Error(ErrorCode::kInput, path + ": t_ns " + std::to_string(s.t_ns) +
+                                       ": a pose, twist or covariance that is not finite");
+  }
+  Eigen::Quaterniond q(s.odom_from_robot.linear());
+  q.normalize();
+  if (q.w() < 0) q.coeffs() = -q.coeffs();  // one canonical sign
+  const Eigen::Vector3d t = s.odom_from_robot.translation();
+  std::string line = std::to_string(s.t_ns);
+  for (double v : {t.x(), t.y(), t.z(), q.x(), q.y(), q.z(), q.w()}) {
+    line += "," + FormatShortest(v);
+  }
+  // The exact rotation: a quaternion does not give the matrix back bit for bit.
+  for (int k = 0; k < 9; ++k)
+    line += "," + FormatShortest(s.odom_from_robot.linear()(k / 3, k % 3));
+  line += "," + (s.has_pose_covariance ? CovarianceText(s.pose_covariance) : std::string());
+  if (s.has_twist) {
+    const Eigen::Vector3d& v = s.linear_velocity_mps;
+    const Eigen::Vector3d& w = s.angular_velocity_radps;
+    for (double x : {v.x(), v.y(), v.z(), w.x(), w.y(), w.z()}) line += "," + FormatShortest(x);
+    line += "," + (s.has_twist_covariance ? CovarianceText(s.twist_covariance) : std::string());
+  } else {
+    line += ",,,,,,,";
+  }
+  WriteAll(pose_odometry_, line + "\n", path);
+  any_pose_odometry_ = true;
+  last_pose_odometry_t_ns_ = s.t_ns;
+}
+
 void NativeWriter::Flush() {
-  for (std::FILE* f : {odometry_, groundtruth_}) {
+  for (std::FILE* f : {odometry_, groundtruth_, pose_odometry_}) {
     if (f == nullptr) continue;
     if (std::fflush(f) != 0) {
       throw Error(ErrorCode::kIo, dir_ + ": cannot write: " + std::strerror(errno));
@@ -606,7 +678,7 @@ void NativeWriter::Close() {
   if (frames_ == nullptr) return;
   Flush();
   bool ok = true;
-  for (std::FILE** f : {&frames_, &odometry_, &groundtruth_}) {
+  for (std::FILE** f : {&frames_, &odometry_, &groundtruth_, &pose_odometry_}) {
     if (*f == nullptr) continue;
     ok = (std::fclose(*f) == 0) && ok;
     *f = nullptr;
@@ -621,6 +693,137 @@ void NativeWriter::Close() {
 
 // --------------------------------------------------------------------------------------------
 // Reader.
+
+namespace {
+
+// A covariance field of odometry_pose.csv: empty (none, false), 36 numbers (row-major) or 21 (the
+// upper triangle, row by row), separated by spaces.
+bool ParseCovarianceField(const std::string& path, const TextRow& row, size_t column,
+                          const char* name, Eigen::Matrix<double, 6, 6>* out) {
+  const std::string& text = row.fields[column];
+  if (text.empty()) return false;
+  std::vector<double> v;
+  std::istringstream in(text);
+  std::string word;
+  while (in >> word) {
+    char* end = nullptr;
+    const double x = std::strtod(word.c_str(), &end);
+    if (end == word.c_str() || *end != '\0' || !std::isfinite(x)) {
+      throw Error(ErrorCode::kInput, Where(path, row.line) + ": column " +
+                                         std::to_string(column + 1) + " (" + name +
+                                         "): expected a finite number, got '" + word + "'");
+    }
+    v.push_back(x);
+  }
+  if (v.size() == 36) {
+    for (int i = 0; i < 36; ++i) (*out)(i / 6, i % 6) = v[i];
+  } else if (v.size() == 21) {
+    int k = 0;
+    for (int r = 0; r < 6; ++r) {
+      for (int c = r; c < 6; ++c, ++k) (*out)(r, c) = (*out)(c, r) = v[k];
+    }
+  } else {
+    throw Error(ErrorCode::kInput,
+                Where(path, row.line) + ": column " + std::to_string(column + 1) + " (" + name +
+                    "): expected 36 numbers (6x6 row-major) or 21 (upper triangle) separated by "
+                    "spaces, or nothing, got " +
+                    std::to_string(v.size()));
+  }
+  return true;
+}
+
+PoseOdometrySample ParsePoseOdometryRow(const std::string& path, const TextRow& row) {
+  static const char* kNames[] = {"t_ns",
+                                 "x",
+                                 "y",
+                                 "z",
+                                 "qx",
+                                 "qy",
+                                 "qz",
+                                 "qw",
+                                 "r00",
+                                 "r01",
+                                 "r02",
+                                 "r10",
+                                 "r11",
+                                 "r12",
+                                 "r20",
+                                 "r21",
+                                 "r22",
+                                 "pose_covariance",
+                                 "vx",
+                                 "vy",
+                                 "vz",
+                                 "wx",
+                                 "wy",
+                                 "wz",
+                                 "twist_covariance"};
+  ExpectColumns(path, row, kPoseOdometryColumns, kPoseOdometryHeader);
+  PoseOdometrySample s;
+  s.t_ns = ParseIntField(path, row, 0, "t_ns");
+  double v[7];
+  for (int i = 0; i < 7; ++i) v[i] = ParseDoubleField(path, row, i + 1, kNames[i + 1]);
+  const Eigen::Quaterniond q(v[6], v[3], v[4], v[5]);
+  if (!(std::abs(q.norm() - 1.0) <= 1e-3)) {
+    throw Error(ErrorCode::kInput, Where(path, row.line) +
+                                       ": qx..qw: expected a unit quaternion, norm is " +
+                                       FormatDouble(q.norm()));
+  }
+  s.odom_from_robot.linear() = q.normalized().toRotationMatrix();
+  s.odom_from_robot.translation() = Eigen::Vector3d(v[0], v[1], v[2]);
+  // r00..r22: all empty (the quaternion's rotation) or the exact matrix, which must be the
+  // quaternion's.
+  int matrix_given = 0;
+  for (int k = 0; k < 9; ++k) matrix_given += !row.fields[8 + k].empty();
+  if (matrix_given == 9) {
+    Eigen::Matrix3d r;
+    for (int k = 0; k < 9; ++k) r(k / 3, k % 3) = ParseDoubleField(path, row, 8 + k, kNames[8 + k]);
+    if (!r.allFinite() || (r * r.transpose() - Eigen::Matrix3d::Identity()).norm() > 1e-6 ||
+        r.determinant() < 0 || (r - s.odom_from_robot.linear()).norm() > 1e-6) {
+      throw Error(ErrorCode::kInput, Where(path, row.line) +
+                                         ": r00..r22: expected the rotation matrix of the "
+                                         "row's quaternion (orthonormal, within 1e-6)");
+    }
+    s.odom_from_robot.linear() = r;
+  } else if (matrix_given != 0) {
+    throw Error(ErrorCode::kInput, Where(path, row.line) +
+                                       ": r00..r22: expected all nine or none (the quaternion's "
+                                       "rotation), got " +
+                                       std::to_string(matrix_given));
+  }
+  if (!s.odom_from_robot.matrix().allFinite()) {
+    throw Error(ErrorCode::kInput, Where(path, row.line) + ": a pose that is not finite");
+  }
+  s.has_pose_covariance = ParseCovarianceField(path, row, 17, kNames[17], &s.pose_covariance);
+  int twist_given = 0;
+  for (int k = 0; k < 6; ++k) twist_given += !row.fields[18 + k].empty();
+  if (twist_given == 6) {
+    double w[6];
+    for (int k = 0; k < 6; ++k) {
+      w[k] = ParseDoubleField(path, row, 18 + k, kNames[18 + k]);
+      if (!std::isfinite(w[k])) {
+        throw Error(ErrorCode::kInput, Where(path, row.line) + ": column " +
+                                           std::to_string(19 + k) + " (" + kNames[18 + k] +
+                                           "): expected a finite number");
+      }
+    }
+    s.has_twist = true;
+    s.linear_velocity_mps = Eigen::Vector3d(w[0], w[1], w[2]);
+    s.angular_velocity_radps = Eigen::Vector3d(w[3], w[4], w[5]);
+    s.has_twist_covariance = ParseCovarianceField(path, row, 24, kNames[24], &s.twist_covariance);
+  } else if (twist_given != 0) {
+    throw Error(ErrorCode::kInput, Where(path, row.line) +
+                                       ": vx..wz: expected all six twist components or none, "
+                                       "got " +
+                                       std::to_string(twist_given));
+  } else if (!row.fields[24].empty()) {
+    throw Error(ErrorCode::kInput,
+                Where(path, row.line) + ": twist_covariance without a twist (vx..wz are empty)");
+  }
+  return s;
+}
+
+}  // namespace
 
 NativeReader::NativeReader(const std::string& dir, const NativeReadOptions& options)
     : dir_(dir), options_(options) {
@@ -816,6 +1019,38 @@ NativeReader::NativeReader(const std::string& dir, const NativeReadOptions& opti
       }
     }
   }
+  // odometry_pose.csv: odometry poses (nav_msgs/Odometry); like the ticks, a bad row fails in both
+  // modes.
+  const std::string pose_path = dir + "/odometry_pose.csv";
+  if (fs::exists(pose_path)) {
+    const CsvFile csv = ReadCsv(pose_path, kPoseOdometryHeader);
+    for (const TextRow& row : csv.rows) {
+      try {
+        PoseOdometrySample s = ParsePoseOdometryRow(pose_path, row);
+        if (!pose_odometry_.empty() && s.t_ns <= pose_odometry_.back().t_ns) {
+          throw Error(ErrorCode::kInput,
+                      Where(pose_path, row.line) + ": t_ns " + std::to_string(s.t_ns) +
+                          (s.t_ns == pose_odometry_.back().t_ns ? " duplicates" : " is before") +
+                          " the previous sample's " + std::to_string(pose_odometry_.back().t_ns) +
+                          ": timestamps must increase");
+        }
+        pose_odometry_.push_back(std::move(s));
+      } catch (const Error& error) {
+        if (IsTruncatedTail(csv, row)) {
+          skipped_.push_back(Where(pose_path, row.line) +
+                             ": truncated last line ignored (killed recording?)");
+          continue;
+        }
+        throw;
+      }
+    }
+    if (!pose_odometry_.empty() && !odometry_.empty()) {
+      throw Error(ErrorCode::kInput,
+                  pose_path +
+                      ": the sequence has wheel ticks (odometry.csv) too: a sequence "
+                      "has one odometry, keep either file");
+    }
+  }
 }
 
 void NativeReader::LoadImages(size_t i, cv::Mat* left, cv::Mat* right) const {
@@ -854,6 +1089,15 @@ std::vector<WheelOdometrySample> NativeReader::OdometryBetween(int64_t after_t_n
   return std::vector<WheelOdometrySample>(lo, hi);
 }
 
+std::vector<PoseOdometrySample> NativeReader::PoseOdometryBetween(int64_t after_t_ns,
+                                                                  int64_t upto_t_ns) const {
+  auto lo = std::upper_bound(pose_odometry_.begin(), pose_odometry_.end(), after_t_ns,
+                             [](int64_t t, const PoseOdometrySample& s) { return t < s.t_ns; });
+  auto hi = std::upper_bound(lo, pose_odometry_.end(), upto_t_ns,
+                             [](int64_t t, const PoseOdometrySample& s) { return t < s.t_ns; });
+  return std::vector<PoseOdometrySample>(lo, hi);
+}
+
 std::optional<Eigen::Isometry3d> NativeReader::GroundTruthAt(int64_t t_ns) const {
   return InterpolateTrajectory(groundtruth_, t_ns);
 }
@@ -867,6 +1111,7 @@ NativePlayer::NativePlayer(const std::string& dir, const NativeReadOptions& opti
   if (info_.name.empty()) info_.name = fs::path(dir).parent_path().filename().string();
   info_.calibration = reader_.calibration();
   if (reader_.robot() && !reader_.odometry().empty()) info_.robot = reader_.robot();
+  info_.has_pose_odometry = !reader_.pose_odometry().empty();
   info_.has_groundtruth = !reader_.groundtruth().empty();
   const auto& meta = reader_.metadata();
   auto sim = meta.find("odometry_simulated");
@@ -899,8 +1144,9 @@ bool NativePlayer::Next(SourceFrame* out) {
     out->frame.calibration = &info_.calibration;
     // The window starts after the previous *returned* frame, so the samples of a dropped frame
     // still reach the next one.
-    out->odometry = reader_.OdometryBetween(
-        have_prev_ ? prev_t_ns_ : std::numeric_limits<int64_t>::min(), e.t_ns);
+    const int64_t after = have_prev_ ? prev_t_ns_ : std::numeric_limits<int64_t>::min();
+    out->odometry = reader_.OdometryBetween(after, e.t_ns);
+    out->pose_odometry = reader_.PoseOdometryBetween(after, e.t_ns);
     out->world_from_robot_gt = reader_.GroundTruthAt(e.t_ns);
     have_prev_ = true;
     prev_t_ns_ = e.t_ns;

@@ -141,6 +141,10 @@ const RosMessageType& RosPoseStampedType() {
   static const RosMessageType t = TypeOf(rosbag_definitions::kPoseStamped);
   return t;
 }
+const RosMessageType& RosOdometryType() {
+  static const RosMessageType t = TypeOf(rosbag_definitions::kOdometry);
+  return t;
+}
 const RosMessageType& RosTfMessageType() {
   static const RosMessageType t = TypeOf(rosbag_definitions::kTfMessage);
   return t;
@@ -347,6 +351,23 @@ std::vector<uint8_t> SerializePoseStamped(int64_t stamp_ns, const std::string& f
   Bytes b;
   b.Header(stamp_ns, frame_id);
   QuaternionAndTranslation(&b, pose, true);
+  return b.bytes();
+}
+
+std::vector<uint8_t> SerializeOdometry(int64_t stamp_ns, const std::string& frame_id,
+                                       const std::string& child_frame_id,
+                                       const PoseOdometrySample& s) {
+  Bytes b;
+  b.Header(stamp_ns, frame_id);
+  b.String(child_frame_id);
+  QuaternionAndTranslation(&b, s.odom_from_robot, true);
+  // float64[36] is a fixed-size array: no length prefix.
+  for (int i = 0; i < 36; ++i) b.F64(s.has_pose_covariance ? s.pose_covariance(i / 6, i % 6) : 0.0);
+  const Eigen::Vector3d v = s.has_twist ? s.linear_velocity_mps : Eigen::Vector3d::Zero();
+  const Eigen::Vector3d w = s.has_twist ? s.angular_velocity_radps : Eigen::Vector3d::Zero();
+  for (double x : {v.x(), v.y(), v.z(), w.x(), w.y(), w.z()}) b.F64(x);
+  const bool twist_covariance = s.has_twist && s.has_twist_covariance;
+  for (int i = 0; i < 36; ++i) b.F64(twist_covariance ? s.twist_covariance(i / 6, i % 6) : 0.0);
   return b.bytes();
 }
 

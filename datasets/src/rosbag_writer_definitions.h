@@ -1,8 +1,8 @@
 // The ROS 1 message definitions the bag writer (rosbag_writer.cc) stores in each connection
 // header: type, MD5 sum and full text (the type and its dependencies), as ROS's own writer stores
 // them. Generated from the message classes of Debian 12's python3-sensor-msgs 1.13.1,
-// python3-geometry-msgs, python3-std-msgs and python3-tf2-msgs (`cls._type`, `cls._md5sum`,
-// `cls._full_text`); ROS readers (python3-rosbag) rebuild the classes from the text and check the
+// python3-geometry-msgs, python3-std-msgs, python3-tf2-msgs and python3-nav-msgs 1.13.1
+// (`cls._type`, `cls._md5sum`, `cls._full_text`); ROS readers (python3-rosbag) rebuild the classes from the text and check the
 // MD5 sum against it.
 #ifndef STEREOBENCH_DATASETS_SRC_ROSBAG_WRITER_DEFINITIONS_H_
 #define STEREOBENCH_DATASETS_SRC_ROSBAG_WRITER_DEFINITIONS_H_
@@ -386,6 +386,97 @@ float64 y
 float64 z
 float64 w
 )SB"};
+// clang-format on
+
+// clang-format off
+inline constexpr MessageDefinition kOdometry = {"nav_msgs/Odometry", "cd5e73d190d741a2f92e81eda573aca7", R"SB(# This represents an estimate of a position and velocity in free space.  
+# The pose in this message should be specified in the coordinate frame given by header.frame_id.
+# The twist in this message should be specified in the coordinate frame given by the child_frame_id
+Header header
+string child_frame_id
+geometry_msgs/PoseWithCovariance pose
+geometry_msgs/TwistWithCovariance twist
+
+================================================================================
+MSG: std_msgs/Header
+# Standard metadata for higher-level stamped data types.
+# This is generally used to communicate timestamped data 
+# in a particular coordinate frame.
+# 
+# sequence ID: consecutively increasing ID 
+uint32 seq
+#Two-integer timestamp that is expressed as:
+# * stamp.sec: seconds (stamp_secs) since epoch (in Python the variable is called 'secs')
+# * stamp.nsec: nanoseconds since stamp_secs (in Python the variable is called 'nsecs')
+# time-handling sugar is provided by the client library
+time stamp
+#Frame this data is associated with
+string frame_id
+
+================================================================================
+MSG: geometry_msgs/PoseWithCovariance
+# This represents a pose in free space with uncertainty.
+
+Pose pose
+
+# Row-major representation of the 6x6 covariance matrix
+# The orientation parameters use a fixed-axis representation.
+# In order, the parameters are:
+# (x, y, z, rotation about X axis, rotation about Y axis, rotation about Z axis)
+float64[36] covariance
+
+================================================================================
+MSG: geometry_msgs/Pose
+# A representation of pose in free space, composed of position and orientation. 
+Point position
+Quaternion orientation
+
+================================================================================
+MSG: geometry_msgs/Point
+# This contains the position of a point in free space
+float64 x
+float64 y
+float64 z
+
+================================================================================
+MSG: geometry_msgs/Quaternion
+# This represents an orientation in free space in quaternion form.
+
+float64 x
+float64 y
+float64 z
+float64 w
+
+================================================================================
+MSG: geometry_msgs/TwistWithCovariance
+# This expresses velocity in free space with uncertainty.
+
+Twist twist
+
+# Row-major representation of the 6x6 covariance matrix
+# The orientation parameters use a fixed-axis representation.
+# In order, the parameters are:
+# (x, y, z, rotation about X axis, rotation about Y axis, rotation about Z axis)
+float64[36] covariance
+
+================================================================================
+MSG: geometry_msgs/Twist
+# This expresses velocity in free space broken into its linear and angular parts.
+Vector3  linear
+Vector3  angular
+
+================================================================================
+MSG: geometry_msgs/Vector3
+# This represents a vector in free space. 
+# It is only meant to represent a direction. Therefore, it does not
+# make sense to apply a translation to it (e.g., when applying a 
+# generic rigid transformation to a Vector3, tf2 will only apply the
+# rotation). If you want your data to be translatable too, use the
+# geometry_msgs/Point message instead.
+
+float64 x
+float64 y
+float64 z)SB"};
 // clang-format on
 
 }  // namespace rosbag_definitions

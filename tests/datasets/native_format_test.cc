@@ -9,7 +9,11 @@
 #include <gtest/gtest.h>
 #include <opencv2/imgcodecs.hpp>
 
+#include <cmath>
 #include <filesystem>
+#include <string>
+#include <utility>
+#include <vector>
 
 namespace stereobench {
 namespace {
@@ -415,6 +419,209 @@ TEST(NativeFormat, MetadataComplexKeyIsAnErrorNamingTheLine) {
       EXPECT_NE(std::string(e.what()).find(message), std::string::npos) << e.what();
     }
   }
+}
+
+// ---------------------------------------------------------------------------------------------
+// odometry_pose.csv: odometry poses as nav_msgs/Odometry gives them.
+
+// A pose sample k (every 20 ms): a turn about an oblique axis (a rotation whose quaternion does
+// not give the matrix back bit for bit), a full pose covariance on even samples, a twist on all
+// but every third, its covariance on every second.
+PoseOdometrySample TestPoseSample(int64_t k) {
+  PoseOdometrySample s;
+  s.t_ns = k * 20000000;
+  s.odom_from_robot.linear() =
+      Eigen::AngleAxisd(0.1 * k + 0.3, Eigen::Vector3d(0.2, -0.3, 1.0).normalized())
+          .toRotationMatrix();
+  s.odom_from_robot.translation() = Eigen::Vector3d(0.1 * k, 0.01 * k * k, 1.0 / 3.0);
+  if (k % 2 == 0) {
+    s.has_pose_covariance = true;
+    for (int i = 0; i < 36; ++i) s.pose_covariance(i / 6, i % 6) = 1e-3 * (i + 1) + k / 7.0;
+  }
+  if (k % 3 != 0) {
+    s.has_twist = true;
+    s.linear_velocity_mps = Eigen::Vector3d(0.5 + k, -0.1, 1e-17);
+    s.angular_velocity_radps = Eigen::Vector3d(0.0, 0.2 / 3, -0.7);
+    if (k % 2 == 1) {
+      s.has_twist_covariance = true;
+      s.twist_covariance = Eigen::Matrix<double, 6, 6>::Identity() * (0.01 + k * 1e-5);
+      s.twist_covariance(0, 5) = 1.0 / 9;
+    }
+  }
+  return s;
+}
+
+void ExpectSameSample(const PoseOdometrySample& a, const PoseOdometrySample& b) {
+  EXPECT_EQ(a.t_ns, b.t_ns);
+  EXPECT_TRUE(a.odom_from_robot.matrix() == b.odom_from_robot.matrix()) << a.t_ns;
+  EXPECT_EQ(a.has_pose_covariance, b.has_pose_covariance) << a.t_ns;
+  EXPECT_TRUE(a.pose_covariance == b.pose_covariance) << a.t_ns;
+  EXPECT_EQ(a.has_twist, b.has_twist) << a.t_ns;
+  EXPECT_TRUE(a.linear_velocity_mps == b.linear_velocity_mps) << a.t_ns;
+  EXPECT_TRUE(a.angular_velocity_radps == b.angular_velocity_radps) << a.t_ns;
+  EXPECT_EQ(a.has_twist_covariance, b.has_twist_covariance) << a.t_ns;
+  EXPECT_TRUE(a.twist_covariance == b.twist_covariance) << a.t_ns;
+}
+
+// Four frames at 0..0.3 s, pose samples every 20 ms, no robot model (no ticks).
+// odometry_pose.csv lines 2..17 are samples 0..15.
+void WritePoseSequence(const std::string& dir) {
+  datasets::NativeMetadata meta;
+  meta.fields = {{"generator", "test"}};
+  NativeWriter writer(dir, TestCalibration(), std::nullopt, meta);
+  int64_t k = 0;
+  for (int f = 0; f < 4; ++f) {
+    const int64_t t = f * kFrameStepNs;
+    for (; k * 20000000 <= t; ++k) writer.AppendPoseOdometry(TestPoseSample(k));
+    writer.AppendFrame(t, TestImage(10 * f), TestImage(10 * f + 1));
+  }
+  writer.Close();
+}
+
+TEST(NativeFormat, PoseOdometryRoundTripsExactlyAndIsWindowedLikeTicks) {
+  TempDir tmp;
+  WritePoseSequence(tmp.path());
+  EXPECT_FALSE(fs::exists(tmp.path() + "/odometry.csv"));
+  const std::string text = ReadAll(tmp.path() + "/odometry_pose.csv");
+  EXPECT_EQ(text.substr(0, text.find('\n')),
+            "t_ns,x,y,z,qx,qy,qz,qw,r00,r01,r02,r10,r11,r12,r20,r21,r22,pose_covariance,vx,vy,vz,"
+            "wx,wy,wz,twist_covariance");
+  NativeReader reader(tmp.path());
+  ASSERT_EQ(reader.pose_odometry().size(), 16u);
+  for (int64_t k = 0; k < 16; ++k) ExpectSameSample(reader.pose_odometry()[k], TestPoseSample(k));
+  datasets::NativePlayer player(tmp.path(), {});
+  EXPECT_TRUE(player.Info().has_pose_odometry);
+  EXPECT_FALSE(player.Info().robot.has_value());
+  SourceFrame frame;
+  int n = 0;
+  int64_t next = 0;
+  while (player.Next(&frame)) {
+    EXPECT_TRUE(frame.odometry.empty());
+    // The first frame gets the sample at t = 0; each later one the five in (prev, t].
+    ASSERT_EQ(frame.pose_odometry.size(), n == 0 ? 1u : 5u);
+    for (const PoseOdometrySample& s : frame.pose_odometry)
+      ExpectSameSample(s, TestPoseSample(next++));
+    ++n;
+  }
+  EXPECT_EQ(n, 4);
+  EXPECT_EQ(next, 16);
+  // A ticks sequence has none.
+  TempDir ticks;
+  WriteSequence(ticks.path());
+  EXPECT_FALSE(fs::exists(ticks.path() + "/odometry_pose.csv"));
+  EXPECT_FALSE(datasets::NativePlayer(ticks.path(), {}).Info().has_pose_odometry);
+}
+
+// The hand-written forms: quaternion only (r00..r22 empty), 21 upper-triangle covariance values.
+TEST(NativeFormat, PoseOdometryQuaternionOnlyAndUpperTriangleCovariance) {
+  TempDir tmp;
+  WritePoseSequence(tmp.path());
+  std::string tri;
+  for (int i = 0; i < 21; ++i) tri += (i ? " " : "") + std::to_string(i + 1);
+  WriteAll(tmp.path() + "/odometry_pose.csv",
+           "t_ns,x,y,z,qx,qy,qz,qw,r00,r01,r02,r10,r11,r12,r20,r21,r22,pose_covariance,vx,vy,vz,"
+           "wx,wy,wz,twist_covariance\n"
+           "0,1,2,3,0,0,0.70710678118654752,0.70710678118654752,,,,,,,,,," +
+               tri + ",,,,,,,\n");
+  NativeReader reader(tmp.path());
+  ASSERT_EQ(reader.pose_odometry().size(), 1u);
+  const PoseOdometrySample& s = reader.pose_odometry()[0];
+  EXPECT_TRUE(s.odom_from_robot.translation() == Eigen::Vector3d(1, 2, 3));
+  EXPECT_NEAR(s.odom_from_robot.linear()(1, 0), 1.0, 1e-12);  // 90 degrees about z
+  ASSERT_TRUE(s.has_pose_covariance);
+  EXPECT_EQ(s.pose_covariance(0, 0), 1);
+  EXPECT_EQ(s.pose_covariance(0, 5), 6);
+  EXPECT_EQ(s.pose_covariance(5, 0), 6);
+  EXPECT_EQ(s.pose_covariance(1, 1), 7);
+  EXPECT_EQ(s.pose_covariance(5, 5), 21);
+  EXPECT_FALSE(s.has_twist);
+  EXPECT_FALSE(s.has_twist_covariance);
+}
+
+TEST(NativeFormat, BadPoseOdometryNamesFileAndLine) {
+  TempDir tmp;
+  WritePoseSequence(tmp.path());
+  const std::string path = tmp.path() + "/odometry_pose.csv";
+  const std::string good = ReadAll(path);
+  std::vector<std::string> lines;
+  for (size_t at = 0; at < good.size();) {
+    const size_t end = good.find('\n', at);
+    lines.push_back(good.substr(at, end - at));
+    at = end + 1;
+  }
+  ASSERT_EQ(lines.size(), 17u);
+  auto field = [](const std::string& line, int column) {  // [start, end) of a 0-based column
+    size_t start = 0;
+    for (int i = 0; i < column; ++i) start = line.find(',', start) + 1;
+    return std::make_pair(start, line.find(',', start));
+  };
+  auto with = [&](int line_index, int column, const std::string& value) {
+    std::vector<std::string> l = lines;
+    const auto [a, b] = field(l[line_index], column);
+    l[line_index].replace(a, (b == std::string::npos ? l[line_index].size() : b) - a, value);
+    std::string text;
+    for (const std::string& x : l) text += x + "\n";
+    WriteAll(path, text);
+    return OpenError(tmp.path());
+  };
+  const std::string file = path + ":";
+  // Line 3 is sample 1: no pose covariance, a twist with covariance.
+  EXPECT_NE(with(2, 7, "0.5").find(file + "3: qx..qw: expected a unit quaternion"),
+            std::string::npos);
+  EXPECT_NE(with(2, 8, "0.5").find(file + "3: r00..r22: expected the rotation matrix"),
+            std::string::npos);
+  EXPECT_NE(with(2, 8, "").find(file + "3: r00..r22: expected all nine or none"),
+            std::string::npos);
+  EXPECT_NE(with(2, 17, "1 2 3").find(file + "3: column 18 (pose_covariance): expected 36 numbers"),
+            std::string::npos);
+  EXPECT_NE(with(2, 17, std::string(35 * 2, ' ') + "x")
+                .find(file + "3: column 18 (pose_covariance): expected a finite number, got 'x'"),
+            std::string::npos);
+  EXPECT_NE(with(2, 24, "1 2").find(file + "3: column 25 (twist_covariance): expected 36 numbers"),
+            std::string::npos);
+  EXPECT_NE(with(2, 19, "").find(file + "3: vx..wz: expected all six twist components or none"),
+            std::string::npos);
+  // Line 4 is sample 2: a twist, no twist covariance; emptied twist with a covariance left.
+  {
+    std::vector<std::string> l = lines;
+    const auto [a, b] = field(l[1], 18);  // sample 0: no twist
+    l[1] = l[1].substr(0, a) + ",,,,,,1";
+    std::string text;
+    for (const std::string& x : l) text += x + "\n";
+    WriteAll(path, text);
+    EXPECT_NE(OpenError(tmp.path()).find(file + "2: twist_covariance without a twist"),
+              std::string::npos)
+        << OpenError(tmp.path());
+    (void)b;
+  }
+  EXPECT_NE(with(3, 0, "20000000").find(file + "4: t_ns 20000000 duplicates the previous"),
+            std::string::npos);
+  EXPECT_NE(with(3, 1, "abc").find(file + "4: column 2 (x)"), std::string::npos);
+  WriteAll(path, lines[0] + "\n" + lines[1].substr(0, lines[1].rfind(',')) + "\n");
+  EXPECT_NE(OpenError(tmp.path()).find(file + "2: expected 25 columns"), std::string::npos)
+      << OpenError(tmp.path());
+  WriteAll(path, "t_ns,x,y,z\n");
+  EXPECT_NE(OpenError(tmp.path()).find(file + "1: expected the header 't_ns,x,y,z,qx"),
+            std::string::npos);
+  // Ticks and poses in one sequence.
+  WriteAll(path, good);
+  TempDir ticks;
+  WriteSequence(ticks.path());
+  fs::copy_file(path, ticks.path() + "/odometry_pose.csv");
+  EXPECT_NE(OpenError(ticks.path()).find("odometry_pose.csv: the sequence has wheel ticks"),
+            std::string::npos);
+  EXPECT_EQ(OpenError(tmp.path()), "");
+}
+
+TEST(NativeFormat, WriterRefusesBadPoseOdometry) {
+  TempDir tmp;
+  datasets::NativeMetadata meta;
+  NativeWriter writer(tmp.path(), TestCalibration(), std::nullopt, meta);
+  writer.AppendPoseOdometry(TestPoseSample(1));
+  EXPECT_THROW(writer.AppendPoseOdometry(TestPoseSample(1)), Error);
+  PoseOdometrySample nan = TestPoseSample(2);
+  nan.linear_velocity_mps.x() = std::nan("");
+  EXPECT_THROW(writer.AppendPoseOdometry(nan), Error);
 }
 
 }  // namespace

@@ -32,13 +32,15 @@ struct ImportOptions {
 struct ImportStats {
   int64_t frames = 0;
   int64_t odometry_samples = 0;
+  int64_t pose_odometry_samples = 0;  // odometry poses (odometry_pose.csv)
   int64_t groundtruth_poses = 0;
   std::vector<std::string> notes;  // what the native format could not keep
 };
 
 // Reads every frame of an opened `source` (Open already called) into a native sequence in `dir`
 // (a new folder; NativeWriter): the rectified images as PNG, calib.yaml, robot.yaml and
-// odometry.csv when the source has wheel ticks, groundtruth.csv (every double in full precision)
+// odometry.csv when the source has wheel ticks, odometry_pose.csv when it has odometry poses
+// (SourceFrame::pose_odometry, every value exact), groundtruth.csv (every double in full precision)
 // at the frame times where the source gives ground truth, and metadata.yaml with the spec, the
 // source's name and metadata (as `parameters`), odometry_simulated / odometry_note, and the
 // trajectory convention (TrajectoryConventionToMetadata), so that `stereobench run` on `dir`
@@ -67,7 +69,10 @@ struct ExportStats {
 //           mav0/state_groundtruth_estimate0/data.csv (the robot's pose: position, quaternion);
 //   rosbag: sequence.bag (ROS 1, Ros1BagWriter): /stereo/{left,right}/image_raw (mono8) and
 //           camera_info (rectified P), /wheel_ticks (std_msgs/Int64MultiArray [left, right]),
-//           /groundtruth (geometry_msgs/PoseStamped), /tf_static (base_link -> cam0), and
+//           /odom (nav_msgs/Odometry odom -> base_link: pose, covariance, twist and its
+//           covariance; zeros, ROS's "unknown", where the native sample has none) for
+//           odometry poses, /groundtruth (geometry_msgs/PoseStamped), /tf_static
+//           (base_link -> cam0), and
 //           robot.yaml beside it (the wheel model the rosbag source reads).
 // Wheel odometry in KITTI and EuRoC, and a trajectory convention other than the format's own, are
 // dropped with a note. Throws Error(kInput) on what the native reader refuses, Error(kIo) on a

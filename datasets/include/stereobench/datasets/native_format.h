@@ -1,6 +1,7 @@
 // The native recorded format of stereobench (specified in datasets/README.md): a directory with
 // calib.yaml, robot.yaml, metadata.yaml, left/ and right/ PNG images, frames.csv, odometry.csv
-// and groundtruth.csv.
+// (wheel ticks) or odometry_pose.csv (odometry poses, as nav_msgs/Odometry gives them) and
+// groundtruth.csv.
 //
 // NativeWriter records incrementally and crash-safely: a killed recording replays every frame
 // but at most the last. NativeReader checks everything on Open and reports each problem as
@@ -80,6 +81,11 @@ class NativeWriter {
   // Written through the same flush as the next AppendFrame (or Close).
   void AppendOdometry(const WheelOdometrySample& sample);
   void AppendGroundTruth(const TimedPose& world_from_robot);
+  // Appends an odometry pose (odometry_pose.csv, created at the first sample: a sequence without
+  // pose odometry has no such file). Every double in its shortest exact form, the rotation
+  // matrix beside the quaternion, so the reader gives the sample back bit for bit. Throws
+  // Error(kInput) on a t_ns not after the previous sample's or a value that is not finite.
+  void AppendPoseOdometry(const PoseOdometrySample& sample);
   // Flushes and closes every file. Further appends throw.
   void Close();
 
@@ -95,10 +101,13 @@ class NativeWriter {
   std::FILE* frames_ = nullptr;
   std::FILE* odometry_ = nullptr;
   std::FILE* groundtruth_ = nullptr;
+  std::FILE* pose_odometry_ = nullptr;
   int64_t frames_written_ = 0;
   int64_t last_frame_t_ns_ = 0;
   int64_t last_odometry_t_ns_ = 0;
   int64_t last_groundtruth_t_ns_ = 0;
+  int64_t last_pose_odometry_t_ns_ = 0;
+  bool any_pose_odometry_ = false;
   bool any_odometry_ = false;
   bool any_groundtruth_ = false;
 };
@@ -127,7 +136,10 @@ struct NativeFrameEntry {
 // disabled, every image header. Problems are reported as Error(kInput) naming file and line:
 // missing or unreadable image, left/right size mismatch or a size different from calib.yaml,
 // non-monotonic or duplicate timestamps, a CSV row with the wrong column count or a non-number,
-// a listed frame whose file is missing, non-positive focal length or baseline, an empty sequence.
+// a listed frame whose file is missing, non-positive focal length or baseline, an empty sequence;
+// in odometry_pose.csv a quaternion that is not a unit one, a rotation matrix that is not the
+// quaternion's, a covariance of the wrong size, a twist with some components
+// only, wheel ticks and odometry poses in the same sequence.
 // With OnError::kSkip, bad frames are dropped and their reasons kept instead. A last line of a CSV
 // file that is cut short (no final newline and not parseable) is ignored: it is the trace of a
 // killed recording.
@@ -143,6 +155,7 @@ class NativeReader {
   const std::vector<NativeFrameEntry>& frames() const { return frames_; }
   const std::vector<WheelOdometrySample>& odometry() const { return odometry_; }
   const std::vector<TimedPose>& groundtruth() const { return groundtruth_; }
+  const std::vector<PoseOdometrySample>& pose_odometry() const { return pose_odometry_; }
   // "file:line: reason" of each dropped frame (kSkip) and each ignored truncated line.
   const std::vector<std::string>& skipped() const { return skipped_; }
 
@@ -151,6 +164,8 @@ class NativeReader {
   void LoadImages(size_t i, cv::Mat* left, cv::Mat* right) const;
   // Encoder samples with after_t_ns < t_ns <= upto_t_ns.
   std::vector<WheelOdometrySample> OdometryBetween(int64_t after_t_ns, int64_t upto_t_ns) const;
+  // Odometry poses with after_t_ns < t_ns <= upto_t_ns.
+  std::vector<PoseOdometrySample> PoseOdometryBetween(int64_t after_t_ns, int64_t upto_t_ns) const;
   // Ground truth at t_ns: the exact sample, else interpolated between its neighbours (linear in
   // translation, slerp in rotation); nullopt outside the ground truth's time span or without one.
   std::optional<Eigen::Isometry3d> GroundTruthAt(int64_t t_ns) const;
@@ -164,20 +179,22 @@ class NativeReader {
   std::vector<NativeFrameEntry> frames_;
   std::vector<WheelOdometrySample> odometry_;
   std::vector<TimedPose> groundtruth_;
+  std::vector<PoseOdometrySample> pose_odometry_;
   std::vector<std::string> skipped_;
 };
 
-// Replays a NativeReader as Source frames: SourceFrame::odometry gets the samples in
-// (previous frame t, this frame t] (the first frame every sample up to its time), and
+// Replays a NativeReader as Source frames: SourceFrame::odometry (and pose_odometry) gets the
+// samples in (previous frame t, this frame t] (the first frame every sample up to its time), and
 // world_from_robot_gt the ground truth at frame time. In kSkip mode a frame whose images fail to
 // decode is dropped (and recorded) and the next one is returned.
 class NativePlayer {
  public:
   NativePlayer(const std::string& dir, const NativeReadOptions& options);
 
-  // Fills name, calibration, robot, has_groundtruth, odometry_simulated/note (from metadata.yaml
-  // keys `odometry_simulated` and `odometry_note`), num_frames, trajectory (the trajectory_* keys,
-  // TrajectoryConventionFromMetadata) and metadata (every metadata.yaml entry plus `path`).
+  // Fills name, calibration, robot, has_pose_odometry, has_groundtruth, odometry_simulated/note
+  // (from metadata.yaml keys `odometry_simulated` and `odometry_note`), num_frames, trajectory (the
+  // trajectory_* keys, TrajectoryConventionFromMetadata) and metadata (every metadata.yaml entry
+  // plus `path`).
   const SequenceInfo& Info() const { return info_; }
   bool Next(SourceFrame* out);
   std::vector<std::string> Skipped() const;

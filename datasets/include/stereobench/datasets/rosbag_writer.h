@@ -33,6 +33,7 @@ const RosMessageType& RosCameraInfoType();
 const RosMessageType& RosInt64MultiArrayType();
 const RosMessageType& RosPoseStampedType();
 const RosMessageType& RosTfMessageType();
+const RosMessageType& RosOdometryType();
 
 class Ros1BagWriter {
  public:
@@ -91,6 +92,12 @@ std::vector<uint8_t> SerializeCameraInfo(int64_t stamp_ns, const std::string& fr
 std::vector<uint8_t> SerializeInt64MultiArray(const std::vector<int64_t>& data);
 std::vector<uint8_t> SerializePoseStamped(int64_t stamp_ns, const std::string& frame_id,
                                           const Eigen::Isometry3d& pose);
+// A nav_msgs/Odometry: header (stamp, frame_id), child_frame_id, the pose odom_from_robot and its
+// covariance, the twist and its covariance; a covariance or twist the sample does not have is
+// written as zeros (ROS's "unknown").
+std::vector<uint8_t> SerializeOdometry(int64_t stamp_ns, const std::string& frame_id,
+                                       const std::string& child_frame_id,
+                                       const PoseOdometrySample& sample);
 // A tf2_msgs/TFMessage with one transform parent_from_child.
 std::vector<uint8_t> SerializeTfMessage(int64_t stamp_ns, const std::string& parent,
                                         const std::string& child,
