@@ -15,6 +15,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <iostream>
 #include <map>
 #include <sstream>
 #include <string>
@@ -174,6 +175,13 @@ TEST_F(DatasetConvertTest, ImportSyntheticGivesTheSameTrajectoryFiles) {
   EXPECT_NE(meta.find("source_spec: \"synthetic:straight?seed=1\""), std::string::npos) << meta;
   EXPECT_NE(meta.find("odometry_simulated: \"true\""), std::string::npos) << meta;
   EXPECT_FALSE(fs::exists(dir + "/INCOMPLETE"));
+  // Ticks only: the files of a ticks sequence, no odometry_pose.csv.
+  std::vector<std::string> names;
+  for (const auto& e : fs::directory_iterator(dir)) names.push_back(e.path().filename().string());
+  std::sort(names.begin(), names.end());
+  EXPECT_EQ(names,
+            (std::vector<std::string>{"calib.yaml", "frames.csv", "groundtruth.csv", "left",
+                                      "metadata.yaml", "odometry.csv", "right", "robot.yaml"}));
   for (const char* pipeline : {"stereo-vo.yaml", "stereo-vo-ekf.yaml"}) {
     const std::string original =
         Run(std::string("syn-") + pipeline, spec, pipeline, "--max-frames 40");
@@ -355,6 +363,131 @@ TEST_F(DatasetConvertTest, ExportedBagIsReadByPythonRosbag) {
   EXPECT_EQ(lines["ticks.first"], expected_ticks);
   EXPECT_EQ(lines["gt.first"].substr(0, 2), "0 ") << lines["gt.first"];
   EXPECT_EQ(lines["tf"].substr(0, 15), "base_link cam0 ") << lines["tf"];
+}
+
+// ---------------------------------------------------------------------------------------------
+// Odometry poses: a bag whose odometry is nav_msgs/Odometry (/odom, written by python3-rosbag).
+
+// Every field of a CSV line.
+std::vector<std::string> CsvFields(const std::string& line) {
+  std::vector<std::string> out;
+  size_t start = 0;
+  while (true) {
+    const size_t comma = line.find(',', start);
+    out.push_back(line.substr(start, comma - start));
+    if (comma == std::string::npos) return out;
+    start = comma + 1;
+  }
+}
+
+// Import keeps the /odom poses (odometry_pose.csv), export writes them back as nav_msgs/Odometry:
+// the encoder-only and the fused run give byte-identical trajectory files on the bag, on its
+// import and on the import's export.
+TEST_F(DatasetConvertTest, NavOdometryBagImportAndExportKeepTheOdometryPoses) {
+  const std::string bag_dir = root_ + "/navodom-bag";
+  fs::create_directories(bag_dir);
+  const std::string bag = bag_dir + "/bag.bag";
+  auto r = RunCommand("/usr/bin/python3 " + SourceDir() +
+                      "/tests/sources/rosbag_make_bags.py ros1-native " + native_ + " " + bag +
+                      " --odometry navodom --odom-covariance twist");
+  ASSERT_EQ(r.exit_code, 0) << r.output << "\n(needs python3-rosbag: bash .ci/setup.sh)";
+  const std::string spec = "rosbag:" + bag + "?odometry=/odom";
+  const std::string dir = root_ + "/imp-navodom";
+  r = Stereo("dataset import '" + spec + "' --out " + dir);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  // One pose per /odom message: the bag has one per encoder sample of the native original.
+  const std::string ticks = ReadFile(native_ + "/odometry.csv");
+  const int64_t samples = std::count(ticks.begin(), ticks.end(), '\n') - 1;
+  EXPECT_NE(r.output.find(std::to_string(samples) + " odometry poses written to odometry_pose.csv"),
+            std::string::npos)
+      << r.output;
+  const std::string poses = ReadFile(dir + "/odometry_pose.csv");
+  EXPECT_EQ(std::count(poses.begin(), poses.end(), '\n') - 1, samples);
+  EXPECT_FALSE(fs::exists(dir + "/odometry.csv"));
+  EXPECT_FALSE(fs::exists(dir + "/robot.yaml"));
+  EXPECT_NE(ReadFile(dir + "/metadata.yaml").find("odometry: \"odometry poses from the source"),
+            std::string::npos);
+  // The bag's twist covariance (1e-4 on the diagonal) is kept; its zero pose covariance (ROS:
+  // unknown) is left empty.
+  const std::vector<std::string> first = CsvFields(poses.substr(
+      poses.find('\n') + 1, poses.find('\n', poses.find('\n') + 1) - poses.find('\n') - 1));
+  ASSERT_EQ(first.size(), 25u) << poses.substr(0, 2000);
+  EXPECT_EQ(first[17], "");
+  EXPECT_EQ(first[24].substr(0, 12), "0.0001 0 0 0") << first[24];
+
+  for (const char* pipeline : {"encoder-only.yaml", "stereo-vo-ekf.yaml"}) {
+    const std::string original = Run(std::string("navodom-") + pipeline, spec, pipeline);
+    const std::string imported =
+        Run(std::string("navodom-imp-") + pipeline, "native:" + dir, pipeline);
+    ExpectSameTrajectoryFiles(original, imported, true);
+    EXPECT_NE(ReadFile(imported + "/manifest.yaml").find("odometry poses"), std::string::npos);
+  }
+  // The twists integrated (odometry_from=twist): the poses the source made of them are kept.
+  const std::string twist_spec = spec + "&odometry_from=twist";
+  const std::string twist_dir = Import("imp-navodom-twist", twist_spec);
+  ExpectSameTrajectoryFiles(Run("navodom-twist", twist_spec, "encoder-only.yaml"),
+                            Run("navodom-twist-imp", "native:" + twist_dir, "encoder-only.yaml"),
+                            true);
+
+  // Export to a bag: read back by our rosbag source, the same trajectory again. Not byte-identical:
+  // nav_msgs/Odometry holds a quaternion, and the rosbag source's matrix of the quaternion written
+  // from the exact matrix differs from it in the last bits, which the trajectory files show in
+  // their last digits (measured: 1e-19 encoder-only, 1.4e-16 stereo-vo-ekf). The ground-truth
+  // files are byte-identical.
+  std::string output;
+  const std::string back = Export("exp-navodom", dir, "rosbag", &output);
+  ASSERT_EQ(back, "rosbag:" + root_ + "/exp-navodom/sequence.bag") << output;
+  EXPECT_FALSE(fs::exists(root_ + "/exp-navodom/robot.yaml"));
+  for (const char* pipeline : {"encoder-only.yaml", "stereo-vo-ekf.yaml"}) {
+    const std::string original = root_ + "/runs/navodom-" + pipeline;
+    const std::string read_back =
+        Run(std::string("navodom-back-") + pipeline, back + "?odometry=/odom", pipeline);
+    for (const char* f : {"trajectory.tum", "trajectory.kitti", "trajectory_robot.tum"}) {
+      const double d = MaxDifference(ReadFile(read_back + "/" + f), ReadFile(original + "/" + f));
+      EXPECT_LT(d, 1e-12) << pipeline << " " << f;
+      std::cout << pipeline << " " << f << ": largest difference after export " << d << "\n";
+    }
+    for (const char* f : {"groundtruth.tum", "groundtruth.kitti", "groundtruth_robot.tum"}) {
+      EXPECT_EQ(ReadFile(read_back + "/" + f), ReadFile(original + "/" + f))
+          << pipeline << " " << f;
+    }
+  }
+  // And by ROS's own reader: every pose a nav_msgs/Odometry with Debian's MD5 sum, the first
+  // one's fields as odometry_pose.csv has them, the covariances in place.
+  r = RunCommand("/usr/bin/python3 " + SourceDir() + "/tests/sources/dataset_export_read_bag.py " +
+                 root_ + "/exp-navodom/sequence.bag");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  std::map<std::string, std::string> lines;
+  std::istringstream in(r.output);
+  std::string line;
+  while (std::getline(in, line)) {
+    const size_t a = line.find(' ');
+    const std::string key = line.substr(0, a);
+    if (key == "topic" || key == "read") {
+      const size_t b = line.find(' ', a + 1);
+      lines[key + " " + line.substr(a + 1, b - a - 1)] = line.substr(b + 1);
+    } else {
+      lines[key] = line.substr(a + 1);
+    }
+  }
+  EXPECT_EQ(lines["topic /odom"], "nav_msgs/Odometry " + std::to_string(samples)) << r.output;
+  EXPECT_EQ(lines["read /odom"], std::to_string(samples));
+  EXPECT_EQ(lines["odom.md5"], "SAME");
+  std::istringstream odom(lines["odom.first"]);
+  int64_t stamp = -1;
+  std::string frame, child;
+  odom >> stamp >> frame >> child;
+  EXPECT_EQ(stamp, std::stoll(first[0]));
+  EXPECT_EQ(frame, "odom");
+  EXPECT_EQ(child, "base_link");
+  // x y z, qx qy qz qw (columns 1..7), vx..wz (columns 18..23): the same doubles.
+  std::vector<int> columns = {1, 2, 3, 4, 5, 6, 7, 18, 19, 20, 21, 22, 23};
+  for (int column : columns) {
+    std::string value;
+    odom >> value;
+    EXPECT_EQ(std::stod(value), std::stod(first[column])) << "column " << column << ": " << value;
+  }
+  EXPECT_EQ(lines["odom.covariance"], "0.0 0.0 0.0 0.0001 0.0001 0.0001 0.0 0");
 }
 
 // ---------------------------------------------------------------------------------------------

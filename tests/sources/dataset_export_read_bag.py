@@ -11,6 +11,9 @@ one `key value` line each:
   ticks.first T_NS LEFT RIGHT
   gt.first STAMP_NS X Y Z QX QY QZ QW
   tf PARENT CHILD TX TY TZ QX QY QZ QW
+  odom.first STAMP_NS FRAME CHILD X Y Z QX QY QZ QW VX VY VZ WX WY WZ  (/odom, nav_msgs/Odometry)
+  odom.covariance POSE[0] POSE[7] POSE[35] TWIST[0] TWIST[7] TWIST[35] TWIST[1] NONZERO_POSE
+  odom.md5 SAME|DIFFERENT   the bag's class against Debian's nav_msgs.msg.Odometry
 
   dataset_export_read_bag.py BAG
 """
@@ -50,6 +53,17 @@ def main():
         p, q = m.pose.position, m.pose.orientation
         print('gt.first', ns(m.header.stamp), repr(p.x), repr(p.y), repr(p.z), repr(q.x),
               repr(q.y), repr(q.z), repr(q.w))
+    if '/odom' in firsts:
+        from nav_msgs.msg import Odometry
+        m, _ = firsts['/odom']
+        p, q = m.pose.pose.position, m.pose.pose.orientation
+        v, w = m.twist.twist.linear, m.twist.twist.angular
+        print('odom.first', ns(m.header.stamp), m.header.frame_id, m.child_frame_id,
+              *[repr(x) for x in (p.x, p.y, p.z, q.x, q.y, q.z, q.w, v.x, v.y, v.z, w.x, w.y, w.z)])
+        pc, tc = m.pose.covariance, m.twist.covariance
+        print('odom.covariance', *[repr(x) for x in (pc[0], pc[7], pc[35], tc[0], tc[7], tc[35],
+                                                      tc[1])], sum(1 for x in pc if x != 0))
+        print('odom.md5', 'SAME' if m._md5sum == Odometry._md5sum else 'DIFFERENT')
     m, _ = firsts['/tf_static']
     tf = m.transforms[0]
     tr, r = tf.transform.translation, tf.transform.rotation
