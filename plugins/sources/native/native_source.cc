@@ -1,4 +1,6 @@
-// The `native` source plugin: location = the sequence directory.
+// The `native` source plugin: location = the sequence directory. NativePlayer fills
+// SourceFrame::odometry from odometry.csv, or SourceFrame::pose_odometry (and
+// SequenceInfo::has_pose_odometry) from odometry_pose.csv.
 #include "stereobench/datasets/native_format.h"
 #include "stereobench/plugin.h"
 
@@ -57,6 +59,7 @@ const StereobenchParamSpec kParams[] = {
 }  // namespace
 
 STEREOBENCH_REGISTER_PLUGIN(NativeSource, "native", "1.0.0",
-                            "stereo frames, encoders and ground truth in stereobench's native "
-                            "format (calib.yaml, frames.csv, odometry.csv, groundtruth.csv)",
+                            "stereo frames, odometry (encoder ticks or odometry poses) and "
+                            "ground truth in stereobench's native format (calib.yaml, "
+                            "frames.csv, odometry.csv or odometry_pose.csv, groundtruth.csv)",
                             kParams, SB_FLAG_NONE)
