@@ -15,7 +15,6 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
-#include <iostream>
 #include <map>
 #include <sstream>
 #include <string>
@@ -429,28 +428,18 @@ TEST_F(DatasetConvertTest, NavOdometryBagImportAndExportKeepTheOdometryPoses) {
                             Run("navodom-twist-imp", "native:" + twist_dir, "encoder-only.yaml"),
                             true);
 
-  // Export to a bag: read back by our rosbag source, the same trajectory again. Not byte-identical:
-  // nav_msgs/Odometry holds a quaternion, and the rosbag source's matrix of the quaternion written
-  // from the exact matrix differs from it in the last bits, which the trajectory files show in
-  // their last digits (measured: 1e-19 encoder-only, 1.4e-16 stereo-vo-ekf). The ground-truth
-  // files are byte-identical.
+  // Export to a bag: read back by our rosbag source, the same files again. nav_msgs/Odometry holds
+  // a quaternion: the writer picks one whose matrix is the exact one (QuaternionReproducing in
+  // rosbag_writer.cc; with Eigen's quaternion of the matrix the trajectories differed in their last
+  // bits, 1.4e-16 for stereo-vo-ekf).
   std::string output;
   const std::string back = Export("exp-navodom", dir, "rosbag", &output);
   ASSERT_EQ(back, "rosbag:" + root_ + "/exp-navodom/sequence.bag") << output;
   EXPECT_FALSE(fs::exists(root_ + "/exp-navodom/robot.yaml"));
   for (const char* pipeline : {"encoder-only.yaml", "stereo-vo-ekf.yaml"}) {
-    const std::string original = root_ + "/runs/navodom-" + pipeline;
-    const std::string read_back =
-        Run(std::string("navodom-back-") + pipeline, back + "?odometry=/odom", pipeline);
-    for (const char* f : {"trajectory.tum", "trajectory.kitti", "trajectory_robot.tum"}) {
-      const double d = MaxDifference(ReadFile(read_back + "/" + f), ReadFile(original + "/" + f));
-      EXPECT_LT(d, 1e-12) << pipeline << " " << f;
-      std::cout << pipeline << " " << f << ": largest difference after export " << d << "\n";
-    }
-    for (const char* f : {"groundtruth.tum", "groundtruth.kitti", "groundtruth_robot.tum"}) {
-      EXPECT_EQ(ReadFile(read_back + "/" + f), ReadFile(original + "/" + f))
-          << pipeline << " " << f;
-    }
+    ExpectSameTrajectoryFiles(
+        root_ + "/runs/navodom-" + pipeline,
+        Run(std::string("navodom-back-") + pipeline, back + "?odometry=/odom", pipeline), true);
   }
   // And by ROS's own reader: every pose a nav_msgs/Odometry with Debian's MD5 sum, the first
   // one's fields as odometry_pose.csv has them, the covariances in place.
@@ -480,12 +469,17 @@ TEST_F(DatasetConvertTest, NavOdometryBagImportAndExportKeepTheOdometryPoses) {
   EXPECT_EQ(stamp, std::stoll(first[0]));
   EXPECT_EQ(frame, "odom");
   EXPECT_EQ(child, "base_link");
-  // x y z, qx qy qz qw (columns 1..7), vx..wz (columns 18..23): the same doubles.
+  // x y z, qx qy qz qw (columns 1..7), vx..wz (columns 18..23): the same doubles (the quaternion
+  // within a few ulps: the one that gives the exact matrix back).
   std::vector<int> columns = {1, 2, 3, 4, 5, 6, 7, 18, 19, 20, 21, 22, 23};
   for (int column : columns) {
     std::string value;
     odom >> value;
-    EXPECT_EQ(std::stod(value), std::stod(first[column])) << "column " << column << ": " << value;
+    if (column >= 4 && column <= 7) {
+      EXPECT_NEAR(std::stod(value), std::stod(first[column]), 1e-15) << "column " << column;
+    } else {
+      EXPECT_EQ(std::stod(value), std::stod(first[column])) << "column " << column << ": " << value;
+    }
   }
   EXPECT_EQ(lines["odom.covariance"], "0.0 0.0 0.0 0.0001 0.0001 0.0001 0.0 0");
 }

@@ -94,7 +94,9 @@ std::vector<uint8_t> SerializePoseStamped(int64_t stamp_ns, const std::string& f
                                           const Eigen::Isometry3d& pose);
 // A nav_msgs/Odometry: header (stamp, frame_id), child_frame_id, the pose odom_from_robot and its
 // covariance, the twist and its covariance; a covariance or twist the sample does not have is
-// written as zeros (ROS's "unknown").
+// written as zeros (ROS's "unknown"). The quaternion is one whose matrix (Eigen's, of the
+// normalized quaternion: what our rosbag source computes) is the pose's rotation bit for bit
+// whenever one lies within 3 ulps per component of Eigen's quaternion of it.
 std::vector<uint8_t> SerializeOdometry(int64_t stamp_ns, const std::string& frame_id,
                                        const std::string& child_frame_id,
                                        const PoseOdometrySample& sample);
