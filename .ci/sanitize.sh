@@ -5,14 +5,17 @@
 # so -Wl,--no-undefined still holds.
 # Usage: bash .ci/sanitize.sh [BUILD_DIR]            (default build-sanitize)
 #
-# To fit CI's budget: -O1 (assertions stay on: no NDEBUG) and no benchmarks.
+# To fit CI's budget: -O1 (assertions stay on: no NDEBUG), no benchmarks, a unity build (8 sources
+# of a target compiled as one: 0.81 of the CPU time on the 32 targets measured, 0.43-0.51 for the
+# reports and datasets libraries, no gain for single-file plugins) and UBSan without its alignment
+# check (cmake/StereobenchHelpers.cmake says why).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 build_dir="${1:-build-sanitize}"
 jobs="$(nproc 2>/dev/null || echo 2)"
 
 bash .ci/setup.sh "$build_dir" -DSTEREOBENCH_SANITIZE=ON -DSTEREOBENCH_BUILD_BENCHMARKS=OFF \
-  -DCMAKE_CXX_FLAGS_RELEASE="-O1 -g1" -DCMAKE_C_FLAGS_RELEASE="-O1 -g1"
+  -DCMAKE_CXX_FLAGS_RELEASE="-O1 -g1" -DCMAKE_C_FLAGS_RELEASE="-O1 -g1" -DCMAKE_UNITY_BUILD=ON
 
 # Leaks in third-party code we do not control (reported through the libraries' own frames).
 cat > "$build_dir/lsan.supp" <<'SUPP'

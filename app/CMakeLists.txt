@@ -25,6 +25,9 @@ add_dependencies(stereobench stereobench_git_revision)
 # The generated header is not a real output of the custom target, so list it explicitly.
 set_source_files_properties(${CMAKE_BINARY_DIR}/generated/git_revision.h PROPERTIES GENERATED TRUE)
 stereobench_target_defaults(stereobench)
+# Each command file keeps its usage text as kUsage in an unnamed namespace: they cannot share a
+# unity source (CMAKE_UNITY_BUILD=ON, .ci/sanitize.sh), and they are small.
+set_target_properties(stereobench PROPERTIES UNITY_BUILD OFF)
 target_include_directories(stereobench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}
   ${CMAKE_BINARY_DIR}/generated)
 target_link_libraries(stereobench PRIVATE stereobench_core stereobench_datasets stereobench_reports
