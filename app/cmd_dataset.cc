@@ -238,9 +238,13 @@ int Import(const Args& args) {
     }
   });
   for (const std::string& note : stats.notes) std::printf("note: %s\n", note.c_str());
-  std::printf("%s: %lld frames, %lld wheel odometry samples, %lld ground-truth poses from %s\n",
-              out_dir.c_str(), static_cast<long long>(stats.frames),
-              static_cast<long long>(stats.odometry_samples),
+  // The odometry the sequence had: wheel ticks, odometry poses (nav_msgs/Odometry), or none.
+  const std::string odometry =
+      stats.pose_odometry_samples > 0
+          ? std::to_string(stats.pose_odometry_samples) + " odometry poses"
+          : std::to_string(stats.odometry_samples) + " wheel odometry samples";
+  std::printf("%s: %lld frames, %s, %lld ground-truth poses from %s\n", out_dir.c_str(),
+              static_cast<long long>(stats.frames), odometry.c_str(),
               static_cast<long long>(stats.groundtruth_poses), spec_text.c_str());
   return 0;
 }

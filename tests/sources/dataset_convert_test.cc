@@ -400,6 +400,10 @@ TEST_F(DatasetConvertTest, NavOdometryBagImportAndExportKeepTheOdometryPoses) {
   EXPECT_NE(r.output.find(std::to_string(samples) + " odometry poses written to odometry_pose.csv"),
             std::string::npos)
       << r.output;
+  // The summary line counts the odometry the bag had, not the wheel ticks it did not have.
+  EXPECT_NE(r.output.find(" frames, " + std::to_string(samples) + " odometry poses, "),
+            std::string::npos)
+      << r.output;
   const std::string poses = ReadFile(dir + "/odometry_pose.csv");
   EXPECT_EQ(std::count(poses.begin(), poses.end(), '\n') - 1, samples);
   EXPECT_FALSE(fs::exists(dir + "/odometry.csv"));
