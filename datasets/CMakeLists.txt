@@ -3,6 +3,10 @@
 file(GLOB STEREOBENCH_DATASETS_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cc)
 add_library(stereobench_datasets SHARED ${STEREOBENCH_DATASETS_SOURCES})
 add_library(stereobench::datasets ALIAS stereobench_datasets)
+# The bag writer has its own record codes and field builder beside the reader's (rosbag_ros1.cc):
+# it stays out of unity builds (CMAKE_UNITY_BUILD=ON, .ci/sanitize.sh) rather than share names.
+set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/src/rosbag_writer.cc PROPERTIES
+  SKIP_UNITY_BUILD_INCLUSION ON)
 stereobench_target_defaults(stereobench_datasets)
 target_include_directories(stereobench_datasets PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 find_package(Threads REQUIRED)

@@ -23,7 +23,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-std::string Num(double v) {
+std::string ExactNum(double v) {
   // Shortest of %.15g..%.17g that reads back as the same double.
   char buf[40];
   for (int precision = 15; precision <= 17; ++precision) {
@@ -96,8 +96,8 @@ void ExportKitti(const NativeReader& reader, const fs::path& out, const std::str
   const PinholeStereo& r = reader.calibration().rectified;
   const double tx = RightProjectionTx(r.fx, r.baseline_m);
   auto p_row = [&r](const char* name, double p03) {
-    return std::string(name) + " " + Num(r.fx) + " 0 " + Num(r.cx) + " " + Num(p03) + " 0 " +
-           Num(r.fy) + " " + Num(r.cy) + " 0 0 0 1 0\n";
+    return std::string(name) + " " + ExactNum(r.fx) + " 0 " + ExactNum(r.cx) + " " + ExactNum(p03) +
+           " 0 " + ExactNum(r.fy) + " " + ExactNum(r.cy) + " 0 0 0 1 0\n";
   };
   // P2 and P3 are KITTI's colour cameras; this pair is the only one, so they repeat P0 and P1.
   WriteFileAtomic((seq / "calib.txt").string(),
@@ -139,7 +139,7 @@ void ExportKitti(const NativeReader& reader, const fs::path& out, const std::str
     std::string poses;
     for (const Eigen::Isometry3d& p : world_from_cam) {
       const Eigen::Matrix4d m = (cam0_from_world * p).matrix();
-      for (int k = 0; k < 12; ++k) poses += (k ? " " : "") + Num(m(k / 4, k % 4));
+      for (int k = 0; k < 12; ++k) poses += (k ? " " : "") + ExactNum(m(k / 4, k % 4));
       poses += "\n";
     }
     WriteFileAtomic((out / "poses" / "00.txt").string(), poses);
@@ -153,7 +153,7 @@ void ExportKitti(const NativeReader& reader, const fs::path& out, const std::str
   std::string spec = "kitti:" + (fs::path(final_dir) / "sequences" / "00").string();
   const std::optional<double> height = ForwardLookingHeight(robot_from_cam);
   if (height) {
-    spec += "?camera_height_m=" + Num(*height);
+    spec += "?camera_height_m=" + ExactNum(*height);
   } else {
     stats->notes.push_back(
         "the camera mounting (robot_from_cam) is not forward-looking: KITTI has no place for it, "
@@ -166,7 +166,7 @@ void ExportKitti(const NativeReader& reader, const fs::path& out, const std::str
 
 std::string Matrix4Yaml(const Eigen::Isometry3d& pose) {
   std::string out = "T_BS:\n  cols: 4\n  rows: 4\n  data: [";
-  for (int k = 0; k < 16; ++k) out += (k ? ", " : "") + Num(pose.matrix()(k / 4, k % 4));
+  for (int k = 0; k < 16; ++k) out += (k ? ", " : "") + ExactNum(pose.matrix()(k / 4, k % 4));
   return out + "]\n";
 }
 
@@ -192,9 +192,9 @@ void ExportEuroc(const NativeReader& reader, const fs::path& out, const std::str
         "sensor_type: camera\ncomment: " +
         name + " of " + reader.dir() + "\n" +
         Matrix4Yaml(cam == 0 ? body_from_cam0 : body_from_cam0 * cam0_from_cam1) +
-        "rate_hz: " + Num(rate_hz) + "\nresolution: [" + std::to_string(r.width) + ", " +
-        std::to_string(r.height) + "]\ncamera_model: pinhole\nintrinsics: [" + Num(r.fx) + ", " +
-        Num(r.fy) + ", " + Num(r.cx) + ", " + Num(r.cy) +
+        "rate_hz: " + ExactNum(rate_hz) + "\nresolution: [" + std::to_string(r.width) + ", " +
+        std::to_string(r.height) + "]\ncamera_model: pinhole\nintrinsics: [" + ExactNum(r.fx) +
+        ", " + ExactNum(r.fy) + ", " + ExactNum(r.cx) + ", " + ExactNum(r.cy) +
         "]\ndistortion_model: radial-tangential\ndistortion_coefficients: [0, 0, 0, 0]\n";
     WriteFileAtomic((mav / name / "sensor.yaml").string(), yaml);
     std::string csv = "#timestamp [ns],filename\n";
@@ -218,7 +218,7 @@ void ExportEuroc(const NativeReader& reader, const fs::path& out, const std::str
       q.normalize();
       const Eigen::Vector3d t = p.pose.translation();
       csv += std::to_string(p.t_ns);
-      for (double v : {t.x(), t.y(), t.z(), q.w(), q.x(), q.y(), q.z()}) csv += "," + Num(v);
+      for (double v : {t.x(), t.y(), t.z(), q.w(), q.x(), q.y(), q.z()}) csv += "," + ExactNum(v);
       csv += "\n";
     }
     WriteFileAtomic((gt_dir / "data.csv").string(), csv);

@@ -4,12 +4,20 @@
 
 #include "stereobench/datasets/rosbag_file.h"
 
+#include <cstdio>
 #include <memory>
 #include <string>
 
 namespace stereobench {
 namespace datasets {
 namespace internal {
+
+// `v` printed with `format` (default: 9 significant digits), for messages.
+inline std::string Num(double v, const char* format = "%.9g") {
+  char text[48];
+  std::snprintf(text, sizeof(text), format, v);
+  return text;
+}
 
 // `text` for a message: printable ASCII kept, other bytes as \xNN, cut at 200 characters.
 std::string Printable(const std::string& text);

@@ -1,5 +1,6 @@
 #include "stereobench/datasets/rosbag_rectify.h"
 
+#include "rosbag_internal.h"
 #include "stereobench/error.h"
 
 #include <algorithm>
@@ -12,11 +13,7 @@ namespace stereobench {
 namespace datasets {
 namespace {
 
-std::string Num(double v) {
-  char text[32];
-  std::snprintf(text, sizeof(text), "%.9g", v);
-  return text;
-}
+using internal::Num;
 
 }  // namespace
 

@@ -24,6 +24,7 @@ namespace datasets {
 namespace {
 
 namespace fs = std::filesystem;
+using internal::Num;
 using internal::Printable;
 
 constexpr char kImage[] = "sensor_msgs/Image";
@@ -111,12 +112,6 @@ RosCameraInfo FirstCameraInfo(const BagFile& bag, const std::string& topic) {
     }
   }
   throw Error(ErrorCode::kInput, bag.path() + ": topic " + topic + " has no message");
-}
-
-std::string Num(double v, const char* format = "%.9g") {
-  char text[48];
-  std::snprintf(text, sizeof(text), format, v);
-  return text;
 }
 
 Eigen::Isometry3d FromMatx(const cv::Matx33d& r) {

@@ -11,7 +11,7 @@
 namespace stereobench {
 namespace {
 
-std::string Num(double v) {
+std::string Num6(double v) {
   std::ostringstream s;
   s.precision(6);
   s << v;
@@ -72,7 +72,7 @@ class Gaussian {
 
 void ConfigError(const std::string& field, double value, const std::string& constraint) {
   throw Error(ErrorCode::kConfig,
-              "simulated encoders: " + field + " = " + Num(value) + ", must be " + constraint);
+              "simulated encoders: " + field + " = " + Num6(value) + ", must be " + constraint);
 }
 
 }  // namespace
@@ -143,7 +143,7 @@ std::string DescribeSimulatedEncoders(const SimulatedEncoderOptions& o) {
   const SimulatedEncoderFaults f = ResolveSimulatedEncoderFaults(o);
   // A relative error as a signed percentage with where it came from: "+2.13 % (drawn)".
   auto fault = [](double v, bool drawn, bool given) {
-    return (v >= 0 ? "+" : "") + Num(100.0 * v) + " %" +
+    return (v >= 0 ? "+" : "") + Num6(100.0 * v) + " %" +
            (drawn   ? " (drawn)"
             : given ? " (given)"
                     : "");
@@ -151,8 +151,8 @@ std::string DescribeSimulatedEncoders(const SimulatedEncoderOptions& o) {
   std::string s = "simulated from ground truth (not measured), encoder faults " +
                   std::string(o.faults == EncoderFaults::kRealistic ? "realistic" : "none") +
                   ", seed " + std::to_string(o.seed) + ": differential drive, wheel radius " +
-                  Num(o.robot.wheel_radius_m) + " m, wheel base " + Num(o.robot.wheel_base_m) +
-                  " m, " + Num(o.robot.ticks_per_rev) + " ticks/rev (integer ticks)";
+                  Num6(o.robot.wheel_radius_m) + " m, wheel base " + Num6(o.robot.wheel_base_m) +
+                  " m, " + Num6(o.robot.ticks_per_rev) + " ticks/rev (integer ticks)";
   if (f.scale_error_left != 0 || f.scale_error_right != 0 || o.scale_error_left ||
       o.scale_error_right) {
     s += "; wheel scale error left " +
@@ -161,27 +161,28 @@ std::string DescribeSimulatedEncoders(const SimulatedEncoderOptions& o) {
          fault(f.scale_error_right, f.scale_error_right_drawn, o.scale_error_right.has_value()) +
          " (relative error of the distance each wheel counts, as if its radius were off by that "
          "much; a straight run integrates to an arc turning " +
-         Num((f.scale_error_right - f.scale_error_left) / o.robot.wheel_base_m) + " rad per metre)";
+         Num6((f.scale_error_right - f.scale_error_left) / o.robot.wheel_base_m) +
+         " rad per metre)";
   } else {
     s += "; no per-wheel scale error";
   }
   if (f.turn_slip != 0 || o.turn_slip) {
     s += "; turn slip " + fault(f.turn_slip, f.turn_slip_drawn, o.turn_slip.has_value()) +
          " of the wheels' differential in turns (effective wheel base " +
-         Num(o.robot.wheel_base_m * (1.0 + f.turn_slip)) + " m)";
+         Num6(o.robot.wheel_base_m * (1.0 + f.turn_slip)) + " m)";
   } else {
     s += "; no turn slip";
   }
   if (f.slip_event_rate_hz > 0) {
-    s += "; slip events " + Num(f.slip_event_rate_hz) +
+    s += "; slip events " + Num6(f.slip_event_rate_hz) +
          " Hz (Poisson, while moving), each one wheel counting an extra " +
-         Num(0.5 * f.slip_event_m) + "-" + Num(1.5 * f.slip_event_m) + " m";
+         Num6(0.5 * f.slip_event_m) + "-" + Num6(1.5 * f.slip_event_m) + " m";
   } else {
     s += "; no slip events";
   }
-  s += "; common scale error " + Num(o.scale_error) + "; noise " + Num(o.noise_per_m) +
+  s += "; common scale error " + Num6(o.scale_error) + "; noise " + Num6(o.noise_per_m) +
        " m per metre (per-wheel Gaussian per step, sigma = noise x step distance); sampled at ";
-  s += o.rate_hz > 0 ? Num(o.rate_hz) + " Hz (ground truth interpolated)" : "frame times";
+  s += o.rate_hz > 0 ? Num6(o.rate_hz) + " Hz (ground truth interpolated)" : "frame times";
   return s;
 }
 
