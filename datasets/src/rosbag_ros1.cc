@@ -89,10 +89,10 @@ class FileSource : public ByteSource {
 };
 
 // One record header: "name=value" fields.
-using Fields = std::map<std::string, std::string>;
+using RecordFields = std::map<std::string, std::string>;
 
 // Parses a header block; false with `why` on a malformed one.
-bool ParseFields(const uint8_t* p, size_t n, Fields* fields, std::string* why) {
+bool ParseFields(const uint8_t* p, size_t n, RecordFields* fields, std::string* why) {
   fields->clear();
   size_t at = 0;
   while (at < n) {
@@ -119,14 +119,14 @@ bool ParseFields(const uint8_t* p, size_t n, Fields* fields, std::string* why) {
   return true;
 }
 
-bool FieldU32(const Fields& f, const char* name, uint32_t* v) {
+bool FieldU32(const RecordFields& f, const char* name, uint32_t* v) {
   auto it = f.find(name);
   if (it == f.end() || it->second.size() != 4) return false;
   *v = U32(reinterpret_cast<const uint8_t*>(it->second.data()));
   return true;
 }
 
-std::string FieldString(const Fields& f, const char* name) {
+std::string FieldString(const RecordFields& f, const char* name) {
   auto it = f.find(name);
   return it == f.end() ? std::string() : it->second;
 }
@@ -327,7 +327,7 @@ class Ros1Bag : public BagFile {
 
   // One record at `at` of `size` bytes in total; false when it does not fit.
   struct Record {
-    Fields fields;
+    RecordFields fields;
     uint64_t data_offset = 0;
     uint32_t data_length = 0;
     uint64_t end = 0;
@@ -366,7 +366,7 @@ class Ros1Bag : public BagFile {
       Damaged(offset, "connection record without a 4-byte 'conn' field");
       return;
     }
-    Fields info;
+    RecordFields info;
     std::string why;
     if (!ParseFields(data, r.data_length, &info, &why)) {
       Damaged(offset, "connection " + std::to_string(conn) + ": " + why);
