@@ -8,7 +8,9 @@
 # To fit CI's budget: -O1 (assertions stay on: no NDEBUG), no benchmarks, a unity build (8 sources
 # of a target compiled as one: 0.81 of the CPU time on the 32 targets measured, 0.43-0.51 for the
 # reports and datasets libraries, no gain for single-file plugins) and UBSan without its alignment
-# check (cmake/StereobenchHelpers.cmake says why).
+# check (cmake/StereobenchHelpers.cmake says why). A "redefinition of ... {anonymous}::X" here and
+# not in the normal build means two files of one target both define X in an unnamed namespace:
+# share one copy (core/src/strings.h, tests/common/) or give each its own name.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 build_dir="${1:-build-sanitize}"

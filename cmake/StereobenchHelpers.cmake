@@ -12,10 +12,10 @@ function(stereobench_target_defaults target)
   if(STEREOBENCH_SANITIZE OR STEREOBENCH_FUZZ)
     target_compile_options(${target} PRIVATE -fsanitize=address,undefined -fno-omit-frame-pointer)
     target_link_options(${target} PRIVATE -fsanitize=address,undefined)
-    # gcc's stage (.ci/sanitize.sh) leaves out UBSan's alignment check: on Eigen's code it doubles
-    # the instrumented compile (ekf.cc: 107 s of CPU with it, 69 s without, -O1) for a check
-    # whose target, byte buffers read as wider types, is the parsers', which the fuzz stage
-    # (clang, STEREOBENCH_FUZZ) runs with every UBSan check including alignment.
+    # gcc's stage (.ci/sanitize.sh) leaves out UBSan's alignment check: on Eigen's code it makes
+    # the instrumented compile half again as long (ekf.cc: 107 s of CPU with it, 69 s without),
+    # for a check whose target, byte buffers read as wider types, is the parsers', which the fuzz
+    # stage (clang, STEREOBENCH_FUZZ) runs with every UBSan check, alignment included.
     if(STEREOBENCH_SANITIZE AND NOT STEREOBENCH_FUZZ)
       target_compile_options(${target} PRIVATE -fno-sanitize=alignment)
     endif()
