@@ -1,5 +1,6 @@
 // `dataset export`: a native sequence in the KITTI odometry layout, the EuRoC ASL layout or a
 // ROS 1 bag (dataset_convert.h says what goes where).
+#include "number_text.h"
 #include "stereobench/datasets/dataset_convert.h"
 #include "stereobench/datasets/native_format.h"
 #include "stereobench/datasets/rosbag_writer.h"
@@ -22,16 +23,7 @@ namespace datasets {
 namespace {
 
 namespace fs = std::filesystem;
-
-std::string ExactNum(double v) {
-  // Shortest of %.15g..%.17g that reads back as the same double.
-  char buf[40];
-  for (int precision = 15; precision <= 17; ++precision) {
-    std::snprintf(buf, sizeof(buf), "%.*g", precision, v);
-    if (std::strtod(buf, nullptr) == v) break;
-  }
-  return buf;
-}
+using internal::ShortestExact;
 
 // t_ns as seconds with nine decimals: exact text of the nanoseconds.
 std::string Seconds(int64_t t_ns) {
@@ -96,8 +88,9 @@ void ExportKitti(const NativeReader& reader, const fs::path& out, const std::str
   const PinholeStereo& r = reader.calibration().rectified;
   const double tx = RightProjectionTx(r.fx, r.baseline_m);
   auto p_row = [&r](const char* name, double p03) {
-    return std::string(name) + " " + ExactNum(r.fx) + " 0 " + ExactNum(r.cx) + " " + ExactNum(p03) +
-           " 0 " + ExactNum(r.fy) + " " + ExactNum(r.cy) + " 0 0 0 1 0\n";
+    return std::string(name) + " " + ShortestExact(r.fx) + " 0 " + ShortestExact(r.cx) + " " +
+           ShortestExact(p03) + " 0 " + ShortestExact(r.fy) + " " + ShortestExact(r.cy) +
+           " 0 0 0 1 0\n";
   };
   // P2 and P3 are KITTI's colour cameras; this pair is the only one, so they repeat P0 and P1.
   WriteFileAtomic((seq / "calib.txt").string(),
@@ -139,7 +132,7 @@ void ExportKitti(const NativeReader& reader, const fs::path& out, const std::str
     std::string poses;
     for (const Eigen::Isometry3d& p : world_from_cam) {
       const Eigen::Matrix4d m = (cam0_from_world * p).matrix();
-      for (int k = 0; k < 12; ++k) poses += (k ? " " : "") + ExactNum(m(k / 4, k % 4));
+      for (int k = 0; k < 12; ++k) poses += (k ? " " : "") + ShortestExact(m(k / 4, k % 4));
       poses += "\n";
     }
     WriteFileAtomic((out / "poses" / "00.txt").string(), poses);
@@ -153,7 +146,7 @@ void ExportKitti(const NativeReader& reader, const fs::path& out, const std::str
   std::string spec = "kitti:" + (fs::path(final_dir) / "sequences" / "00").string();
   const std::optional<double> height = ForwardLookingHeight(robot_from_cam);
   if (height) {
-    spec += "?camera_height_m=" + ExactNum(*height);
+    spec += "?camera_height_m=" + ShortestExact(*height);
   } else {
     stats->notes.push_back(
         "the camera mounting (robot_from_cam) is not forward-looking: KITTI has no place for it, "
@@ -166,7 +159,7 @@ void ExportKitti(const NativeReader& reader, const fs::path& out, const std::str
 
 std::string Matrix4Yaml(const Eigen::Isometry3d& pose) {
   std::string out = "T_BS:\n  cols: 4\n  rows: 4\n  data: [";
-  for (int k = 0; k < 16; ++k) out += (k ? ", " : "") + ExactNum(pose.matrix()(k / 4, k % 4));
+  for (int k = 0; k < 16; ++k) out += (k ? ", " : "") + ShortestExact(pose.matrix()(k / 4, k % 4));
   return out + "]\n";
 }
 
@@ -192,9 +185,9 @@ void ExportEuroc(const NativeReader& reader, const fs::path& out, const std::str
         "sensor_type: camera\ncomment: " +
         name + " of " + reader.dir() + "\n" +
         Matrix4Yaml(cam == 0 ? body_from_cam0 : body_from_cam0 * cam0_from_cam1) +
-        "rate_hz: " + ExactNum(rate_hz) + "\nresolution: [" + std::to_string(r.width) + ", " +
-        std::to_string(r.height) + "]\ncamera_model: pinhole\nintrinsics: [" + ExactNum(r.fx) +
-        ", " + ExactNum(r.fy) + ", " + ExactNum(r.cx) + ", " + ExactNum(r.cy) +
+        "rate_hz: " + ShortestExact(rate_hz) + "\nresolution: [" + std::to_string(r.width) + ", " +
+        std::to_string(r.height) + "]\ncamera_model: pinhole\nintrinsics: [" + ShortestExact(r.fx) +
+        ", " + ShortestExact(r.fy) + ", " + ShortestExact(r.cx) + ", " + ShortestExact(r.cy) +
         "]\ndistortion_model: radial-tangential\ndistortion_coefficients: [0, 0, 0, 0]\n";
     WriteFileAtomic((mav / name / "sensor.yaml").string(), yaml);
     std::string csv = "#timestamp [ns],filename\n";
@@ -218,7 +211,8 @@ void ExportEuroc(const NativeReader& reader, const fs::path& out, const std::str
       q.normalize();
       const Eigen::Vector3d t = p.pose.translation();
       csv += std::to_string(p.t_ns);
-      for (double v : {t.x(), t.y(), t.z(), q.w(), q.x(), q.y(), q.z()}) csv += "," + ExactNum(v);
+      for (double v : {t.x(), t.y(), t.z(), q.w(), q.x(), q.y(), q.z()})
+        csv += "," + ShortestExact(v);
       csv += "\n";
     }
     WriteFileAtomic((gt_dir / "data.csv").string(), csv);

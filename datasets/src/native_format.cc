@@ -1,5 +1,6 @@
 #include "stereobench/datasets/native_format.h"
 
+#include "number_text.h"
 #include "stereobench/datasets/simulated_encoders.h"
 #include "stereobench/datasets/synthetic.h"
 #include "stereobench/error.h"
@@ -27,6 +28,7 @@ namespace datasets {
 namespace {
 
 namespace fs = std::filesystem;
+using internal::ShortestExact;
 
 // ------------------------------------------------------------------------------------------
 // Number formatting: fixed precision so that identical values give identical bytes.
@@ -47,16 +49,6 @@ std::string FormatFixed(double v, int digits) {
       if (*c != '0' && *c != '.') all_zero = false;
     }
     if (all_zero) return std::string(buf + 1);
-  }
-  return buf;
-}
-
-// The shortest of %.15g..%.17g that reads back as `v`: exact, and 0.1 stays "0.1".
-std::string FormatShortest(double v) {
-  char buf[64];
-  for (int digits = 15; digits <= 17; ++digits) {
-    std::snprintf(buf, sizeof(buf), "%.*g", digits, v);
-    if (std::strtod(buf, nullptr) == v) break;
   }
   return buf;
 }
@@ -614,7 +606,7 @@ namespace {
 
 std::string CovarianceText(const Eigen::Matrix<double, 6, 6>& c) {
   std::string out;
-  for (int i = 0; i < 36; ++i) out += (i ? " " : "") + FormatShortest(c(i / 6, i % 6));
+  for (int i = 0; i < 36; ++i) out += (i ? " " : "") + ShortestExact(c(i / 6, i % 6));
   return out;
 }
 
@@ -645,16 +637,15 @@ void NativeWriter::AppendPoseOdometry(const PoseOdometrySample& s) {
   const Eigen::Vector3d t = s.odom_from_robot.translation();
   std::string line = std::to_string(s.t_ns);
   for (double v : {t.x(), t.y(), t.z(), q.x(), q.y(), q.z(), q.w()}) {
-    line += "," + FormatShortest(v);
+    line += "," + ShortestExact(v);
   }
   // The exact rotation: a quaternion does not give the matrix back bit for bit.
-  for (int k = 0; k < 9; ++k)
-    line += "," + FormatShortest(s.odom_from_robot.linear()(k / 3, k % 3));
+  for (int k = 0; k < 9; ++k) line += "," + ShortestExact(s.odom_from_robot.linear()(k / 3, k % 3));
   line += "," + (s.has_pose_covariance ? CovarianceText(s.pose_covariance) : std::string());
   if (s.has_twist) {
     const Eigen::Vector3d& v = s.linear_velocity_mps;
     const Eigen::Vector3d& w = s.angular_velocity_radps;
-    for (double x : {v.x(), v.y(), v.z(), w.x(), w.y(), w.z()}) line += "," + FormatShortest(x);
+    for (double x : {v.x(), v.y(), v.z(), w.x(), w.y(), w.z()}) line += "," + ShortestExact(x);
     line += "," + (s.has_twist_covariance ? CovarianceText(s.twist_covariance) : std::string());
   } else {
     line += ",,,,,,,";

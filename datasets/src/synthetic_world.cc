@@ -613,9 +613,9 @@ Eigen::Isometry3d CameraShake(const SyntheticOptions& options, int64_t t_ns) {
 }
 
 Eigen::Isometry3d PlanPoseAt(const ScenarioPlan& plan, int64_t t_ns) {
+  double x, y, theta;
+  PlanarPoseAt(plan, std::max<int64_t>(t_ns, 0) * 1e-9, &x, &y, &theta);
   if (plan.terrain_amplitude_m != 0.0) {
-    double x, y, theta;
-    PlanarPoseAt(plan, std::max<int64_t>(t_ns, 0) * 1e-9, &x, &y, &theta);
     Eigen::Vector2d g;
     const double z = TerrainHeight(plan, x, y, &g);
     // z axis: the ground's normal; x axis: the heading's direction in the tangent plane.
@@ -629,18 +629,6 @@ Eigen::Isometry3d PlanPoseAt(const ScenarioPlan& plan, int64_t t_ns) {
     pose.linear().col(2) = n;
     pose.translation() = Eigen::Vector3d(x, y, z);
     return pose;
-  }
-  double x = plan.start_x_m, y = plan.start_y_m, theta = plan.start_theta_rad;
-  double remaining = std::max<int64_t>(t_ns, 0) * 1e-9;
-  for (const MotionSegment& s : plan.segments) {
-    if (remaining <= 0.0) break;
-    const double tau = std::min(remaining, s.duration_s);
-    double dx, dy, dth;
-    SegmentDisplacement(s, tau, &dx, &dy, &dth);
-    x += std::cos(theta) * dx - std::sin(theta) * dy;
-    y += std::sin(theta) * dx + std::cos(theta) * dy;
-    theta += dth;
-    remaining -= tau;
   }
   Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
   pose.linear() = Eigen::AngleAxisd(theta, Eigen::Vector3d::UnitZ()).toRotationMatrix();
